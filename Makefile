@@ -1,0 +1,139 @@
+# libhandpose - top-level GNU Makefile.
+#
+#   make                 library (static, shared, pkg-config file) and programs
+#   make check           every test: C unit tests, Python cross-checks, cross build
+#   make check SANITIZE=1  the C tests under ASan + UBSan
+#   make bench           stage timings against OpenCV/numpy/scikit-image
+#   make install PREFIX=/usr/local DESTDIR=
+#   make CROSS_COMPILE=aarch64-linux-gnu-   the same for the board, in build/aarch64-linux-gnu
+#   make deps            install what the above need (apt packages, build/venv)
+
+CROSS_COMPILE ?=
+SANITIZE ?= 0
+PREFIX ?= /usr/local
+DESTDIR ?=
+
+CC := $(CROSS_COMPILE)gcc
+AR := $(CROSS_COMPILE)ar
+
+ifeq ($(CROSS_COMPILE),)
+  BUILD ?= build
+else
+  BUILD ?= build/$(patsubst %-,%,$(CROSS_COMPILE))
+endif
+ifeq ($(SANITIZE),1)
+  BUILD := $(BUILD)/sanitize
+  SANFLAGS := -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer
+endif
+
+VERSION := 0.1.0
+WARN := -Wall -Wextra -Wpedantic -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
+CFLAGS ?= -O2 -g
+ALL_CFLAGS := -std=c99 $(WARN) -ffp-contract=off -fPIC $(SANFLAGS) $(CFLAGS) -Ilib
+LDLIBS_M := -lm
+
+LIB_SRC := $(wildcard lib/*.c)
+LIB_OBJ := $(patsubst lib/%.c,$(BUILD)/obj/lib/%.o,$(LIB_SRC))
+HEADERS := lib/handpose.h lib/hp_config.h
+TEST_SRC := $(wildcard tests/test_*.c)
+TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
+
+VENV := build/venv
+PY := $(VENV)/bin/python
+
+.PHONY: all lib check check-c check-python check-cross bench demo install deps deps-apt deps-venv clean
+.DEFAULT_GOAL := all
+
+all: lib $(BUILD)/hp_bench
+
+lib: $(BUILD)/libhandpose.a $(BUILD)/libhandpose.so $(BUILD)/libhandpose.pc
+
+$(BUILD)/obj/lib/%.o: lib/%.c $(HEADERS) lib/hp_internal.h
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -c $< -o $@
+
+$(BUILD)/libhandpose.a: $(LIB_OBJ)
+	@rm -f $@
+	$(AR) rcs $@ $^
+
+$(BUILD)/libhandpose.so: $(LIB_OBJ)
+	$(CC) $(ALL_CFLAGS) -shared -Wl,-soname,libhandpose.so.0 -o $@ $^ $(LDLIBS_M)
+
+# pkg-config file for a prefix: $(call pc_lines,PREFIX)
+pc_lines = printf '%s\n' 'prefix=$(1)' 'libdir=$${prefix}/lib' 'includedir=$${prefix}/include' '' \
+	  'Name: libhandpose' 'Description: Hand pose features from a back-of-hand camera' \
+	  'Version: $(VERSION)' 'Libs: -L$${libdir} -lhandpose' 'Libs.private: -lm' \
+	  'Cflags: -I$${includedir}'
+
+$(BUILD)/libhandpose.pc: Makefile
+	@mkdir -p $(@D)
+	@$(call pc_lines,$(PREFIX)) > $@
+
+# Test binaries link the static library plus the shared test helpers.
+$(BUILD)/tests/%: tests/%.c tests/test_util.h $(BUILD)/libhandpose.a
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -Itests $< -o $@ $(BUILD)/libhandpose.a -lcmocka $(LDLIBS_M)
+
+$(BUILD)/hp_bench: bench/hp_bench.c tests/synth.h $(BUILD)/libhandpose.a
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -Itests $< -o $@ $(BUILD)/libhandpose.a $(LDLIBS_M)
+
+# ---- dependencies ---------------------------------------------------------
+APT_PKGS := gcc make pkg-config libcmocka-dev valgrind gcc-aarch64-linux-gnu libc6-dev-arm64-cross
+SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
+
+deps: deps-apt deps-venv
+
+deps-apt:
+	@missing=""; for p in $(APT_PKGS); do \
+	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
+	done; \
+	if [ -n "$$missing" ]; then \
+	  echo "deps: installing$$missing"; \
+	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
+	fi
+
+deps-venv: $(VENV)/.installed
+
+$(VENV)/.installed: tests/python/requirements.txt
+	@echo "deps: Python environment in $(VENV)"
+	@command -v python3 >/dev/null || { $(SUDO) apt-get update -qq && $(SUDO) apt-get install -y -qq python3 python3-venv; }
+	@[ -x $(PY) ] || python3 -m venv $(VENV) || { $(SUDO) apt-get install -y -qq python3-venv && python3 -m venv $(VENV); }
+	$(VENV)/bin/pip install -q --disable-pip-version-check -r tests/python/requirements.txt
+	@touch $@
+
+# ---- tests ----------------------------------------------------------------
+check: deps
+	$(MAKE) --no-print-directory check-c
+	$(MAKE) --no-print-directory check-python
+	$(MAKE) --no-print-directory check-cross
+
+check-c: lib $(TEST_BIN)
+	@set -e; for t in $(TEST_BIN); do echo "== $$t"; $$t; done
+
+check-python: lib
+	HP_LIB=$(abspath $(BUILD))/libhandpose.so $(PY) -m pytest -q tests/python
+
+check-cross:
+	@if command -v aarch64-linux-gnu-gcc >/dev/null; then \
+	  $(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- lib; \
+	else echo "check-cross: aarch64-linux-gnu-gcc not installed (make deps), skipped"; fi
+
+bench: deps all
+	$(PY) bench/bench.py --hp-bench $(BUILD)/hp_bench --lib $(BUILD)/libhandpose.so
+
+demo:
+	@echo "make demo: not yet - the end-to-end demo arrives with hp_sim and the database (issues 4, 5)."
+
+# ---- install --------------------------------------------------------------
+install: lib
+	install -d $(DESTDIR)$(PREFIX)/lib $(DESTDIR)$(PREFIX)/include $(DESTDIR)$(PREFIX)/lib/pkgconfig
+	install -m 644 $(BUILD)/libhandpose.a $(DESTDIR)$(PREFIX)/lib/
+	install -m 755 $(BUILD)/libhandpose.so $(DESTDIR)$(PREFIX)/lib/libhandpose.so.$(VERSION)
+	ln -sf libhandpose.so.$(VERSION) $(DESTDIR)$(PREFIX)/lib/libhandpose.so.0
+	ln -sf libhandpose.so.0 $(DESTDIR)$(PREFIX)/lib/libhandpose.so
+	install -m 644 $(HEADERS) $(DESTDIR)$(PREFIX)/include/
+	$(call pc_lines,$(PREFIX)) > $(DESTDIR)$(PREFIX)/lib/pkgconfig/libhandpose.pc
+
+clean:
+	rm -rf $(filter-out build/venv,$(wildcard build/*))

@@ -1,0 +1,318 @@
+/* handpose.h - libhandpose: hand pose features from a back-of-hand camera.
+ *
+ * MANUAL
+ * ======
+ *
+ * libhandpose turns one camera frame into the features the pose database is
+ * searched with (Sugimura & Hoshino, J. Robotics and Mechatronics 29(5),
+ * 2017): the hand's 64x64 silhouette, its contour, 1600 HLAC counts and the
+ * ridge line (Hilditch thinning). C99, no dependencies, no malloc: the
+ * caller owns every buffer and sizes it with the matching *_size() call.
+ *
+ * Pipeline, one stage per source file, each usable on its own:
+ *
+ *   hp_frame_init()        frame.c      view on GREY / RGB24 / YUYV bytes
+ *   hp_binarize()          binarize.c   frame -> bit-packed mask
+ *   hp_otsu_threshold()    otsu.c       Otsu's threshold of a histogram
+ *   hp_label_largest()     label.c      keep the largest 8-connected region
+ *   hp_downscale()         downscale.c  region -> 64x64 silhouette
+ *   hp_contour()           contour.c    boundary pixels of a 64x64 image
+ *   hp_hlac()              hlac.c       25 HLAC patterns x 8x8 blocks
+ *   hp_thin()              thin.c       Hilditch thinning -> ridge line
+ *   hp_features_extract()  features.c   the whole chain in one call
+ *
+ * Typical use:
+ *
+ *   hp_params p;  hp_params_default(&p);
+ *   size_t n = hp_features_workspace_size(720, 480);
+ *   void *ws = aligned buffer of n bytes (malloc is fine: done once);
+ *   hp_frame f;
+ *   hp_frame_init(&f, HP_FORMAT_YUYV, bytes, len, 720, 480, 1440);
+ *   hp_features out;
+ *   int st = hp_features_extract(&f, &p, ws, n, &out);
+ *   if (st < 0) fprintf(stderr, "%s\n", hp_strerror(st));
+ *
+ * Conventions
+ * -----------
+ * - Status: every function returning int returns HP_OK (0), a positive
+ *   result status (HP_NO_HAND) or a negative HP_ERR_*; hp_strerror() names
+ *   it. On error, outputs are left in an unspecified but safe state; inputs
+ *   are never modified unless documented.
+ * - Ownership: the library never keeps a pointer past the call that was
+ *   given it, except hp_frame and hp_mask, which are views: they point at
+ *   the caller's memory and are valid as long as that memory is.
+ * - Bit-packed images: pixel x of row y is bit (x % 64) of word
+ *   words[y * stride_words + x / 64], bit 0 being the least significant
+ *   (leftmost pixel). Bits past the width in each row are zero; functions
+ *   writing masks keep it so. Word buffers must be 8-byte aligned.
+ * - 64x64 images (hp_bitmap64): row[y] bit x is pixel (x, y).
+ * - Sizes are int and must be > 0; strides are in bytes (frames) or words
+ *   (masks). Frames above HP_CONFIG_MAX_WIDTH x HP_CONFIG_MAX_HEIGHT are
+ *   refused.
+ * - Thread safety: no global state; calls on distinct buffers may run in
+ *   parallel.
+ */
+#ifndef HANDPOSE_H
+#define HANDPOSE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "hp_config.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define HP_VERSION_MAJOR 0
+#define HP_VERSION_MINOR 1
+#define HP_VERSION_PATCH 0
+
+/* ---- status ------------------------------------------------------------ */
+
+enum {
+    HP_OK = 0,
+    HP_NO_HAND = 1,          /* no region large enough to be a hand */
+    HP_ERR_NULL = -1,        /* a required pointer is NULL */
+    HP_ERR_SIZE = -2,        /* a width or height is zero, negative or odd where even is required */
+    HP_ERR_STRIDE = -3,      /* a stride is smaller than a row */
+    HP_ERR_TOO_LARGE = -4,   /* frame larger than HP_CONFIG_MAX_WIDTH/HEIGHT */
+    HP_ERR_ALIGN = -5,       /* a buffer is not suitably aligned */
+    HP_ERR_BUFFER = -6,      /* a buffer is smaller than required */
+    HP_ERR_FORMAT = -7,      /* unknown pixel format, or method not valid for it */
+    HP_ERR_PARAM = -8        /* a parameter is out of its range */
+};
+
+/* A static, human-readable sentence for a status code (never NULL). */
+const char *hp_strerror(int status);
+
+/* ---- frames (frame.c) -------------------------------------------------- */
+
+typedef enum hp_format {
+    HP_FORMAT_GREY = 1,      /* 8 bits per pixel, luma */
+    HP_FORMAT_RGB24 = 2,     /* 3 bytes per pixel: R, G, B */
+    HP_FORMAT_YUYV = 3       /* V4L2 YUYV: Y0 Cb Y1 Cr per pixel pair */
+} hp_format;
+
+/* A read-only view on a frame. Pixel (x, y) starts at
+ * data + y * stride + x * bytes_per_pixel (YUYV: 2 bytes per pixel, pairs). */
+typedef struct hp_frame {
+    const uint8_t *data;
+    size_t size;             /* bytes available at data */
+    int width, height;
+    int stride;              /* bytes from one row to the next */
+    hp_format format;
+} hp_frame;
+
+/* Fill *f after checking every argument: data and f non-NULL, format known,
+ * 0 < width <= HP_CONFIG_MAX_WIDTH, 0 < height <= HP_CONFIG_MAX_HEIGHT,
+ * width even for YUYV, stride >= width * bytes per pixel, and
+ * size >= stride * (height - 1) + row bytes. f keeps pointing at data;
+ * the caller keeps data alive while f is used. */
+int hp_frame_init(hp_frame *f, hp_format format, const void *data, size_t size,
+                  int width, int height, int stride);
+
+/* Re-check a frame filled by hand (every consumer does so itself). */
+int hp_frame_check(const hp_frame *f);
+
+/* Bytes of one row's pixels (not the stride) for a format, 0 if unknown. */
+int hp_format_bytes_per_pixel(hp_format format);
+
+/* ---- bit-packed masks (mask.c) ----------------------------------------- */
+
+typedef struct hp_mask {
+    uint64_t *words;         /* caller-owned, 8-byte aligned */
+    int width, height;
+    int stride_words;        /* words from one row to the next */
+} hp_mask;
+
+/* Bytes for a width x height mask with rows padded to whole words;
+ * 0 if the size is invalid (<= 0 or above the configured maximum). */
+size_t hp_mask_size(int width, int height);
+
+/* Make *m a view on buf (which the caller keeps alive), stride
+ * (width + 63) / 64 words. Checks size, alignment and dimensions. The
+ * contents are not cleared. */
+int hp_mask_init(hp_mask *m, void *buf, size_t size, int width, int height);
+
+/* Check a mask given by a caller: words aligned, dimensions in range,
+ * stride large enough. */
+int hp_mask_check(const hp_mask *m);
+
+/* Value of pixel (x, y) of a valid mask; 0 outside it. */
+int hp_mask_get(const hp_mask *m, int x, int y);
+
+/* ---- binarization (binarize.c, otsu.c) --------------------------------- */
+
+typedef enum hp_binarize_method {
+    HP_BINARIZE_AUTO = 0,    /* skin for RGB24 and YUYV, Otsu for GREY */
+    HP_BINARIZE_SKIN = 1,    /* YCbCr box classifier (colour frames only) */
+    HP_BINARIZE_OTSU = 2,    /* luma > Otsu's threshold */
+    HP_BINARIZE_FIXED = 3    /* luma > a fixed threshold */
+} hp_binarize_method;
+
+/* Skin ranges, inclusive, in 8-bit YCbCr. RGB24 is converted with the
+ * BT.601 full-range (JFIF) equations; YUYV bytes are used as they are. */
+typedef struct hp_skin_range {
+    uint8_t y_min, y_max;
+    uint8_t cb_min, cb_max;
+    uint8_t cr_min, cr_max;
+} hp_skin_range;
+
+typedef struct hp_binarize_params {
+    hp_binarize_method method;
+    int threshold;           /* HP_BINARIZE_FIXED: 0..255, foreground is luma > threshold */
+    int invert;              /* OTSU / FIXED: nonzero makes luma <= threshold foreground */
+    hp_skin_range skin;
+} hp_binarize_params;
+
+/* Defaults: AUTO, threshold 128, no inversion, skin Y 40..250,
+ * Cb 77..127, Cr 133..173 (Chai & Ngan 1999, with a floor on Y to reject
+ * dark noise and a ceiling to reject saturated highlights). */
+void hp_binarize_params_default(hp_binarize_params *p);
+
+/* Binarize frame f into mask m (same width and height, caller-owned).
+ * *threshold_out, if not NULL, receives the luma threshold used (OTSU,
+ * FIXED) or -1 (SKIN). Padding bits of m are written zero. */
+int hp_binarize(const hp_frame *f, const hp_binarize_params *p, hp_mask *m,
+                int *threshold_out);
+
+/* Luma of the frame as OpenCV's cvtColor(RGB2GRAY) computes it (Q14
+ * rounding) for RGB24, the Y bytes for YUYV, the bytes for GREY, written to
+ * out (width * height bytes, row-major, no padding). For tests and tools. */
+int hp_frame_luma(const hp_frame *f, uint8_t *out, size_t out_size);
+
+/* Histogram of the frame's luma: hist[256] counts. */
+int hp_luma_histogram(const hp_frame *f, uint32_t hist[256]);
+
+/* Otsu's threshold of a 256-bin histogram, exactly: the level t maximising
+ * the between-class variance of {<= t} and {> t}, lowest t on ties, 0 when
+ * the histogram has a single level. Equals OpenCV's THRESH_OTSU wherever
+ * its double arithmetic does not break an exact tie (docs/binarize.md).
+ * Total count must be below 2^23. Writes *t. */
+int hp_otsu_threshold(const uint32_t hist[256], int *t);
+
+/* ---- labeling (label.c) ------------------------------------------------ */
+
+typedef struct hp_region {
+    int x, y, width, height; /* bounding box */
+    int area;                /* pixels */
+    int first_x, first_y;    /* its first pixel in raster order */
+} hp_region;
+
+/* Workspace bytes for labeling a width x height mask; 0 if invalid. */
+size_t hp_label_workspace_size(int width, int height);
+
+/* Find the 8-connected components of in and keep the largest (ties: the
+ * one whose first pixel comes first in raster order). out (same size as
+ * in, may be the same mask) receives only that component's pixels; *r its
+ * box and area (area 0 and an empty out when in is empty). workspace:
+ * caller-owned, 8-byte aligned, hp_label_workspace_size() bytes. Returns
+ * the number of components in *count if count is not NULL. */
+int hp_label_largest(const hp_mask *in, hp_mask *out, void *workspace,
+                     size_t workspace_size, hp_region *r, int *count);
+
+/* ---- 64x64 images, downscale (downscale.c) ----------------------------- */
+
+#define HP_SIL_SIZE 64
+
+typedef struct hp_bitmap64 {
+    uint64_t row[HP_SIL_SIZE];   /* row[y] bit x = pixel (x, y) */
+} hp_bitmap64;
+
+typedef struct hp_rect {
+    int x, y, width, height;
+} hp_rect;
+
+typedef enum hp_norm_mode {
+    HP_NORM_STRETCH = 0,     /* the region's box stretched to 64x64 (the paper's) */
+    HP_NORM_SQUARE = 1,      /* a square around the box's centre, aspect kept */
+    HP_NORM_FIXED = 2        /* a fixed rectangle of the frame (default: all of it) */
+} hp_norm_mode;
+
+/* Source rectangle for a mode: STRETCH the box itself, SQUARE a square of
+ * side max(w, h) centred on it (left/top rounded down), FIXED *fixed, or
+ * the whole mask when fixed is NULL or has zero size. */
+int hp_norm_rect(hp_norm_mode mode, const hp_region *r, const hp_rect *fixed,
+                 int mask_width, int mask_height, hp_rect *out);
+
+/* Nearest-neighbour downscale of rectangle src of mask m to 64x64, with
+ * OpenCV's INTER_NEAREST mapping: sx = src.x + min(floor(x * (1 / (64 /
+ * src.width))), src.width - 1), the same in y, evaluated in double as
+ * OpenCV does. Pixels of src outside m are background. src may extend past
+ * m; its width and height must be in 1..4 * HP_CONFIG_MAX_WIDTH/HEIGHT. */
+int hp_downscale(const hp_mask *m, const hp_rect *src, hp_bitmap64 *out);
+
+/* ---- contour (contour.c) ----------------------------------------------- */
+
+/* Boundary pixels: foreground pixels with a background 4-neighbour (the
+ * image is surrounded by background). The result is an 8-connected line. */
+int hp_contour(const hp_bitmap64 *in, hp_bitmap64 *out);
+
+/* ---- HLAC (hlac.c) ----------------------------------------------------- */
+
+#define HP_HLAC_PATTERNS 25
+#define HP_HLAC_BLOCKS 8          /* blocks per side, 8x8 pixels each */
+#define HP_HLAC_SIZE (HP_HLAC_BLOCKS * HP_HLAC_BLOCKS * HP_HLAC_PATTERNS)
+
+/* The 25 masks, row-major 3x3, '1' = pixel must be set; index k of the
+ * feature vector. Centre is always set. */
+extern const char *const hp_hlac_masks[HP_HLAC_PATTERNS];
+
+/* Count each pattern on in (zero outside): out[(by * 8 + bx) * 25 + k] is
+ * how many pixels of block (bx, by) - columns 8bx..8bx+7, rows 8by..8by+7 -
+ * are centres of a match of mask k. Each count <= 64. */
+int hp_hlac(const hp_bitmap64 *in, uint8_t out[HP_HLAC_SIZE]);
+
+/* ---- thinning (thin.c) ------------------------------------------------- */
+
+/* Hilditch thinning of in into out (may be the same), sequential raster
+ * passes until one deletes nothing. *area, if not NULL, receives the
+ * ridge's pixel count; *passes, if not NULL, the number of passes. */
+int hp_thin(const hp_bitmap64 *in, hp_bitmap64 *out, int *area, int *passes);
+
+/* The per-pixel decision table (4096 entries, index documented in
+ * docs/thinning.md): exposed so that tests can check it. */
+extern const uint8_t hp_hilditch_table[4096];
+
+/* ---- the whole chain (features.c) -------------------------------------- */
+
+typedef struct hp_params {
+    hp_binarize_params binarize;
+    hp_norm_mode norm;
+    hp_rect fixed_rect;      /* HP_NORM_FIXED; zero size = whole frame */
+    int min_area;            /* smallest hand region, pixels */
+} hp_params;
+
+/* Defaults: hp_binarize_params_default(), HP_NORM_FIXED over the whole
+ * frame, min_area HP_CONFIG_MIN_HAND_AREA. */
+void hp_params_default(hp_params *p);
+
+typedef struct hp_features {
+    hp_bitmap64 silhouette;  /* the hand, 64x64 */
+    hp_bitmap64 contour;     /* its boundary */
+    hp_bitmap64 ridge;       /* its Hilditch ridge line */
+    int ridge_area;          /* pixels of ridge */
+    uint8_t hlac[HP_HLAC_SIZE];
+    hp_region hand;          /* the largest region in frame coordinates */
+    hp_rect source;          /* frame rectangle mapped to the silhouette */
+    int threshold;           /* luma threshold used, -1 for skin */
+} hp_features;
+
+/* Workspace bytes for hp_features_extract() on width x height frames;
+ * 0 if the size is invalid. */
+size_t hp_features_workspace_size(int width, int height);
+
+/* Frame -> features. Returns HP_OK, HP_NO_HAND (largest region below
+ * p->min_area: out->hand is filled, the bitmaps and HLAC are zero) or an
+ * error. p NULL means defaults. workspace: caller-owned, 8-byte aligned,
+ * hp_features_workspace_size(f->width, f->height) bytes; it holds no state
+ * between calls. */
+int hp_features_extract(const hp_frame *f, const hp_params *p, void *workspace,
+                        size_t workspace_size, hp_features *out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* HANDPOSE_H */

@@ -1,0 +1,29 @@
+/* hp_config.h - compile-time configuration of libhandpose.
+ *
+ * Every value has a default; override it with -D on the compiler command
+ * line (or a header included before this one) when building the library.
+ * The library and every program using it must be built with the same
+ * values, since buffer sizes depend on them.
+ */
+#ifndef HP_CONFIG_H
+#define HP_CONFIG_H
+
+/* Largest frame accepted, in pixels. Frames above either limit are refused
+ * with HP_ERR_TOO_LARGE. Workspaces scale with the frame actually given, not
+ * with these limits. Their product must stay below 2^23 so that Otsu's
+ * threshold matches OpenCV's (which skips classes below FLT_EPSILON). */
+#ifndef HP_CONFIG_MAX_WIDTH
+#define HP_CONFIG_MAX_WIDTH 2048
+#endif
+#ifndef HP_CONFIG_MAX_HEIGHT
+#define HP_CONFIG_MAX_HEIGHT 2048
+#endif
+
+/* Default smallest hand region (pixels of the largest component in the
+ * frame) below which hp_features_extract() reports HP_NO_HAND. A run-time
+ * parameter (hp_params.min_area); this is only its default. */
+#ifndef HP_CONFIG_MIN_HAND_AREA
+#define HP_CONFIG_MIN_HAND_AREA 400
+#endif
+
+#endif /* HP_CONFIG_H */

@@ -1,0 +1,19 @@
+/* status.c - names of status codes. */
+#include "handpose.h"
+
+const char *hp_strerror(int status)
+{
+    switch (status) {
+    case HP_OK: return "success";
+    case HP_NO_HAND: return "no hand: no region large enough in the frame";
+    case HP_ERR_NULL: return "a required pointer is NULL";
+    case HP_ERR_SIZE: return "invalid width or height (zero, negative, or odd where even is required)";
+    case HP_ERR_STRIDE: return "stride smaller than one row";
+    case HP_ERR_TOO_LARGE: return "frame larger than the configured maximum";
+    case HP_ERR_ALIGN: return "buffer not 8-byte aligned";
+    case HP_ERR_BUFFER: return "buffer smaller than required";
+    case HP_ERR_FORMAT: return "unknown pixel format, or method not valid for it";
+    case HP_ERR_PARAM: return "parameter out of range";
+    default: return "unknown status code";
+    }
+}
