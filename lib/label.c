@@ -58,7 +58,10 @@ static void unite(run_t *runs, int32_t a, int32_t b)
 static int next_bit(const uint64_t *row, int x, int width, int want)
 {
     int wi = x >> 6, nw = (width + 63) >> 6;
-    uint64_t v = (want ? row[wi] : ~row[wi]) & (~0ull << (x & 63));
+    uint64_t v;
+    if (x >= width)
+        return width;
+    v = (want ? row[wi] : ~row[wi]) & (~0ull << (x & 63));
     while (v == 0) {
         if (++wi >= nw)
             return width;
