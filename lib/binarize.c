@@ -23,10 +23,11 @@ void hp_binarize_params_default(hp_binarize_params *p)
     p->skin.cr_max = 173;
 }
 
-/* OpenCV's RGB2GRAY: Q14 weights 4899, 9617, 1868, rounded. */
+/* OpenCV's RGB2GRAY (OpenCV 5: Q15 weights 9798, 19235, 3735, rounded);
+ * equal to cv2.cvtColor for all 2^24 colours (tests/python). */
 static inline uint8_t luma_rgb(const uint8_t *p)
 {
-    return (uint8_t)((4899u * p[0] + 9617u * p[1] + 1868u * p[2] + 8192u) >> 14);
+    return (uint8_t)((9798u * p[0] + 19235u * p[1] + 3735u * p[2] + 16384u) >> 15);
 }
 
 /* Pack 64 flags (each 0 or 1) into one word, flag i -> bit i. */
@@ -177,7 +178,7 @@ int hp_binarize(const hp_frame *f, const hp_binarize_params *p, hp_mask *m, int 
     hp_binarize_params def;
     hp_binarize_method method;
     skin_ctx sc;
-    uint8_t flags[64];
+    uint8_t flags[64] = {0}; /* bytes past a short last chunk must be 0 or 1 for pack64 */
     int st, x, y, t = -1, bpp;
 
     if (!f || !m)

@@ -177,8 +177,8 @@ void hp_binarize_params_default(hp_binarize_params *p);
 int hp_binarize(const hp_frame *f, const hp_binarize_params *p, hp_mask *m,
                 int *threshold_out);
 
-/* Luma of the frame as OpenCV's cvtColor(RGB2GRAY) computes it (Q14
- * rounding) for RGB24, the Y bytes for YUYV, the bytes for GREY, written to
+/* Luma of the frame as OpenCV's cvtColor(RGB2GRAY) computes it (Q15
+ * weights 9798, 19235, 3735, rounded) for RGB24, the Y bytes for YUYV, the bytes for GREY, written to
  * out (width * height bytes, row-major, no padding). For tests and tools. */
 int hp_frame_luma(const hp_frame *f, uint8_t *out, size_t out_size);
 

@@ -17,7 +17,7 @@ static int ref_luma(const hp_frame *f, int x, int y)
     switch (f->format) {
     case HP_FORMAT_GREY: return p[x];
     case HP_FORMAT_YUYV: return p[2 * x];
-    default: return (4899 * p[3 * x] + 9617 * p[3 * x + 1] + 1868 * p[3 * x + 2] + 8192) >> 14;
+    default: return (9798 * p[3 * x] + 19235 * p[3 * x + 1] + 3735 * p[3 * x + 2] + 16384) >> 15;
     }
 }
 

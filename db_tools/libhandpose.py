@@ -1,0 +1,260 @@
+"""ctypes binding of libhandpose (build/libhandpose.so), numpy in and out.
+
+The library is found at $HP_LIB, else build/libhandpose.so next to this
+package. Images are numpy arrays: uint8 frames (H x W grey, H x W x 3 RGB,
+H x W x 2 YUYV bytes) and bool masks; 64x64 bitmaps are (64, 64) bool.
+Every call checks the status and raises HandposeError on a negative one.
+"""
+import ctypes as C
+import os
+from pathlib import Path
+
+import numpy as np
+
+HP_OK, HP_NO_HAND = 0, 1
+FORMAT = {"grey": 1, "rgb24": 2, "yuyv": 3}
+BINARIZE = {"auto": 0, "skin": 1, "otsu": 2, "fixed": 3}
+NORM = {"stretch": 0, "square": 1, "fixed": 2}
+
+
+class HandposeError(RuntimeError):
+    def __init__(self, status, what):
+        self.status = status
+        super().__init__(f"{what}: {_lib().hp_strerror(status).decode()} ({status})")
+
+
+class Frame(C.Structure):
+    _fields_ = [("data", C.c_void_p), ("size", C.c_size_t), ("width", C.c_int),
+                ("height", C.c_int), ("stride", C.c_int), ("format", C.c_int)]
+
+
+class Mask(C.Structure):
+    _fields_ = [("words", C.c_void_p), ("width", C.c_int), ("height", C.c_int),
+                ("stride_words", C.c_int)]
+
+
+class Region(C.Structure):
+    _fields_ = [(n, C.c_int) for n in ("x", "y", "width", "height", "area", "first_x", "first_y")]
+
+
+class Rect(C.Structure):
+    _fields_ = [(n, C.c_int) for n in ("x", "y", "width", "height")]
+
+
+class Bitmap64(C.Structure):
+    _fields_ = [("row", C.c_uint64 * 64)]
+
+
+class SkinRange(C.Structure):
+    _fields_ = [(n, C.c_uint8) for n in ("y_min", "y_max", "cb_min", "cb_max", "cr_min", "cr_max")]
+
+
+class BinarizeParams(C.Structure):
+    _fields_ = [("method", C.c_int), ("threshold", C.c_int), ("invert", C.c_int), ("skin", SkinRange)]
+
+
+class Params(C.Structure):
+    _fields_ = [("binarize", BinarizeParams), ("norm", C.c_int), ("fixed_rect", Rect),
+                ("min_area", C.c_int)]
+
+
+class Features(C.Structure):
+    _fields_ = [("silhouette", Bitmap64), ("contour", Bitmap64), ("ridge", Bitmap64),
+                ("ridge_area", C.c_int), ("hlac", C.c_uint8 * 1600), ("hand", Region),
+                ("source", Rect), ("threshold", C.c_int)]
+
+
+_LIB = None
+
+
+def _lib():
+    global _LIB
+    if _LIB is None:
+        path = os.environ.get("HP_LIB") or str(Path(__file__).resolve().parent.parent / "build" / "libhandpose.so")
+        lib = C.CDLL(path)
+        P = C.POINTER
+        sig = {
+            "hp_strerror": (C.c_char_p, [C.c_int]),
+            "hp_frame_init": (C.c_int, [P(Frame), C.c_int, C.c_void_p, C.c_size_t, C.c_int, C.c_int, C.c_int]),
+            "hp_mask_size": (C.c_size_t, [C.c_int, C.c_int]),
+            "hp_binarize_params_default": (None, [P(BinarizeParams)]),
+            "hp_binarize": (C.c_int, [P(Frame), P(BinarizeParams), P(Mask), P(C.c_int)]),
+            "hp_frame_luma": (C.c_int, [P(Frame), C.c_void_p, C.c_size_t]),
+            "hp_otsu_threshold": (C.c_int, [P(C.c_uint32), P(C.c_int)]),
+            "hp_label_workspace_size": (C.c_size_t, [C.c_int, C.c_int]),
+            "hp_label_largest": (C.c_int, [P(Mask), P(Mask), C.c_void_p, C.c_size_t, P(Region), P(C.c_int)]),
+            "hp_downscale": (C.c_int, [P(Mask), P(Rect), P(Bitmap64)]),
+            "hp_contour": (C.c_int, [P(Bitmap64), P(Bitmap64)]),
+            "hp_hlac": (C.c_int, [P(Bitmap64), C.c_void_p]),
+            "hp_thin": (C.c_int, [P(Bitmap64), P(Bitmap64), P(C.c_int), P(C.c_int)]),
+            "hp_params_default": (None, [P(Params)]),
+            "hp_features_workspace_size": (C.c_size_t, [C.c_int, C.c_int]),
+            "hp_features_extract": (C.c_int, [P(Frame), P(Params), C.c_void_p, C.c_size_t, P(Features)]),
+        }
+        for name, (res, args) in sig.items():
+            fn = getattr(lib, name)
+            fn.restype, fn.argtypes = res, args
+        _LIB = lib
+    return _LIB
+
+
+def _check(status, what):
+    if status < 0:
+        raise HandposeError(status, what)
+    return status
+
+
+# ---- conversions -------------------------------------------------------------
+
+def pack_mask(mask):
+    """bool (H, W) -> (uint64 words (H, ceil(W/64)), Mask view on them)."""
+    mask = np.asarray(mask, dtype=bool)
+    h, w = mask.shape
+    nw = (w + 63) // 64
+    padded = np.zeros((h, nw * 64), dtype=bool)
+    padded[:, :w] = mask
+    words = np.packbits(padded, axis=1, bitorder="little").view("<u8").astype(np.uint64)
+    words = np.ascontiguousarray(words)
+    return words, Mask(words.ctypes.data, w, h, nw)
+
+
+def unpack_mask(words, width):
+    bits = np.unpackbits(np.ascontiguousarray(words).view(np.uint8), axis=1, bitorder="little")
+    return bits[:, :width].astype(bool)
+
+
+def to_bitmap(img):
+    img = np.asarray(img, dtype=bool)
+    assert img.shape == (64, 64)
+    b = Bitmap64()
+    words = np.packbits(img, axis=1, bitorder="little").view("<u8").ravel()
+    for y in range(64):
+        b.row[y] = int(words[y])
+    return b
+
+
+def from_bitmap(b):
+    words = np.array(list(b.row), dtype="<u8").reshape(64, 1)
+    return unpack_mask(words, 64)
+
+
+def make_frame(pixels, fmt=None):
+    """A Frame view on a uint8 array; keep the array alive while it is used."""
+    pixels = np.ascontiguousarray(pixels, dtype=np.uint8)
+    if fmt is None:
+        fmt = "grey" if pixels.ndim == 2 else "rgb24" if pixels.shape[2] == 3 else "yuyv"
+    h, w = pixels.shape[:2]
+    bpp = {"grey": 1, "rgb24": 3, "yuyv": 2}[fmt]
+    f = Frame()
+    _check(_lib().hp_frame_init(C.byref(f), FORMAT[fmt], pixels.ctypes.data, pixels.nbytes, w, h, w * bpp),
+           "hp_frame_init")
+    return f, pixels
+
+
+# ---- stages --------------------------------------------------------------------
+
+def binarize_params(method="auto", threshold=128, invert=False, skin=None):
+    p = BinarizeParams()
+    _lib().hp_binarize_params_default(C.byref(p))
+    p.method = BINARIZE[method]
+    p.threshold = threshold
+    p.invert = int(bool(invert))
+    if skin:
+        for k, v in skin.items():
+            setattr(p.skin, k, v)
+    return p
+
+
+def binarize(pixels, fmt=None, **kw):
+    f, keep = make_frame(pixels, fmt)
+    words = np.zeros((f.height, (f.width + 63) // 64), dtype=np.uint64)
+    m = Mask(words.ctypes.data, f.width, f.height, words.shape[1])
+    t = C.c_int()
+    p = binarize_params(**kw)
+    _check(_lib().hp_binarize(C.byref(f), C.byref(p), C.byref(m), C.byref(t)), "hp_binarize")
+    del keep
+    return unpack_mask(words, f.width), t.value
+
+
+def luma(pixels, fmt=None):
+    f, keep = make_frame(pixels, fmt)
+    out = np.zeros((f.height, f.width), dtype=np.uint8)
+    _check(_lib().hp_frame_luma(C.byref(f), out.ctypes.data, out.nbytes), "hp_frame_luma")
+    del keep
+    return out
+
+
+def otsu_threshold(hist):
+    h = (C.c_uint32 * 256)(*[int(v) for v in hist])
+    t = C.c_int()
+    _check(_lib().hp_otsu_threshold(h, C.byref(t)), "hp_otsu_threshold")
+    return t.value
+
+
+def label_largest(mask):
+    words, m = pack_mask(mask)
+    out = np.zeros_like(words)
+    mo = Mask(out.ctypes.data, m.width, m.height, m.stride_words)
+    n = _lib().hp_label_workspace_size(m.width, m.height)
+    ws = np.zeros(n // 8 + 1, dtype=np.uint64)
+    r, count = Region(), C.c_int()
+    _check(_lib().hp_label_largest(C.byref(m), C.byref(mo), ws.ctypes.data, ws.nbytes, C.byref(r),
+                                   C.byref(count)), "hp_label_largest")
+    region = {k: getattr(r, k) for k, _ in Region._fields_}
+    return unpack_mask(out, m.width), region, count.value
+
+
+def downscale(mask, rect):
+    words, m = pack_mask(mask)
+    out = Bitmap64()
+    _check(_lib().hp_downscale(C.byref(m), C.byref(Rect(*rect)), C.byref(out)), "hp_downscale")
+    return from_bitmap(out)
+
+
+def contour(img):
+    out = Bitmap64()
+    _check(_lib().hp_contour(C.byref(to_bitmap(img)), C.byref(out)), "hp_contour")
+    return from_bitmap(out)
+
+
+def hlac(img):
+    out = np.zeros(1600, dtype=np.uint8)
+    _check(_lib().hp_hlac(C.byref(to_bitmap(img)), out.ctypes.data), "hp_hlac")
+    return out
+
+
+def thin(img):
+    out, area, passes = Bitmap64(), C.c_int(), C.c_int()
+    _check(_lib().hp_thin(C.byref(to_bitmap(img)), C.byref(out), C.byref(area), C.byref(passes)), "hp_thin")
+    return from_bitmap(out), area.value, passes.value
+
+
+def params(norm="fixed", fixed_rect=(0, 0, 0, 0), min_area=None, **binarize_kw):
+    p = Params()
+    _lib().hp_params_default(C.byref(p))
+    p.binarize = binarize_params(**binarize_kw)
+    p.norm = NORM[norm]
+    p.fixed_rect = Rect(*fixed_rect)
+    if min_area is not None:
+        p.min_area = min_area
+    return p
+
+
+class Extractor:
+    """Feature extraction with a workspace reused across frames of one size."""
+
+    def __init__(self, width, height, **params_kw):
+        self.width, self.height = width, height
+        n = _lib().hp_features_workspace_size(width, height)
+        if n == 0:
+            raise HandposeError(-2, "hp_features_workspace_size")
+        self._ws = np.zeros(n // 8 + 1, dtype=np.uint64)
+        self.params = params(**params_kw)
+
+    def __call__(self, pixels, fmt=None):
+        f, keep = make_frame(pixels, fmt)
+        out = Features()
+        st = _check(_lib().hp_features_extract(C.byref(f), C.byref(self.params), self._ws.ctypes.data,
+                                               self._ws.nbytes, C.byref(out)), "hp_features_extract")
+        del keep
+        return st, out
