@@ -31,7 +31,7 @@ static inline uint8_t luma_rgb(const uint8_t *p)
 }
 
 /* Pack 64 flags (each 0 or 1) into one word, flag i -> bit i. */
-static uint64_t pack64(const uint8_t *flags, int n)
+static inline uint64_t pack64(const uint8_t *flags, int n)
 {
     uint64_t w = 0;
     int i;
@@ -51,63 +51,75 @@ static uint64_t pack64(const uint8_t *flags, int n)
     return w;
 }
 
-/* Skin bounds on the Q16 numerators: value in [lo, hi] <=> (uint32)(num - L)
- * <= R, where num is the unrounded, unoffset Q16 sum. */
-typedef struct { int32_t l; uint32_t r; } q16_range;
+/* Skin test on RGB in 16-bit lanes (8 pixels per 128-bit vector): BT.601
+ * full-range chroma in Q8, luma in Q7, each numerator within int16:
+ *     Cb = ((-43 R -  85 G + 128 B) + 128 >> 8) + 128
+ *     Cr = ((128 R - 107 G -  21 B) + 128 >> 8) + 128
+ *     Y  = (( 38 R +  75 G +  15 B) +  64 >> 7)
+ * A range lo..hi on the rounded value is a range lmin..lmax on the
+ * numerator, so no shift or offset is needed per pixel. */
+typedef struct { int16_t lo, hi; } num_range;
 
-static q16_range range_q16(int lo, int hi, int offset)
+/* value = floor((num + half) / 2^shift) + offset in [lo, hi], values
+ * clamped to 0..255 first (so 0 and 255 are open ends). */
+static num_range range_num(int lo, int hi, int shift, int offset)
 {
-    q16_range q;
-    int64_t l = (int64_t)(lo - offset) * 65536 - 32768;
-    int64_t h = hi >= 255 ? INT32_MAX / 2 : (int64_t)(hi - offset + 1) * 65536 - 32768 - 1;
-    if (lo <= 0)
-        l = INT32_MIN / 2;
-    q.l = (int32_t)l;
-    q.r = h >= l ? (uint32_t)(h - l) : 0u;
-    if (h < l) { q.l = INT32_MAX / 2; q.r = 0; } /* empty range: nothing matches */
-    return q;
-}
-
-static inline int in_q16(int32_t num, q16_range q)
-{
-    return (uint32_t)(num - q.l) <= q.r;
-}
-
-static inline int in_u8(int v, int lo, int hi)
-{
-    return v >= lo && v <= hi;
+    num_range r;
+    long half = 1L << (shift - 1), one = 1L << shift;
+    long l = (long)(lo - offset) * one - half;
+    long h = (long)(hi - offset + 1) * one - half - 1;
+    r.lo = (int16_t)(lo <= 0 || l < INT16_MIN ? INT16_MIN : l);
+    r.hi = (int16_t)(hi >= 255 || h > INT16_MAX ? INT16_MAX : h);
+    return r;
 }
 
 typedef struct {
-    q16_range y, cb, cr;
+    num_range y, cb, cr;
     hp_skin_range s;
 } skin_ctx;
 
-static void skin_rgb_chunk(const uint8_t *p, int n, const skin_ctx *c, uint8_t *flags)
+static inline void skin_rgb_chunk(const uint8_t *p, int n, const skin_ctx *c, uint8_t *flags)
 {
+    /* Planar copies first: x86-64's baseline SIMD cannot load every third
+     * byte, but vectorises the arithmetic on planes (NEON does both). */
+    uint8_t pr[64], pg[64], pb[64];
     int i;
+    const int16_t ylo = c->y.lo, yhi = c->y.hi, blo = c->cb.lo, bhi = c->cb.hi;
+    const int16_t rlo = c->cr.lo, rhi = c->cr.hi;
     for (i = 0; i < n; i++) {
-        int32_t r = p[3 * i], g = p[3 * i + 1], b = p[3 * i + 2];
-        int32_t y = 19595 * r + 38470 * g + 7471 * b;
-        int32_t cb = -11058 * r - 21710 * g + 32768 * b;
-        int32_t cr = 32768 * r - 27439 * g - 5329 * b;
-        flags[i] = (uint8_t)(in_q16(y, c->y) & in_q16(cb, c->cb) & in_q16(cr, c->cr));
+        pr[i] = p[3 * i];
+        pg[i] = p[3 * i + 1];
+        pb[i] = p[3 * i + 2];
+    }
+    for (i = 0; i < n; i++) {
+        int16_t r = pr[i], g = pg[i], b = pb[i];
+        int16_t y = (int16_t)(38 * r + 75 * g + 15 * b);
+        int16_t cb = (int16_t)(-43 * r - 85 * g + 128 * b);
+        int16_t cr = (int16_t)(128 * r - 107 * g - 21 * b);
+        flags[i] = (uint8_t)((y >= ylo) & (y <= yhi) & (cb >= blo) & (cb <= bhi) & (cr >= rlo) & (cr <= rhi));
     }
 }
 
-static void skin_yuyv_chunk(const uint8_t *p, int n, const skin_ctx *c, uint8_t *flags)
+static inline uint8_t in_u8(uint8_t v, uint8_t lo, uint8_t span)
+{
+    return (uint8_t)((uint8_t)(v - lo) <= span);
+}
+
+/* YUYV: Y0 Cb Y1 Cr per pixel pair; n is even. */
+static inline void skin_yuyv_chunk(const uint8_t *p, int n, const skin_ctx *c, uint8_t *flags)
 {
     int i;
-    const hp_skin_range *s = &c->s;
-    for (i = 0; i < n; i++) {
-        const uint8_t *q = p + 4 * (i >> 1);
-        int y = p[2 * i], cb = q[1], cr = q[3];
-        flags[i] = (uint8_t)(in_u8(y, s->y_min, s->y_max) & in_u8(cb, s->cb_min, s->cb_max) &
-                             in_u8(cr, s->cr_min, s->cr_max));
+    const uint8_t ylo = c->s.y_min, ysp = (uint8_t)(c->s.y_max - c->s.y_min);
+    const uint8_t blo = c->s.cb_min, bsp = (uint8_t)(c->s.cb_max - c->s.cb_min);
+    const uint8_t rlo = c->s.cr_min, rsp = (uint8_t)(c->s.cr_max - c->s.cr_min);
+    for (i = 0; i < n / 2; i++) {
+        uint8_t chroma = (uint8_t)(in_u8(p[4 * i + 1], blo, bsp) & in_u8(p[4 * i + 3], rlo, rsp));
+        flags[2 * i] = (uint8_t)(in_u8(p[4 * i], ylo, ysp) & chroma);
+        flags[2 * i + 1] = (uint8_t)(in_u8(p[4 * i + 2], ylo, ysp) & chroma);
     }
 }
 
-static void level_chunk(const uint8_t *p, hp_format fmt, int n, int t, int invert, uint8_t *flags)
+static inline void level_chunk(const uint8_t *p, hp_format fmt, int n, int t, int invert, uint8_t *flags)
 {
     int i;
     uint8_t on = (uint8_t)(invert ? 0 : 1);
@@ -168,6 +180,38 @@ int hp_luma_histogram(const hp_frame *f, uint32_t hist[256])
     return HP_OK;
 }
 
+/* x86-64: one copy of the row loop per instruction set, chosen at load
+ * time (ifunc); AVX2 and SSSE3 shuffle the RGB planes apart far faster than
+ * the SSE2 baseline. Other targets (the aarch64 board: NEON's ld3 already
+ * loads planes) get the one portable build. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__) && \
+    !defined(HP_CONFIG_NO_TARGET_CLONES)
+#define HP_ROW_CLONES __attribute__((target_clones("avx2", "ssse3", "default")))
+#else
+#define HP_ROW_CLONES
+#endif
+
+HP_ROW_CLONES
+static void binarize_row(const uint8_t *row, hp_format fmt, int width, hp_binarize_method method,
+                         const skin_ctx *sc, int t, int invert, uint64_t *out, int stride_words)
+{
+    uint8_t flags[64] = {0}; /* bytes past a short last chunk must be 0 or 1 for pack64 */
+    int bpp = hp_format_bytes_per_pixel(fmt), x, wi;
+    for (x = 0, wi = 0; x < width; x += 64, wi++) {
+        int n = width - x < 64 ? width - x : 64;
+        const uint8_t *p0 = row + (size_t)x * (size_t)bpp;
+        if (method != HP_BINARIZE_SKIN)
+            level_chunk(p0, fmt, n, t, invert, flags);
+        else if (fmt == HP_FORMAT_RGB24)
+            skin_rgb_chunk(p0, n, sc, flags);
+        else
+            skin_yuyv_chunk(p0, n, sc, flags);
+        out[wi] = pack64(flags, n);
+    }
+    for (; wi < stride_words; wi++)
+        out[wi] = 0;
+}
+
 static int skin_range_ok(const hp_skin_range *s)
 {
     return s->y_min <= s->y_max && s->cb_min <= s->cb_max && s->cr_min <= s->cr_max;
@@ -177,9 +221,8 @@ int hp_binarize(const hp_frame *f, const hp_binarize_params *p, hp_mask *m, int 
 {
     hp_binarize_params def;
     hp_binarize_method method;
-    skin_ctx sc;
-    uint8_t flags[64] = {0}; /* bytes past a short last chunk must be 0 or 1 for pack64 */
-    int st, x, y, t = -1, bpp;
+    skin_ctx sc = {{0, 0}, {0, 0}, {0, 0}, {0, 0, 0, 0, 0, 0}};
+    int st, y, t = -1;
 
     if (!f || !m)
         return HP_ERR_NULL;
@@ -204,9 +247,9 @@ int hp_binarize(const hp_frame *f, const hp_binarize_params *p, hp_mask *m, int 
         if (!skin_range_ok(&p->skin))
             return HP_ERR_PARAM;
         sc.s = p->skin;
-        sc.y = range_q16(p->skin.y_min, p->skin.y_max, 0);
-        sc.cb = range_q16(p->skin.cb_min, p->skin.cb_max, 128);
-        sc.cr = range_q16(p->skin.cr_min, p->skin.cr_max, 128);
+        sc.y = range_num(p->skin.y_min, p->skin.y_max, 7, 0);
+        sc.cb = range_num(p->skin.cb_min, p->skin.cb_max, 8, 128);
+        sc.cr = range_num(p->skin.cr_min, p->skin.cr_max, 8, 128);
         break;
     case HP_BINARIZE_OTSU: {
         uint32_t hist[256];
@@ -225,27 +268,9 @@ int hp_binarize(const hp_frame *f, const hp_binarize_params *p, hp_mask *m, int 
         return HP_ERR_PARAM;
     }
 
-    bpp = hp_format_bytes_per_pixel(f->format);
-    for (y = 0; y < f->height; y++) {
-        const uint8_t *row = f->data + (size_t)y * (size_t)f->stride;
-        uint64_t *out = m->words + (size_t)y * (size_t)m->stride_words;
-        int wi;
-        for (x = 0, wi = 0; x < f->width; x += 64, wi++) {
-            int n = f->width - x < 64 ? f->width - x : 64;
-            const uint8_t *p0 = row + (size_t)x * (size_t)bpp;
-            if (method == HP_BINARIZE_SKIN) {
-                if (f->format == HP_FORMAT_RGB24)
-                    skin_rgb_chunk(p0, n, &sc, flags);
-                else
-                    skin_yuyv_chunk(p0, n, &sc, flags);
-            } else {
-                level_chunk(p0, f->format, n, t, p->invert, flags);
-            }
-            out[wi] = pack64(flags, n);
-        }
-        for (; wi < m->stride_words; wi++)
-            out[wi] = 0;
-    }
+    for (y = 0; y < f->height; y++)
+        binarize_row(f->data + (size_t)y * (size_t)f->stride, f->format, f->width, method, &sc, t,
+                     p->invert, m->words + (size_t)y * (size_t)m->stride_words, m->stride_words);
     if (threshold_out)
         *threshold_out = method == HP_BINARIZE_SKIN ? -1 : t;
     return HP_OK;

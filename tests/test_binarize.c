@@ -4,9 +4,9 @@
 
 #include "synth.h"
 
-static int floor_shift16(int32_t v) /* floor(v / 65536) without relying on >> of negatives */
+static int floor_div(int v, int d) /* floor(v / d) without relying on >> of negatives */
 {
-    return v >= 0 ? v / 65536 : -((-v + 65535) / 65536);
+    return v >= 0 ? v / d : -((-v + d - 1) / d);
 }
 
 static int clamp255(int v) { return v < 0 ? 0 : v > 255 ? 255 : v; }
@@ -31,9 +31,10 @@ static int ref_skin(const hp_frame *f, const hp_skin_range *s, int x, int y)
         cr = p[4 * (x / 2) + 3];
     } else {
         int r = p[3 * x], g = p[3 * x + 1], b = p[3 * x + 2];
-        Y = clamp255(floor_shift16(19595 * r + 38470 * g + 7471 * b + 32768));
-        cb = clamp255(floor_shift16(-11058 * r - 21710 * g + 32768 * b + 32768) + 128);
-        cr = clamp255(floor_shift16(32768 * r - 27439 * g - 5329 * b + 32768) + 128);
+        /* BT.601 full range: chroma in Q8, luma in Q7 (docs/binarize.md) */
+        Y = clamp255(floor_div(38 * r + 75 * g + 15 * b + 64, 128));
+        cb = clamp255(floor_div(-43 * r - 85 * g + 128 * b + 128, 256) + 128);
+        cr = clamp255(floor_div(128 * r - 107 * g - 21 * b + 128, 256) + 128);
     }
     return Y >= s->y_min && Y <= s->y_max && cb >= s->cb_min && cb <= s->cb_max && cr >= s->cr_min &&
            cr <= s->cr_max;
