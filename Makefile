@@ -120,7 +120,7 @@ check-cross:
 	else echo "check-cross: aarch64-linux-gnu-gcc not installed (make deps), skipped"; fi
 
 bench: deps all
-	$(PY) bench/bench.py --hp-bench $(BUILD)/hp_bench --lib $(BUILD)/libhandpose.so
+	$(PY) bench/bench.py --hp-bench $(BUILD)/hp_bench --json $(BUILD)/bench.json
 
 demo:
 	@echo "make demo: not yet - the end-to-end demo arrives with hp_sim and the database (issues 4, 5)."

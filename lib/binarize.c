@@ -51,25 +51,55 @@ static inline uint64_t pack64(const uint8_t *flags, int n)
     return w;
 }
 
-/* Skin test on RGB in 16-bit lanes (8 pixels per 128-bit vector): BT.601
- * full-range chroma in Q8, luma in Q7, each numerator within int16:
- *     Cb = ((-43 R -  85 G + 128 B) + 128 >> 8) + 128
- *     Cr = ((128 R - 107 G -  21 B) + 128 >> 8) + 128
- *     Y  = (( 38 R +  75 G +  15 B) +  64 >> 7)
- * A range lo..hi on the rounded value is a range lmin..lmax on the
- * numerator, so no shift or offset is needed per pixel. */
+/* Skin test on RGB in 16-bit lanes (8 or 16 pixels per vector). Chroma is
+ * taken as BT.601 defines it, a scaled difference from luma, so one luma
+ * sum serves all three tests:
+ *     y7 = 38 R + 75 G + 15 B                  (luma in Q7)
+ *     Y  = (y7 + 64) >> 7
+ *     Cb = ((128 B - y7) * 289 + 2^15 >> 16) + 128   (289/512 = 0.5 / (1 - 0.114))
+ *     Cr = ((128 R - y7) * 365 + 2^15 >> 16) + 128   (365/512 = 0.5 / (1 - 0.299))
+ * each clamped to 0..255. Every value is monotonic in its Q7 operand, so a
+ * range lo..hi of the value is a range of the operand, found once per call;
+ * per pixel only the operands are computed and compared. */
 typedef struct { int16_t lo, hi; } num_range;
+typedef struct { int k, shift, offset; } scale_def;
 
-/* value = floor((num + half) / 2^shift) + offset in [lo, hi], values
- * clamped to 0..255 first (so 0 and 255 are open ends). */
-static num_range range_num(int lo, int hi, int shift, int offset)
+static const scale_def Y_DEF = {1, 7, 0}, CB_DEF = {289, 16, 128}, CR_DEF = {365, 16, 128};
+
+static int floor_div(long v, long d) /* d > 0 */
+{
+    return (int)(v >= 0 ? v / d : -((-v + d - 1) / d));
+}
+
+static int scaled_value(scale_def s, int d)
+{
+    int v = floor_div((long)d * s.k + (1L << (s.shift - 1)), 1L << s.shift) + s.offset;
+    return v < 0 ? 0 : v > 255 ? 255 : v;
+}
+
+/* Operands d in [-32640, 32640] with lo <= value(d) <= hi, by bisection on
+ * the monotonic value; an empty range gives lo > hi. */
+static num_range range_of(scale_def s, int lo, int hi)
 {
     num_range r;
-    long half = 1L << (shift - 1), one = 1L << shift;
-    long l = (long)(lo - offset) * one - half;
-    long h = (long)(hi - offset + 1) * one - half - 1;
-    r.lo = (int16_t)(lo <= 0 || l < INT16_MIN ? INT16_MIN : l);
-    r.hi = (int16_t)(hi >= 255 || h > INT16_MAX ? INT16_MAX : h);
+    int a = -32641, b = 32640; /* value(a) < lo unless none is, value(b) >= lo */
+    if (scaled_value(s, b) < lo) {
+        r.lo = 1;
+        r.hi = 0;
+        return r;
+    }
+    while (b - a > 1) {
+        int m = a + (b - a) / 2;
+        if (scaled_value(s, m) >= lo) b = m; else a = m;
+    }
+    r.lo = (int16_t)b;
+    a = -32641; /* last d with value(d) <= hi */
+    b = 32641;
+    while (b - a > 1) {
+        int m = a + (b - a) / 2;
+        if (scaled_value(s, m) <= hi) a = m; else b = m;
+    }
+    r.hi = (int16_t)(a < r.lo ? r.lo - 1 : a);
     return r;
 }
 
@@ -92,11 +122,10 @@ static inline void skin_rgb_chunk(const uint8_t *p, int n, const skin_ctx *c, ui
         pb[i] = p[3 * i + 2];
     }
     for (i = 0; i < n; i++) {
-        int16_t r = pr[i], g = pg[i], b = pb[i];
-        int16_t y = (int16_t)(38 * r + 75 * g + 15 * b);
-        int16_t cb = (int16_t)(-43 * r - 85 * g + 128 * b);
-        int16_t cr = (int16_t)(128 * r - 107 * g - 21 * b);
-        flags[i] = (uint8_t)((y >= ylo) & (y <= yhi) & (cb >= blo) & (cb <= bhi) & (cr >= rlo) & (cr <= rhi));
+        int16_t r = pr[i], b = pb[i];
+        int16_t y = (int16_t)(38 * r + 75 * pg[i] + 15 * b);
+        int16_t db = (int16_t)(128 * b - y), dr = (int16_t)(128 * r - y);
+        flags[i] = (uint8_t)((y >= ylo) & (y <= yhi) & (db >= blo) & (db <= bhi) & (dr >= rlo) & (dr <= rhi));
     }
 }
 
@@ -247,9 +276,9 @@ int hp_binarize(const hp_frame *f, const hp_binarize_params *p, hp_mask *m, int 
         if (!skin_range_ok(&p->skin))
             return HP_ERR_PARAM;
         sc.s = p->skin;
-        sc.y = range_num(p->skin.y_min, p->skin.y_max, 7, 0);
-        sc.cb = range_num(p->skin.cb_min, p->skin.cb_max, 8, 128);
-        sc.cr = range_num(p->skin.cr_min, p->skin.cr_max, 8, 128);
+        sc.y = range_of(Y_DEF, p->skin.y_min, p->skin.y_max);
+        sc.cb = range_of(CB_DEF, p->skin.cb_min, p->skin.cb_max);
+        sc.cr = range_of(CR_DEF, p->skin.cr_min, p->skin.cr_max);
         break;
     case HP_BINARIZE_OTSU: {
         uint32_t hist[256];

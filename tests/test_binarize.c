@@ -31,10 +31,11 @@ static int ref_skin(const hp_frame *f, const hp_skin_range *s, int x, int y)
         cr = p[4 * (x / 2) + 3];
     } else {
         int r = p[3 * x], g = p[3 * x + 1], b = p[3 * x + 2];
-        /* BT.601 full range: chroma in Q8, luma in Q7 (docs/binarize.md) */
-        Y = clamp255(floor_div(38 * r + 75 * g + 15 * b + 64, 128));
-        cb = clamp255(floor_div(-43 * r - 85 * g + 128 * b + 128, 256) + 128);
-        cr = clamp255(floor_div(128 * r - 107 * g - 21 * b + 128, 256) + 128);
+        /* BT.601 full range, chroma as scaled B - Y and R - Y (docs/binarize.md) */
+        int y7 = 38 * r + 75 * g + 15 * b;
+        Y = clamp255(floor_div(y7 + 64, 128));
+        cb = clamp255(floor_div((128 * b - y7) * 289 + 32768, 65536) + 128);
+        cr = clamp255(floor_div((128 * r - y7) * 365 + 32768, 65536) + 128);
     }
     return Y >= s->y_min && Y <= s->y_max && cb >= s->cb_min && cb <= s->cb_max && cr >= s->cr_min &&
            cr <= s->cr_max;
