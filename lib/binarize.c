@@ -1,12 +1,14 @@
 /* binarize.c - frame -> bit-packed mask: skin classifier, Otsu, fixed level.
  *
- * Each row is classified 64 pixels at a time into a byte array of 0/1 (a
+ * Each row is classified CHUNK pixels at a time into a byte array of 0/1 (a
  * loop the compiler vectorises), then packed 8 bytes to 8 bits with one
  * multiply. Integer arithmetic only; see docs/binarize.md for the formulas.
  */
 #include <string.h>
 
 #include "hp_internal.h"
+
+#define CHUNK 256 /* pixels classified per pass: long vector loops, 1 KiB of stack */
 
 void hp_binarize_params_default(hp_binarize_params *p)
 {
@@ -30,25 +32,22 @@ static inline uint8_t luma_rgb(const uint8_t *p)
     return (uint8_t)((9798u * p[0] + 19235u * p[1] + 3735u * p[2] + 16384u) >> 15);
 }
 
-/* Pack 64 flags (each 0 or 1) into one word, flag i -> bit i. */
+/* Pack flags[0..63] (each 0 or 1) into one word, flag i -> bit i, keeping
+ * the first n. All 64 bytes are read: the buffer is CHUNK long and holds
+ * only 0 or 1 (zeroed once, then written with flags). */
 static inline uint64_t pack64(const uint8_t *flags, int n)
 {
     uint64_t w = 0;
     int i;
     for (i = 0; i < 8; i++) {
         uint64_t v;
-        if (n <= 8 * i)
-            break;
         memcpy(&v, flags + 8 * i, 8);
-        /* little-endian load assumed below; fixed up for big-endian */
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
-        v = __builtin_bswap64(v);
+        v = __builtin_bswap64(v); /* the multiply below wants byte 0 lowest */
 #endif
         w |= ((v * 0x0102040810204080ull) >> 56) << (8 * i);
     }
-    if (n < 64)
-        w &= (1ull << n) - 1u;
-    return w;
+    return n < 64 ? w & ((1ull << n) - 1u) : w;
 }
 
 /* Skin test on RGB in 16-bit lanes (8 or 16 pixels per vector). Chroma is
@@ -61,7 +60,7 @@ static inline uint64_t pack64(const uint8_t *flags, int n)
  * each clamped to 0..255. Every value is monotonic in its Q7 operand, so a
  * range lo..hi of the value is a range of the operand, found once per call;
  * per pixel only the operands are computed and compared. */
-typedef struct { int16_t lo, hi; } num_range;
+typedef struct { int16_t lo; uint16_t span; } num_range; /* empty: lo = INT16_MAX, span 0 */
 typedef struct { int k, shift, offset; } scale_def;
 
 static const scale_def Y_DEF = {1, 7, 0}, CB_DEF = {289, 16, 128}, CR_DEF = {365, 16, 128};
@@ -82,24 +81,26 @@ static int scaled_value(scale_def s, int d)
 static num_range range_of(scale_def s, int lo, int hi)
 {
     num_range r;
-    int a = -32641, b = 32640; /* value(a) < lo unless none is, value(b) >= lo */
-    if (scaled_value(s, b) < lo) {
-        r.lo = 1;
-        r.hi = 0;
+    int a = -32641, b = 32640, first; /* value(a) < lo unless none is, value(b) >= lo */
+    r.lo = INT16_MAX; /* nothing matches: operands never reach 32767 */
+    r.span = 0;
+    if (scaled_value(s, b) < lo)
         return r;
-    }
     while (b - a > 1) {
         int m = a + (b - a) / 2;
         if (scaled_value(s, m) >= lo) b = m; else a = m;
     }
-    r.lo = (int16_t)b;
+    first = b;
     a = -32641; /* last d with value(d) <= hi */
     b = 32641;
     while (b - a > 1) {
         int m = a + (b - a) / 2;
         if (scaled_value(s, m) <= hi) a = m; else b = m;
     }
-    r.hi = (int16_t)(a < r.lo ? r.lo - 1 : a);
+    if (a < first)
+        return r;
+    r.lo = (int16_t)first;
+    r.span = (uint16_t)(a - first);
     return r;
 }
 
@@ -112,10 +113,11 @@ static inline void skin_rgb_chunk(const uint8_t *p, int n, const skin_ctx *c, ui
 {
     /* Planar copies first: x86-64's baseline SIMD cannot load every third
      * byte, but vectorises the arithmetic on planes (NEON does both). */
-    uint8_t pr[64], pg[64], pb[64];
+    uint8_t pr[CHUNK], pg[CHUNK], pb[CHUNK];
     int i;
-    const int16_t ylo = c->y.lo, yhi = c->y.hi, blo = c->cb.lo, bhi = c->cb.hi;
-    const int16_t rlo = c->cr.lo, rhi = c->cr.hi;
+    /* lo <= v <= hi as one unsigned compare: (uint16)(v - lo) <= hi - lo */
+    const int16_t ylo = c->y.lo, blo = c->cb.lo, rlo = c->cr.lo;
+    const uint16_t ysp = c->y.span, bsp = c->cb.span, rsp = c->cr.span;
     for (i = 0; i < n; i++) {
         pr[i] = p[3 * i];
         pg[i] = p[3 * i + 1];
@@ -125,7 +127,8 @@ static inline void skin_rgb_chunk(const uint8_t *p, int n, const skin_ctx *c, ui
         int16_t r = pr[i], b = pb[i];
         int16_t y = (int16_t)(38 * r + 75 * pg[i] + 15 * b);
         int16_t db = (int16_t)(128 * b - y), dr = (int16_t)(128 * r - y);
-        flags[i] = (uint8_t)((y >= ylo) & (y <= yhi) & (db >= blo) & (db <= bhi) & (dr >= rlo) & (dr <= rhi));
+        flags[i] = (uint8_t)(((uint16_t)(y - ylo) <= ysp) & ((uint16_t)(db - blo) <= bsp) &
+                             ((uint16_t)(dr - rlo) <= rsp));
     }
 }
 
@@ -224,10 +227,10 @@ HP_ROW_CLONES
 static void binarize_row(const uint8_t *row, hp_format fmt, int width, hp_binarize_method method,
                          const skin_ctx *sc, int t, int invert, uint64_t *out, int stride_words)
 {
-    uint8_t flags[64] = {0}; /* bytes past a short last chunk must be 0 or 1 for pack64 */
-    int bpp = hp_format_bytes_per_pixel(fmt), x, wi;
-    for (x = 0, wi = 0; x < width; x += 64, wi++) {
-        int n = width - x < 64 ? width - x : 64;
+    uint8_t flags[CHUNK] = {0}; /* bytes past a short last chunk must be 0 or 1 for pack64 */
+    int bpp = hp_format_bytes_per_pixel(fmt), x, k, wi = 0;
+    for (x = 0; x < width; x += CHUNK) {
+        int n = width - x < CHUNK ? width - x : CHUNK;
         const uint8_t *p0 = row + (size_t)x * (size_t)bpp;
         if (method != HP_BINARIZE_SKIN)
             level_chunk(p0, fmt, n, t, invert, flags);
@@ -235,7 +238,8 @@ static void binarize_row(const uint8_t *row, hp_format fmt, int width, hp_binari
             skin_rgb_chunk(p0, n, sc, flags);
         else
             skin_yuyv_chunk(p0, n, sc, flags);
-        out[wi] = pack64(flags, n);
+        for (k = 0; k < n; k += 64)
+            out[wi++] = pack64(flags + k, n - k < 64 ? n - k : 64);
     }
     for (; wi < stride_words; wi++)
         out[wi] = 0;
