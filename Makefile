@@ -70,9 +70,14 @@ $(BUILD)/libhandpose.pc: Makefile
 	@$(call pc_lines,$(PREFIX)) > $@
 
 # Test binaries link the static library plus the shared test helpers.
-$(BUILD)/tests/%: tests/%.c tests/test_util.h $(BUILD)/libhandpose.a
+$(BUILD)/tests/%: tests/%.c tests/test_util.h tests/synth.h $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -Itests $< -o $@ $(BUILD)/libhandpose.a -lcmocka $(LDLIBS_M)
+
+# The binarization tests once more on the portable row loop (no per-ISA clones).
+$(BUILD)/tests/portable/test_binarize: tests/test_binarize.c tests/test_util.h tests/synth.h $(LIB_SRC) $(HEADERS) lib/hp_internal.h
+	@mkdir -p $(@D)
+	$(CC) $(ALL_CFLAGS) -DHP_CONFIG_NO_TARGET_CLONES -Itests $< $(LIB_SRC) -o $@ -lcmocka $(LDLIBS_M)
 
 $(BUILD)/hp_bench: bench/hp_bench.c tests/synth.h $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
@@ -105,11 +110,12 @@ $(VENV)/.installed: tests/python/requirements.txt
 # ---- tests ----------------------------------------------------------------
 check: deps
 	$(MAKE) --no-print-directory check-c
+	$(MAKE) --no-print-directory check-c SANITIZE=1
 	$(MAKE) --no-print-directory check-python
 	$(MAKE) --no-print-directory check-cross
 
-check-c: lib $(TEST_BIN)
-	@set -e; for t in $(TEST_BIN); do echo "== $$t"; $$t; done
+check-c: lib $(TEST_BIN) $(BUILD)/tests/portable/test_binarize
+	@set -e; for t in $(TEST_BIN) $(BUILD)/tests/portable/test_binarize; do echo "== $$t"; $$t; done
 
 check-python: lib
 	HP_LIB=$(abspath $(BUILD))/libhandpose.so $(PY) -m pytest -q tests/python
