@@ -70,7 +70,7 @@ $(BUILD)/libhandpose.pc: Makefile
 	@$(call pc_lines,$(PREFIX)) > $@
 
 # Test binaries link the static library plus the shared test helpers.
-$(BUILD)/tests/%: tests/%.c tests/test_util.h tests/synth.h $(BUILD)/libhandpose.a
+$(BUILD)/tests/%: tests/%.c $(wildcard tests/*.h) $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
 	$(CC) $(ALL_CFLAGS) -Itests $< -o $@ $(BUILD)/libhandpose.a -lcmocka $(LDLIBS_M)
 

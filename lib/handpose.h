@@ -80,7 +80,13 @@ enum {
     HP_ERR_ALIGN = -5,       /* a buffer is not suitably aligned */
     HP_ERR_BUFFER = -6,      /* a buffer is smaller than required */
     HP_ERR_FORMAT = -7,      /* unknown pixel format, or method not valid for it */
-    HP_ERR_PARAM = -8        /* a parameter is out of its range */
+    HP_ERR_PARAM = -8,       /* a parameter is out of its range */
+    HP_NO_MATCH = 2,         /* search: every database entry was dropped */
+    HP_ERR_DB_MAGIC = -9,    /* not a libhandpose database */
+    HP_ERR_DB_VERSION = -10, /* database format version not supported */
+    HP_ERR_DB_TRUNCATED = -11, /* database shorter than its header says */
+    HP_ERR_DB_CORRUPT = -12, /* database header or sections inconsistent */
+    HP_ERR_DB_CRC = -13      /* database checksum mismatch */
 };
 
 /* A static, human-readable sentence for a status code (never NULL). */
@@ -310,6 +316,131 @@ size_t hp_features_workspace_size(int width, int height);
  * between calls. */
 int hp_features_extract(const hp_frame *f, const hp_params *p, void *workspace,
                         size_t workspace_size, hp_features *out);
+
+/* ---- CRC-32 (crc32.c) --------------------------------------------------- */
+
+/* IEEE CRC-32 as zlib computes it: crc = hp_crc32(0, data, n) for a whole
+ * buffer, or chained over pieces. */
+uint32_t hp_crc32(uint32_t crc, const void *data, size_t size);
+
+/* ---- the hand database (db.c, docs/db-format.md) ----------------------- */
+
+#define HP_JOINTS 20
+#define HP_DB_VERSION 1
+#define HP_DB_HEADER_SIZE 2048
+#define HP_DB_ALIGN 64                /* every section starts at a multiple */
+#define HP_DB_NAME_LEN 24             /* joint name field, NUL-padded */
+#define HP_DB_TEXT_LEN 1024           /* description field, NUL-padded */
+#define HP_DB_MAX_ENTRIES 16777216u   /* 2^24 */
+
+/* Joint names, in the order of shared/spec/hand-model.md. */
+extern const char *const hp_joint_names[HP_JOINTS];
+
+/* The header, decoded. Search constants are fixed point, the format in
+ * the name: th1 = C * A_in, th2 = C1 * A^2 + C2 * A, E = D + C3 * P1 + C4 * P2. */
+typedef struct hp_db_header {
+    uint32_t version;
+    uint32_t entry_count;
+    uint32_t joint_count;
+    uint32_t norm_mode;          /* hp_norm_mode the features were made with */
+    hp_rect fixed_rect;          /* HP_NORM_FIXED rectangle, zero size = whole frame */
+    uint32_t frame_width, frame_height; /* frames the database was rendered at */
+    uint32_t c_q16;              /* C, default 0.25 = 16384 */
+    uint32_t c1_q24;             /* C1, default 0.002 -> 33554 */
+    uint32_t c2_q24;             /* C2, default 0.03 -> 503316 */
+    uint32_t c3_q8, c4_q8;       /* C3, C4, default 800 -> 204800 */
+    uint8_t build_id[16];
+    char joint_names[HP_JOINTS][HP_DB_NAME_LEN];
+    char description[HP_DB_TEXT_LEN]; /* hand shapes and camera mounts, text */
+    uint32_t data_crc32;         /* of every byte after the header */
+    uint64_t file_size;
+} hp_db_header;
+
+/* A header with the paper's constants, the spec's joint names, HP_NORM_FIXED
+ * over a 720x480 frame and the given entry count. */
+void hp_db_header_default(hp_db_header *h, uint32_t entry_count);
+
+/* A validated database: pointers into the caller's memory (the mapped file
+ * or a const array), which must stay valid and unchanged while it is used.
+ * Sections in structure-of-arrays order, entry i at index i. */
+typedef struct hp_db {
+    hp_db_header header;
+    uint32_t count;
+    const uint16_t *area;        /* ridge pixels, count */
+    const uint16_t *th2;         /* floor(C1 A^2 + C2 A), count */
+    const uint64_t *sil_blocks;  /* bit b: block b of the silhouette has a pixel, count */
+    const uint64_t *ridge_blocks;/* the same for the ridge, count */
+    const uint16_t *block_sums;  /* HLAC sum per block, count x 64 */
+    const uint64_t *silhouettes; /* count x 64 words */
+    const uint64_t *ridges;      /* count x 64 words */
+    const uint8_t *hlac;         /* count x 1600 */
+    const int16_t *joints;       /* count x 20, 0.01 degree */
+} hp_db;
+
+#define HP_DB_TRUSTED 1u  /* skip the CRC and the derived-section checks (a verified flash image) */
+
+/* Validate the database at data (size bytes, 8-byte aligned; 64 is best)
+ * and fill *db. Always checked: magic, version, header CRC and fields,
+ * joint names, every section's offset, size and alignment inside size.
+ * Unless HP_DB_TRUSTED: the data CRC, and that every derived section
+ * (areas, th2, block sums and masks) agrees with the primary data, so an
+ * accepted database always searches exactly. Nothing is read outside
+ * [data, data + size). */
+int hp_db_open(hp_db *db, const void *data, size_t size, unsigned flags);
+
+/* Decode and check only the header (the first HP_DB_HEADER_SIZE bytes). */
+int hp_db_read_header(const void *data, size_t size, hp_db_header *h);
+
+/* Primary data of a database to write. */
+typedef struct hp_db_source {
+    uint32_t count;
+    const hp_bitmap64 *silhouettes;  /* count */
+    const hp_bitmap64 *ridges;       /* count */
+    const uint8_t *hlac;             /* count x 1600, each <= 64 */
+    const int16_t *joints;           /* count x 20, 0.01 degree */
+} hp_db_source;
+
+/* Bytes of a database of count entries (0 if count is too large). */
+size_t hp_db_size(uint32_t count);
+
+/* Write a database (header h with its entry_count = src->count, sections
+ * derived from src) into out, hp_db_size() bytes, and set its CRCs. The
+ * same bytes as db_tools/hpdb.py writes. */
+int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_source *src);
+
+/* ---- search (search.c, docs/search.md) --------------------------------- */
+
+typedef struct hp_match {
+    int32_t index;               /* best entry, -1 if none */
+    uint64_t e_q8;               /* its E in Q8 */
+    uint32_t p1, p2;             /* its P1 and P2 */
+    int32_t runner_up;           /* second best entry, -1 if none */
+    uint64_t runner_up_e_q8;     /* its E: a confidence measure */
+    uint32_t dropped_p1;         /* entries known to fail P1 <= th1 */
+    uint32_t dropped_p2;         /* entries known to fail P2 <= th2 */
+    uint32_t pruned;             /* entries whose lower bound could not beat the runner-up */
+    uint32_t evaluated;          /* entries whose E was computed in full */
+} hp_match;
+
+/* Exact search: the entry minimising E among those with P1 <= th1 and
+ * P2 <= th2 (ties to the lowest index), and the runner-up the same way.
+ * HP_OK, HP_NO_MATCH (all dropped; index -1) or an error. seed (-1 for
+ * none) is an entry evaluated first to start the bounds (the previous
+ * frame's result); the answer does not depend on it. Allocates nothing;
+ * uses under 1 KiB of stack. */
+int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m);
+
+/* The reference: evaluates the rule on every entry, no bounds. Same answer
+ * as hp_search; dropped_p1 + dropped_p2 + evaluated = count. */
+int hp_search_exhaustive(const hp_db *db, const hp_features *q, hp_match *m);
+
+/* Video: keeps the previous result and seeds the next search with it. */
+typedef struct hp_tracker {
+    int32_t last;                /* -1 before the first match */
+} hp_tracker;
+
+void hp_tracker_init(hp_tracker *t);
+int hp_tracker_search(hp_tracker *t, const hp_db *db, const hp_features *q, hp_match *m);
 
 #ifdef __cplusplus
 }

@@ -51,4 +51,33 @@ static inline int hp_dims_in_range(int width, int height)
     return width <= HP_CONFIG_MAX_WIDTH && height <= HP_CONFIG_MAX_HEIGHT;
 }
 
+extern const uint32_t hp_crc32_table[8][256];
+
+/* Little-endian loads and stores, whatever the host. */
+static inline uint16_t hp_le16(const uint8_t *p) { return (uint16_t)(p[0] | p[1] << 8); }
+static inline uint32_t hp_le32(const uint8_t *p)
+{
+    return (uint32_t)p[0] | (uint32_t)p[1] << 8 | (uint32_t)p[2] << 16 | (uint32_t)p[3] << 24;
+}
+static inline uint64_t hp_le64(const uint8_t *p) { return hp_le32(p) | (uint64_t)hp_le32(p + 4) << 32; }
+static inline void hp_put_le32(uint8_t *p, uint32_t v)
+{
+    p[0] = (uint8_t)v; p[1] = (uint8_t)(v >> 8); p[2] = (uint8_t)(v >> 16); p[3] = (uint8_t)(v >> 24);
+}
+static inline void hp_put_le64(uint8_t *p, uint64_t v)
+{
+    hp_put_le32(p, (uint32_t)v);
+    hp_put_le32(p + 4, (uint32_t)(v >> 32));
+}
+
+/* x86-64 Linux with GCC: copies of a hot function per instruction set,
+ * chosen at load time (ifunc). Elsewhere (the aarch64 board: NEON and its
+ * popcount are baseline) one portable build. */
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__) && \
+    !defined(HP_CONFIG_NO_TARGET_CLONES)
+#define HP_TARGET_CLONES __attribute__((target_clones("arch=x86-64-v3", "arch=x86-64-v2", "default")))
+#else
+#define HP_TARGET_CLONES
+#endif
+
 #endif /* HP_INTERNAL_H */

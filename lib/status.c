@@ -14,6 +14,12 @@ const char *hp_strerror(int status)
     case HP_ERR_BUFFER: return "buffer smaller than required";
     case HP_ERR_FORMAT: return "unknown pixel format, or method not valid for it";
     case HP_ERR_PARAM: return "parameter out of range";
+    case HP_NO_MATCH: return "no match: every database entry was dropped by the P1/P2 rules";
+    case HP_ERR_DB_MAGIC: return "not a libhandpose database (bad magic)";
+    case HP_ERR_DB_VERSION: return "database format version not supported";
+    case HP_ERR_DB_TRUNCATED: return "database truncated: shorter than its header says";
+    case HP_ERR_DB_CORRUPT: return "database corrupt: header or sections inconsistent";
+    case HP_ERR_DB_CRC: return "database checksum mismatch";
     default: return "unknown status code";
     }
 }

@@ -1,0 +1,392 @@
+/* db.c - the hand database: header, validation, writing (docs/db-format.md).
+ *
+ * The database is read-only and used in place: hp_db_open() checks a memory
+ * range (a mapped file, a const array in flash) and points into it. Every
+ * offset and size is checked against the range before anything past the
+ * header is touched, so a damaged file is refused, never read out of bounds.
+ */
+#include <string.h>
+
+#include "hp_internal.h"
+
+const char *const hp_joint_names[HP_JOINTS] = {
+    "thumb_cmc_flex", "thumb_cmc_abd", "thumb_mcp_flex", "thumb_ip_flex",
+    "index_mcp_flex", "index_mcp_abd", "index_pip_flex", "index_dip_flex",
+    "middle_mcp_flex", "middle_mcp_abd", "middle_pip_flex", "middle_dip_flex",
+    "ring_mcp_flex", "ring_mcp_abd", "ring_pip_flex", "ring_dip_flex",
+    "little_mcp_flex", "little_mcp_abd", "little_pip_flex", "little_dip_flex"
+};
+
+static const uint8_t MAGIC[8] = {'H', 'P', 'D', 'B', '\r', '\n', 0x1a, '\n'};
+
+/* Header field offsets (format version 1). */
+enum {
+    OFF_MAGIC = 0, OFF_VERSION = 8, OFF_HEADER_SIZE = 12, OFF_HEADER_CRC = 16,
+    OFF_DATA_CRC = 20, OFF_FILE_SIZE = 24, OFF_COUNT = 32, OFF_JOINTS = 36,
+    OFF_FLAGS = 40, OFF_NORM = 44, OFF_RECT = 48, OFF_FRAME_W = 64, OFF_FRAME_H = 68,
+    OFF_SIL = 72, OFF_BLOCKS = 76, OFF_PATTERNS = 80, OFF_LAYOUT = 84,
+    OFF_C = 88, OFF_C1 = 92, OFF_C2 = 96, OFF_C3 = 100, OFF_C4 = 104,
+    OFF_NSECTIONS = 108, OFF_BUILD_ID = 112, OFF_SECTIONS = 128,
+    OFF_NAMES = 384, OFF_TEXT = 864, OFF_END = 1888
+};
+
+enum { SEC_AREA, SEC_TH2, SEC_SIL_BLOCKS, SEC_RIDGE_BLOCKS, SEC_BLOCK_SUMS,
+       SEC_SILHOUETTES, SEC_RIDGES, SEC_HLAC, SEC_JOINTS, NSECTIONS };
+
+#define FEATURE_LAYOUT 1 /* bitmaps row[y] bit x; hlac[(by * 8 + bx) * 25 + k] */
+
+static const uint32_t SEC_ELEM[NSECTIONS] = {
+    2, 2, 8, 8, 2 * 64, 8 * 64, 8 * 64, HP_HLAC_SIZE, 2 * HP_JOINTS
+};
+
+typedef char hp_db_header_fits[(OFF_SECTIONS + 16 * NSECTIONS <= OFF_NAMES &&
+                                OFF_NAMES + HP_JOINTS * HP_DB_NAME_LEN == OFF_TEXT &&
+                                OFF_TEXT + HP_DB_TEXT_LEN == OFF_END &&
+                                OFF_END <= HP_DB_HEADER_SIZE) ? 1 : -1];
+
+static uint64_t align64(uint64_t v) { return (v + HP_DB_ALIGN - 1) & ~(uint64_t)(HP_DB_ALIGN - 1); }
+
+void hp_db_header_default(hp_db_header *h, uint32_t entry_count)
+{
+    int j;
+    if (!h)
+        return;
+    memset(h, 0, sizeof *h);
+    h->version = HP_DB_VERSION;
+    h->entry_count = entry_count;
+    h->joint_count = HP_JOINTS;
+    h->norm_mode = HP_NORM_FIXED;
+    h->frame_width = 720;
+    h->frame_height = 480;
+    h->c_q16 = 16384;    /* 0.25 */
+    h->c1_q24 = 33554;   /* 0.002 */
+    h->c2_q24 = 503316;  /* 0.03 */
+    h->c3_q8 = 204800;   /* 800 */
+    h->c4_q8 = 204800;   /* 800 */
+    for (j = 0; j < HP_JOINTS; j++)
+        strncpy(h->joint_names[j], hp_joint_names[j], HP_DB_NAME_LEN - 1);
+}
+
+/* th2 = floor(C1 A^2 + C2 A), saturated to 16 bits. */
+static uint16_t th2_of(const hp_db_header *h, uint32_t area)
+{
+    uint64_t v = ((uint64_t)h->c1_q24 * area * area + (uint64_t)h->c2_q24 * area) >> 24;
+    return (uint16_t)(v > 65535u ? 65535u : v);
+}
+
+/* Section layout for count entries: offsets and sizes, and the file size. */
+static uint64_t layout(uint32_t count, uint64_t off[NSECTIONS], uint64_t len[NSECTIONS])
+{
+    uint64_t pos = HP_DB_HEADER_SIZE;
+    int s;
+    for (s = 0; s < NSECTIONS; s++) {
+        off[s] = pos;
+        len[s] = (uint64_t)count * SEC_ELEM[s];
+        pos = align64(pos + len[s]);
+    }
+    return pos;
+}
+
+size_t hp_db_size(uint32_t count)
+{
+    uint64_t off[NSECTIONS], len[NSECTIONS], total;
+    if (count > HP_DB_MAX_ENTRIES)
+        return 0;
+    total = layout(count, off, len);
+    return total > (uint64_t)SIZE_MAX ? 0 : (size_t)total;
+}
+
+static int all_zero(const uint8_t *p, size_t n)
+{
+    while (n--)
+        if (*p++)
+            return 0;
+    return 1;
+}
+
+/* A NUL-padded text field: a terminator, and nothing but NULs after it. */
+static int text_field_ok(const uint8_t *p, size_t n)
+{
+    size_t len = 0;
+    while (len < n && p[len])
+        len++;
+    return len < n && all_zero(p + len, n - len);
+}
+
+static uint32_t header_crc(const uint8_t *hdr)
+{
+    static const uint8_t zero[4] = {0, 0, 0, 0};
+    uint32_t c = hp_crc32(0, hdr, OFF_HEADER_CRC);
+    c = hp_crc32(c, zero, 4);
+    return hp_crc32(c, hdr + OFF_HEADER_CRC + 4, HP_DB_HEADER_SIZE - OFF_HEADER_CRC - 4);
+}
+
+int hp_db_read_header(const void *data, size_t size, hp_db_header *h)
+{
+    const uint8_t *p = (const uint8_t *)data;
+    int j;
+
+    if (!p || !h)
+        return HP_ERR_NULL;
+    if (memcmp(p, MAGIC, size < 8 ? size : 8) != 0)
+        return HP_ERR_DB_MAGIC;
+    if (size < 12)
+        return HP_ERR_DB_TRUNCATED;
+    if (hp_le32(p + OFF_VERSION) != HP_DB_VERSION)
+        return HP_ERR_DB_VERSION;
+    if (size < HP_DB_HEADER_SIZE)
+        return HP_ERR_DB_TRUNCATED;
+    if (hp_le32(p + OFF_HEADER_SIZE) != HP_DB_HEADER_SIZE || hp_le32(p + OFF_HEADER_CRC) != header_crc(p))
+        return HP_ERR_DB_CORRUPT;
+
+    memset(h, 0, sizeof *h);
+    h->version = HP_DB_VERSION;
+    h->data_crc32 = hp_le32(p + OFF_DATA_CRC);
+    h->file_size = hp_le64(p + OFF_FILE_SIZE);
+    h->entry_count = hp_le32(p + OFF_COUNT);
+    h->joint_count = hp_le32(p + OFF_JOINTS);
+    h->norm_mode = hp_le32(p + OFF_NORM);
+    h->fixed_rect.x = (int32_t)hp_le32(p + OFF_RECT);
+    h->fixed_rect.y = (int32_t)hp_le32(p + OFF_RECT + 4);
+    h->fixed_rect.width = (int32_t)hp_le32(p + OFF_RECT + 8);
+    h->fixed_rect.height = (int32_t)hp_le32(p + OFF_RECT + 12);
+    h->frame_width = hp_le32(p + OFF_FRAME_W);
+    h->frame_height = hp_le32(p + OFF_FRAME_H);
+    h->c_q16 = hp_le32(p + OFF_C);
+    h->c1_q24 = hp_le32(p + OFF_C1);
+    h->c2_q24 = hp_le32(p + OFF_C2);
+    h->c3_q8 = hp_le32(p + OFF_C3);
+    h->c4_q8 = hp_le32(p + OFF_C4);
+    memcpy(h->build_id, p + OFF_BUILD_ID, 16);
+
+    if (h->entry_count > HP_DB_MAX_ENTRIES || h->joint_count != HP_JOINTS ||
+        hp_le32(p + OFF_FLAGS) != 0 || h->norm_mode > HP_NORM_FIXED ||
+        hp_le32(p + OFF_SIL) != HP_SIL_SIZE || hp_le32(p + OFF_BLOCKS) != HP_HLAC_BLOCKS ||
+        hp_le32(p + OFF_PATTERNS) != HP_HLAC_PATTERNS || hp_le32(p + OFF_LAYOUT) != FEATURE_LAYOUT ||
+        hp_le32(p + OFF_NSECTIONS) != NSECTIONS ||
+        h->fixed_rect.width < 0 || h->fixed_rect.height < 0 ||
+        h->c_q16 > (1u << 24) || h->c1_q24 > (1u << 28) || h->c2_q24 > (1u << 28) ||
+        h->c3_q8 > (1u << 24) || h->c4_q8 > (1u << 24))
+        return HP_ERR_DB_CORRUPT;
+    if (!all_zero(p + OFF_SECTIONS + 16 * NSECTIONS, OFF_NAMES - OFF_SECTIONS - 16 * NSECTIONS) ||
+        !all_zero(p + OFF_END, HP_DB_HEADER_SIZE - OFF_END))
+        return HP_ERR_DB_CORRUPT;
+    for (j = 0; j < HP_JOINTS; j++) {
+        const uint8_t *name = p + OFF_NAMES + j * HP_DB_NAME_LEN;
+        if (!text_field_ok(name, HP_DB_NAME_LEN) || strcmp((const char *)name, hp_joint_names[j]) != 0)
+            return HP_ERR_DB_CORRUPT;
+        memcpy(h->joint_names[j], name, HP_DB_NAME_LEN);
+    }
+    if (!text_field_ok(p + OFF_TEXT, HP_DB_TEXT_LEN))
+        return HP_ERR_DB_CORRUPT;
+    memcpy(h->description, p + OFF_TEXT, HP_DB_TEXT_LEN);
+    return HP_OK;
+}
+
+/* Bit b of the result: block b (8x8 pixels, b = by * 8 + bx) has a pixel. */
+static uint64_t block_mask(const uint64_t *rows)
+{
+    uint64_t m = 0;
+    int by, bx;
+    for (by = 0; by < 8; by++) {
+        uint64_t any = 0;
+        int y;
+        for (y = 0; y < 8; y++)
+            any |= rows[by * 8 + y];
+        for (bx = 0; bx < 8; bx++)
+            if ((any >> (8 * bx)) & 0xffu)
+                m |= 1ull << (by * 8 + bx);
+    }
+    return m;
+}
+
+static uint32_t popcount_rows(const uint64_t *rows)
+{
+    uint32_t n = 0;
+    int y;
+    for (y = 0; y < HP_SIL_SIZE; y++)
+        n += (uint32_t)hp_popcount64(rows[y]);
+    return n;
+}
+
+static uint16_t block_sum(const uint8_t *hlac, int b)
+{
+    uint16_t s = 0;
+    int k;
+    for (k = 0; k < HP_HLAC_PATTERNS; k++)
+        s = (uint16_t)(s + hlac[b * HP_HLAC_PATTERNS + k]);
+    return s;
+}
+
+/* Derived sections against the primary data, entry by entry. */
+static int derived_ok(const hp_db *db)
+{
+    uint32_t i;
+    int b, k;
+    for (i = 0; i < db->count; i++) {
+        const uint64_t *sil = db->silhouettes + (size_t)i * HP_SIL_SIZE;
+        const uint64_t *ridge = db->ridges + (size_t)i * HP_SIL_SIZE;
+        const uint8_t *hl = db->hlac + (size_t)i * HP_HLAC_SIZE;
+        uint32_t area = popcount_rows(ridge);
+        if (db->area[i] != area || db->th2[i] != th2_of(&db->header, area) ||
+            db->sil_blocks[i] != block_mask(sil) || db->ridge_blocks[i] != block_mask(ridge))
+            return 0;
+        for (k = 0; k < HP_HLAC_SIZE; k++)
+            if (hl[k] > 64)
+                return 0;
+        for (b = 0; b < 64; b++)
+            if (db->block_sums[(size_t)i * 64 + (size_t)b] != block_sum(hl, b))
+                return 0;
+    }
+    return 1;
+}
+
+int hp_db_open(hp_db *db, const void *data, size_t size, unsigned flags)
+{
+    const uint8_t *p = (const uint8_t *)data;
+    uint64_t prev_end = HP_DB_HEADER_SIZE, off[NSECTIONS];
+    int st, s;
+
+    if (!db || !p)
+        return HP_ERR_NULL;
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_BIG_ENDIAN__
+    return HP_ERR_FORMAT; /* sections are used in place: little-endian hosts only */
+#endif
+    if (flags & ~HP_DB_TRUSTED)
+        return HP_ERR_PARAM;
+    if ((st = hp_db_read_header(p, size, &db->header)) != HP_OK)
+        return st;
+    if (!HP_ALIGNED8(p))
+        return HP_ERR_ALIGN;
+    if (db->header.file_size > (uint64_t)size)
+        return HP_ERR_DB_TRUNCATED;
+    for (s = 0; s < NSECTIONS; s++) {
+        uint64_t o = hp_le64(p + OFF_SECTIONS + 16 * s), n = hp_le64(p + OFF_SECTIONS + 16 * s + 8);
+        if (o % HP_DB_ALIGN || o < prev_end || n != (uint64_t)db->header.entry_count * SEC_ELEM[s] ||
+            o > db->header.file_size || n > db->header.file_size - o)
+            return HP_ERR_DB_CORRUPT;
+        off[s] = o;
+        prev_end = o + n;
+    }
+    if (!(flags & HP_DB_TRUSTED) &&
+        hp_crc32(0, p + HP_DB_HEADER_SIZE, (size_t)(db->header.file_size - HP_DB_HEADER_SIZE)) !=
+            db->header.data_crc32)
+        return HP_ERR_DB_CRC;
+
+    db->count = db->header.entry_count;
+    db->area = (const uint16_t *)(const void *)(p + off[SEC_AREA]);
+    db->th2 = (const uint16_t *)(const void *)(p + off[SEC_TH2]);
+    db->sil_blocks = (const uint64_t *)(const void *)(p + off[SEC_SIL_BLOCKS]);
+    db->ridge_blocks = (const uint64_t *)(const void *)(p + off[SEC_RIDGE_BLOCKS]);
+    db->block_sums = (const uint16_t *)(const void *)(p + off[SEC_BLOCK_SUMS]);
+    db->silhouettes = (const uint64_t *)(const void *)(p + off[SEC_SILHOUETTES]);
+    db->ridges = (const uint64_t *)(const void *)(p + off[SEC_RIDGES]);
+    db->hlac = p + off[SEC_HLAC];
+    db->joints = (const int16_t *)(const void *)(p + off[SEC_JOINTS]);
+    if (!(flags & HP_DB_TRUSTED) && !derived_ok(db))
+        return HP_ERR_DB_CORRUPT;
+    return HP_OK;
+}
+
+static void put_text(uint8_t *dst, const char *src, size_t n)
+{
+    size_t len = 0;
+    while (len < n - 1 && src[len])
+        len++;
+    memcpy(dst, src, len); /* the rest stays zero */
+}
+
+int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_source *src)
+{
+    uint8_t *p = (uint8_t *)out;
+    uint64_t off[NSECTIONS], len[NSECTIONS], total;
+    uint32_t i, n;
+    size_t k;
+    int s, b, j;
+
+    if (!p || !h || !src)
+        return HP_ERR_NULL;
+    n = src->count;
+    if (n > HP_DB_MAX_ENTRIES)
+        return HP_ERR_PARAM;
+    if (n && (!src->silhouettes || !src->ridges || !src->hlac || !src->joints))
+        return HP_ERR_NULL;
+    if (h->norm_mode > HP_NORM_FIXED || h->fixed_rect.width < 0 || h->fixed_rect.height < 0 ||
+        h->c_q16 > (1u << 24) || h->c1_q24 > (1u << 28) || h->c2_q24 > (1u << 28) ||
+        h->c3_q8 > (1u << 24) || h->c4_q8 > (1u << 24))
+        return HP_ERR_PARAM;
+    for (k = 0; k < (size_t)n * HP_HLAC_SIZE; k++)
+        if (src->hlac[k] > 64)
+            return HP_ERR_PARAM;
+    total = layout(n, off, len);
+    if (total > (uint64_t)size)
+        return HP_ERR_BUFFER;
+    if (!HP_ALIGNED8(p))
+        return HP_ERR_ALIGN;
+    memset(p, 0, (size_t)total);
+
+    memcpy(p + OFF_MAGIC, MAGIC, 8);
+    hp_put_le32(p + OFF_VERSION, HP_DB_VERSION);
+    hp_put_le32(p + OFF_HEADER_SIZE, HP_DB_HEADER_SIZE);
+    hp_put_le64(p + OFF_FILE_SIZE, total);
+    hp_put_le32(p + OFF_COUNT, n);
+    hp_put_le32(p + OFF_JOINTS, HP_JOINTS);
+    hp_put_le32(p + OFF_NORM, h->norm_mode);
+    hp_put_le32(p + OFF_RECT, (uint32_t)h->fixed_rect.x);
+    hp_put_le32(p + OFF_RECT + 4, (uint32_t)h->fixed_rect.y);
+    hp_put_le32(p + OFF_RECT + 8, (uint32_t)h->fixed_rect.width);
+    hp_put_le32(p + OFF_RECT + 12, (uint32_t)h->fixed_rect.height);
+    hp_put_le32(p + OFF_FRAME_W, h->frame_width);
+    hp_put_le32(p + OFF_FRAME_H, h->frame_height);
+    hp_put_le32(p + OFF_SIL, HP_SIL_SIZE);
+    hp_put_le32(p + OFF_BLOCKS, HP_HLAC_BLOCKS);
+    hp_put_le32(p + OFF_PATTERNS, HP_HLAC_PATTERNS);
+    hp_put_le32(p + OFF_LAYOUT, FEATURE_LAYOUT);
+    hp_put_le32(p + OFF_C, h->c_q16);
+    hp_put_le32(p + OFF_C1, h->c1_q24);
+    hp_put_le32(p + OFF_C2, h->c2_q24);
+    hp_put_le32(p + OFF_C3, h->c3_q8);
+    hp_put_le32(p + OFF_C4, h->c4_q8);
+    hp_put_le32(p + OFF_NSECTIONS, NSECTIONS);
+    memcpy(p + OFF_BUILD_ID, h->build_id, 16);
+    for (s = 0; s < NSECTIONS; s++) {
+        hp_put_le64(p + OFF_SECTIONS + 16 * s, off[s]);
+        hp_put_le64(p + OFF_SECTIONS + 16 * s + 8, len[s]);
+    }
+    for (j = 0; j < HP_JOINTS; j++)
+        put_text(p + OFF_NAMES + j * HP_DB_NAME_LEN, hp_joint_names[j], HP_DB_NAME_LEN);
+    put_text(p + OFF_TEXT, h->description, HP_DB_TEXT_LEN);
+
+    for (i = 0; i < n; i++) {
+        const uint64_t *sil = src->silhouettes[i].row, *ridge = src->ridges[i].row;
+        const uint8_t *hl = src->hlac + (size_t)i * HP_HLAC_SIZE;
+        uint32_t area = popcount_rows(ridge);
+        uint8_t *q;
+        int y;
+        p[off[SEC_AREA] + 2 * i] = (uint8_t)area;
+        p[off[SEC_AREA] + 2 * i + 1] = (uint8_t)(area >> 8);
+        p[off[SEC_TH2] + 2 * i] = (uint8_t)th2_of(h, area);
+        p[off[SEC_TH2] + 2 * i + 1] = (uint8_t)(th2_of(h, area) >> 8);
+        hp_put_le64(p + off[SEC_SIL_BLOCKS] + 8 * (uint64_t)i, block_mask(sil));
+        hp_put_le64(p + off[SEC_RIDGE_BLOCKS] + 8 * (uint64_t)i, block_mask(ridge));
+        q = p + off[SEC_BLOCK_SUMS] + 128 * (uint64_t)i;
+        for (b = 0; b < 64; b++) {
+            uint16_t bs = block_sum(hl, b);
+            q[2 * b] = (uint8_t)bs;
+            q[2 * b + 1] = (uint8_t)(bs >> 8);
+        }
+        for (y = 0; y < HP_SIL_SIZE; y++) {
+            hp_put_le64(p + off[SEC_SILHOUETTES] + 512 * (uint64_t)i + 8 * (uint64_t)y, sil[y]);
+            hp_put_le64(p + off[SEC_RIDGES] + 512 * (uint64_t)i + 8 * (uint64_t)y, ridge[y]);
+        }
+        memcpy(p + off[SEC_HLAC] + (uint64_t)HP_HLAC_SIZE * i, hl, HP_HLAC_SIZE);
+        for (j = 0; j < HP_JOINTS; j++) {
+            uint16_t v = (uint16_t)src->joints[(size_t)i * HP_JOINTS + (size_t)j];
+            p[off[SEC_JOINTS] + 40 * (uint64_t)i + 2 * (uint64_t)j] = (uint8_t)v;
+            p[off[SEC_JOINTS] + 40 * (uint64_t)i + 2 * (uint64_t)j + 1] = (uint8_t)(v >> 8);
+        }
+    }
+    hp_put_le32(p + OFF_DATA_CRC, hp_crc32(0, p + HP_DB_HEADER_SIZE, (size_t)(total - HP_DB_HEADER_SIZE)));
+    hp_put_le32(p + OFF_HEADER_CRC, header_crc(p));
+    return HP_OK;
+}

@@ -1,0 +1,263 @@
+/* test_db.c - database format: write, open, header, and refusal of
+ * damaged files (truncations, bit flips, edited fields) without ever
+ * reading out of bounds. */
+#include "db_util.h"
+
+#include "search_check.h"
+
+static void crc32_is_zlibs(void **state)
+{
+    (void)state;
+    assert_int_equal(hp_crc32(0, "123456789", 9), 0xcbf43926u); /* the standard check value */
+    assert_int_equal(hp_crc32(0, "", 0), 0);
+    assert_int_equal(hp_crc32(hp_crc32(0, "1234", 4), "56789", 5), 0xcbf43926u);
+}
+
+static void write_then_open_round_trips(void **state)
+{
+    tdb t = tdb_make(37, 3, 0);
+    hp_db_header h;
+    uint32_t i;
+    int j, y;
+    (void)state;
+    assert_int_equal(t.db.count, 37);
+    assert_int_equal(t.db.header.entry_count, 37);
+    assert_int_equal(t.db.header.c_q16, 16384);
+    assert_int_equal(t.db.header.c3_q8, 204800);
+    assert_int_equal(t.db.header.norm_mode, HP_NORM_FIXED);
+    assert_string_equal(t.db.header.description, "test: random hand-like silhouettes");
+    assert_int_equal(t.db.header.file_size, t.size);
+    for (j = 0; j < HP_JOINTS; j++)
+        assert_string_equal(t.db.header.joint_names[j], hp_joint_names[j]);
+    for (i = 0; i < t.n; i++) {
+        uint32_t area = 0;
+        for (y = 0; y < 64; y++) {
+            assert_int_equal(t.db.silhouettes[i * 64 + y], t.sil[i].row[y]);
+            assert_int_equal(t.db.ridges[i * 64 + y], t.ridge[i].row[y]);
+            area += (uint32_t)__builtin_popcountll(t.ridge[i].row[y]);
+        }
+        assert_int_equal(t.db.area[i], area);
+        /* th2 = floor(0.002 A^2 + 0.03 A) in the header's Q24 */
+        assert_int_equal(t.db.th2[i], (uint16_t)(((uint64_t)33554 * area * area + 503316ull * area) >> 24));
+        assert_memory_equal(t.db.hlac + i * HP_HLAC_SIZE, t.hlac + i * HP_HLAC_SIZE, HP_HLAC_SIZE);
+        assert_memory_equal(t.db.joints + i * HP_JOINTS, t.joints + i * HP_JOINTS, HP_JOINTS * 2);
+    }
+    assert_true(((uintptr_t)t.db.hlac - (uintptr_t)t.buf) % HP_DB_ALIGN == 0);
+    assert_true(((uintptr_t)t.db.joints - (uintptr_t)t.buf) % HP_DB_ALIGN == 0);
+    assert_int_equal(hp_db_read_header(t.buf, HP_DB_HEADER_SIZE, &h), HP_OK);
+    assert_int_equal(h.entry_count, 37);
+    assert_int_equal(hp_db_open(&t.db, t.buf, t.size, HP_DB_TRUSTED), HP_OK);
+    tdb_free(&t);
+}
+
+static void empty_database_opens(void **state)
+{
+    tdb t = tdb_make(0, 1, 0);
+    hp_features q;
+    hp_match m;
+    (void)state;
+    assert_int_equal(t.db.count, 0);
+    assert_int_equal(t.size, HP_DB_HEADER_SIZE);
+    memset(&q, 0, sizeof q);
+    assert_int_equal(hp_search(&t.db, &q, -1, &m), HP_NO_MATCH);
+    assert_int_equal(m.index, -1);
+    tdb_free(&t);
+}
+
+static void bad_arguments_and_headers(void **state)
+{
+    tdb t = tdb_make(4, 9, 0);
+    hp_db db;
+    hp_db_header h;
+    uint8_t *copy = (uint8_t *)tu_alloc(t.size + 8);
+    (void)state;
+    assert_int_equal(hp_db_open(NULL, t.buf, t.size, 0), HP_ERR_NULL);
+    assert_int_equal(hp_db_open(&db, NULL, t.size, 0), HP_ERR_NULL);
+    assert_int_equal(hp_db_open(&db, t.buf, t.size, 0x80), HP_ERR_PARAM);
+    assert_int_equal(hp_db_read_header(NULL, 10, &h), HP_ERR_NULL);
+    memcpy(copy + 1, t.buf, t.size); /* misaligned */
+    assert_int_equal(hp_db_open(&db, copy + 1, t.size, 0), HP_ERR_ALIGN);
+    memcpy(copy, t.buf, t.size);
+    copy[0] = 'X';
+    assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_MAGIC);
+    memcpy(copy, t.buf, t.size);
+    copy[8] = 2; /* version 2 */
+    assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_VERSION);
+    memcpy(copy, t.buf, t.size);
+    assert_int_equal(hp_db_open(&db, copy, t.size - 1, 0), HP_ERR_DB_TRUNCATED);
+    assert_int_equal(hp_db_open(&db, copy, 100, 0), HP_ERR_DB_TRUNCATED);
+    assert_int_equal(hp_db_open(&db, copy, 5, 0), HP_ERR_DB_TRUNCATED);
+    copy[HP_DB_HEADER_SIZE + 3] ^= 0x10; /* a data byte */
+    assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_CRC);
+    assert_int_equal(hp_db_open(&db, copy, t.size, HP_DB_TRUSTED), HP_OK); /* trusted: not checked */
+    memcpy(copy, t.buf, t.size);
+    copy[900] ^= 1; /* the description: header CRC */
+    assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_CORRUPT);
+    assert_int_equal(hp_db_size(HP_DB_MAX_ENTRIES + 1), 0);
+    free(copy);
+    tdb_free(&t);
+}
+
+static void writer_refuses_bad_input(void **state)
+{
+    tdb t = tdb_make(3, 5, 0);
+    hp_db_header h;
+    hp_db_source src;
+    uint8_t *out = (uint8_t *)tu_alloc(t.size + 8);
+    (void)state;
+    hp_db_header_default(&h, 3);
+    src.count = 3;
+    src.silhouettes = t.sil;
+    src.ridges = t.ridge;
+    src.hlac = t.hlac;
+    src.joints = t.joints;
+    assert_int_equal(hp_db_write(out, t.size, &h, &src), HP_OK);
+    assert_int_equal(hp_db_write(out, t.size - 1, &h, &src), HP_ERR_BUFFER);
+    assert_int_equal(hp_db_write(out + 4, t.size, &h, &src), HP_ERR_ALIGN);
+    assert_int_equal(hp_db_write(NULL, t.size, &h, &src), HP_ERR_NULL);
+    h.norm_mode = 7;
+    assert_int_equal(hp_db_write(out, t.size, &h, &src), HP_ERR_PARAM);
+    hp_db_header_default(&h, 3);
+    t.hlac[5] = 65;
+    assert_int_equal(hp_db_write(out, t.size, &h, &src), HP_ERR_PARAM);
+    src.hlac = NULL;
+    assert_int_equal(hp_db_write(out, t.size, &h, &src), HP_ERR_NULL);
+    free(out);
+    tdb_free(&t);
+}
+
+/* Rewrite the header CRC after editing a field, so the field checks run. */
+static void fix_header_crc(uint8_t *p)
+{
+    uint32_t c;
+    memset(p + 16, 0, 4);
+    c = hp_crc32(0, p, HP_DB_HEADER_SIZE);
+    p[16] = (uint8_t)c; p[17] = (uint8_t)(c >> 8); p[18] = (uint8_t)(c >> 16); p[19] = (uint8_t)(c >> 24);
+}
+
+static void fix_data_crc(uint8_t *p, size_t size)
+{
+    uint32_t c = hp_crc32(0, p + HP_DB_HEADER_SIZE, size - HP_DB_HEADER_SIZE);
+    p[20] = (uint8_t)c; p[21] = (uint8_t)(c >> 8); p[22] = (uint8_t)(c >> 16); p[23] = (uint8_t)(c >> 24);
+    fix_header_crc(p);
+}
+
+/* An accepted database must search exactly as the reference. */
+static void assert_exact_or_refused(int st, const hp_db *db, const tdb *orig)
+{
+    if (st == HP_OK) {
+        int k;
+        for (k = 0; k < 3; k++) {
+            hp_features q;
+            h64_features(&orig->sil[(uint32_t)k % orig->n], &q);
+            check_search_equal(db, &q, k - 1);
+        }
+    } else {
+        assert_true(st < 0);
+    }
+}
+
+static void every_truncation_is_refused(void **state)
+{
+    tdb t = tdb_make(6, 21, 0);
+    size_t len;
+    hp_db db;
+    (void)state;
+    for (len = 0; len < t.size; len++) {
+        uint8_t *copy = (uint8_t *)tu_alloc(len);
+        int st;
+        memcpy(copy, t.buf, len);
+        st = hp_db_open(&db, copy, len, 0);
+        assert_true(st == HP_ERR_DB_TRUNCATED);
+        st = hp_db_open(&db, copy, len, HP_DB_TRUSTED);
+        assert_true(st == HP_ERR_DB_TRUNCATED);
+        free(copy);
+    }
+    tdb_free(&t);
+}
+
+static void bit_flips_are_refused(void **state)
+{
+    tdb t = tdb_make(6, 22, 0);
+    uint8_t *copy = (uint8_t *)tu_alloc(t.size);
+    hp_db db;
+    int i, refused = 0, trusted_ok = 0;
+    (void)state;
+    tu_seed(77);
+    for (i = 0; i < 4000; i++) {
+        size_t pos = (size_t)tu_rand() % t.size;
+        int st;
+        memcpy(copy, t.buf, t.size);
+        copy[pos] ^= (uint8_t)(1u << (tu_rand() % 8));
+        if (i & 1) /* a second flip */
+            copy[(size_t)tu_rand() % t.size] ^= (uint8_t)(1u << (tu_rand() % 8));
+        st = hp_db_open(&db, copy, t.size, 0);
+        refused += st != HP_OK;
+        assert_exact_or_refused(st, &db, &t);
+        /* trusted: structure still checked, contents not: it must not crash */
+        if (hp_db_open(&db, copy, t.size, HP_DB_TRUSTED) == HP_OK) {
+            hp_features q;
+            hp_match m;
+            h64_features(&t.sil[0], &q);
+            hp_search(&db, &q, -1, &m);
+            trusted_ok++;
+        }
+    }
+    print_message("bit flips: %d of 4000 refused, %d opened as trusted\n", refused, trusted_ok);
+    assert_true(refused >= 3990); /* a double flip may cancel itself */
+    free(copy);
+    tdb_free(&t);
+}
+
+static void edited_fields_with_fixed_crcs(void **state)
+{
+    tdb t = tdb_make(6, 23, 0);
+    uint8_t *copy = (uint8_t *)tu_alloc(t.size);
+    hp_db db;
+    int i, refused = 0;
+    (void)state;
+    tu_seed(78);
+    for (i = 0; i < 4000; i++) {
+        int st;
+        memcpy(copy, t.buf, t.size);
+        if (i % 2 == 0) { /* a header byte, CRC made right again */
+            size_t pos = (size_t)tu_rand() % HP_DB_HEADER_SIZE;
+            if (pos >= 16 && pos < 24)
+                continue;
+            copy[pos] = (uint8_t)tu_rand();
+            fix_header_crc(copy);
+        } else { /* a data byte, both CRCs made right again */
+            size_t pos = HP_DB_HEADER_SIZE + (size_t)tu_rand() % (t.size - HP_DB_HEADER_SIZE);
+            copy[pos] ^= (uint8_t)(1u << (tu_rand() % 8));
+            fix_data_crc(copy, t.size);
+        }
+        st = hp_db_open(&db, copy, t.size, 0);
+        refused += st != HP_OK;
+        assert_exact_or_refused(st, &db, &t);
+        if (hp_db_open(&db, copy, t.size, HP_DB_TRUSTED) == HP_OK) { /* no crash */
+            hp_features q;
+            hp_match m;
+            h64_features(&t.sil[1], &q);
+            hp_search(&db, &q, 0, &m);
+            hp_search_exhaustive(&db, &q, &m);
+        }
+    }
+    print_message("edited fields: %d of about 4000 refused, the rest searched exactly\n", refused);
+    free(copy);
+    tdb_free(&t);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(crc32_is_zlibs),
+        cmocka_unit_test(write_then_open_round_trips),
+        cmocka_unit_test(empty_database_opens),
+        cmocka_unit_test(bad_arguments_and_headers),
+        cmocka_unit_test(writer_refuses_bad_input),
+        cmocka_unit_test(every_truncation_is_refused),
+        cmocka_unit_test(bit_flips_are_refused),
+        cmocka_unit_test(edited_fields_with_fixed_crcs),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
