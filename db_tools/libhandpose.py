@@ -64,6 +64,32 @@ class Features(C.Structure):
                 ("source", Rect), ("threshold", C.c_int)]
 
 
+class DbHeader(C.Structure):
+    _fields_ = [("version", C.c_uint32), ("entry_count", C.c_uint32), ("joint_count", C.c_uint32),
+                ("norm_mode", C.c_uint32), ("fixed_rect", Rect), ("frame_width", C.c_uint32),
+                ("frame_height", C.c_uint32), ("c_q16", C.c_uint32), ("c1_q24", C.c_uint32),
+                ("c2_q24", C.c_uint32), ("c3_q8", C.c_uint32), ("c4_q8", C.c_uint32),
+                ("build_id", C.c_uint8 * 16), ("joint_names", (C.c_char * 24) * 20),
+                ("description", C.c_char * 1024), ("data_crc32", C.c_uint32), ("file_size", C.c_uint64)]
+
+
+class Db(C.Structure):
+    _fields_ = [("header", DbHeader), ("count", C.c_uint32)] + [
+        (n, C.c_void_p) for n in ("area", "th2", "sil_blocks", "ridge_blocks", "block_sums",
+                                  "silhouettes", "ridges", "hlac", "joints")]
+
+
+class DbSource(C.Structure):
+    _fields_ = [("count", C.c_uint32), ("silhouettes", C.c_void_p), ("ridges", C.c_void_p),
+                ("hlac", C.c_void_p), ("joints", C.c_void_p)]
+
+
+class Match(C.Structure):
+    _fields_ = [("index", C.c_int32), ("e_q8", C.c_uint64), ("p1", C.c_uint32), ("p2", C.c_uint32),
+                ("runner_up", C.c_int32), ("runner_up_e_q8", C.c_uint64), ("dropped_p1", C.c_uint32),
+                ("dropped_p2", C.c_uint32), ("pruned", C.c_uint32), ("evaluated", C.c_uint32)]
+
+
 _LIB = None
 
 
@@ -90,6 +116,14 @@ def _lib():
             "hp_params_default": (None, [P(Params)]),
             "hp_features_workspace_size": (C.c_size_t, [C.c_int, C.c_int]),
             "hp_features_extract": (C.c_int, [P(Frame), P(Params), C.c_void_p, C.c_size_t, P(Features)]),
+            "hp_crc32": (C.c_uint32, [C.c_uint32, C.c_void_p, C.c_size_t]),
+            "hp_db_header_default": (None, [P(DbHeader), C.c_uint32]),
+            "hp_db_size": (C.c_size_t, [C.c_uint32]),
+            "hp_db_write": (C.c_int, [C.c_void_p, C.c_size_t, P(DbHeader), P(DbSource)]),
+            "hp_db_open": (C.c_int, [P(Db), C.c_void_p, C.c_size_t, C.c_uint]),
+            "hp_db_read_header": (C.c_int, [C.c_void_p, C.c_size_t, P(DbHeader)]),
+            "hp_search": (C.c_int, [P(Db), P(Features), C.c_int32, P(Match)]),
+            "hp_search_exhaustive": (C.c_int, [P(Db), P(Features), P(Match)]),
         }
         for name, (res, args) in sig.items():
             fn = getattr(lib, name)
@@ -258,3 +292,81 @@ class Extractor:
                                                self._ws.nbytes, C.byref(out)), "hp_features_extract")
         del keep
         return st, out
+
+
+# ---- database and search ----------------------------------------------------------
+
+def db_write_c(header_fields, silhouettes, ridges, hlac, joints):
+    """The C writer's bytes for this content (header_fields: attributes to set
+    on hp_db_header_default())."""
+    sil = np.ascontiguousarray(silhouettes, dtype=np.uint64)
+    rid = np.ascontiguousarray(ridges, dtype=np.uint64)
+    hl = np.ascontiguousarray(hlac, dtype=np.uint8)
+    jt = np.ascontiguousarray(joints, dtype=np.int16)
+    n = sil.shape[0]
+    h = DbHeader()
+    _lib().hp_db_header_default(C.byref(h), n)
+    for k, v in header_fields.items():
+        if k == "fixed_rect":
+            h.fixed_rect = Rect(*v)
+        elif k == "description":
+            h.description = v.encode()
+        elif k == "build_id":
+            h.build_id = (C.c_uint8 * 16)(*v)
+        else:
+            setattr(h, k, v)
+    size = _lib().hp_db_size(n)
+    out = np.zeros(size // 8 + 1, dtype=np.uint64)
+    src = DbSource(n, sil.ctypes.data, rid.ctypes.data, hl.ctypes.data, jt.ctypes.data)
+    _check(_lib().hp_db_write(out.ctypes.data, size, C.byref(h), C.byref(src)), "hp_db_write")
+    return out.view(np.uint8)[:size].tobytes()
+
+
+class Database:
+    """A database opened in place by hp_db_open() (the bytes are kept alive)."""
+
+    def __init__(self, data, trusted=False):
+        self._buf = np.frombuffer(bytes(data), dtype=np.uint8).copy() if not isinstance(data, np.ndarray) else data
+        if self._buf.ctypes.data % 8:
+            raise ValueError("database buffer must be 8-byte aligned")
+        self.db = Db()
+        self.status = _lib().hp_db_open(C.byref(self.db), self._buf.ctypes.data, self._buf.nbytes,
+                                        1 if trusted else 0)
+        _check(self.status, "hp_db_open")
+
+    @classmethod
+    def from_file(cls, path, trusted=False):
+        return cls(np.fromfile(path, dtype=np.uint8), trusted)
+
+    def search(self, features, seed=-1, exhaustive=False):
+        m = Match()
+        if exhaustive:
+            st = _lib().hp_search_exhaustive(C.byref(self.db), C.byref(features), C.byref(m))
+        else:
+            st = _lib().hp_search(C.byref(self.db), C.byref(features), seed, C.byref(m))
+        _check(st, "hp_search")
+        return st, m
+
+
+def db_open_status(data, trusted=False):
+    """hp_db_open()'s status on these bytes (no exception)."""
+    data = bytes(data)
+    buf = np.zeros(len(data) // 8 + 1, dtype=np.uint64)  # 8-byte aligned, never empty
+    buf.view(np.uint8)[:len(data)] = np.frombuffer(data, dtype=np.uint8)
+    return _lib().hp_db_open(C.byref(Db()), buf.ctypes.data, len(data), 1 if trusted else 0)
+
+
+def features_of_silhouette(sil):
+    """hp_features for a 64x64 bool silhouette (contour, HLAC, ridge by the library)."""
+    f = Features()
+    f.silhouette = to_bitmap(sil)
+    _check(_lib().hp_contour(C.byref(f.silhouette), C.byref(f.contour)), "hp_contour")
+    _check(_lib().hp_hlac(C.byref(f.contour), f.hlac), "hp_hlac")
+    area, passes = C.c_int(), C.c_int()
+    _check(_lib().hp_thin(C.byref(f.silhouette), C.byref(f.ridge), C.byref(area), C.byref(passes)), "hp_thin")
+    f.ridge_area = area.value
+    return f
+
+
+def bitmap_words(b):
+    return np.array(list(b.row), dtype=np.uint64)

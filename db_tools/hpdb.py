@@ -1,0 +1,297 @@
+"""Read and write libhandpose databases (docs/db-format.md), with numpy.
+
+write() produces the same bytes as the C library's hp_db_write() for the
+same content; read() checks what hp_db_open() checks and returns numpy
+views of the sections (memory-mapped when given a path). embed_asm() and
+embed_c() turn a database file into something the firmware links.
+"""
+import zlib
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+MAGIC = b"HPDB\r\n\x1a\n"
+VERSION = 1
+HEADER_SIZE = 2048
+ALIGN = 64
+NAME_LEN = 24
+TEXT_LEN = 1024
+MAX_ENTRIES = 1 << 24
+FEATURE_LAYOUT = 1
+HLAC_SIZE = 1600
+JOINTS = [
+    "thumb_cmc_flex", "thumb_cmc_abd", "thumb_mcp_flex", "thumb_ip_flex",
+    "index_mcp_flex", "index_mcp_abd", "index_pip_flex", "index_dip_flex",
+    "middle_mcp_flex", "middle_mcp_abd", "middle_pip_flex", "middle_dip_flex",
+    "ring_mcp_flex", "ring_mcp_abd", "ring_pip_flex", "ring_dip_flex",
+    "little_mcp_flex", "little_mcp_abd", "little_pip_flex", "little_dip_flex",
+]
+NORM = {"stretch": 0, "square": 1, "fixed": 2}
+
+# sections in file order: name, bytes per entry, numpy dtype, per-entry shape
+SECTIONS = [
+    ("area", 2, "<u2", ()),
+    ("th2", 2, "<u2", ()),
+    ("sil_blocks", 8, "<u8", ()),
+    ("ridge_blocks", 8, "<u8", ()),
+    ("block_sums", 128, "<u2", (64,)),
+    ("silhouettes", 512, "<u8", (64,)),
+    ("ridges", 512, "<u8", (64,)),
+    ("hlac", HLAC_SIZE, "u1", (HLAC_SIZE,)),
+    ("joints", 40, "<i2", (20,)),
+]
+
+# header field offsets (format version 1)
+OFF = dict(version=8, header_size=12, header_crc=16, data_crc=20, file_size=24, count=32,
+           joints=36, flags=40, norm=44, rect=48, frame_w=64, frame_h=68, sil=72, blocks=76,
+           patterns=80, layout=84, c=88, c1=92, c2=96, c3=100, c4=104, nsections=108,
+           build_id=112, sections=128, names=384, text=864, end=1888)
+
+
+class DatabaseError(ValueError):
+    """A file that is not a valid libhandpose database; .code names the C status."""
+
+    def __init__(self, code, msg):
+        self.code = code
+        super().__init__(f"{code}: {msg}")
+
+
+@dataclass
+class Header:
+    entry_count: int = 0
+    norm_mode: int = NORM["fixed"]
+    fixed_rect: tuple = (0, 0, 0, 0)
+    frame_width: int = 720
+    frame_height: int = 480
+    c_q16: int = 16384       # C = 0.25
+    c1_q24: int = 33554      # C1 = 0.002
+    c2_q24: int = 503316     # C2 = 0.03
+    c3_q8: int = 204800      # C3 = 800
+    c4_q8: int = 204800      # C4 = 800
+    build_id: bytes = bytes(16)
+    description: str = ""
+    data_crc32: int = 0
+    file_size: int = 0
+    joint_names: list = field(default_factory=lambda: list(JOINTS))
+
+
+def _align(v):
+    return (v + ALIGN - 1) & ~(ALIGN - 1)
+
+
+def layout(count):
+    """[(offset, size)] per section and the file size."""
+    pos, out = HEADER_SIZE, []
+    for _, elem, _, _ in SECTIONS:
+        out.append((pos, count * elem))
+        pos = _align(pos + count * elem)
+    return out, pos
+
+
+def block_masks(rows):
+    """(N, 64) uint64 rows -> (N,) uint64: bit by*8+bx set if that 8x8 block has a pixel."""
+    rows = np.asarray(rows, dtype=np.uint64).reshape(-1, 8, 8)
+    anyrow = np.bitwise_or.reduce(rows, axis=2)                 # (N, 8 block rows)
+    bytes_ = anyrow.astype("<u8").view(np.uint8).reshape(-1, 8, 8)  # byte bx of block row by
+    bits = (bytes_ != 0).reshape(-1, 64)
+    return np.packbits(bits, axis=1, bitorder="little").view("<u8").reshape(-1)
+
+
+def th2_of(area, c1_q24, c2_q24):
+    a = np.asarray(area, dtype=np.uint64)
+    v = (np.uint64(c1_q24) * a * a + np.uint64(c2_q24) * a) >> np.uint64(24)
+    return np.minimum(v, 65535).astype("<u2")
+
+
+def derived(silhouettes, ridges, hlac, header):
+    area = np.bitwise_count(ridges).sum(axis=1).astype("<u2")
+    return {
+        "area": area,
+        "th2": th2_of(area, header.c1_q24, header.c2_q24),
+        "sil_blocks": block_masks(silhouettes),
+        "ridge_blocks": block_masks(ridges),
+        "block_sums": hlac.reshape(-1, 64, 25).sum(axis=2, dtype=np.uint32).astype("<u2"),
+    }
+
+
+def _text(s, n):
+    b = s.encode() if isinstance(s, str) else bytes(s)
+    b = b[:n - 1]
+    return b + bytes(n - len(b))
+
+
+def _header_crc(hdr):
+    h = bytearray(hdr)
+    h[16:20] = bytes(4)
+    return zlib.crc32(bytes(h))
+
+
+def write(path, header, silhouettes, ridges, hlac, joints):
+    """Write a database. silhouettes, ridges: (N, 64) uint64 rows (bit x of
+    row y = pixel x, y); hlac: (N, 1600) uint8 <= 64; joints: (N, 20) int16
+    in 0.01 degree. The file is written next to path and renamed, so an
+    existing database is never left half written."""
+    data = to_bytes(header, silhouettes, ridges, hlac, joints)
+    path = Path(path)
+    tmp = path.with_name(path.name + ".tmp")
+    with open(tmp, "wb") as f:
+        f.write(data)
+    tmp.replace(path)
+    return len(data)
+
+
+def to_bytes(header, silhouettes, ridges, hlac, joints):
+    sil = np.ascontiguousarray(silhouettes, dtype=np.uint64).reshape(-1, 64)
+    rid = np.ascontiguousarray(ridges, dtype=np.uint64).reshape(-1, 64)
+    hl = np.ascontiguousarray(hlac, dtype=np.uint8).reshape(-1, HLAC_SIZE)
+    jt = np.ascontiguousarray(joints, dtype=np.int16).reshape(-1, 20)
+    n = sil.shape[0]
+    if not (rid.shape[0] == hl.shape[0] == jt.shape[0] == n) or n > MAX_ENTRIES:
+        raise ValueError("sections disagree on the entry count, or too many entries")
+    if hl.size and hl.max() > 64:
+        raise ValueError("HLAC counts are at most 64")
+    secs, total = layout(n)
+    buf = bytearray(total)
+    d = derived(sil, rid, hl, header)
+    d.update(silhouettes=sil, ridges=rid, hlac=hl, joints=jt)
+    for (name, _, dtype, _), (off, size) in zip(SECTIONS, secs):
+        buf[off:off + size] = np.ascontiguousarray(d[name], dtype=dtype).tobytes()
+
+    def put(name, fmt_dtype, value):
+        o = OFF[name]
+        b = np.array(value, dtype=fmt_dtype).tobytes()
+        buf[o:o + len(b)] = b
+
+    buf[0:8] = MAGIC
+    put("version", "<u4", VERSION)
+    put("header_size", "<u4", HEADER_SIZE)
+    put("file_size", "<u8", total)
+    put("count", "<u4", n)
+    put("joints", "<u4", 20)
+    put("norm", "<u4", header.norm_mode)
+    put("rect", "<i4", list(header.fixed_rect))
+    put("frame_w", "<u4", header.frame_width)
+    put("frame_h", "<u4", header.frame_height)
+    put("sil", "<u4", 64)
+    put("blocks", "<u4", 8)
+    put("patterns", "<u4", 25)
+    put("layout", "<u4", FEATURE_LAYOUT)
+    for k in ("c", "c1", "c2", "c3", "c4"):
+        put(k, "<u4", getattr(header, {"c": "c_q16", "c1": "c1_q24", "c2": "c2_q24",
+                                       "c3": "c3_q8", "c4": "c4_q8"}[k]))
+    put("nsections", "<u4", len(SECTIONS))
+    buf[OFF["build_id"]:OFF["build_id"] + 16] = bytes(header.build_id)[:16].ljust(16, b"\0")
+    for i, (off, size) in enumerate(secs):
+        o = OFF["sections"] + 16 * i
+        buf[o:o + 16] = np.array([off, size], dtype="<u8").tobytes()
+    for j, name in enumerate(JOINTS):
+        o = OFF["names"] + NAME_LEN * j
+        buf[o:o + NAME_LEN] = _text(name, NAME_LEN)
+    buf[OFF["text"]:OFF["text"] + TEXT_LEN] = _text(header.description, TEXT_LEN)
+    put("data_crc", "<u4", zlib.crc32(memoryview(buf)[HEADER_SIZE:]))
+    put("header_crc", "<u4", _header_crc(buf[:HEADER_SIZE]))
+    return bytes(buf)
+
+
+def _u32(b, name, i=0):
+    o = OFF[name] + 4 * i
+    return int.from_bytes(b[o:o + 4], "little")
+
+
+def read_header(data):
+    b = bytes(data[:HEADER_SIZE])
+    if b[:8] != MAGIC[:len(b[:8])]:
+        raise DatabaseError("HP_ERR_DB_MAGIC", "not a libhandpose database")
+    if len(b) < 12:
+        raise DatabaseError("HP_ERR_DB_TRUNCATED", "shorter than the header")
+    if _u32(b, "version") != VERSION:
+        raise DatabaseError("HP_ERR_DB_VERSION", f"format version {_u32(b, 'version')}")
+    if len(b) < HEADER_SIZE:
+        raise DatabaseError("HP_ERR_DB_TRUNCATED", "shorter than the header")
+    if _u32(b, "header_size") != HEADER_SIZE or _u32(b, "header_crc") != _header_crc(b):
+        raise DatabaseError("HP_ERR_DB_CORRUPT", "header checksum")
+    h = Header(
+        entry_count=_u32(b, "count"), norm_mode=_u32(b, "norm"),
+        fixed_rect=tuple(int(v) for v in np.frombuffer(b[48:64], "<i4")),
+        frame_width=_u32(b, "frame_w"), frame_height=_u32(b, "frame_h"),
+        c_q16=_u32(b, "c"), c1_q24=_u32(b, "c1"), c2_q24=_u32(b, "c2"),
+        c3_q8=_u32(b, "c3"), c4_q8=_u32(b, "c4"), build_id=b[112:128],
+        data_crc32=_u32(b, "data_crc"), file_size=int.from_bytes(b[24:32], "little"))
+    fixed = dict(joints=20, flags=0, sil=64, blocks=8, patterns=25, layout=FEATURE_LAYOUT,
+                 nsections=len(SECTIONS))
+    if (any(_u32(b, k) != v for k, v in fixed.items()) or h.entry_count > MAX_ENTRIES or h.norm_mode > 2
+            or h.fixed_rect[2] < 0 or h.fixed_rect[3] < 0 or h.c_q16 > 1 << 24 or h.c1_q24 > 1 << 28
+            or h.c2_q24 > 1 << 28 or h.c3_q8 > 1 << 24 or h.c4_q8 > 1 << 24):
+        raise DatabaseError("HP_ERR_DB_CORRUPT", "header fields")
+    if any(b[128 + 16 * len(SECTIONS):OFF["names"]]) or any(b[OFF["end"]:HEADER_SIZE]):
+        raise DatabaseError("HP_ERR_DB_CORRUPT", "reserved header bytes are not zero")
+
+    def text(raw):  # NUL-terminated, NUL-padded
+        t = raw.split(b"\0", 1)
+        if len(t) < 2 or any(t[1]):
+            raise DatabaseError("HP_ERR_DB_CORRUPT", "text field not NUL-padded")
+        return t[0].decode("utf-8", "replace")
+
+    names = [text(b[OFF["names"] + NAME_LEN * j:OFF["names"] + NAME_LEN * (j + 1)]) for j in range(20)]
+    if names != JOINTS:
+        raise DatabaseError("HP_ERR_DB_CORRUPT", "joint names differ from the spec")
+    h.joint_names = names
+    h.description = text(b[OFF["text"]:OFF["end"]])
+    return h
+
+
+def read(source, verify=True):
+    """(Header, {section: numpy array}) of a database file path or bytes."""
+    if isinstance(source, (str, Path)):
+        data = np.memmap(source, dtype=np.uint8, mode="r")
+    else:
+        data = np.frombuffer(source, dtype=np.uint8)
+    h = read_header(data)
+    if h.file_size > len(data):
+        raise DatabaseError("HP_ERR_DB_TRUNCATED", f"{len(data)} bytes of {h.file_size}")
+    b = bytes(data[:HEADER_SIZE])
+    out, prev = {}, HEADER_SIZE
+    for i, (name, elem, dtype, shape) in enumerate(SECTIONS):
+        off, size = np.frombuffer(b[128 + 16 * i:144 + 16 * i], "<u8").tolist()
+        if off % ALIGN or off < prev or size != h.entry_count * elem or off + size > h.file_size:
+            raise DatabaseError("HP_ERR_DB_CORRUPT", f"section {name}")
+        out[name] = data[off:off + size].view(dtype).reshape((h.entry_count,) + shape)
+        prev = off + size
+    if verify:
+        if zlib.crc32(data[HEADER_SIZE:h.file_size]) != h.data_crc32:
+            raise DatabaseError("HP_ERR_DB_CRC", "data checksum")
+        d = derived(out["silhouettes"], out["ridges"], out["hlac"], h)
+        if any(not np.array_equal(d[k], out[k]) for k in d) or (out["hlac"].size and out["hlac"].max() > 64):
+            raise DatabaseError("HP_ERR_DB_CORRUPT", "derived sections disagree with the data")
+    return h, out
+
+
+def embed_asm(db_path, symbol="hp_embedded_db"):
+    """GNU assembler source that links the file as a 64-byte aligned const
+    array `symbol` with its end at `symbol`_end (any GCC or Clang target)."""
+    p = str(Path(db_path).resolve()).replace("\\", "\\\\").replace('"', '\\"')
+    return (f'/* generated by db_tools embed: {Path(db_path).name} */\n'
+            f'    .section .rodata.{symbol},"a"\n    .balign 64\n'
+            f'    .global {symbol}\n{symbol}:\n    .incbin "{p}"\n'
+            f'    .global {symbol}_end\n{symbol}_end:\n'
+            f'    .section .note.GNU-stack,"",%progbits\n')
+
+
+def embed_header(symbol="hp_embedded_db"):
+    return (f"/* generated by db_tools embed */\n#include <stdint.h>\n"
+            f"extern const uint8_t {symbol}[], {symbol}_end[];\n"
+            f"#define {symbol.upper()}_SIZE ((size_t)({symbol}_end - {symbol}))\n")
+
+
+def embed_c(db_path, symbol="hp_embedded_db"):
+    """A C99 source with the file as a const array (any compiler; large)."""
+    data = Path(db_path).read_bytes()
+    lines = [f"/* generated by db_tools embed: {Path(db_path).name} */", "#include <stddef.h>",
+             "#include <stdint.h>", "", "/* a union with uint64_t: the 8-byte alignment hp_db_open() needs, portably */",
+             f"static const union {{ uint8_t b[{len(data)}]; uint64_t align; }} {symbol}_u = {{{{"]
+    for i in range(0, len(data), 24):
+        lines.append("    " + ", ".join(str(v) for v in data[i:i + 24]) + ",")
+    lines += ["}};", f"const uint8_t *const {symbol} = {symbol}_u.b;",
+              f"const size_t {symbol}_size = {len(data)};", ""]
+    return "\n".join(lines)

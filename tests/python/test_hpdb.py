@@ -1,0 +1,155 @@
+"""The Python database reader/writer against the C library, both ways:
+identical bytes for the same content, each reads what the other wrote, the
+same verdict on damaged files; and a database embedded into a program."""
+import subprocess
+import zlib
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from db_tools import hpdb
+from db_tools import libhandpose as hp
+
+RNG = np.random.default_rng(3)
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def random_silhouette():
+    yy, xx = np.mgrid[0:64, 0:64]
+    img = np.zeros((64, 64), bool)
+    for _ in range(RNG.integers(1, 5)):
+        cx, cy, r = RNG.integers(0, 64, 2).tolist() + [int(RNG.integers(2, 14))]
+        img |= (xx - cx) ** 2 + (yy - cy) ** 2 <= r * r
+    return img
+
+
+def random_content(n):
+    sil, rid, hl = [], [], []
+    for _ in range(n):
+        f = hp.features_of_silhouette(random_silhouette())
+        sil.append(hp.bitmap_words(f.silhouette))
+        rid.append(hp.bitmap_words(f.ridge))
+        hl.append(np.frombuffer(bytes(f.hlac), dtype=np.uint8))
+    joints = RNG.integers(-3000, 11000, (n, 20)).astype(np.int16)
+    return np.array(sil), np.array(rid), np.array(hl), joints
+
+
+@pytest.fixture(scope="module")
+def content():
+    return random_content(25)
+
+
+HEADERS = [
+    {},
+    {"description": "shapes: S M L; mounts: nominal, +3 mm x", "build_id": bytes(range(16)),
+     "norm_mode": 1, "fixed_rect": (10, -4, 600, 400), "c_q16": 20000, "c3_q8": 1000, "frame_width": 640},
+]
+
+
+@pytest.mark.parametrize("fields", HEADERS)
+def test_python_writes_the_bytes_c_writes(content, fields):
+    h = hpdb.Header(entry_count=len(content[0]))
+    for k, v in fields.items():
+        setattr(h, k, v)
+    py = hpdb.to_bytes(h, *content)
+    c = hp.db_write_c(fields, *content)
+    assert py == c
+    assert hp.db_open_status(py) == hp.HP_OK
+
+
+def test_empty_database_bytes_agree():
+    empty = (np.zeros((0, 64), np.uint64), np.zeros((0, 64), np.uint64), np.zeros((0, 1600), np.uint8),
+             np.zeros((0, 20), np.int16))
+    assert hpdb.to_bytes(hpdb.Header(), *empty) == hp.db_write_c({}, *empty)
+
+
+def test_each_reads_what_the_other_wrote(content, tmp_path):
+    c_bytes = hp.db_write_c({"description": "from C"}, *content)
+    h, sec = hpdb.read(c_bytes)
+    assert h.entry_count == 25 and h.description == "from C" and h.c1_q24 == 33554
+    assert np.array_equal(sec["silhouettes"], content[0])
+    assert np.array_equal(sec["ridges"], content[1])
+    assert np.array_equal(sec["hlac"], content[2])
+    assert np.array_equal(sec["joints"], content[3])
+    assert np.array_equal(sec["area"], np.bitwise_count(content[1]).sum(axis=1))
+    path = tmp_path / "py.hpdb"
+    hpdb.write(path, hpdb.Header(description="from Python"), *content)
+    db = hp.Database.from_file(path)
+    assert db.db.count == 25
+    assert db.db.header.description == b"from Python"
+    assert [bytes(n.value).decode() for n in db.db.header.joint_names] == hpdb.JOINTS
+    h2, _ = hpdb.read(path)  # memory-mapped
+    assert h2.file_size == path.stat().st_size
+
+
+def test_search_from_python_equals_reference(content):
+    db = hp.Database(hpdb.to_bytes(hpdb.Header(), *content))
+    for _ in range(30):
+        q = hp.features_of_silhouette(random_silhouette())
+        st, fast = db.search(q, seed=int(RNG.integers(-1, 25)))
+        st2, ref = db.search(q, exhaustive=True)
+        assert st == st2
+        assert (fast.index, fast.e_q8, fast.runner_up, fast.runner_up_e_q8) == \
+               (ref.index, ref.e_q8, ref.runner_up, ref.runner_up_e_q8)
+
+
+C_CODE = {hp.HP_OK: None, -11: "HP_ERR_DB_TRUNCATED", -12: "HP_ERR_DB_CORRUPT", -13: "HP_ERR_DB_CRC",
+          -9: "HP_ERR_DB_MAGIC", -10: "HP_ERR_DB_VERSION"}
+
+
+def python_verdict(data):
+    try:
+        hpdb.read(data)
+        return None
+    except hpdb.DatabaseError as e:
+        return e.code
+
+
+def test_same_verdict_on_damaged_files(content):
+    good = hpdb.to_bytes(hpdb.Header(), *content)
+    for i in range(400):
+        b = bytearray(good)
+        kind = i % 4
+        if kind == 0:
+            b = b[:int(RNG.integers(0, len(b)))]
+        else:
+            for _ in range(1 + i % 3):
+                b[int(RNG.integers(0, len(b)))] ^= 1 << int(RNG.integers(0, 8))
+        if kind == 3:  # make the checksums right again: the field checks must speak
+            b[20:24] = zlib.crc32(bytes(b[hpdb.HEADER_SIZE:])).to_bytes(4, "little")
+            b[16:20] = hpdb._header_crc(bytes(b[:hpdb.HEADER_SIZE])).to_bytes(4, "little")
+        assert C_CODE[hp.db_open_status(bytes(b))] == python_verdict(bytes(b)), i
+
+
+def test_same_verdict_on_edited_header_fields(content):
+    """Every header byte set to random values, header checksum made right."""
+    good = hpdb.to_bytes(hpdb.Header(description="abc"), *content)
+    for pos in list(range(0, 400)) + list(range(860, 900)) + list(range(1880, 2048, 3)):
+        if 16 <= pos < 20:
+            continue
+        b = bytearray(good)
+        b[pos] = (b[pos] + int(RNG.integers(1, 256))) % 256
+        b[16:20] = hpdb._header_crc(bytes(b[:hpdb.HEADER_SIZE])).to_bytes(4, "little")
+        assert C_CODE[hp.db_open_status(bytes(b))] == python_verdict(bytes(b)), pos
+
+
+def test_embedded_database_links_and_opens(content, tmp_path):
+    db_path = tmp_path / "tiny.hpdb"
+    hpdb.write(db_path, hpdb.Header(description="embedded"), *content)
+    (tmp_path / "db.S").write_text(hpdb.embed_asm(db_path))
+    (tmp_path / "db.h").write_text(hpdb.embed_header())
+    (tmp_path / "db_c.c").write_text(hpdb.embed_c(db_path, "hp_db_array"))
+    (tmp_path / "main.c").write_text(
+        '#include <stdio.h>\n#include "handpose.h"\n#include "db.h"\n'
+        "extern const uint8_t *const hp_db_array; extern const size_t hp_db_array_size;\n"
+        "int main(void) { hp_db a, b;\n"
+        "  int s1 = hp_db_open(&a, hp_embedded_db, HP_EMBEDDED_DB_SIZE, 0);\n"
+        "  int s2 = hp_db_open(&b, hp_db_array, hp_db_array_size, 0);\n"
+        '  printf("%d %d %u %s\\n", s1, s2, a.count, b.header.description); return s1 || s2; }\n')
+    exe = tmp_path / "embedded"
+    subprocess.run(["gcc", "-std=c99", "-I", str(ROOT / "lib"), "-I", str(tmp_path), str(tmp_path / "main.c"),
+                    str(tmp_path / "db.S"), str(tmp_path / "db_c.c"), str(ROOT / "build" / "libhandpose.a"),
+                    "-lm", "-o", str(exe)], check=True)
+    out = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()
+    assert out == ["0", "0", "25", "embedded"]
