@@ -27,6 +27,14 @@ ifeq ($(SANITIZE),1)
 endif
 
 VERSION := 0.1.0
+V ?= 0
+ifeq ($(V),0)
+  Q := @
+  say = @printf '  %-6s %s\n' $(1) $(2)
+else
+  Q :=
+  say = @:
+endif
 WARN := -Wall -Wextra -Wpedantic -Werror -Wshadow -Wstrict-prototypes -Wmissing-prototypes
 CFLAGS ?= -O3 -g
 ALL_CFLAGS := -std=c99 $(WARN) -ffp-contract=off -fPIC $(SANFLAGS) $(CFLAGS) -Ilib
@@ -37,6 +45,7 @@ LIB_OBJ := $(patsubst lib/%.c,$(BUILD)/obj/lib/%.o,$(LIB_SRC))
 HEADERS := lib/handpose.h lib/hp_config.h
 TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
+BENCH_BIN := $(patsubst bench/%.c,$(BUILD)/%,$(wildcard bench/*.c))
 
 VENV := build/venv
 PY := $(VENV)/bin/python
@@ -44,20 +53,23 @@ PY := $(VENV)/bin/python
 .PHONY: all lib check check-c check-python check-cross bench demo install deps deps-apt deps-venv clean
 .DEFAULT_GOAL := all
 
-all: lib $(BUILD)/hp_bench
+all: lib $(BENCH_BIN)
 
 lib: $(BUILD)/libhandpose.a $(BUILD)/libhandpose.so $(BUILD)/libhandpose.pc
 
 $(BUILD)/obj/lib/%.o: lib/%.c $(HEADERS) lib/hp_internal.h
 	@mkdir -p $(@D)
-	$(CC) $(ALL_CFLAGS) -c $< -o $@
+	$(call say,CC,$<)
+	$(Q)$(CC) $(ALL_CFLAGS) -c $< -o $@
 
 $(BUILD)/libhandpose.a: $(LIB_OBJ)
 	@rm -f $@
-	$(AR) rcs $@ $^
+	$(call say,AR,$@)
+	$(Q)$(AR) rcs $@ $^
 
 $(BUILD)/libhandpose.so: $(LIB_OBJ)
-	$(CC) $(ALL_CFLAGS) -shared -Wl,-soname,libhandpose.so.0 -o $@ $^ $(LDLIBS_M)
+	$(call say,LD,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) -shared -Wl,-soname,libhandpose.so.0 -o $@ $^ $(LDLIBS_M)
 
 # pkg-config file for a prefix: $(call pc_lines,PREFIX)
 pc_lines = printf '%s\n' 'prefix=$(1)' 'libdir=$${prefix}/lib' 'includedir=$${prefix}/include' '' \
@@ -72,16 +84,20 @@ $(BUILD)/libhandpose.pc: Makefile
 # Test binaries link the static library plus the shared test helpers.
 $(BUILD)/tests/%: tests/%.c $(wildcard tests/*.h) $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
-	$(CC) $(ALL_CFLAGS) -Itests $< -o $@ $(BUILD)/libhandpose.a -lcmocka $(LDLIBS_M)
+	$(call say,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) -Itests $< -o $@ $(BUILD)/libhandpose.a -lcmocka $(LDLIBS_M)
 
 # The binarization tests once more on the portable row loop (no per-ISA clones).
 $(BUILD)/tests/portable/test_binarize: tests/test_binarize.c tests/test_util.h tests/synth.h $(LIB_SRC) $(HEADERS) lib/hp_internal.h
 	@mkdir -p $(@D)
-	$(CC) $(ALL_CFLAGS) -DHP_CONFIG_NO_TARGET_CLONES -Itests $< $(LIB_SRC) -o $@ -lcmocka $(LDLIBS_M)
+	$(call say,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) -DHP_CONFIG_NO_TARGET_CLONES -Itests $< $(LIB_SRC) -o $@ -lcmocka $(LDLIBS_M)
 
-$(BUILD)/hp_bench: bench/hp_bench.c tests/synth.h $(BUILD)/libhandpose.a
+# Benchmark programs (bench/*.c), linked like the tests.
+$(BUILD)/hp_%: bench/hp_%.c $(wildcard tests/*.h) $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
-	$(CC) $(ALL_CFLAGS) -Itests $< -o $@ $(BUILD)/libhandpose.a $(LDLIBS_M)
+	$(call say,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) -Itests $< -o $@ $(BUILD)/libhandpose.a $(LDLIBS_M)
 
 # ---- dependencies ---------------------------------------------------------
 APT_PKGS := gcc make pkg-config libcmocka-dev valgrind gcc-aarch64-linux-gnu libc6-dev-arm64-cross

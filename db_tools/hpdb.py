@@ -35,6 +35,8 @@ SECTIONS = [
     ("th2", 2, "<u2", ()),
     ("sil_blocks", 8, "<u8", ()),
     ("ridge_blocks", 8, "<u8", ()),
+    ("sil_cells", 32, "<u8", (4,)),
+    ("ridge_cells", 32, "<u8", (4,)),
     ("block_sums", 128, "<u2", (64,)),
     ("silhouettes", 512, "<u8", (64,)),
     ("ridges", 512, "<u8", (64,)),
@@ -98,6 +100,15 @@ def block_masks(rows):
     return np.packbits(bits, axis=1, bitorder="little").view("<u8").reshape(-1)
 
 
+def cell_masks(rows):
+    """(N, 64) uint64 rows -> (N, 4) uint64: bit cy*16+cx set if that 4x4 cell has a pixel."""
+    rows = np.asarray(rows, dtype=np.uint64).reshape(-1, 16, 4)
+    anyrow = np.bitwise_or.reduce(rows, axis=2)                     # (N, 16 cell rows)
+    nib = np.unpackbits(anyrow.astype("<u8").view(np.uint8).reshape(-1, 16, 8), axis=2, bitorder="little")
+    cells = nib.reshape(-1, 16, 16, 4).any(axis=3).reshape(-1, 256)  # cell cx of cell row cy
+    return np.packbits(cells, axis=1, bitorder="little").view("<u8").reshape(-1, 4)
+
+
 def th2_of(area, c1_q24, c2_q24):
     a = np.asarray(area, dtype=np.uint64)
     v = (np.uint64(c1_q24) * a * a + np.uint64(c2_q24) * a) >> np.uint64(24)
@@ -111,6 +122,8 @@ def derived(silhouettes, ridges, hlac, header):
         "th2": th2_of(area, header.c1_q24, header.c2_q24),
         "sil_blocks": block_masks(silhouettes),
         "ridge_blocks": block_masks(ridges),
+        "sil_cells": cell_masks(silhouettes),
+        "ridge_cells": cell_masks(ridges),
         "block_sums": hlac.reshape(-1, 64, 25).sum(axis=2, dtype=np.uint32).astype("<u2"),
     }
 

@@ -87,7 +87,8 @@ class DbSource(C.Structure):
 class Match(C.Structure):
     _fields_ = [("index", C.c_int32), ("e_q8", C.c_uint64), ("p1", C.c_uint32), ("p2", C.c_uint32),
                 ("runner_up", C.c_int32), ("runner_up_e_q8", C.c_uint64), ("dropped_p1", C.c_uint32),
-                ("dropped_p2", C.c_uint32), ("pruned", C.c_uint32), ("evaluated", C.c_uint32)]
+                ("dropped_p2", C.c_uint32), ("pruned", C.c_uint32), ("evaluated", C.c_uint32),
+                ("reached", C.c_uint32 * 5)]
 
 
 _LIB = None

@@ -30,13 +30,13 @@ enum {
     OFF_NAMES = 384, OFF_TEXT = 864, OFF_END = 1888
 };
 
-enum { SEC_AREA, SEC_TH2, SEC_SIL_BLOCKS, SEC_RIDGE_BLOCKS, SEC_BLOCK_SUMS,
+enum { SEC_AREA, SEC_TH2, SEC_SIL_BLOCKS, SEC_RIDGE_BLOCKS, SEC_SIL_CELLS, SEC_RIDGE_CELLS, SEC_BLOCK_SUMS,
        SEC_SILHOUETTES, SEC_RIDGES, SEC_HLAC, SEC_JOINTS, NSECTIONS };
 
 #define FEATURE_LAYOUT 1 /* bitmaps row[y] bit x; hlac[(by * 8 + bx) * 25 + k] */
 
 static const uint32_t SEC_ELEM[NSECTIONS] = {
-    2, 2, 8, 8, 2 * 64, 8 * 64, 8 * 64, HP_HLAC_SIZE, 2 * HP_JOINTS
+    2, 2, 8, 8, 32, 32, 2 * 64, 8 * 64, 8 * 64, HP_HLAC_SIZE, 2 * HP_JOINTS
 };
 
 typedef char hp_db_header_fits[(OFF_SECTIONS + 16 * NSECTIONS <= OFF_NAMES &&
@@ -200,6 +200,19 @@ static uint64_t block_mask(const uint64_t *rows)
     return m;
 }
 
+/* Bit c = cy * 16 + cx of words[c / 64]: cell (cx, cy) of 4x4 pixels has a pixel. */
+static void cell_mask(const uint64_t *rows, uint64_t out[4])
+{
+    int cy, cx;
+    out[0] = out[1] = out[2] = out[3] = 0;
+    for (cy = 0; cy < 16; cy++) {
+        uint64_t any = rows[4 * cy] | rows[4 * cy + 1] | rows[4 * cy + 2] | rows[4 * cy + 3];
+        for (cx = 0; cx < 16; cx++)
+            if ((any >> (4 * cx)) & 0xfu)
+                out[cy / 4] |= 1ull << ((cy % 4) * 16 + cx);
+    }
+}
+
 static uint32_t popcount_rows(const uint64_t *rows)
 {
     uint32_t n = 0;
@@ -228,8 +241,13 @@ static int derived_ok(const hp_db *db)
         const uint64_t *ridge = db->ridges + (size_t)i * HP_SIL_SIZE;
         const uint8_t *hl = db->hlac + (size_t)i * HP_HLAC_SIZE;
         uint32_t area = popcount_rows(ridge);
+        uint64_t sc[4], rc[4];
+        cell_mask(sil, sc);
+        cell_mask(ridge, rc);
         if (db->area[i] != area || db->th2[i] != th2_of(&db->header, area) ||
-            db->sil_blocks[i] != block_mask(sil) || db->ridge_blocks[i] != block_mask(ridge))
+            db->sil_blocks[i] != block_mask(sil) || db->ridge_blocks[i] != block_mask(ridge) ||
+            memcmp(db->sil_cells + 4 * (size_t)i, sc, sizeof sc) ||
+            memcmp(db->ridge_cells + 4 * (size_t)i, rc, sizeof rc))
             return 0;
         for (k = 0; k < HP_HLAC_SIZE; k++)
             if (hl[k] > 64)
@@ -278,6 +296,8 @@ int hp_db_open(hp_db *db, const void *data, size_t size, unsigned flags)
     db->th2 = (const uint16_t *)(const void *)(p + off[SEC_TH2]);
     db->sil_blocks = (const uint64_t *)(const void *)(p + off[SEC_SIL_BLOCKS]);
     db->ridge_blocks = (const uint64_t *)(const void *)(p + off[SEC_RIDGE_BLOCKS]);
+    db->sil_cells = (const uint64_t *)(const void *)(p + off[SEC_SIL_CELLS]);
+    db->ridge_cells = (const uint64_t *)(const void *)(p + off[SEC_RIDGE_CELLS]);
     db->block_sums = (const uint16_t *)(const void *)(p + off[SEC_BLOCK_SUMS]);
     db->silhouettes = (const uint64_t *)(const void *)(p + off[SEC_SILHOUETTES]);
     db->ridges = (const uint64_t *)(const void *)(p + off[SEC_RIDGES]);
@@ -369,6 +389,16 @@ int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_sourc
         p[off[SEC_TH2] + 2 * i + 1] = (uint8_t)(th2_of(h, area) >> 8);
         hp_put_le64(p + off[SEC_SIL_BLOCKS] + 8 * (uint64_t)i, block_mask(sil));
         hp_put_le64(p + off[SEC_RIDGE_BLOCKS] + 8 * (uint64_t)i, block_mask(ridge));
+        {
+            uint64_t sc[4], rc[4];
+            int w;
+            cell_mask(sil, sc);
+            cell_mask(ridge, rc);
+            for (w = 0; w < 4; w++) {
+                hp_put_le64(p + off[SEC_SIL_CELLS] + 32 * (uint64_t)i + 8 * (uint64_t)w, sc[w]);
+                hp_put_le64(p + off[SEC_RIDGE_CELLS] + 32 * (uint64_t)i + 8 * (uint64_t)w, rc[w]);
+            }
+        }
         q = p + off[SEC_BLOCK_SUMS] + 128 * (uint64_t)i;
         for (b = 0; b < 64; b++) {
             uint16_t bs = block_sum(hl, b);

@@ -370,6 +370,8 @@ typedef struct hp_db {
     const uint16_t *th2;         /* floor(C1 A^2 + C2 A), count */
     const uint64_t *sil_blocks;  /* bit b: block b of the silhouette has a pixel, count */
     const uint64_t *ridge_blocks;/* the same for the ridge, count */
+    const uint64_t *sil_cells;   /* 4x4-pixel cells: bit c (c = cy * 16 + cx) of word c / 64, count x 4 */
+    const uint64_t *ridge_cells; /* the same for the ridge, count x 4 */
     const uint16_t *block_sums;  /* HLAC sum per block, count x 64 */
     const uint64_t *silhouettes; /* count x 64 words */
     const uint64_t *ridges;      /* count x 64 words */
@@ -420,6 +422,8 @@ typedef struct hp_match {
     uint32_t dropped_p2;         /* entries known to fail P2 <= th2 */
     uint32_t pruned;             /* entries whose lower bound could not beat the runner-up */
     uint32_t evaluated;          /* entries whose E was computed in full */
+    uint32_t reached[5];         /* hp_search: entries reaching each bound (block masks,
+                                    cell masks, block sums, exact P1/P2, HLAC distance) */
 } hp_match;
 
 /* Exact search: the entry minimising E among those with P1 <= th1 and

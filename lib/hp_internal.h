@@ -80,4 +80,12 @@ static inline void hp_put_le64(uint8_t *p, uint64_t v)
 #define HP_TARGET_CLONES
 #endif
 
+/* Inlined into every per-ISA copy of its caller, whatever its size (a
+ * helper left out of line would run with the baseline instruction set). */
+#if defined(__GNUC__) || defined(__clang__)
+#define HP_INLINE static inline __attribute__((always_inline))
+#else
+#define HP_INLINE static inline
+#endif
+
 #endif /* HP_INTERNAL_H */

@@ -16,7 +16,7 @@
  *     where the entry's silhouette is empty are outside it, so they bound
  *     P1 from below; entry ridge blocks where the input silhouette is empty
  *     bound P2. Either may already drop the entry, and C3, C4 times them
- *     bound E.
+ *     bound E. Then the same on 4x4-pixel cells (64 bytes), much tighter.
  *  2. HLAC block sums: by Cauchy-Schwarz on each block's 25 counts,
  *     D >= sum_b (S_b(x) - S_b(q))^2 / 25.
  *  3. Exact P1, P2 by popcount; exact drops, exact penalty.
@@ -37,7 +37,10 @@ typedef struct {
     uint64_t th1;                /* drop if P1 > th1 */
     uint16_t bsum[64];           /* HLAC sum per block */
     uint64_t planes[7];          /* bit b of plane j: bit j of the ridge count of block b */
+    int nplanes;                 /* planes up to the top bit of the largest count */
     uint64_t sil_empty;          /* blocks where the input silhouette has no pixel */
+    uint64_t cplanes[5][4];      /* the same for 4x4 cells: bit c of plane j, bit j of the count */
+    uint64_t cell_empty[4];      /* cells where the input silhouette has no pixel */
     uint64_t c3, c4;
 } query_t;
 
@@ -52,7 +55,7 @@ typedef struct {
 } top2_t;
 
 /* (e, i) lexicographic order: is (e, i) after the candidate c? */
-static inline int after(uint64_t e, int32_t i, const cand_t *c)
+HP_INLINE int after(uint64_t e, int32_t i, const cand_t *c)
 {
     return e > c->e || (e == c->e && i > c->i);
 }
@@ -64,7 +67,7 @@ static void top2_init(top2_t *t)
     t->best.p1 = t->best.p2 = t->second.p1 = t->second.p2 = 0;
 }
 
-static void top2_add(top2_t *t, uint64_t e, int32_t i, uint32_t p1, uint32_t p2)
+HP_INLINE void top2_add(top2_t *t, uint64_t e, int32_t i, uint32_t p1, uint32_t p2)
 {
     cand_t c;
     c.e = e;
@@ -94,6 +97,7 @@ static int prepare(const hp_db *db, const hp_features *q, query_t *qq)
     qq->c3 = db->header.c3_q8;
     qq->c4 = db->header.c4_q8;
     memset(qq->planes, 0, sizeof qq->planes);
+    qq->nplanes = 0;
     qq->sil_empty = 0;
     for (b = 0; b < 64; b++) {
         uint16_t s = 0;
@@ -116,13 +120,30 @@ static int prepare(const hp_db *db, const hp_features *q, query_t *qq)
             for (j = 0; j < 7; j++)
                 if ((cnt >> j) & 1)
                     qq->planes[j] |= 1ull << b;
+            while (qq->nplanes < 7 && (cnt >> qq->nplanes))
+                qq->nplanes++;
             if (!sil_any)
                 qq->sil_empty |= 1ull << b;
+        }
+    memset(qq->cplanes, 0, sizeof qq->cplanes);
+    memset(qq->cell_empty, 0, sizeof qq->cell_empty);
+    for (by = 0; by < 16; by++)
+        for (bx = 0; bx < 16; bx++) {
+            int cnt = 0, sil_any = 0, c = by * 16 + bx;
+            for (y = by * 4; y < by * 4 + 4; y++) {
+                cnt += hp_popcount64((q->ridge.row[y] >> (4 * bx)) & 0xfu);
+                sil_any |= ((q->silhouette.row[y] >> (4 * bx)) & 0xfu) != 0;
+            }
+            for (j = 0; j < 5; j++)
+                if ((cnt >> j) & 1)
+                    qq->cplanes[j][c / 64] |= 1ull << (c % 64);
+            if (!sil_any)
+                qq->cell_empty[c / 64] |= 1ull << (c % 64);
         }
     return HP_OK;
 }
 
-static inline uint32_t outside(const uint64_t *a, const uint64_t *notb) /* |a & ~b| */
+HP_INLINE uint32_t outside(const uint64_t *a, const uint64_t *notb) /* |a & ~b| */
 {
     uint32_t n = 0;
     int y;
@@ -131,7 +152,7 @@ static inline uint32_t outside(const uint64_t *a, const uint64_t *notb) /* |a & 
     return n;
 }
 
-static inline uint32_t sqdiff(const uint8_t *a, const uint8_t *b, int n)
+HP_INLINE uint32_t sqdiff(const uint8_t *a, const uint8_t *b, int n)
 {
     uint32_t s = 0;
     int k;
@@ -187,23 +208,59 @@ int hp_search_exhaustive(const hp_db *db, const hp_features *q, hp_match *m)
 
 enum { STAGE_DROP_P1, STAGE_DROP_P2, STAGE_PRUNED, STAGE_EVALUATED };
 
-/* One entry through the bounds; returns which stage decided it. */
-HP_TARGET_CLONES
-static int visit(const hp_db *db, const query_t *qq, uint32_t i, top2_t *t)
+/* Each entry goes through the bounds, cheapest first; each returns which
+ * stage decided it. */
+#define STAGE_PASS (-1)
+
+/* 1: 8x8 block masks, for every entry: kept small, it runs inline in the scan. */
+HP_INLINE int stage_blocks(const hp_db *db, const query_t *qq, uint32_t i, const cand_t *lim)
+{
+    uint64_t sb = ~db->sil_blocks[i];
+    uint32_t lb1, lb2 = (uint32_t)hp_popcount64(db->ridge_blocks[i] & qq->sil_empty);
+    /* planes above the largest count are zero: skip them */
+    lb1 = 0;
+    switch (qq->nplanes) {
+    case 7: lb1 += (uint32_t)hp_popcount64(qq->planes[6] & sb) << 6; /* fall through */
+    case 6: lb1 += (uint32_t)hp_popcount64(qq->planes[5] & sb) << 5; /* fall through */
+    case 5: lb1 += (uint32_t)hp_popcount64(qq->planes[4] & sb) << 4; /* fall through */
+    case 4: lb1 += (uint32_t)hp_popcount64(qq->planes[3] & sb) << 3; /* fall through */
+    case 3: lb1 += (uint32_t)hp_popcount64(qq->planes[2] & sb) << 2; /* fall through */
+    case 2: lb1 += (uint32_t)hp_popcount64(qq->planes[1] & sb) << 1; /* fall through */
+    case 1: lb1 += (uint32_t)hp_popcount64(qq->planes[0] & sb); /* fall through */
+    default: break;
+    }
+    if (lb1 > qq->th1)
+        return STAGE_DROP_P1;
+    if (lb2 > db->th2[i])
+        return STAGE_DROP_P2;
+    if (after(qq->c3 * lb1 + qq->c4 * lb2, (int32_t)i, lim))
+        return STAGE_PRUNED;
+    return STAGE_PASS;
+}
+
+/* 1b..4 for an entry that passed stage 1; returns which stage decided it. */
+HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, top2_t *t, uint32_t reached[5])
 {
     const cand_t *lim = &t->second;
-    uint64_t sb = db->sil_blocks[i], pen, lb;
-    uint32_t lb1 = 0, lb2, p1, p2, th2 = db->th2[i], rowlb[8], rest, d;
+    uint64_t pen, lb;
+    uint32_t lb1 = 0, lb2 = 0, p1, p2, th2 = db->th2[i], rowlb[8], rest, d;
     const uint16_t *bs = db->block_sums + (size_t)i * 64;
     const uint8_t *hl = db->hlac + (size_t)i * HP_HLAC_SIZE;
     int j, r;
 
-    /* 1: block masks */
-    for (j = 0; j < 7; j++)
-        lb1 += (uint32_t)hp_popcount64(qq->planes[j] & ~sb) << j;
+    /* 1b: the same bounds on 4x4 cells, tighter */
+    reached[1]++;
+    {
+        const uint64_t *sc = db->sil_cells + 4 * (size_t)i, *rc = db->ridge_cells + 4 * (size_t)i;
+        int w;
+        for (w = 0; w < 4; w++) {
+            for (j = 0; j < 5; j++)
+                lb1 += (uint32_t)hp_popcount64(qq->cplanes[j][w] & ~sc[w]) << j;
+            lb2 += (uint32_t)hp_popcount64(rc[w] & qq->cell_empty[w]);
+        }
+    }
     if (lb1 > qq->th1)
         return STAGE_DROP_P1;
-    lb2 = (uint32_t)hp_popcount64(db->ridge_blocks[i] & qq->sil_empty);
     if (lb2 > th2)
         return STAGE_DROP_P2;
     pen = qq->c3 * lb1 + qq->c4 * lb2;
@@ -211,6 +268,7 @@ static int visit(const hp_db *db, const query_t *qq, uint32_t i, top2_t *t)
         return STAGE_PRUNED;
 
     /* 2: block sums, kept per block row for step 4 */
+    reached[2]++;
     rest = 0;
     for (r = 0; r < 8; r++) {
         uint32_t s = 0;
@@ -227,6 +285,7 @@ static int visit(const hp_db *db, const query_t *qq, uint32_t i, top2_t *t)
         return STAGE_PRUNED;
 
     /* 3: exact P1, P2 */
+    reached[3]++;
     p1 = outside(qq->ridge, db->silhouettes + (size_t)i * HP_SIL_SIZE);
     if (p1 > qq->th1)
         return STAGE_DROP_P1;
@@ -236,6 +295,7 @@ static int visit(const hp_db *db, const query_t *qq, uint32_t i, top2_t *t)
     pen = qq->c3 * p1 + qq->c4 * p2;
 
     /* 4: D by block rows, with the bound of the rows left */
+    reached[4]++;
     d = 0;
     for (r = 0; r < 8; r++) {
         lb = 256 * (uint64_t)(d + (rest + 24) / 25) + pen;
@@ -248,21 +308,42 @@ static int visit(const hp_db *db, const query_t *qq, uint32_t i, top2_t *t)
     return STAGE_EVALUATED;
 }
 
-static void count_stage(hp_match *m, int stage)
+typedef struct {
+    uint32_t dropped_p1, dropped_p2, evaluated, reached[5];
+} tally_t;
+
+/* One entry; prunings are not counted here (they are what is left over). */
+HP_INLINE void visit(const hp_db *db, const query_t *qq, uint32_t i, top2_t *t, tally_t *n)
 {
-    switch (stage) {
-    case STAGE_DROP_P1: m->dropped_p1++; break;
-    case STAGE_DROP_P2: m->dropped_p2++; break;
-    case STAGE_PRUNED: m->pruned++; break;
-    default: m->evaluated++; break;
-    }
+    int st = stage_blocks(db, qq, i, &t->second);
+    if (st == STAGE_PASS)
+        st = visit_rest(db, qq, i, t, n->reached);
+    if (st == STAGE_DROP_P1)
+        n->dropped_p1++;
+    else if (st == STAGE_DROP_P2)
+        n->dropped_p2++;
+    else if (st == STAGE_EVALUATED)
+        n->evaluated++;
+}
+
+/* The seed, then every other entry in index order. */
+HP_TARGET_CLONES
+static void scan(const hp_db *db, const query_t *qq, int32_t seed, top2_t *t, tally_t *n)
+{
+    uint32_t i, skip = seed >= 0 ? (uint32_t)seed : db->count;
+    if (seed >= 0)
+        visit(db, qq, skip, t, n);
+    for (i = 0; i < skip; i++)
+        visit(db, qq, i, t, n);
+    for (i = skip + 1; i < db->count; i++)
+        visit(db, qq, i, t, n);
 }
 
 int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m)
 {
     query_t qq;
     top2_t t;
-    uint32_t i;
+    tally_t n;
     int st;
 
     if (!m)
@@ -272,12 +353,15 @@ int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m)
     if (seed < -1 || (seed >= 0 && (uint32_t)seed >= db->count))
         return HP_ERR_PARAM;
     memset(m, 0, sizeof *m);
+    memset(&n, 0, sizeof n);
     top2_init(&t);
-    if (seed >= 0)
-        count_stage(m, visit(db, &qq, (uint32_t)seed, &t));
-    for (i = 0; i < db->count; i++)
-        if ((int32_t)i != seed)
-            count_stage(m, visit(db, &qq, i, &t));
+    scan(db, &qq, seed, &t, &n);
+    m->dropped_p1 = n.dropped_p1;
+    m->dropped_p2 = n.dropped_p2;
+    m->evaluated = n.evaluated;
+    m->pruned = db->count - n.dropped_p1 - n.dropped_p2 - n.evaluated;
+    memcpy(m->reached, n.reached, sizeof m->reached);
+    m->reached[0] = db->count;
     finish(&t, m);
     return m->index < 0 ? HP_NO_MATCH : HP_OK;
 }

@@ -1,0 +1,197 @@
+/* hp_search_bench.c - search timings on a database file (mmap'd, in place).
+ *
+ *   hp_search_bench --db FILE [--queries N] [--exhaustive N] [--frames N]
+ *                   [--write-queries FILE] [--seed S]
+ *
+ * Independent queries (random hand-like poses, seed -1), the exhaustive
+ * reference on the first of them (checked equal), and a smooth sequence
+ * (poses moving between random key poses over 30 frames, as a hand in
+ * 33 ms steps) through hp_tracker. Prints key value lines:
+ *     <set> median_us <v> reached <s0> .. <s4> evaluated <e> n <count>
+ * where s0..s4 are the mean shares of entries reaching each bound.
+ */
+#define _POSIX_C_SOURCE 200809L
+#include <fcntl.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/mman.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "hands64.h"
+
+static double now_us(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec / 1e3;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+typedef struct {
+    double *t;
+    double reached[5], evaluated;
+    int n;
+} stats_t;
+
+static void add(stats_t *s, double us, const hp_match *m, uint32_t count)
+{
+    int k;
+    s->t[s->n++] = us;
+    for (k = 0; k < 5; k++)
+        s->reached[k] += (double)m->reached[k] / count;
+    s->evaluated += (double)m->evaluated / count;
+}
+
+static void report(const char *name, stats_t *s, uint32_t count)
+{
+    qsort(s->t, (size_t)s->n, sizeof s->t[0], cmp_double);
+    printf("%s median_us %.3f reached %.6f %.6f %.6f %.6f %.6f evaluated %.6f n %d entries %u\n", name,
+           s->t[s->n / 2], s->reached[0] / s->n, s->reached[1] / s->n, s->reached[2] / s->n,
+           s->reached[3] / s->n, s->reached[4] / s->n, s->evaluated / s->n, s->n, count);
+}
+
+static void die(const char *what, int st)
+{
+    fprintf(stderr, "hp_search_bench: %s: %s\n", what, hp_strerror(st));
+    exit(1);
+}
+
+int main(int argc, char **argv)
+{
+    const char *path = NULL, *qpath = NULL;
+    int nq = 200, nex = 10, nframes = 300, a, i, st;
+    uint32_t seed = 777;
+    struct stat sb;
+    void *map;
+    int fd;
+    hp_db db;
+    stats_t s_ind, s_ex, s_seq;
+    hp_features *qs;
+    h64_rng r;
+    hp_tracker tr;
+    FILE *qf = NULL;
+    double t0;
+
+    for (a = 1; a < argc; a++) {
+        if (!strcmp(argv[a], "--db") && a + 1 < argc) path = argv[++a];
+        else if (!strcmp(argv[a], "--queries") && a + 1 < argc) nq = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--exhaustive") && a + 1 < argc) nex = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--frames") && a + 1 < argc) nframes = atoi(argv[++a]);
+        else if (!strcmp(argv[a], "--write-queries") && a + 1 < argc) qpath = argv[++a];
+        else if (!strcmp(argv[a], "--seed") && a + 1 < argc) seed = (uint32_t)atoi(argv[++a]);
+        else break;
+    }
+    if (!path || a < argc || nq < 1 || nex < 0 || nex > nq || nframes < 1) {
+        fprintf(stderr, "usage: hp_search_bench --db FILE [--queries N] [--exhaustive N] [--frames N] "
+                        "[--write-queries FILE] [--seed S]\n");
+        return 2;
+    }
+    if ((fd = open(path, O_RDONLY)) < 0 || fstat(fd, &sb) < 0) {
+        perror(path);
+        return 1;
+    }
+    map = mmap(NULL, (size_t)sb.st_size, PROT_READ, MAP_PRIVATE, fd, 0);
+    if (map == MAP_FAILED) {
+        perror("mmap");
+        return 1;
+    }
+    t0 = now_us();
+    if ((st = hp_db_open(&db, map, (size_t)sb.st_size, 0)) != HP_OK)
+        die(path, st);
+    fprintf(stderr, "hp_search_bench: %s: %u entries, opened and verified in %.0f ms\n", path, db.count,
+            (now_us() - t0) / 1e3);
+
+    s_ind.t = (double *)calloc((size_t)nq, sizeof(double));
+    s_ex.t = (double *)calloc((size_t)nex + 1, sizeof(double));
+    s_seq.t = (double *)calloc((size_t)nframes, sizeof(double));
+    qs = (hp_features *)calloc((size_t)nq, sizeof *qs);
+    if (!s_ind.t || !s_ex.t || !s_seq.t || !qs)
+        die("allocation", HP_ERR_BUFFER);
+    memset(s_ind.reached, 0, sizeof s_ind.reached);
+    s_ind.n = s_ex.n = s_seq.n = 0;
+    s_ind.evaluated = s_ex.evaluated = s_seq.evaluated = 0;
+    memset(s_ex.reached, 0, sizeof s_ex.reached);
+    memset(s_seq.reached, 0, sizeof s_seq.reached);
+
+    r.s = seed;
+    if (qpath && !(qf = fopen(qpath, "wb"))) {
+        perror(qpath);
+        return 1;
+    }
+    for (i = 0; i < nq; i++) {
+        hp_bitmap64 sil;
+        hp_match m, ref;
+        double t;
+        h64_hand(&sil, &r);
+        h64_features(&sil, &qs[i]);
+        t = now_us();
+        st = hp_search(&db, &qs[i], -1, &m);
+        t = now_us() - t;
+        if (st < 0)
+            die("hp_search", st);
+        add(&s_ind, t, &m, db.count);
+        if (qf) {
+            int32_t idx = m.index;
+            fwrite(qs[i].hlac, 1, HP_HLAC_SIZE, qf);
+            fwrite(&idx, sizeof idx, 1, qf);
+        }
+        if (i < nex) {
+            t = now_us();
+            st = hp_search_exhaustive(&db, &qs[i], &ref);
+            t = now_us() - t;
+            if (st < 0)
+                die("hp_search_exhaustive", st);
+            if (ref.index != m.index || ref.e_q8 != m.e_q8 || ref.runner_up != m.runner_up ||
+                ref.runner_up_e_q8 != m.runner_up_e_q8) {
+                fprintf(stderr, "hp_search_bench: query %d: fast and exhaustive disagree\n", i);
+                return 1;
+            }
+            add(&s_ex, t, &ref, db.count);
+        }
+    }
+    if (qf && fclose(qf)) {
+        perror(qpath);
+        return 1;
+    }
+
+    hp_tracker_init(&tr);
+    {
+        h64_pose from, to, p;
+        h64_random_pose(&from, &r);
+        h64_random_pose(&to, &r);
+        for (i = 0; i < nframes; i++) {
+            hp_bitmap64 sil;
+            hp_features q;
+            hp_match m;
+            double t;
+            if (i % 30 == 0 && i) {
+                from = to;
+                h64_random_pose(&to, &r);
+            }
+            h64_lerp(&from, &to, (i % 30) / 30.0, &p);
+            h64_draw(&sil, &p);
+            h64_features(&sil, &q);
+            t = now_us();
+            st = hp_tracker_search(&tr, &db, &q, &m);
+            t = now_us() - t;
+            if (st < 0)
+                die("hp_tracker_search", st);
+            add(&s_seq, t, &m, db.count);
+        }
+    }
+    report("independent", &s_ind, db.count);
+    if (nex)
+        report("exhaustive", &s_ex, db.count);
+    report("sequence", &s_seq, db.count);
+    munmap(map, (size_t)sb.st_size);
+    close(fd);
+    return 0;
+}
