@@ -141,8 +141,13 @@ check-cross:
 	  $(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- lib; \
 	else echo "check-cross: aarch64-linux-gnu-gcc not installed (make deps), skipped"; fi
 
-bench: deps all
+bench: deps $(VENV)/.bench-installed all
 	$(PY) bench/bench.py --hp-bench $(BUILD)/hp_bench --json $(BUILD)/bench.json
+	$(PY) bench/bench_search.py --build $(BUILD) --json $(BUILD)/bench-search.json
+
+$(VENV)/.bench-installed: bench/requirements.txt $(VENV)/.installed
+	$(VENV)/bin/pip install -q --disable-pip-version-check -r bench/requirements.txt
+	@touch $@
 
 demo:
 	@echo "make demo: not yet - the end-to-end demo arrives with hp_sim and the database (issues 4, 5)."

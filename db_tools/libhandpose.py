@@ -75,8 +75,8 @@ class DbHeader(C.Structure):
 
 class Db(C.Structure):
     _fields_ = [("header", DbHeader), ("count", C.c_uint32)] + [
-        (n, C.c_void_p) for n in ("area", "th2", "sil_blocks", "ridge_blocks", "block_sums",
-                                  "silhouettes", "ridges", "hlac", "joints")]
+        (n, C.c_void_p) for n in ("area", "th2", "sil_blocks", "ridge_blocks", "sil_cells", "ridge_cells",
+                                  "block_sums", "silhouettes", "ridges", "hlac", "joints")]
 
 
 class DbSource(C.Structure):
