@@ -16,7 +16,7 @@ STRUCTS = {"hp_frame": hp.Frame, "hp_mask": hp.Mask, "hp_region": hp.Region, "hp
 def test_ctypes_structures_match_c(tmp_path):
     lines = ['#include <stdio.h>', '#include <stddef.h>', '#include "handpose.h"', "int main(void) {"]
     for name, cls in STRUCTS.items():
-        lines.append(f'printf("{name} size %zu\\n", sizeof({name}));')
+        lines.append(f'printf("{name} .sizeof %zu\\n", sizeof({name}));')
         for field, _ in cls._fields_:
             lines.append(f'printf("{name} {field} %zu\\n", offsetof({name}, {field}));')
     lines.append("return 0; }")
@@ -29,6 +29,6 @@ def test_ctypes_structures_match_c(tmp_path):
         name, field, value = line.split()
         c[(name, field)] = int(value)
     for name, cls in STRUCTS.items():
-        assert C.sizeof(cls) == c[(name, "size")], name
+        assert C.sizeof(cls) == c[(name, ".sizeof")], name
         for field, _ in cls._fields_:
             assert getattr(cls, field).offset == c[(name, field)], (name, field)
