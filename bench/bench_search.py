@@ -76,12 +76,12 @@ def main():
     print("hp_search on synthetic hand-like databases, single thread, median us per query "
           f"({args.queries} independent queries, {args.frames}-frame smooth sequence)")
     print(f"{'entries':>9} | {'independent':>11} {'sequence':>9} | {'exhaustive':>10} {'faiss':>9} | "
-          f"{'x faiss ind/seq':>15} | {'x exhaust.':>10} | reach: cells, sums, P1/P2, D (independent)")
+          f"{'x faiss ind/seq':>15} | {'x exhaust.':>10} | entries reaching: blocks, cells, sums, P1/P2, D (independent)")
     for r in rows:
         ind, seq, ex = r["independent"]["median_us"], r["sequence"]["median_us"], r["exhaustive"]["median_us"]
         fx = f"{r['faiss_us'] / ind:6.1f} /{r['faiss_us'] / seq:6.1f}" if r["faiss_us"] else f"{'n/a':>15}"
         fs = f"{r['faiss_us']:9.0f}" if r["faiss_us"] else f"{'n/a':>9}"
-        reach = " ".join(f"{100 * v:5.2f}%" for v in r["independent"]["reached"][1:])
+        reach = " ".join(f"{100 * v:5.2f}%" for v in r["independent"]["reached"])
         print(f"{r['entries']:>9} | {ind:11.1f} {seq:9.1f} | {ex:10.0f} {fs} | {fx:>15} | {ex / ind:9.1f}x | {reach}")
         if r["entries"] == 20448:
             if r["faiss_us"] and r["faiss_us"] / ind < TARGET_FAISS:

@@ -422,8 +422,9 @@ typedef struct hp_match {
     uint32_t dropped_p2;         /* entries known to fail P2 <= th2 */
     uint32_t pruned;             /* entries whose lower bound could not beat the runner-up */
     uint32_t evaluated;          /* entries whose E was computed in full */
-    uint32_t reached[5];         /* hp_search: entries reaching each bound (block masks,
-                                    cell masks, block sums, exact P1/P2, HLAC distance) */
+    uint32_t reached[5];         /* hp_search: entries reaching each bound after the first
+                                    (block masks in full, cell masks, block sums, exact
+                                    P1/P2, HLAC distance); docs/search.md */
 } hp_match;
 
 /* Exact search: the entry minimising E among those with P1 <= th1 and

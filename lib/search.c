@@ -38,6 +38,7 @@ typedef struct {
     uint16_t bsum[64];           /* HLAC sum per block */
     uint64_t planes[7];          /* bit b of plane j: bit j of the ridge count of block b */
     int nplanes;                 /* planes up to the top bit of the largest count */
+    uint64_t ridge_blocks;       /* blocks with a ridge pixel: each is at least one pixel */
     uint64_t sil_empty;          /* blocks where the input silhouette has no pixel */
     uint64_t cplanes[5][4];      /* the same for 4x4 cells: bit c of plane j, bit j of the count */
     uint64_t cell_empty[4];      /* cells where the input silhouette has no pixel */
@@ -98,6 +99,7 @@ static int prepare(const hp_db *db, const hp_features *q, query_t *qq)
     qq->c4 = db->header.c4_q8;
     memset(qq->planes, 0, sizeof qq->planes);
     qq->nplanes = 0;
+    qq->ridge_blocks = 0;
     qq->sil_empty = 0;
     for (b = 0; b < 64; b++) {
         uint16_t s = 0;
@@ -122,6 +124,8 @@ static int prepare(const hp_db *db, const hp_features *q, query_t *qq)
                     qq->planes[j] |= 1ull << b;
             while (qq->nplanes < 7 && (cnt >> qq->nplanes))
                 qq->nplanes++;
+            if (cnt)
+                qq->ridge_blocks |= 1ull << b;
             if (!sil_any)
                 qq->sil_empty |= 1ull << b;
         }
@@ -315,7 +319,9 @@ typedef struct {
 /* One entry; prunings are not counted here (they are what is left over). */
 HP_INLINE void visit(const hp_db *db, const query_t *qq, uint32_t i, top2_t *t, tally_t *n)
 {
-    int st = stage_blocks(db, qq, i, &t->second);
+    int st;
+    n->reached[0]++;
+    st = stage_blocks(db, qq, i, &t->second);
     if (st == STAGE_PASS)
         st = visit_rest(db, qq, i, t, n->reached);
     if (st == STAGE_DROP_P1)
@@ -326,17 +332,43 @@ HP_INLINE void visit(const hp_db *db, const query_t *qq, uint32_t i, top2_t *t, 
         n->evaluated++;
 }
 
+/* Entries [lo, hi) in batches of 64. A first, branch-free pass over the
+ * batch bounds each entry by one popcount per mask (a block holding ridge
+ * counts at least one pixel) against the runner-up as it was when the batch
+ * started (it only ever decreases, so that is looser, never wrong); the
+ * survivors, a few in each batch, go through all the stages. */
+HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint32_t hi, top2_t *t, tally_t *n)
+{
+    uint32_t base;
+    for (base = lo; base < hi; base += 64) {
+        uint32_t k, cnt = hi - base < 64 ? hi - base : 64;
+        uint64_t keep = 0, lim = t->second.e;
+        for (k = 0; k < cnt; k++) {
+            uint32_t i = base + k;
+            uint64_t pen = qq->c3 * (uint64_t)hp_popcount64(qq->ridge_blocks & ~db->sil_blocks[i]) +
+                           qq->c4 * (uint64_t)hp_popcount64(db->ridge_blocks[i] & qq->sil_empty);
+            keep |= (uint64_t)(pen <= lim) << k;
+        }
+        while (keep) {
+            k = (uint32_t)hp_ctz64(keep);
+            keep &= keep - 1;
+            visit(db, qq, base + k, t, n);
+        }
+    }
+}
+
 /* The seed, then every other entry in index order. */
 HP_TARGET_CLONES
 static void scan(const hp_db *db, const query_t *qq, int32_t seed, top2_t *t, tally_t *n)
 {
-    uint32_t i, skip = seed >= 0 ? (uint32_t)seed : db->count;
-    if (seed >= 0)
+    uint32_t skip = seed >= 0 ? (uint32_t)seed : db->count;
+    if (seed >= 0) {
         visit(db, qq, skip, t, n);
-    for (i = 0; i < skip; i++)
-        visit(db, qq, i, t, n);
-    for (i = skip + 1; i < db->count; i++)
-        visit(db, qq, i, t, n);
+        scan_range(db, qq, 0, skip, t, n);
+        scan_range(db, qq, skip + 1, db->count, t, n);
+    } else {
+        scan_range(db, qq, 0, db->count, t, n);
+    }
 }
 
 int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m)
@@ -361,7 +393,7 @@ int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m)
     m->evaluated = n.evaluated;
     m->pruned = db->count - n.dropped_p1 - n.dropped_p2 - n.evaluated;
     memcpy(m->reached, n.reached, sizeof m->reached);
-    m->reached[0] = db->count;
+
     finish(&t, m);
     return m->index < 0 ? HP_NO_MATCH : HP_OK;
 }
