@@ -37,7 +37,7 @@ SECTIONS = [
     ("ridge_blocks", 8, "<u8", ()),
     ("sil_cells", 32, "<u8", (4,)),
     ("ridge_cells", 32, "<u8", (4,)),
-    ("block_sums", 128, "<u2", (64,)),
+    ("block_sums", 384, "<u2", (64, 3)),
     ("silhouettes", 512, "<u8", (64,)),
     ("ridges", 512, "<u8", (64,)),
     ("hlac", HLAC_SIZE, "u1", (HLAC_SIZE,)),
@@ -124,7 +124,8 @@ def derived(silhouettes, ridges, hlac, header):
         "ridge_blocks": block_masks(ridges),
         "sil_cells": cell_masks(silhouettes),
         "ridge_cells": cell_masks(ridges),
-        "block_sums": hlac.reshape(-1, 64, 25).sum(axis=2, dtype=np.uint32).astype("<u2"),
+        "block_sums": np.stack([hlac.reshape(-1, 64, 25)[:, :, a:b].sum(axis=2, dtype=np.uint32)
+                                for a, b in ((0, 1), (1, 5), (5, 25))], axis=2).astype("<u2"),
     }
 
 

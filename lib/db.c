@@ -36,7 +36,7 @@ enum { SEC_AREA, SEC_TH2, SEC_SIL_BLOCKS, SEC_RIDGE_BLOCKS, SEC_SIL_CELLS, SEC_R
 #define FEATURE_LAYOUT 1 /* bitmaps row[y] bit x; hlac[(by * 8 + bx) * 25 + k] */
 
 static const uint32_t SEC_ELEM[NSECTIONS] = {
-    2, 2, 8, 8, 32, 32, 2 * 64, 8 * 64, 8 * 64, HP_HLAC_SIZE, 2 * HP_JOINTS
+    2, 2, 8, 8, 32, 32, 2 * 3 * 64, 8 * 64, 8 * 64, HP_HLAC_SIZE, 2 * HP_JOINTS
 };
 
 typedef char hp_db_header_fits[(OFF_SECTIONS + 16 * NSECTIONS <= OFF_NAMES &&
@@ -222,11 +222,14 @@ static uint32_t popcount_rows(const uint64_t *rows)
     return n;
 }
 
-static uint16_t block_sum(const uint8_t *hlac, int b)
+/* HLAC sums of block b by order: group 0 pattern 0, group 1 patterns 1..4,
+ * group 2 patterns 5..24 (hp_hlac_masks). */
+static uint16_t block_sum(const uint8_t *hlac, int b, int g)
 {
+    static const int first[4] = {0, 1, 5, HP_HLAC_PATTERNS};
     uint16_t s = 0;
     int k;
-    for (k = 0; k < HP_HLAC_PATTERNS; k++)
+    for (k = first[g]; k < first[g + 1]; k++)
         s = (uint16_t)(s + hlac[b * HP_HLAC_PATTERNS + k]);
     return s;
 }
@@ -252,8 +255,8 @@ static int derived_ok(const hp_db *db)
         for (k = 0; k < HP_HLAC_SIZE; k++)
             if (hl[k] > 64)
                 return 0;
-        for (b = 0; b < 64; b++)
-            if (db->block_sums[(size_t)i * 64 + (size_t)b] != block_sum(hl, b))
+        for (b = 0; b < 64 * 3; b++)
+            if (db->block_sums[(size_t)i * 192 + (size_t)b] != block_sum(hl, b / 3, b % 3))
                 return 0;
     }
     return 1;
@@ -399,9 +402,9 @@ int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_sourc
                 hp_put_le64(p + off[SEC_RIDGE_CELLS] + 32 * (uint64_t)i + 8 * (uint64_t)w, rc[w]);
             }
         }
-        q = p + off[SEC_BLOCK_SUMS] + 128 * (uint64_t)i;
-        for (b = 0; b < 64; b++) {
-            uint16_t bs = block_sum(hl, b);
+        q = p + off[SEC_BLOCK_SUMS] + 384 * (uint64_t)i;
+        for (b = 0; b < 64 * 3; b++) {
+            uint16_t bs = block_sum(hl, b / 3, b % 3);
             q[2 * b] = (uint8_t)bs;
             q[2 * b + 1] = (uint8_t)(bs >> 8);
         }

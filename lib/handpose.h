@@ -372,7 +372,7 @@ typedef struct hp_db {
     const uint64_t *ridge_blocks;/* the same for the ridge, count */
     const uint64_t *sil_cells;   /* 4x4-pixel cells: bit c (c = cy * 16 + cx) of word c / 64, count x 4 */
     const uint64_t *ridge_cells; /* the same for the ridge, count x 4 */
-    const uint16_t *block_sums;  /* HLAC sum per block, count x 64 */
+    const uint16_t *block_sums;  /* HLAC sums per block and order (pattern 0, 1..4, 5..24), count x 64 x 3 */
     const uint64_t *silhouettes; /* count x 64 words */
     const uint64_t *ridges;      /* count x 64 words */
     const uint8_t *hlac;         /* count x 1600 */

@@ -17,8 +17,8 @@
  *     P1 from below; entry ridge blocks where the input silhouette is empty
  *     bound P2. Either may already drop the entry, and C3, C4 times them
  *     bound E. Then the same on 4x4-pixel cells (64 bytes), much tighter.
- *  2. HLAC block sums: by Cauchy-Schwarz on each block's 25 counts,
- *     D >= sum_b (S_b(x) - S_b(q))^2 / 25.
+ *  2. HLAC block sums by order (1, 4 and 20 patterns): by Cauchy-Schwarz
+ *     on each group, D >= sum_b sum_g (S_bg(x) - S_bg(q))^2 / |g|.
  *  3. Exact P1, P2 by popcount; exact drops, exact penalty.
  *  4. D one block row (200 counts) at a time, stopping as soon as the
  *     partial sum plus the bound of the rows left cannot beat the
@@ -35,7 +35,7 @@ typedef struct {
     const uint64_t *ridge, *sil;
     const uint8_t *hlac;
     uint64_t th1;                /* drop if P1 > th1 */
-    uint16_t bsum[64];           /* HLAC sum per block */
+    uint16_t bsum[64 * 3];       /* HLAC sums per block and order, as the database's */
     uint64_t planes[7];          /* bit b of plane j: bit j of the ridge count of block b */
     int nplanes;                 /* planes up to the top bit of the largest count */
     uint64_t ridge_blocks;       /* blocks with a ridge pixel: each is at least one pixel */
@@ -102,14 +102,16 @@ static int prepare(const hp_db *db, const hp_features *q, query_t *qq)
     qq->ridge_blocks = 0;
     qq->sil_empty = 0;
     for (b = 0; b < 64; b++) {
-        uint16_t s = 0;
         int k;
-        for (k = 0; k < HP_HLAC_PATTERNS; k++) {
+        for (k = 0; k < HP_HLAC_PATTERNS; k++)
             if (q->hlac[b * HP_HLAC_PATTERNS + k] > 64)
                 return HP_ERR_PARAM;
-            s = (uint16_t)(s + q->hlac[b * HP_HLAC_PATTERNS + k]);
-        }
-        qq->bsum[b] = s;
+        qq->bsum[3 * b] = q->hlac[b * HP_HLAC_PATTERNS];
+        qq->bsum[3 * b + 1] = (uint16_t)(q->hlac[b * HP_HLAC_PATTERNS + 1] + q->hlac[b * HP_HLAC_PATTERNS + 2] +
+                                         q->hlac[b * HP_HLAC_PATTERNS + 3] + q->hlac[b * HP_HLAC_PATTERNS + 4]);
+        qq->bsum[3 * b + 2] = 0;
+        for (k = 5; k < HP_HLAC_PATTERNS; k++)
+            qq->bsum[3 * b + 2] = (uint16_t)(qq->bsum[3 * b + 2] + q->hlac[b * HP_HLAC_PATTERNS + k]);
     }
     for (by = 0; by < 8; by++)
         for (bx = 0; bx < 8; bx++) {
@@ -248,7 +250,7 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, top2_t 
     const cand_t *lim = &t->second;
     uint64_t pen, lb;
     uint32_t lb1 = 0, lb2 = 0, p1, p2, th2 = db->th2[i], rowlb[8], rest, d;
-    const uint16_t *bs = db->block_sums + (size_t)i * 64;
+    const uint16_t *bs = db->block_sums + (size_t)i * 192;
     const uint8_t *hl = db->hlac + (size_t)i * HP_HLAC_SIZE;
     int j, r;
 
@@ -271,21 +273,23 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, top2_t 
     if (after(pen, (int32_t)i, lim))
         return STAGE_PRUNED;
 
-    /* 2: block sums, kept per block row for step 4 */
+    /* 2: block sums by order, kept per block row for step 4. Cauchy-Schwarz
+     * on each group of 1, 4 and 20 counts: 20 D >= sum 20 d0^2 + 5 d1^2 + d2^2. */
     reached[2]++;
     rest = 0;
     for (r = 0; r < 8; r++) {
         uint32_t s = 0;
         int b;
-        for (b = r * 8; b < r * 8 + 8; b++) {
-            int dd = (int)bs[b] - (int)qq->bsum[b];
-            s += (uint32_t)(dd * dd);
+        for (b = r * 24; b < r * 24 + 24; b += 3) {
+            int d0 = (int)bs[b] - (int)qq->bsum[b], d1 = (int)bs[b + 1] - (int)qq->bsum[b + 1];
+            int d2 = (int)bs[b + 2] - (int)qq->bsum[b + 2];
+            s += (uint32_t)(20 * d0 * d0 + 5 * d1 * d1 + d2 * d2);
         }
         rowlb[r] = s;
         rest += s;
     }
-    /* D >= ceil(rest / 25) */
-    if (after(256 * (uint64_t)((rest + 24) / 25) + pen, (int32_t)i, lim))
+    /* D >= ceil(rest / 20) */
+    if (after(256 * (uint64_t)((rest + 19) / 20) + pen, (int32_t)i, lim))
         return STAGE_PRUNED;
 
     /* 3: exact P1, P2 */
@@ -302,7 +306,7 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, top2_t 
     reached[4]++;
     d = 0;
     for (r = 0; r < 8; r++) {
-        lb = 256 * (uint64_t)(d + (rest + 24) / 25) + pen;
+        lb = 256 * (uint64_t)(d + (rest + 19) / 20) + pen;
         if (after(lb, (int32_t)i, lim))
             return STAGE_PRUNED;
         d += sqdiff(qq->hlac + r * 200, hl + r * 200, 200);
