@@ -249,7 +249,8 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, top2_t 
 {
     const cand_t *lim = &t->second;
     uint64_t pen, lb;
-    uint32_t lb1 = 0, lb2 = 0, p1, p2, th2 = db->th2[i], rowlb[8], rest, d;
+    uint32_t lb1 = 0, lb2 = 0, p1, p2, th2 = db->th2[i], d;
+    uint64_t rowlb[8], rest; /* 64-bit: a trusted but damaged database may hold any sums */
     const uint16_t *bs = db->block_sums + (size_t)i * 192;
     const uint8_t *hl = db->hlac + (size_t)i * HP_HLAC_SIZE;
     int j, r;
@@ -278,18 +279,18 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, top2_t 
     reached[2]++;
     rest = 0;
     for (r = 0; r < 8; r++) {
-        uint32_t s = 0;
+        uint64_t s = 0;
         int b;
         for (b = r * 24; b < r * 24 + 24; b += 3) {
-            int d0 = (int)bs[b] - (int)qq->bsum[b], d1 = (int)bs[b + 1] - (int)qq->bsum[b + 1];
-            int d2 = (int)bs[b + 2] - (int)qq->bsum[b + 2];
-            s += (uint32_t)(20 * d0 * d0 + 5 * d1 * d1 + d2 * d2);
+            int64_t d0 = (int64_t)bs[b] - qq->bsum[b], d1 = (int64_t)bs[b + 1] - qq->bsum[b + 1];
+            int64_t d2 = (int64_t)bs[b + 2] - qq->bsum[b + 2];
+            s += (uint64_t)(20 * d0 * d0 + 5 * d1 * d1 + d2 * d2);
         }
         rowlb[r] = s;
         rest += s;
     }
     /* D >= ceil(rest / 20) */
-    if (after(256 * (uint64_t)((rest + 19) / 20) + pen, (int32_t)i, lim))
+    if (after(256 * ((rest + 19) / 20) + pen, (int32_t)i, lim))
         return STAGE_PRUNED;
 
     /* 3: exact P1, P2 */
@@ -306,7 +307,7 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, top2_t 
     reached[4]++;
     d = 0;
     for (r = 0; r < 8; r++) {
-        lb = 256 * (uint64_t)(d + (rest + 19) / 20) + pen;
+        lb = 256 * (d + (rest + 19) / 20) + pen;
         if (after(lb, (int32_t)i, lim))
             return STAGE_PRUNED;
         d += sqdiff(qq->hlac + r * 200, hl + r * 200, 200);

@@ -1,0 +1,170 @@
+"""The back-of-hand camera of shared/spec/hand-model.md and a renderer of
+hand silhouettes and test frames.
+
+Camera: pinhole, 720 x 480, 90 deg horizontal field of view, principal
+point at the centre; default mount at (-55, 0, 60) in H looking along
+f = (cos 40, 0, -sin 40); image right is -y, image down is f x right. A
+Mount shifts and tilts that, as a device worn a little off would.
+
+Silhouettes: every capsule is drawn as spheres spaced at most half their
+radius apart along its axis, each sphere as the disc of its projected
+outline (radius f r / sqrt(z^2 - r^2)); the palm is a grid of spheres.
+Numpy, one bounding box per disc.
+"""
+from dataclasses import dataclass
+
+import numpy as np
+
+from . import hand_model as hm
+
+WIDTH, HEIGHT, HFOV = 720, 480, 90.0
+
+
+@dataclass
+class Mount:
+    """Offset of the camera from its nominal mount: mm in H, and degrees of
+    pitch (about the camera's right axis, positive looks further down), yaw
+    (about H's z) and roll (about the optical axis)."""
+    name: str = "nominal"
+    dx: float = 0.0
+    dy: float = 0.0
+    dz: float = 0.0
+    pitch: float = 0.0
+    yaw: float = 0.0
+    roll: float = 0.0
+
+    def describe(self):
+        return (f"{self.name}: ({self.dx:+.0f}, {self.dy:+.0f}, {self.dz:+.0f}) mm, pitch {self.pitch:+.0f}, "
+                f"yaw {self.yaw:+.0f}, roll {self.roll:+.0f} deg")
+
+
+class Camera:
+    def __init__(self, mount=None, width=WIDTH, height=HEIGHT, hfov=HFOV):
+        m = mount or Mount()
+        self.width, self.height = width, height
+        self.f = (width / 2) / np.tan(np.radians(hfov / 2))
+        self.cx, self.cy = width / 2, height / 2
+        self.centre = np.array([-55.0 + m.dx, 0.0 + m.dy, 60.0 + m.dz])
+        fwd = np.array([np.cos(np.radians(40)), 0.0, -np.sin(np.radians(40))])
+        right = np.array([0.0, -1.0, 0.0])
+        yaw = hm.rot(np.array([0.0, 0.0, 1.0]), m.yaw)
+        fwd, right = yaw @ fwd, yaw @ right
+        pitch = hm.rot(right, -m.pitch)  # looking further down turns f towards -z
+        fwd = pitch @ fwd
+        roll = hm.rot(fwd, m.roll)
+        right = roll @ right
+        self.fwd, self.right = fwd, right
+        self.down = np.cross(fwd, right)
+
+    def project(self, points):
+        """(N, 3) points in H -> (N, 2) pixel coordinates and (N,) depths."""
+        rel = np.atleast_2d(points) - self.centre
+        z = rel @ self.fwd
+        with np.errstate(divide="ignore", invalid="ignore"):
+            u = self.cx + self.f * (rel @ self.right) / z
+            v = self.cy + self.f * (rel @ self.down) / z
+        return np.stack([u, v], axis=1), z
+
+
+def hand_spheres(pose, shape=None):
+    """Centres (N, 3) and radii (N,) of the spheres that make up the hand."""
+    caps, palm = hm.capsules(pose, shape)
+    cs, rs = [], []
+    for a, b, ra, rb in caps:
+        n = max(2, int(np.ceil(np.linalg.norm(b - a) / (0.5 * min(ra, rb)))) + 1)
+        t = np.linspace(0, 1, n)[:, None]
+        cs.append(a + t * (b - a))
+        rs.append(ra + t[:, 0] * (rb - ra))
+    cs.append(np.array([c for c, _ in palm]))
+    rs.append(np.array([r for _, r in palm]))
+    return np.concatenate(cs), np.concatenate(rs)
+
+
+def render_silhouette(pose, shape=None, camera=None):
+    """Bool (height, width) image of the hand as the camera sees it."""
+    cam = camera or Camera()
+    centres, radii = hand_spheres(pose, shape)
+    uv, z = cam.project(centres)
+    img = np.zeros((cam.height, cam.width), dtype=bool)
+    ok = z > radii + 1.0  # in front of the lens (the camera sits above the hand)
+    rho = np.zeros_like(z)
+    rho[ok] = cam.f * radii[ok] / np.sqrt(z[ok] ** 2 - radii[ok] ** 2)
+    for (u, v), r in zip(uv[ok], rho[ok]):
+        x0, x1 = max(int(np.floor(u - r)), 0), min(int(np.ceil(u + r)) + 1, cam.width)
+        y0, y1 = max(int(np.floor(v - r)), 0), min(int(np.ceil(v + r)) + 1, cam.height)
+        if x0 >= x1 or y0 >= y1:
+            continue
+        xs = np.arange(x0, x1) + 0.5 - u  # pixel centres
+        ys = np.arange(y0, y1)[:, None] + 0.5 - v
+        img[y0:y1, x0:x1] |= xs * xs + ys * ys <= r * r
+    return img
+
+
+SKIN_TONES = {  # RGB, light to dark
+    "light": (228, 185, 160), "fair": (214, 160, 125), "medium": (190, 130, 95),
+    "olive": (165, 115, 80), "brown": (130, 85, 58), "dark": (95, 62, 45),
+}
+
+
+def background(rng, kind, width=WIDTH, height=HEIGHT):
+    """Textured, non-skin backgrounds: 'stripes', 'checks', 'noise', 'lab' (grey-blue bench)."""
+    yy, xx = np.mgrid[0:height, 0:width]
+    if kind == "stripes":
+        t = ((xx + 2 * yy) // 24) % 2
+        base = np.where(t[..., None], (40, 90, 140), (60, 120, 90))
+    elif kind == "checks":
+        t = ((xx // 40) + (yy // 40)) % 2
+        base = np.where(t[..., None], (30, 60, 110), (150, 160, 170))
+    elif kind == "noise":
+        base = np.stack([rng.integers(20, 80, (height, width)), rng.integers(60, 140, (height, width)),
+                         rng.integers(90, 200, (height, width))], axis=2)
+    else:  # lab
+        base = np.broadcast_to(np.array([95, 110, 125]), (height, width, 3)) + \
+            (10 * np.sin(xx / 37.0) * np.cos(yy / 23.0))[..., None]
+    return np.asarray(base, dtype=float)
+
+
+def render_frame(pose, shape=None, camera=None, tone="medium", bg="stripes", noise=4.0, rng=None):
+    """An RGB24 frame: the hand, shaded, in a skin tone, before a textured
+    background, with sensor noise and a slight blur. Returns (rgb, silhouette)."""
+    rng = rng or np.random.default_rng(0)
+    cam = camera or Camera()
+    sil = render_silhouette(pose, shape, cam)
+    img = background(rng, bg, cam.width, cam.height)
+    yy, xx = np.mgrid[0:cam.height, 0:cam.width]
+    shade = 0.85 + 0.25 * (1 - yy / cam.height) * 0.5 + 0.1 * np.cos(xx / 90.0)  # light from above
+    skin = np.array(SKIN_TONES[tone], dtype=float)
+    img = np.where(sil[..., None], skin * shade[..., None], img)
+    blurred = img.copy()  # 3x3 box blur: the lens is not perfect
+    blurred[1:-1, 1:-1] = sum(img[1 + dy:img.shape[0] - 1 + dy, 1 + dx:img.shape[1] - 1 + dx]
+                              for dy in (-1, 0, 1) for dx in (-1, 0, 1)) / 9.0
+    out = blurred + rng.normal(0, noise, blurred.shape)
+    return np.clip(np.rint(out), 0, 255).astype(np.uint8), sil
+
+
+def write_ppm(path, rgb):
+    h, w = rgb.shape[:2]
+    with open(path, "wb") as f:
+        f.write(f"P6\n{w} {h}\n255\n".encode())
+        f.write(np.ascontiguousarray(rgb, dtype=np.uint8).tobytes())
+
+
+def read_ppm(path):
+    data = open(path, "rb").read()
+    parts, pos = [], 0
+    while len(parts) < 4:  # magic, width, height, maxval, skipping comments
+        while data[pos:pos + 1].isspace():
+            pos += 1
+        if data[pos:pos + 1] == b"#":
+            pos = data.index(b"\n", pos) + 1
+            continue
+        end = pos
+        while not data[end:end + 1].isspace():
+            end += 1
+        parts.append(data[pos:end])
+        pos = end
+    pos += 1
+    if parts[0] != b"P6" or parts[3] != b"255":
+        raise ValueError(f"{path}: not an 8-bit binary PPM")
+    w, h = int(parts[1]), int(parts[2])
+    return np.frombuffer(data[pos:pos + w * h * 3], dtype=np.uint8).reshape(h, w, 3)
