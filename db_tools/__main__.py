@@ -1,0 +1,131 @@
+"""python -m db_tools build|render|estimate|eval|info - see --help of each."""
+import argparse
+import csv
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+
+def cmd_build(a):
+    from . import build
+    r = build.build(a.out, a.entries, a.shapes, a.mounts, a.seed, a.jobs, quiet=a.quiet)
+    print(f"{r['path']}: {r['entries']} entries in {r['seconds']:.1f} s ({r['no_hand']} without a hand)")
+
+
+def cmd_info(a):
+    from . import hpdb
+    h, sec = hpdb.read(a.db, verify=not a.no_verify)
+    print(f"{a.db}: format {hpdb.VERSION}, {h.entry_count} entries, {h.file_size} bytes")
+    print(f"normalization {['stretch', 'square', 'fixed'][h.norm_mode]} rect {h.fixed_rect}, frame "
+          f"{h.frame_width}x{h.frame_height}")
+    print(f"C {h.c_q16 / 65536:g}  C1 {h.c1_q24 / 2 ** 24:.6f}  C2 {h.c2_q24 / 2 ** 24:.6f}  "
+          f"C3 {h.c3_q8 / 256:g}  C4 {h.c4_q8 / 256:g}")
+    print(f"build id {h.build_id.hex()}")
+    print(f"description: {h.description}")
+    if h.entry_count:
+        a_ = sec["area"].astype(float)
+        print(f"ridge area: mean {a_.mean():.1f}, min {a_.min():.0f}, max {a_.max():.0f}; "
+              f"empty entries {int((a_ == 0).sum())}")
+        j = sec["joints"].astype(float) / 100
+        for k, name in enumerate(hpdb.JOINTS):
+            print(f"  {name:18s} {j[:, k].min():7.2f} .. {j[:, k].max():7.2f} deg")
+
+
+def cmd_render(a):
+    from . import build, poses, render
+    rng = np.random.default_rng(a.seed)
+    out = Path(a.out)
+    out.mkdir(parents=True, exist_ok=True)
+    if a.shape == "heldout":  # a hand not among build.shapes(): its own scale and per-bone draw
+        shape = build.shapes(1, seed=991)[0]
+        shape.name = "heldout"
+        shape.length *= a.scale
+        shape.radius *= a.scale
+    else:
+        shape = build.shapes(a.shapes, seed=11)[int(a.shape)]
+    shape.left = a.left
+    mount = build.mounts(max(a.mount + 1, 1))[a.mount] if a.mount >= 0 else render.Mount(
+        "random", *rng.uniform(-3, 3, 3), *rng.uniform(-3, 3, 3))
+    cam = render.Camera(mount)
+    seq = poses.motion(a.motion, a.frames, rng)
+    with open(out / "truth.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["frame"] + poses.hm.JOINTS)
+        for i, p in enumerate(seq):
+            rgb, _ = render.render_frame(p, shape, cam, a.tone, a.background, a.noise, rng)
+            render.write_ppm(out / f"frame{i:05d}.ppm", rgb)
+            w.writerow([i] + [f"{v:.2f}" for v in p])
+    (out / "sequence.json").write_text(json.dumps({"shape": shape.describe(), "mount": mount.describe(),
+                                                   "motion": a.motion, "tone": a.tone, "background": a.background,
+                                                   "noise": a.noise, "frames": a.frames}, indent=2))
+    print(f"{out}: {a.frames} frames, truth.csv")
+
+
+def cmd_estimate(a):
+    from . import evaluate
+    frames = sorted(Path(a.frames).glob("*.ppm"))
+    evaluate.estimate(a.db, frames, a.out)
+    print(f"{a.out}: {len(frames)} frames")
+
+
+def cmd_eval(a):
+    from . import evaluate
+    res = evaluate.score(a.truth, a.estimate)
+    path = evaluate.report(res, a.out, a.title)
+    print(f"{path}: MAE {res['mae_all']:.2f} deg over 20 joints, pose on {100 * res['with_pose']:.1f} % of frames")
+    if a.json:
+        r = {k: v for k, v in res.items() if k != "_series"}
+        Path(a.json).write_text(json.dumps(r, indent=2))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(prog="python -m db_tools", description=__doc__)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    b = sub.add_parser("build", help="build a database")
+    b.add_argument("--out", default="build/hand.hpdb")
+    b.add_argument("--entries", type=int, default=20448)
+    b.add_argument("--shapes", type=int, default=3, help="hand shapes, small to large")
+    b.add_argument("--mounts", type=int, default=3, help="camera mounts: nominal and offsets")
+    b.add_argument("--seed", type=int, default=1)
+    b.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    b.add_argument("--quiet", action="store_true")
+    b.set_defaults(fn=cmd_build)
+    i = sub.add_parser("info", help="print a database's header and statistics")
+    i.add_argument("db")
+    i.add_argument("--no-verify", action="store_true", help="skip the checksum and derived-section checks")
+    i.set_defaults(fn=cmd_info)
+    r = sub.add_parser("render", help="render a test sequence: PPM frames and truth.csv")
+    r.add_argument("--out", required=True)
+    r.add_argument("--shape", default="heldout", help="'heldout' (not in the database) or an index of build shapes")
+    r.add_argument("--shapes", type=int, default=3)
+    r.add_argument("--scale", type=float, default=1.0, help="extra scale of the held-out hand")
+    r.add_argument("--left", action="store_true")
+    r.add_argument("--motion", default="random", choices=["grasp", "spread", "single", "pinch", "thumb", "random"])
+    r.add_argument("--frames", type=int, default=90)
+    r.add_argument("--tone", default="medium", choices=sorted(__import__("db_tools.render").render.SKIN_TONES))
+    r.add_argument("--background", default="stripes", choices=["stripes", "checks", "noise", "lab"])
+    r.add_argument("--noise", type=float, default=4.0)
+    r.add_argument("--mount", type=int, default=-1, help="index of build mounts, -1 a random offset")
+    r.add_argument("--seed", type=int, default=5)
+    r.set_defaults(fn=cmd_render)
+    e = sub.add_parser("estimate", help="run the library on rendered frames, write the estimate CSV")
+    e.add_argument("--db", required=True)
+    e.add_argument("--frames", required=True, help="directory of PPM frames")
+    e.add_argument("--out", required=True)
+    e.set_defaults(fn=cmd_estimate)
+    v = sub.add_parser("eval", help="score an estimate CSV against a truth CSV")
+    v.add_argument("--truth", required=True)
+    v.add_argument("--estimate", required=True)
+    v.add_argument("--out", required=True, help="report directory")
+    v.add_argument("--title", default="Accuracy")
+    v.add_argument("--json")
+    v.set_defaults(fn=cmd_eval)
+    a = ap.parse_args(argv)
+    a.fn(a)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,100 @@
+"""The database builder: poses x hand shapes x camera mounts, rendered,
+their features computed by the C library exactly as a camera frame's would
+be (the silhouette goes through binarization, labeling and the downscale
+too), written with db_tools.hpdb. Parallel over all cores; the same seed
+gives the same bytes; the file appears only when complete.
+"""
+import hashlib
+import os
+import sys
+import time
+from multiprocessing import Pool
+
+import numpy as np
+
+from . import hand_model as hm
+from . import hpdb
+from . import libhandpose as hp
+from . import poses as ps
+from . import render as rd
+
+
+def shapes(n, seed=11):
+    """n hand shapes from small to large adults (overall scale 0.88..1.12)
+    with per-bone variation of a few percent."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for k, scale in enumerate(np.linspace(0.88, 1.12, n) if n > 1 else [1.0]):
+        s = hm.HandShape(f"shape{k}", scale * (1 + rng.normal(0, 0.03, (5, 3))),
+                         scale * (1 + rng.normal(0, 0.04, 5)), scale * (1 + rng.normal(0, 0.03)),
+                         scale * (1 + rng.normal(0, 0.02)))
+        out.append(s)
+    return out
+
+
+def mounts(n, seed=12):
+    """The nominal mount and n - 1 offsets of a few mm and degrees."""
+    rng = np.random.default_rng(seed)
+    out = [rd.Mount()]
+    for k in range(1, n):
+        out.append(rd.Mount(f"mount{k}", *rng.uniform(-4, 4, 3), *rng.uniform(-4, 4, 3)))
+    return out
+
+
+_EXTRACTOR = None
+
+
+def features_of_silhouette_frame(sil):
+    """Features of a rendered silhouette, through the whole library chain
+    (fixed threshold on a grey frame: the same labeling and downscale as a
+    camera frame)."""
+    global _EXTRACTOR
+    if _EXTRACTOR is None or (_EXTRACTOR.width, _EXTRACTOR.height) != (sil.shape[1], sil.shape[0]):
+        _EXTRACTOR = hp.Extractor(sil.shape[1], sil.shape[0], method="fixed", threshold=127, norm="fixed")
+    st, f = _EXTRACTOR(sil.astype(np.uint8) * 255, "grey")
+    return st, f
+
+
+def _work(task):
+    pose, shape, mount = task
+    sil = rd.render_silhouette(pose, shape, rd.Camera(mount))
+    st, f = features_of_silhouette_frame(sil)
+    return (hp.bitmap_words(f.silhouette), hp.bitmap_words(f.ridge),
+            np.frombuffer(bytes(f.hlac), dtype=np.uint8).copy(), st)
+
+
+def progress(done, total, t0, what="build"):
+    el = time.time() - t0
+    eta = el / done * (total - done) if done else 0
+    sys.stderr.write(f"\r{what}: {done}/{total} ({100 * done // max(total, 1)}%) "
+                     f"{el:6.1f} s, ETA {int(eta) // 60}m{int(eta) % 60:02d}s ")
+    if done == total:
+        sys.stderr.write("\n")
+    sys.stderr.flush()
+
+
+def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=False):
+    t0 = time.time()
+    rng = np.random.default_rng(seed)
+    shp, mnt = shapes(n_shapes), mounts(n_mounts)
+    combos = [(s, m) for s in shp for m in mnt]
+    poses = ps.sample(entries, rng)
+    tasks = [(poses[i], *combos[i % len(combos)]) for i in range(entries)]
+    sil = np.zeros((entries, 64), np.uint64)
+    rid = np.zeros((entries, 64), np.uint64)
+    hl = np.zeros((entries, hpdb.HLAC_SIZE), np.uint8)
+    no_hand = 0
+    with Pool(jobs or os.cpu_count() or 1) as pool:
+        for i, (s, r, h, st) in enumerate(pool.imap(_work, tasks, chunksize=32)):
+            sil[i], rid[i], hl[i] = s, r, h
+            no_hand += st != hp.HP_OK
+            if not quiet and (i % 256 == 255 or i == entries - 1):
+                progress(i + 1, entries, t0)
+    joints = np.rint(np.array(poses) * 100).astype(np.int16)
+    desc = (f"db_tools build: {entries} entries, seed {seed}; normalization fixed, whole 720x480 frame; "
+            f"shapes: " + "; ".join(s.describe() for s in shp) + ". mounts: " +
+            "; ".join(m.describe() for m in mnt))
+    h = hpdb.Header(description=desc[:hpdb.TEXT_LEN - 1],
+                    build_id=hashlib.sha256(f"db_tools v1 {entries} {n_shapes} {n_mounts} {seed}".encode()).digest()[:16])
+    hpdb.write(out, h, sil, rid, hl, joints)
+    return {"entries": entries, "seconds": time.time() - t0, "no_hand": no_hand, "path": str(out)}

@@ -1,0 +1,130 @@
+"""Poses for the database and for test sequences (degrees, spec joint order).
+
+Database poses follow the paper's design - the four fingers flex and
+spread together on a grid while the thumb moves on its own grid - plus
+natural poses: grasp and pinch synergies, single-finger motions, thumb
+opposition, each finger's DIP about 2/3 of its PIP. Poses whose fingers
+intersect are rejected.
+"""
+import numpy as np
+
+from . import hand_model as hm
+
+F = {name: 4 + 4 * i for i, name in enumerate(hm.FINGERS)}  # first joint index of each finger
+SPREAD = {"index": 1.0, "middle": 0.15, "ring": -0.6, "little": -1.0}  # share of the spread per finger
+
+
+def finger(pose, name, mcp, pip, abd=0.0, dip=None):
+    j = F[name]
+    pose[j], pose[j + 1], pose[j + 2] = mcp, abd, pip
+    pose[j + 3] = (2.0 / 3.0) * pip if dip is None else dip
+
+
+def grid_poses(n_flex=8, n_spread=4, thumb_grid=(4, 3, 3)):
+    """The paper's grid: fingers flex (MCP and PIP together) x spread, thumb
+    CMC flexion x CMC abduction x MCP/IP flexion."""
+    out = []
+    for fl in np.linspace(0, 1, n_flex):
+        for sp in np.linspace(-10, 18, n_spread):
+            for tf in np.linspace(-10, 60, thumb_grid[0]):
+                for ta in np.linspace(0, 60, thumb_grid[1]):
+                    for tb in np.linspace(0, 1, thumb_grid[2]):
+                        p = np.zeros(20)
+                        for name in hm.FINGERS:
+                            finger(p, name, 85 * fl, 100 * fl, SPREAD[name] * sp * (1 - 0.6 * fl))
+                        p[0], p[1], p[2], p[3] = tf, ta, 55 * tb, 70 * tb
+                        out.append(p)
+    return out
+
+
+def natural_pose(rng, kind=None):
+    """One natural pose: 'grasp', 'pinch', 'single', 'thumb', 'free'."""
+    kind = kind or rng.choice(["grasp", "pinch", "single", "thumb", "free"])
+    p = np.zeros(20)
+    sp = rng.uniform(-10, 18)
+    if kind == "grasp":
+        g = rng.uniform(0, 1)
+        for name in hm.FINGERS:
+            finger(p, name, 85 * g + rng.normal(0, 4), 100 * g + rng.normal(0, 5), SPREAD[name] * sp * (1 - g))
+        p[0:4] = [20 + 35 * g, 20 + 30 * g, 40 * g, 50 * g]
+    elif kind == "pinch":
+        g = rng.uniform(0, 1)
+        finger(p, "index", 45 * g, 60 * g)
+        for name in ("middle", "ring", "little"):
+            finger(p, name, rng.uniform(0, 60), rng.uniform(0, 80), SPREAD[name] * sp * 0.5)
+        p[0:4] = [30 + 25 * g, 30 + 20 * g, 25 * g, 30 * g]
+    elif kind == "single":
+        for name in hm.FINGERS:
+            finger(p, name, 0, 0, SPREAD[name] * sp)
+        name = rng.choice(hm.FINGERS)
+        finger(p, name, rng.uniform(-10, 90), rng.uniform(0, 110), SPREAD[name] * sp)
+        p[0:4] = [rng.uniform(-10, 20), rng.uniform(0, 20), 0, 0]
+    elif kind == "thumb":
+        for name in hm.FINGERS:
+            finger(p, name, 0, 0, SPREAD[name] * sp)
+        p[0:4] = [rng.uniform(-10, 60), rng.uniform(0, 60), rng.uniform(0, 60), rng.uniform(0, 80)]
+    else:
+        for name in hm.FINGERS:
+            finger(p, name, rng.uniform(-10, 90), rng.uniform(0, 110), SPREAD[name] * sp + rng.normal(0, 3),
+                   dip=None)
+        p[0:4] = [rng.uniform(-10, 60), rng.uniform(0, 60), rng.uniform(0, 60), rng.uniform(0, 80)]
+    return hm.clamp_pose(p)
+
+
+def sample(n, rng, shape=None, grid_share=0.5):
+    """n poses: grid_share of them from the grid (cycled), the rest natural;
+    none with intersecting fingers."""
+    grid = grid_poses()
+    out = []
+    g = 0
+    while len(out) < n:
+        if len(out) < n * grid_share:
+            p = grid[g % len(grid)]
+            g += 1
+            if g > 4 * len(grid):
+                grid_share = 0.0
+        else:
+            p = natural_pose(rng)
+        if not hm.fingers_intersect(p, shape):
+            out.append(p)
+    return out
+
+
+def motion(kind, n_frames, rng):
+    """A test motion of n_frames poses at 30 fps: 'grasp', 'spread',
+    'single', 'pinch', 'thumb', 'random' (smooth between random key poses)."""
+    t = np.linspace(0, 1, n_frames)
+    wave = 0.5 - 0.5 * np.cos(2 * np.pi * t * max(1, n_frames // 60))
+    out = []
+    keys = [natural_pose(rng, "free") for _ in range(n_frames // 30 + 2)]
+    for i, w in enumerate(wave):
+        p = np.zeros(20)
+        if kind == "grasp":
+            for name in hm.FINGERS:
+                finger(p, name, 85 * w, 100 * w, SPREAD[name] * 8 * (1 - w))
+            p[0:4] = [20 + 35 * w, 20 + 30 * w, 40 * w, 50 * w]
+        elif kind == "spread":
+            for name in hm.FINGERS:
+                finger(p, name, 5, 5, SPREAD[name] * (-10 + 28 * w))
+            p[0:4] = [10 * w, 10, 0, 0]
+        elif kind == "single":
+            name = hm.FINGERS[(i * len(hm.FINGERS)) // n_frames]
+            for other in hm.FINGERS:
+                finger(p, other, 0, 0, SPREAD[other] * 5)
+            finger(p, name, 80 * w, 95 * w, SPREAD[name] * 5)
+        elif kind == "pinch":
+            finger(p, "index", 45 * w, 60 * w)
+            for name in ("middle", "ring", "little"):
+                finger(p, name, 20 * w, 30 * w, SPREAD[name] * 5)
+            p[0:4] = [30 + 25 * w, 30 + 20 * w, 25 * w, 30 * w]
+        elif kind == "thumb":
+            for name in hm.FINGERS:
+                finger(p, name, 0, 0, SPREAD[name] * 5)
+            p[0:4] = [-10 + 70 * w, 10 + 40 * w, 50 * w, 60 * w]
+        else:  # random smooth
+            k, f = divmod(i, 30)
+            a, b = keys[k], keys[k + 1]
+            s = 0.5 - 0.5 * np.cos(np.pi * f / 30)
+            p = a + s * (b - a)
+        out.append(hm.clamp_pose(p))
+    return out

@@ -1,0 +1,149 @@
+"""db_tools: kinematics against positions computed by hand, renderer
+invariants, the builder's database in C, and a small build -> render ->
+estimate -> eval run on a hand shape held out of the database."""
+import csv
+
+import numpy as np
+import pytest
+
+from db_tools import build, evaluate, hand_model as hm, hpdb, libhandpose as hp, poses, render
+
+C5, S5 = np.cos(np.radians(5)), np.sin(np.radians(5))
+
+
+def pose(**angles):
+    p = np.zeros(20)
+    for k, v in angles.items():
+        p[hm.JOINTS.index(k)] = v
+    return p
+
+
+def test_kinematics_straight_hand():
+    j = hm.forward_kinematics(np.zeros(20))
+    assert np.allclose(j["middle"][3], [92, 0, 0])
+    assert np.allclose(j["index"][3], [-3 + 81 * C5, 21 + 81 * S5, 0])
+    assert np.allclose(j["little"][0], [-12, -36, 0])
+    # thumb: metacarpal at 45 deg in the palm plane, straight chain of 46 + 32 + 26
+    r = np.sqrt(0.5)
+    assert np.allclose(j["thumb"][3], [-55 + 104 * r, 22 + 104 * r, -12])
+
+
+def test_kinematics_flexion_turns_towards_the_palm():
+    j = hm.forward_kinematics(pose(middle_mcp_flex=90))
+    assert np.allclose(j["middle"][1], [0, 0, -45])
+    assert np.allclose(j["middle"][3], [0, 0, -92])
+    j = hm.forward_kinematics(pose(middle_pip_flex=90))
+    assert np.allclose(j["middle"][2], [45, 0, -27])
+    j = hm.forward_kinematics(pose(index_mcp_abd=20))  # abduction towards +y
+    assert j["index"][3][1] > hm.forward_kinematics(np.zeros(20))["index"][3][1]
+    j = hm.forward_kinematics(pose(thumb_cmc_abd=60))  # lifts palmar, -z
+    assert j["thumb"][1][2] < -12 - 30
+    j0, j1 = hm.forward_kinematics(np.zeros(20)), hm.forward_kinematics(pose(thumb_cmc_flex=45))
+    assert j1["thumb"][1][1] < j0["thumb"][1][1]  # swings ulnar
+    # thumb flexion turns the chain towards q (palmar and ulnar): the tip goes down
+    assert hm.forward_kinematics(pose(thumb_mcp_flex=60))["thumb"][3][2] < j0["thumb"][3][2]
+
+
+def test_left_hand_is_the_mirror_image():
+    p = poses.natural_pose(np.random.default_rng(1), "free")
+    right = hm.forward_kinematics(p)
+    left = hm.forward_kinematics(p, hm.HandShape(left=True))
+    for name in right:
+        for a, b in zip(right[name], left[name]):
+            assert np.allclose(a * [1, -1, 1], b)
+
+
+def test_flat_hand_fills_the_expected_region():
+    sil = render.render_silhouette(np.zeros(20))
+    area = sil.mean()
+    assert 0.25 < area < 0.6
+    assert sil[-1, 250:450].all()          # the back of the hand fills the bottom
+    assert not sil[:60].any()              # fingertips end below the top of the frame
+    assert sil[250:350, 0:60].any()        # the thumb on the left of the image
+    assert not sil[250:350, 660:].any()    # and not on the right
+    assert not sil[100:300, 680:].any()    # nothing beyond the little finger
+
+
+def test_flexing_a_finger_shrinks_its_silhouette():
+    base = render.render_silhouette(np.zeros(20)).sum()
+    for name in hm.FINGERS:
+        flexed = render.render_silhouette(pose(**{f"{name}_mcp_flex": 70, f"{name}_pip_flex": 90})).sum()
+        assert flexed < base, name
+
+
+def test_left_hand_renders_mirrored():
+    p = poses.natural_pose(np.random.default_rng(2), "free")
+    right = render.render_silhouette(p)
+    left = render.render_silhouette(p, hm.HandShape(left=True))
+    assert np.mean(left != right[:, ::-1]) < 1e-3
+
+
+def test_sampled_poses_stay_in_range_and_apart():
+    ps = poses.sample(300, np.random.default_rng(3))
+    a = np.array(ps)
+    assert (a >= hm.LOW - 1e-9).all() and (a <= hm.HIGH + 1e-9).all()
+    assert not any(hm.fingers_intersect(p) for p in ps[::10])
+    # natural poses couple DIP to about 2/3 of PIP
+    nat = poses.natural_pose(np.random.default_rng(4), "grasp")
+    assert abs(nat[7] - 2 / 3 * nat[6]) < 1e-6
+
+
+@pytest.fixture(scope="module")
+def small_db(tmp_path_factory):
+    path = tmp_path_factory.mktemp("db") / "small.hpdb"
+    build.build(path, entries=2000, n_shapes=3, n_mounts=2, seed=3, jobs=2, quiet=True)
+    return path
+
+
+def test_builder_is_deterministic(small_db, tmp_path):
+    again = tmp_path / "again.hpdb"
+    build.build(again, entries=2000, n_shapes=3, n_mounts=2, seed=3, jobs=1, quiet=True)
+    assert again.read_bytes() == small_db.read_bytes()
+
+
+def test_built_database_opens_in_c_and_entries_find_themselves(small_db):
+    db = hp.Database.from_file(small_db)
+    h, sec = hpdb.read(small_db)
+    assert db.db.count == 2000 == h.entry_count
+    ties = 0
+    for i in range(0, 2000, 7):
+        f = hp.Features()
+        for y in range(64):
+            f.silhouette.row[y] = int(sec["silhouettes"][i, y])
+            f.ridge.row[y] = int(sec["ridges"][i, y])
+        C_hlac = sec["hlac"][i]
+        for k in range(1600):
+            f.hlac[k] = int(C_hlac[k])
+        st, m = db.search(f)
+        assert st == hp.HP_OK and m.e_q8 == 0
+        # an earlier entry with E = 0 too (same HLAC, ridges inside each
+        # other's silhouettes) wins the tie, as the rule says
+        assert m.index <= i
+        if m.index != i:
+            assert np.array_equal(sec["hlac"][m.index], sec["hlac"][i])
+            ties += 1
+    # coarse 64x64 features of the whole frame: poses differing only in what
+    # the camera cannot see (or below a 11-pixel cell) give the same entry
+    print(f"{ties} of {len(range(0, 2000, 7))} entries tie with an earlier one")
+
+
+def test_end_to_end_on_a_held_out_hand(small_db, tmp_path):
+    seq = tmp_path / "seq"
+    seq.mkdir()
+    rng = np.random.default_rng(9)
+    shape = build.shapes(1, seed=991)[0]  # not one of the database's shapes
+    cam = render.Camera(render.Mount("off", 1, -1, 1, 1, -1, 1))
+    with open(seq / "truth.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["frame"] + hm.JOINTS)
+        for i, p in enumerate(poses.motion("grasp", 40, rng)):
+            rgb, _ = render.render_frame(p, shape, cam, "olive", "checks", 4.0, rng)
+            render.write_ppm(seq / f"f{i:03d}.ppm", rgb)
+            w.writerow([i] + [f"{v:.2f}" for v in p])
+    est = tmp_path / "est.csv"
+    evaluate.estimate(small_db, sorted(seq.glob("*.ppm")), est)
+    res = evaluate.score(seq / "truth.csv", est)
+    report = evaluate.report(res, tmp_path / "report")
+    assert report.exists()
+    assert res["with_pose"] >= 0.95
+    assert res["mae_all"] < 15.0, res["mae_all"]
