@@ -50,7 +50,7 @@ BENCH_BIN := $(patsubst bench/%.c,$(BUILD)/%,$(wildcard bench/*.c))
 VENV := build/venv
 PY := $(VENV)/bin/python
 
-.PHONY: all lib check check-c check-python check-cross bench demo install deps deps-apt deps-venv clean
+.PHONY: all lib check check-c check-python check-cross bench db demo install deps deps-apt deps-venv clean
 .DEFAULT_GOAL := all
 
 all: lib $(BENCH_BIN)
@@ -149,8 +149,27 @@ $(VENV)/.bench-installed: bench/requirements.txt $(VENV)/.installed
 	$(VENV)/bin/pip install -q --disable-pip-version-check -r bench/requirements.txt
 	@touch $@
 
-demo:
-	@echo "make demo: not yet - the end-to-end demo arrives with hp_sim and the database (issues 4, 5)."
+# ---- database and demo -----------------------------------------------------
+DB := build/hand.hpdb
+DB_TOOLS_SRC := $(wildcard db_tools/*.py)
+
+db: $(DB)
+
+$(DB): $(DB_TOOLS_SRC) | deps lib
+	@echo "db: building the default database ($@: 20,448 entries, 3 hand shapes x 3 mounts; about 2 minutes on 2 cores)"
+	$(PY) -m db_tools build --out $@
+
+DEMO := build/demo
+demo: deps lib
+	@$(MAKE) --no-print-directory db
+	@echo "demo: rendering 90 frames of a hand shape that is not in the database (olive skin, checked background, mount off by a few mm and degrees)"
+	@rm -rf $(DEMO)/frames && $(PY) -m db_tools render --out $(DEMO)/frames --shape heldout --motion random --frames 90 --tone olive --background checks --seed 7
+	@echo "demo: estimating the pose of every frame (features and exact search in libhandpose)"
+	@$(PY) -m db_tools estimate --db $(DB) --frames $(DEMO)/frames --out $(DEMO)/estimate.csv
+	@echo "demo: scoring against the rendered truth"
+	@$(PY) -m db_tools eval --truth $(DEMO)/frames/truth.csv --estimate $(DEMO)/estimate.csv --out $(DEMO)/report --title "make demo: held-out hand, random smooth motion"
+	@sed -n '1,30p' $(DEMO)/report/report.md
+	@echo "demo: report and plots in $(DEMO)/report/"
 
 # ---- install --------------------------------------------------------------
 install: lib
