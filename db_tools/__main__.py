@@ -50,13 +50,21 @@ def cmd_render(a):
         "random", *rng.uniform(-3, 3, 3), *rng.uniform(-3, 3, 3))
     cam = render.Camera(mount)
     seq = poses.motion(a.motion, a.frames, rng)
+    y4m = render.Y4MWriter(out / "frames.y4m", cam.width, cam.height) if a.format == "y4m" else None
     with open(out / "truth.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["frame"] + poses.hm.JOINTS)
         for i, p in enumerate(seq):
             rgb, _ = render.render_frame(p, shape, cam, a.tone, a.background, a.noise, rng)
-            render.write_ppm(out / f"frame{i:05d}.ppm", rgb)
+            if y4m:
+                y4m.write(rgb)
+            elif a.format == "pgm":
+                render.write_pgm(out / f"frame{i:05d}.pgm", rgb)
+            else:
+                render.write_ppm(out / f"frame{i:05d}.ppm", rgb)
             w.writerow([i] + [f"{v:.2f}" for v in p])
+    if y4m:
+        y4m.close()
     (out / "sequence.json").write_text(json.dumps({"shape": shape.describe(), "mount": mount.describe(),
                                                    "motion": a.motion, "tone": a.tone, "background": a.background,
                                                    "noise": a.noise, "frames": a.frames}, indent=2))
@@ -108,6 +116,8 @@ def main(argv=None):
     r.add_argument("--background", default="stripes", choices=["stripes", "checks", "noise", "lab"])
     r.add_argument("--noise", type=float, default=4.0)
     r.add_argument("--mount", type=int, default=-1, help="index of build mounts, -1 a random offset")
+    r.add_argument("--format", default="ppm", choices=["ppm", "pgm", "y4m"],
+                   help="PPM (RGB) or PGM (luma) per frame, or one Y4M 4:2:0 file")
     r.add_argument("--seed", type=int, default=5)
     r.set_defaults(fn=cmd_render)
     e = sub.add_parser("estimate", help="run the library on rendered frames, write the estimate CSV")

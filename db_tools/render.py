@@ -149,6 +149,41 @@ def write_ppm(path, rgb):
         f.write(np.ascontiguousarray(rgb, dtype=np.uint8).tobytes())
 
 
+def rgb_to_ycbcr(rgb):
+    """BT.601 full range (JFIF), rounded: (Y, Cb, Cr) planes, uint8."""
+    r, g, b = [rgb[..., k].astype(float) for k in range(3)]
+    y = 0.299 * r + 0.587 * g + 0.114 * b
+    cb = 128 + (b - y) * 0.5 / 0.886
+    cr = 128 + (r - y) * 0.5 / 0.701
+    return [np.clip(np.rint(v), 0, 255).astype(np.uint8) for v in (y, cb, cr)]
+
+
+def write_pgm(path, rgb):
+    """The frame's luma as a binary PGM (P5)."""
+    y = rgb_to_ycbcr(rgb)[0]
+    with open(path, "wb") as f:
+        f.write(f"P5\n{y.shape[1]} {y.shape[0]}\n255\n".encode())
+        f.write(y.tobytes())
+
+
+class Y4MWriter:
+    """Frames into one YUV4MPEG2 file, 4:2:0 (JPEG siting), 30 fps."""
+
+    def __init__(self, path, width, height):
+        self.f = open(path, "wb")
+        self.f.write(f"YUV4MPEG2 W{width} H{height} F30:1 Ip A1:1 C420jpeg\n".encode())
+
+    def write(self, rgb):
+        y, cb, cr = rgb_to_ycbcr(rgb)
+        h, w = y.shape
+        sub = [np.clip(np.rint(p[:h - h % 2, :w - w % 2].reshape(h // 2, 2, w // 2, 2).astype(float).mean(axis=(1, 3))),
+                       0, 255).astype(np.uint8) for p in (cb, cr)]
+        self.f.write(b"FRAME\n" + y.tobytes() + sub[0].tobytes() + sub[1].tobytes())
+
+    def close(self):
+        self.f.close()
+
+
 def read_ppm(path):
     data = open(path, "rb").read()
     parts, pos = [], 0

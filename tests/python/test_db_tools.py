@@ -147,3 +147,17 @@ def test_end_to_end_on_a_held_out_hand(small_db, tmp_path):
     assert report.exists()
     assert res["with_pose"] >= 0.95
     assert res["mae_all"] < 15.0, res["mae_all"]
+
+
+def test_render_writes_pgm_and_y4m(tmp_path):
+    from db_tools import __main__ as cli
+    cli.main(["render", "--out", str(tmp_path / "y"), "--frames", "3", "--format", "y4m"])
+    data = (tmp_path / "y" / "frames.y4m").read_bytes()
+    assert data.startswith(b"YUV4MPEG2 W720 H480 F30:1 Ip A1:1 C420jpeg\n")
+    header = data.index(b"\n") + 1
+    assert len(data) == header + 3 * (6 + 720 * 480 * 3 // 2)
+    cli.main(["render", "--out", str(tmp_path / "g"), "--frames", "2", "--format", "pgm"])
+    pgm = (tmp_path / "g" / "frame00001.pgm").read_bytes()
+    assert pgm.startswith(b"P5\n720 480\n255\n") and len(pgm) == 15 + 720 * 480
+    rows = (tmp_path / "g" / "truth.csv").read_text().splitlines()
+    assert rows[0].split(",") == ["frame"] + hm.JOINTS and len(rows) == 3
