@@ -41,6 +41,7 @@ typedef struct {
     uint64_t ridge_blocks;       /* blocks with a ridge pixel: each is at least one pixel */
     uint64_t sil_empty;          /* blocks where the input silhouette has no pixel */
     uint64_t cplanes[5][4];      /* the same for 4x4 cells: bit c of plane j, bit j of the count */
+    int ncplanes;                /* cell planes up to the top bit of the largest count */
     uint64_t cell_empty[4];      /* cells where the input silhouette has no pixel */
     uint64_t c3, c4;
 } query_t;
@@ -132,6 +133,7 @@ static int prepare(const hp_db *db, const hp_features *q, query_t *qq)
                 qq->sil_empty |= 1ull << b;
         }
     memset(qq->cplanes, 0, sizeof qq->cplanes);
+    qq->ncplanes = 0;
     memset(qq->cell_empty, 0, sizeof qq->cell_empty);
     for (by = 0; by < 16; by++)
         for (bx = 0; bx < 16; bx++) {
@@ -143,6 +145,8 @@ static int prepare(const hp_db *db, const hp_features *q, query_t *qq)
             for (j = 0; j < 5; j++)
                 if ((cnt >> j) & 1)
                     qq->cplanes[j][c / 64] |= 1ull << (c % 64);
+            while (qq->ncplanes < 5 && (cnt >> qq->ncplanes))
+                qq->ncplanes++;
             if (!sil_any)
                 qq->cell_empty[c / 64] |= 1ull << (c % 64);
         }
@@ -250,10 +254,10 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, top2_t 
     const cand_t *lim = &t->second;
     uint64_t pen, lb;
     uint32_t lb1 = 0, lb2 = 0, p1, p2, th2 = db->th2[i], d;
-    uint64_t rowlb[8], rest; /* 64-bit: a trusted but damaged database may hold any sums */
+    uint64_t rowlb[8], rest;
     const uint16_t *bs = db->block_sums + (size_t)i * 192;
     const uint8_t *hl = db->hlac + (size_t)i * HP_HLAC_SIZE;
-    int j, r;
+    int r;
 
     /* 1b: the same bounds on 4x4 cells, tighter */
     reached[1]++;
@@ -261,8 +265,15 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, top2_t 
         const uint64_t *sc = db->sil_cells + 4 * (size_t)i, *rc = db->ridge_cells + 4 * (size_t)i;
         int w;
         for (w = 0; w < 4; w++) {
-            for (j = 0; j < 5; j++)
-                lb1 += (uint32_t)hp_popcount64(qq->cplanes[j][w] & ~sc[w]) << j;
+            uint64_t out = ~sc[w];
+            switch (qq->ncplanes) { /* planes above the largest count are zero */
+            case 5: lb1 += (uint32_t)hp_popcount64(qq->cplanes[4][w] & out) << 4; /* fall through */
+            case 4: lb1 += (uint32_t)hp_popcount64(qq->cplanes[3][w] & out) << 3; /* fall through */
+            case 3: lb1 += (uint32_t)hp_popcount64(qq->cplanes[2][w] & out) << 2; /* fall through */
+            case 2: lb1 += (uint32_t)hp_popcount64(qq->cplanes[1][w] & out) << 1; /* fall through */
+            case 1: lb1 += (uint32_t)hp_popcount64(qq->cplanes[0][w] & out); /* fall through */
+            default: break;
+            }
             lb2 += (uint32_t)hp_popcount64(rc[w] & qq->cell_empty[w]);
         }
     }
@@ -279,12 +290,16 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, top2_t 
     reached[2]++;
     rest = 0;
     for (r = 0; r < 8; r++) {
-        uint64_t s = 0;
+        /* sums above their valid maximum (a trusted but damaged database)
+         * are clamped, which keeps every product within 32 bits */
+        static const int32_t wt[24] = {20, 5, 1, 20, 5, 1, 20, 5, 1, 20, 5, 1,
+                                       20, 5, 1, 20, 5, 1, 20, 5, 1, 20, 5, 1};
+        const uint16_t *x = bs + r * 24, *y = qq->bsum + r * 24;
+        uint32_t s = 0;
         int b;
-        for (b = r * 24; b < r * 24 + 24; b += 3) {
-            int64_t d0 = (int64_t)bs[b] - qq->bsum[b], d1 = (int64_t)bs[b + 1] - qq->bsum[b + 1];
-            int64_t d2 = (int64_t)bs[b + 2] - qq->bsum[b + 2];
-            s += (uint64_t)(20 * d0 * d0 + 5 * d1 * d1 + d2 * d2);
+        for (b = 0; b < 24; b++) {
+            int32_t dd = (int32_t)(x[b] < 1600 ? x[b] : 1600) - (int32_t)y[b];
+            s += (uint32_t)(wt[b] * dd * dd);
         }
         rowlb[r] = s;
         rest += s;
