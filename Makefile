@@ -53,7 +53,15 @@ PY := $(VENV)/bin/python
 .PHONY: all lib check check-c check-python check-cross bench db demo install deps deps-apt deps-venv clean
 .DEFAULT_GOAL := all
 
-all: lib $(BENCH_BIN)
+APP_SRC := app/frame_io.c app/png.c
+APP_HDR := app/frame_io.h app/png.h
+
+all: lib $(BENCH_BIN) $(BUILD)/hp_sim
+
+$(BUILD)/hp_sim: app/hp_sim.c $(APP_SRC) $(APP_HDR) $(BUILD)/libhandpose.a
+	@mkdir -p $(@D)
+	$(call say,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) -Iapp $< $(APP_SRC) -o $@ $(BUILD)/libhandpose.a $(LDLIBS_M)
 
 lib: $(BUILD)/libhandpose.a $(BUILD)/libhandpose.so $(BUILD)/libhandpose.pc
 

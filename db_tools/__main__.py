@@ -52,7 +52,7 @@ def cmd_render(a):
     seq = poses.motion(a.motion, a.frames, rng)
     y4m = render.Y4MWriter(out / "frames.y4m", cam.width, cam.height) if a.format == "y4m" else None
     with open(out / "truth.csv", "w", newline="") as f:
-        w = csv.writer(f)
+        w = csv.writer(f, lineterminator="\n")
         w.writerow(["frame"] + poses.hm.JOINTS)
         for i, p in enumerate(seq):
             rgb, _ = render.render_frame(p, shape, cam, a.tone, a.background, a.noise, rng)

@@ -25,7 +25,7 @@ def estimate(db_path, frame_paths, out_csv):
     joints = sec["joints"]
     ext, last = None, -1
     with open(out_csv, "w", newline="") as f:
-        w = csv.writer(f)
+        w = csv.writer(f, lineterminator="\n")
         w.writerow(HEADER)
         for i, path in enumerate(frame_paths):
             rgb = rd.read_ppm(path)

@@ -134,7 +134,7 @@ def test_end_to_end_on_a_held_out_hand(small_db, tmp_path):
     shape = build.shapes(1, seed=991)[0]  # not one of the database's shapes
     cam = render.Camera(render.Mount("off", 1, -1, 1, 1, -1, 1))
     with open(seq / "truth.csv", "w", newline="") as f:
-        w = csv.writer(f)
+        w = csv.writer(f, lineterminator="\n")
         w.writerow(["frame"] + hm.JOINTS)
         for i, p in enumerate(poses.motion("grasp", 40, rng)):
             rgb, _ = render.render_frame(p, shape, cam, "olive", "checks", 4.0, rng)
