@@ -141,8 +141,8 @@ check: deps
 check-c: lib $(TEST_BIN) $(BUILD)/tests/portable/test_binarize
 	@set -e; for t in $(TEST_BIN) $(BUILD)/tests/portable/test_binarize; do echo "== $$t"; $$t; done
 
-check-python: lib
-	HP_LIB=$(abspath $(BUILD))/libhandpose.so $(PY) -m pytest -q tests/python
+check-python: lib $(BUILD)/hp_sim
+	HP_LIB=$(abspath $(BUILD))/libhandpose.so HP_BUILD=$(BUILD) $(PY) -m pytest -q tests/python tests/e2e
 
 check-cross:
 	@if command -v aarch64-linux-gnu-gcc >/dev/null; then \
@@ -159,25 +159,29 @@ $(VENV)/.bench-installed: bench/requirements.txt $(VENV)/.installed
 
 # ---- database and demo -----------------------------------------------------
 DB := build/hand.hpdb
-DB_TOOLS_SRC := $(wildcard db_tools/*.py)
+# what the database's bytes depend on: the renderer, poses, builder, format, and the library's features
+DB_SRC := $(addprefix db_tools/,hand_model.py render.py poses.py build.py hpdb.py libhandpose.py) $(BUILD)/libhandpose.so
 
 db: $(DB)
 
-$(DB): $(DB_TOOLS_SRC) | deps lib
+$(DB): $(DB_SRC) | deps
 	@echo "db: building the default database ($@: 20,448 entries, 3 hand shapes x 3 mounts; about 2 minutes on 2 cores)"
 	$(PY) -m db_tools build --out $@
 
 DEMO := build/demo
-demo: deps lib
+demo: deps lib $(BUILD)/hp_sim
 	@$(MAKE) --no-print-directory db
 	@echo "demo: rendering 90 frames of a hand shape that is not in the database (olive skin, checked background, mount off by a few mm and degrees)"
 	@rm -rf $(DEMO)/frames && $(PY) -m db_tools render --out $(DEMO)/frames --shape heldout --motion random --frames 90 --tone olive --background checks --seed 7
-	@echo "demo: estimating the pose of every frame (features and exact search in libhandpose)"
-	@$(PY) -m db_tools estimate --db $(DB) --frames $(DEMO)/frames --out $(DEMO)/estimate.csv
+	@echo "demo: build/hp_sim on every frame (the library's features and tracked exact search, as on the board)"
+	@$(BUILD)/hp_sim --db $(DB) --track --csv $(DEMO)/estimate.csv $(DEMO)/frames
+	@rm -rf $(DEMO)/dump && mkdir -p $(DEMO)/dump
+	@$(BUILD)/hp_sim --db $(DB) --dump $(DEMO)/dump --csv /dev/null $(DEMO)/frames/frame00000.ppm \
+	  $(DEMO)/frames/frame00030.ppm $(DEMO)/frames/frame00060.ppm 2>/dev/null
 	@echo "demo: scoring against the rendered truth"
 	@$(PY) -m db_tools eval --truth $(DEMO)/frames/truth.csv --estimate $(DEMO)/estimate.csv --out $(DEMO)/report --title "make demo: held-out hand, random smooth motion"
 	@sed -n '1,30p' $(DEMO)/report/report.md
-	@echo "demo: report and plots in $(DEMO)/report/"
+	@echo "demo: report and plots in $(DEMO)/report/, hp_sim --dump images in $(DEMO)/dump/"
 
 # ---- install --------------------------------------------------------------
 install: lib

@@ -1,0 +1,164 @@
+"""hp_sim end to end: every input kind, both output formats, the dump, the
+timing line, and each kind of bad input. Its CSV must be byte-identical to
+db_tools estimate's (the same library calls)."""
+import json
+import os
+import re
+import subprocess
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from db_tools import build, evaluate, poses, render
+
+ROOT = Path(__file__).resolve().parents[2]
+HP_SIM = str(ROOT / os.environ.get("HP_BUILD", "build") / "hp_sim")
+LAST = re.compile(r"^hp_sim: (\d+) frames, \d+\.\d{3} ms/frame \(features \d+\.\d{3} ms, search \d+\.\d{3} ms\)$")
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory):
+    d = tmp_path_factory.mktemp("sim")
+    db = d / "db.hpdb"
+    build.build(db, entries=1500, n_shapes=2, n_mounts=2, seed=4, jobs=2, quiet=True)
+    frames = d / "frames"
+    frames.mkdir()
+    rng = np.random.default_rng(3)
+    shape = build.shapes(1, seed=991)[0]
+    rgbs = []
+    for i, p in enumerate(poses.motion("grasp", 12, rng)):
+        rgb, _ = render.render_frame(p, shape, render.Camera(), "medium", "stripes", 3.0, rng)
+        render.write_ppm(frames / f"f{i:03d}.ppm", rgb)
+        rgbs.append(rgb)
+    return d, db, frames, rgbs
+
+
+def run(*args, stdin=None):
+    return subprocess.run([HP_SIM, *map(str, args)], capture_output=True, input=stdin)
+
+
+def test_csv_equals_db_tools_estimate(data):
+    d, db, frames, _ = data
+    r = run("--db", db, "--track", "--csv", d / "sim.csv", frames)
+    assert r.returncode == 0, r.stderr
+    lines = r.stderr.decode().strip().splitlines()
+    assert LAST.match(lines[-1]) and LAST.match(lines[-1]).group(1) == "12"
+    evaluate.estimate(db, sorted(frames.glob("*.ppm")), d / "py.csv")
+    assert (d / "sim.csv").read_bytes() == (d / "py.csv").read_bytes()
+    header = (d / "sim.csv").read_text().splitlines()[0]
+    assert header == ",".join(evaluate.HEADER)
+
+
+def test_json_lines_and_stdout(data):
+    d, db, frames, _ = data
+    r = run("--db", db, "--json", frames / "f000.ppm", frames / "f001.ppm")
+    assert r.returncode == 0, r.stderr
+    rows = [json.loads(line) for line in r.stdout.decode().splitlines()]
+    assert [x["frame"] for x in rows] == [0, 1]
+    assert all(x["status"] == "ok" and len(x["joints"]) == 20 for x in rows)
+    c = run("--db", db, frames / "f000.ppm").stdout.decode().splitlines()
+    assert int(c[1].split(",")[2]) == rows[0]["db_index"]
+
+
+def test_concatenated_ppm_on_stdin(data):
+    d, db, frames, _ = data
+    blob = b"".join((frames / f"f{i:03d}.ppm").read_bytes() for i in range(4))
+    r = run("--db", db, "-", stdin=blob)
+    assert r.returncode == 0, r.stderr
+    assert len(r.stdout.decode().splitlines()) == 5
+
+
+def yuv420(rgb):
+    y, cb, cr = render.rgb_to_ycbcr(rgb)
+    h, w = y.shape
+    sub = [np.rint(p.reshape(h // 2, 2, w // 2, 2).astype(float).mean(axis=(1, 3))).astype(np.uint8) for p in (cb, cr)]
+    return y, sub[0], sub[1]
+
+
+def test_y4m_and_raw_yuyv(data):
+    d, db, frames, rgbs = data
+    y4m = b"YUV4MPEG2 W720 H480 F30:1 Ip A1:1 C420jpeg\n"
+    yuyv = b""
+    for rgb in rgbs[:5]:
+        y, u, v = yuv420(rgb)
+        y4m += b"FRAME\n" + y.tobytes() + u.tobytes() + v.tobytes()
+        packed = np.zeros((480, 720, 2), np.uint8)
+        packed[:, :, 0] = y
+        packed[:, 0::2, 1] = np.repeat(u, 2, axis=0)
+        packed[:, 1::2, 1] = np.repeat(v, 2, axis=0)
+        yuyv += packed.tobytes()
+    (d / "seq.yuyv").write_bytes(yuyv)
+    a = run("--db", db, "-", stdin=y4m)
+    b = run("--db", db, "--size", "720x480", d / "seq.yuyv")
+    assert a.returncode == 0 and b.returncode == 0, (a.stderr, b.stderr)
+    # the same pixels as YUYV either way: the same answers
+    assert a.stdout == b.stdout
+    rows = a.stdout.decode().splitlines()[1:]
+    assert len(rows) == 5 and all(r.split(",")[1] == "ok" for r in rows)
+
+
+def test_pgm_and_binarize_options(data):
+    d, db, frames, rgbs = data
+    y = render.rgb_to_ycbcr(rgbs[0])[0]
+    (d / "grey.pgm").write_bytes(b"P5\n# a comment\n720 480\n255\n" + y.tobytes())
+    for opt in ([], ["--binarize", "otsu"], ["--binarize", "100"]):
+        r = run("--db", db, *opt, d / "grey.pgm")
+        assert r.returncode == 0, r.stderr
+        assert len(r.stdout.decode().splitlines()) == 2
+    assert run("--db", db, "--binarize", "skin", d / "grey.pgm").returncode == 1  # no chroma in grey
+    assert run("--db", db, "--binarize", "300", d / "grey.pgm").returncode == 1
+
+
+def test_dump_writes_readable_pngs(data):
+    d, db, frames, _ = data
+    out = d / "dump"
+    out.mkdir()
+    r = run("--db", db, "--dump", out, frames / "f000.ppm", frames / "f005.ppm")
+    assert r.returncode == 0, r.stderr
+    pngs = sorted(out.glob("*.png"))
+    assert [p.name for p in pngs] == ["frame00000.png", "frame00001.png"]
+    img = cv2.imread(str(pngs[0]))
+    assert img is not None and img.shape == (480, 2 * 720 + 2 * 448, 3)
+    assert (img[:, 720:1440] > 0).any()  # the mask panel shows the hand
+
+
+def one_error_line(r):
+    err = r.stderr.decode().strip().splitlines()
+    return r.returncode == 1 and len(err) == 1 and err[0].startswith("hp_sim: ")
+
+
+def test_bad_inputs(data, tmp_path):
+    d, db, frames, _ = data
+    good = (frames / "f000.ppm").read_bytes()
+    (tmp_path / "short.ppm").write_bytes(good[:len(good) // 2])
+    (tmp_path / "junk.bin").write_bytes(b"\x00\x01garbage" * 10)
+    (tmp_path / "bad.yuyv").write_bytes(b"\x80" * (720 * 480 * 2 + 10))
+    (tmp_path / "p3.ppm").write_bytes(b"P3\n2 2\n255\n0 0 0 0 0 0 0 0 0 0 0 0\n")
+    (tmp_path / "db_short.hpdb").write_bytes(Path(db).read_bytes()[:5000])
+    assert one_error_line(r := run("--db", db, tmp_path / "short.ppm")) and b"truncated" in r.stderr
+    assert one_error_line(r := run("--db", db, tmp_path / "junk.bin")) and b"unknown" in r.stderr
+    assert one_error_line(run("--db", db, "--size", "720x480", tmp_path / "bad.yuyv"))
+    assert one_error_line(run("--db", db, tmp_path / "p3.ppm"))
+    assert one_error_line(run("--db", db, tmp_path / "missing.ppm"))
+    assert one_error_line(r := run("--db", tmp_path / "db_short.hpdb", frames)) and b"truncated" in r.stderr
+    assert one_error_line(run("--db", tmp_path / "nothere.hpdb", frames))
+    assert run("--db", db).returncode == 1
+    assert run("--db", db, "--size", "7x", frames).returncode == 1
+    assert run("--bogus", frames).returncode == 1
+
+
+def test_bad_frame_in_a_directory_is_skipped(data, tmp_path):
+    d, db, frames, _ = data
+    mixed = tmp_path / "mixed"
+    mixed.mkdir()
+    for i in range(3):
+        (mixed / f"f{i}.ppm").write_bytes((frames / f"f00{i}.ppm").read_bytes())
+    (mixed / "f1b.ppm").write_bytes(b"P6\n720 480\n255\nshort")
+    r = run("--db", db, mixed)
+    assert r.returncode == 3
+    err = r.stderr.decode().strip().splitlines()
+    assert any("f1b.ppm" in e and "skipped" in e for e in err)
+    assert LAST.match(err[-1]).group(1) == "3"
+    assert len(r.stdout.decode().splitlines()) == 4
