@@ -2,7 +2,7 @@
  * the same library calls the board makes, the 20 joint angles per frame.
  *
  *   hp_sim --db FILE [--csv FILE|-] [--json] [--binarize skin|otsu|N]
- *          [--track] [--dump DIR] [--size WxH] INPUT...
+ *          [--track] [--blend K] [--dump DIR] [--size WxH] INPUT...
  *
  * INPUT: a PGM (P5) or PPM (P6) file (several concatenated are several
  * frames), a YUV4MPEG2 file (mono or 4:2:0), raw YUYV with --size, a
@@ -30,7 +30,7 @@ typedef struct {
     hp_db db;
     hp_params params;
     hp_tracker tracker;
-    int track, json;
+    int track, json, blend;
     FILE *out;
     const char *dump_dir;
     int yuyv_w, yuyv_h;
@@ -53,7 +53,7 @@ static double now_ms(void)
 static void usage(void)
 {
     fprintf(stderr, "usage: hp_sim --db FILE [--csv FILE|-] [--json] [--binarize skin|otsu|N] [--track]\n"
-                    "              [--dump DIR] [--size WxH] INPUT...\n"
+                    "              [--blend K] [--dump DIR] [--size WxH] INPUT...\n"
                     "INPUT: PGM/PPM file, Y4M file, raw YUYV (with --size), a directory of PGM/PPM, or -\n");
 }
 
@@ -68,10 +68,26 @@ static void header_row(sim_t *s)
     fputc('\n', s->out);
 }
 
-static void output(sim_t *s, int ok, const hp_match *m)
+/* The angles of the frame: the best entry's, or the mean of the --blend
+ * best (in 0.01 degree). */
+static void angles(const sim_t *s, const int32_t *best, double out[HP_JOINTS])
+{
+    int j, k, n = 0;
+    for (j = 0; j < HP_JOINTS; j++)
+        out[j] = 0;
+    for (k = 0; k < s->blend && best[k] >= 0; k++, n++)
+        for (j = 0; j < HP_JOINTS; j++)
+            out[j] += s->db.joints[(size_t)best[k] * HP_JOINTS + (size_t)j];
+    for (j = 0; j < HP_JOINTS; j++)
+        out[j] /= n ? n : 1;
+}
+
+static void output(sim_t *s, int ok, const hp_match *m, const int32_t *best)
 {
     int j;
-    const int16_t *ang = ok ? s->db.joints + (size_t)m->index * HP_JOINTS : NULL;
+    double ang[HP_JOINTS];
+    if (ok)
+        angles(s, best, ang);
     if (s->json) {
         fprintf(s->out, "{\"frame\":%d,\"status\":\"%s\"", s->frame, ok ? "ok" : "no_hand");
         if (ok) {
@@ -198,6 +214,7 @@ static int process(sim_t *s, const hp_frame *f)
 {
     hp_features ft;
     hp_match m;
+    int32_t best[HP_SEARCH_MAX_K];
     double t0, t1, t2;
     int st, ok = 0;
     if (!s->ws || s->ws_w != f->width || s->ws_h != f->height) {
@@ -222,7 +239,8 @@ static int process(sim_t *s, const hp_frame *f)
     st = hp_features_extract(f, &s->params, s->ws, s->ws_size, &ft);
     t1 = now_ms();
     if (st == HP_OK) {
-        st = s->track ? hp_tracker_search(&s->tracker, &s->db, &ft, &m) : hp_search(&s->db, &ft, -1, &m);
+        st = s->track ? hp_tracker_search_k(&s->tracker, &s->db, &ft, s->blend, &m, best, NULL)
+                      : hp_search_k(&s->db, &ft, -1, s->blend, &m, best, NULL);
         ok = st == HP_OK;
     }
     t2 = now_ms();
@@ -230,7 +248,7 @@ static int process(sim_t *s, const hp_frame *f)
         fprintf(stderr, "hp_sim: frame %d: %s\n", s->frame, hp_strerror(st));
         return -1;
     }
-    output(s, ok, &m);
+    output(s, ok, &m, best);
     if (s->dump_dir)
         dump(s, f, &ft, ok, &m);
     if (push_time(s, t1 - t0, t2 - t1))
@@ -345,6 +363,7 @@ int main(int argc, char **argv)
     void *map;
 
     memset(&s, 0, sizeof s);
+    s.blend = 1;
     for (a = 1; a < argc; a++) {
         const char *o = argv[a];
         if (!strcmp(o, "--db") && a + 1 < argc) db_path = argv[++a];
@@ -352,6 +371,13 @@ int main(int argc, char **argv)
         else if (!strcmp(o, "--json")) s.json = 1;
         else if (!strcmp(o, "--binarize") && a + 1 < argc) bin = argv[++a];
         else if (!strcmp(o, "--track")) s.track = 1;
+        else if (!strcmp(o, "--blend") && a + 1 < argc) {
+            s.blend = atoi(argv[++a]);
+            if (s.blend < 1 || s.blend > HP_SEARCH_MAX_K) {
+                fprintf(stderr, "hp_sim: --blend wants 1..%d\n", HP_SEARCH_MAX_K);
+                return 1;
+            }
+        }
         else if (!strcmp(o, "--dump") && a + 1 < argc) s.dump_dir = argv[++a];
         else if (!strcmp(o, "--size") && a + 1 < argc) {
             if (sscanf(argv[++a], "%dx%d", &s.yuyv_w, &s.yuyv_h) != 2 || s.yuyv_w <= 0 || s.yuyv_h <= 0) {

@@ -439,6 +439,16 @@ int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m);
  * as hp_search; dropped_p1 + dropped_p2 + evaluated = count. */
 int hp_search_exhaustive(const hp_db *db, const hp_features *q, hp_match *m);
 
+/* The k best (1 <= k <= HP_SEARCH_MAX_K), in (E, index) order: index[j]
+ * and, if e_q8 is not NULL, e_q8[j] for j < k (-1 and 0 where fewer than k
+ * entries survive the rules); *m as hp_search gives it. Exact: pruning is
+ * against the k-th best, so a larger k prunes less. */
+#define HP_SEARCH_MAX_K 32
+int hp_search_k(const hp_db *db, const hp_features *q, int32_t seed, int k, hp_match *m, int32_t *index,
+                uint64_t *e_q8);
+int hp_search_exhaustive_k(const hp_db *db, const hp_features *q, int k, hp_match *m, int32_t *index,
+                           uint64_t *e_q8);
+
 /* Video: keeps the previous result and seeds the next search with it. */
 typedef struct hp_tracker {
     int32_t last;                /* -1 before the first match */
@@ -446,6 +456,8 @@ typedef struct hp_tracker {
 
 void hp_tracker_init(hp_tracker *t);
 int hp_tracker_search(hp_tracker *t, const hp_db *db, const hp_features *q, hp_match *m);
+int hp_tracker_search_k(hp_tracker *t, const hp_db *db, const hp_features *q, int k, hp_match *m,
+                        int32_t *index, uint64_t *e_q8);
 
 #ifdef __cplusplus
 }

@@ -52,9 +52,14 @@ typedef struct {
     uint32_t p1, p2;
 } cand_t;
 
+/* The k best so far, in (E, index) order; slots not filled yet hold
+ * UINT64_MAX. lim is the k-th: an entry whose bound comes after it cannot
+ * enter. */
 typedef struct {
-    cand_t best, second;
-} top2_t;
+    cand_t c[HP_SEARCH_MAX_K];
+    int k;
+    const cand_t *lim;
+} topk_t;
 
 /* (e, i) lexicographic order: is (e, i) after the candidate c? */
 HP_INLINE int after(uint64_t e, int32_t i, const cand_t *c)
@@ -62,26 +67,31 @@ HP_INLINE int after(uint64_t e, int32_t i, const cand_t *c)
     return e > c->e || (e == c->e && i > c->i);
 }
 
-static void top2_init(top2_t *t)
+static void topk_init(topk_t *t, int k)
 {
-    t->best.e = t->second.e = UINT64_MAX;
-    t->best.i = t->second.i = INT32_MAX;
-    t->best.p1 = t->best.p2 = t->second.p1 = t->second.p2 = 0;
+    int j;
+    t->k = k;
+    for (j = 0; j < k; j++) {
+        t->c[j].e = UINT64_MAX;
+        t->c[j].i = INT32_MAX;
+        t->c[j].p1 = t->c[j].p2 = 0;
+    }
+    t->lim = &t->c[k - 1];
 }
 
-HP_INLINE void top2_add(top2_t *t, uint64_t e, int32_t i, uint32_t p1, uint32_t p2)
+HP_INLINE void topk_add(topk_t *t, uint64_t e, int32_t i, uint32_t p1, uint32_t p2)
 {
-    cand_t c;
-    c.e = e;
-    c.i = i;
-    c.p1 = p1;
-    c.p2 = p2;
-    if (!after(e, i, &t->best)) {
-        t->second = t->best;
-        t->best = c;
-    } else if (!after(e, i, &t->second)) {
-        t->second = c;
+    int j = t->k - 1;
+    if (after(e, i, &t->c[j]))
+        return;
+    while (j > 0 && !after(e, i, &t->c[j - 1])) { /* insertion: shift the later ones down */
+        t->c[j] = t->c[j - 1];
+        j--;
     }
+    t->c[j].e = e;
+    t->c[j].i = i;
+    t->c[j].p1 = p1;
+    t->c[j].p2 = p2;
 }
 
 static int prepare(const hp_db *db, const hp_features *q, query_t *qq)
@@ -173,29 +183,39 @@ HP_INLINE uint32_t sqdiff(const uint8_t *a, const uint8_t *b, int n)
     return s;
 }
 
-static void finish(const top2_t *t, hp_match *m)
+static void finish(const topk_t *t, hp_match *m, int k, int32_t *index, uint64_t *e_q8)
 {
-    m->index = t->best.e == UINT64_MAX ? -1 : t->best.i;
-    m->e_q8 = t->best.e == UINT64_MAX ? 0 : t->best.e;
-    m->p1 = t->best.p1;
-    m->p2 = t->best.p2;
-    m->runner_up = t->second.e == UINT64_MAX ? -1 : t->second.i;
-    m->runner_up_e_q8 = t->second.e == UINT64_MAX ? 0 : t->second.e;
+    int j;
+    m->index = t->c[0].e == UINT64_MAX ? -1 : t->c[0].i;
+    m->e_q8 = t->c[0].e == UINT64_MAX ? 0 : t->c[0].e;
+    m->p1 = t->c[0].p1;
+    m->p2 = t->c[0].p2;
+    m->runner_up = t->c[1].e == UINT64_MAX ? -1 : t->c[1].i;
+    m->runner_up_e_q8 = t->c[1].e == UINT64_MAX ? 0 : t->c[1].e;
+    for (j = 0; j < k; j++) {
+        if (index)
+            index[j] = t->c[j].e == UINT64_MAX ? -1 : t->c[j].i;
+        if (e_q8)
+            e_q8[j] = t->c[j].e == UINT64_MAX ? 0 : t->c[j].e;
+    }
 }
 
-int hp_search_exhaustive(const hp_db *db, const hp_features *q, hp_match *m)
+int hp_search_exhaustive_k(const hp_db *db, const hp_features *q, int k, hp_match *m, int32_t *index,
+                           uint64_t *e_q8)
 {
     query_t qq;
-    top2_t t;
+    topk_t t;
     uint32_t i;
     int st;
 
     if (!m)
         return HP_ERR_NULL;
+    if (k < 1 || k > HP_SEARCH_MAX_K)
+        return HP_ERR_PARAM;
     if ((st = prepare(db, q, &qq)) != HP_OK)
         return st;
     memset(m, 0, sizeof *m);
-    top2_init(&t);
+    topk_init(&t, k < 2 ? 2 : k);
     for (i = 0; i < db->count; i++) {
         uint32_t p1 = outside(qq.ridge, db->silhouettes + (size_t)i * HP_SIL_SIZE), p2;
         uint64_t d;
@@ -210,10 +230,15 @@ int hp_search_exhaustive(const hp_db *db, const hp_features *q, hp_match *m)
         }
         d = sqdiff(qq.hlac, db->hlac + (size_t)i * HP_HLAC_SIZE, HP_HLAC_SIZE);
         m->evaluated++;
-        top2_add(&t, 256 * d + qq.c3 * p1 + qq.c4 * p2, (int32_t)i, p1, p2);
+        topk_add(&t, 256 * d + qq.c3 * p1 + qq.c4 * p2, (int32_t)i, p1, p2);
     }
-    finish(&t, m);
+    finish(&t, m, k, index, e_q8);
     return m->index < 0 ? HP_NO_MATCH : HP_OK;
+}
+
+int hp_search_exhaustive(const hp_db *db, const hp_features *q, hp_match *m)
+{
+    return hp_search_exhaustive_k(db, q, 2, m, NULL, NULL);
 }
 
 enum { STAGE_DROP_P1, STAGE_DROP_P2, STAGE_PRUNED, STAGE_EVALUATED };
@@ -249,9 +274,9 @@ HP_INLINE int stage_blocks(const hp_db *db, const query_t *qq, uint32_t i, const
 }
 
 /* 1b..4 for an entry that passed stage 1; returns which stage decided it. */
-HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, top2_t *t, uint32_t reached[5])
+HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, topk_t *t, uint32_t reached[5])
 {
-    const cand_t *lim = &t->second;
+    const cand_t *lim = t->lim;
     uint64_t pen, lb;
     uint32_t lb1 = 0, lb2 = 0, p1, p2, th2 = db->th2[i], d;
     uint64_t rowlb[8], rest;
@@ -328,7 +353,7 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, top2_t 
         d += sqdiff(qq->hlac + r * 200, hl + r * 200, 200);
         rest -= rowlb[r];
     }
-    top2_add(t, 256 * (uint64_t)d + pen, (int32_t)i, p1, p2);
+    topk_add(t, 256 * (uint64_t)d + pen, (int32_t)i, p1, p2);
     return STAGE_EVALUATED;
 }
 
@@ -337,11 +362,11 @@ typedef struct {
 } tally_t;
 
 /* One entry; prunings are not counted here (they are what is left over). */
-HP_INLINE void visit(const hp_db *db, const query_t *qq, uint32_t i, top2_t *t, tally_t *n)
+HP_INLINE void visit(const hp_db *db, const query_t *qq, uint32_t i, topk_t *t, tally_t *n)
 {
     int st;
     n->reached[0]++;
-    st = stage_blocks(db, qq, i, &t->second);
+    st = stage_blocks(db, qq, i, t->lim);
     if (st == STAGE_PASS)
         st = visit_rest(db, qq, i, t, n->reached);
     if (st == STAGE_DROP_P1)
@@ -357,12 +382,12 @@ HP_INLINE void visit(const hp_db *db, const query_t *qq, uint32_t i, top2_t *t, 
  * counts at least one pixel) against the runner-up as it was when the batch
  * started (it only ever decreases, so that is looser, never wrong); the
  * survivors, a few in each batch, go through all the stages. */
-HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint32_t hi, top2_t *t, tally_t *n)
+HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint32_t hi, topk_t *t, tally_t *n)
 {
     uint32_t base;
     for (base = lo; base < hi; base += 64) {
         uint32_t k, cnt = hi - base < 64 ? hi - base : 64;
-        uint64_t keep = 0, lim = t->second.e;
+        uint64_t keep = 0, lim = t->lim->e;
         for (k = 0; k < cnt; k++) {
             uint32_t i = base + k;
             uint64_t pen = qq->c3 * (uint64_t)hp_popcount64(qq->ridge_blocks & ~db->sil_blocks[i]) +
@@ -379,7 +404,7 @@ HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint3
 
 /* The seed, then every other entry in index order. */
 HP_TARGET_CLONES
-static void scan(const hp_db *db, const query_t *qq, int32_t seed, top2_t *t, tally_t *n)
+static void scan(const hp_db *db, const query_t *qq, int32_t seed, topk_t *t, tally_t *n)
 {
     uint32_t skip = seed >= 0 ? (uint32_t)seed : db->count;
     if (seed >= 0) {
@@ -391,22 +416,25 @@ static void scan(const hp_db *db, const query_t *qq, int32_t seed, top2_t *t, ta
     }
 }
 
-int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m)
+int hp_search_k(const hp_db *db, const hp_features *q, int32_t seed, int k, hp_match *m, int32_t *index,
+                uint64_t *e_q8)
 {
     query_t qq;
-    top2_t t;
+    topk_t t;
     tally_t n;
     int st;
 
     if (!m)
         return HP_ERR_NULL;
+    if (k < 1 || k > HP_SEARCH_MAX_K)
+        return HP_ERR_PARAM;
     if ((st = prepare(db, q, &qq)) != HP_OK)
         return st;
     if (seed < -1 || (seed >= 0 && (uint32_t)seed >= db->count))
         return HP_ERR_PARAM;
     memset(m, 0, sizeof *m);
     memset(&n, 0, sizeof n);
-    top2_init(&t);
+    topk_init(&t, k < 2 ? 2 : k);
     scan(db, &qq, seed, &t, &n);
     m->dropped_p1 = n.dropped_p1;
     m->dropped_p2 = n.dropped_p2;
@@ -414,8 +442,13 @@ int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m)
     m->pruned = db->count - n.dropped_p1 - n.dropped_p2 - n.evaluated;
     memcpy(m->reached, n.reached, sizeof m->reached);
 
-    finish(&t, m);
+    finish(&t, m, k, index, e_q8);
     return m->index < 0 ? HP_NO_MATCH : HP_OK;
+}
+
+int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m)
+{
+    return hp_search_k(db, q, seed, 2, m, NULL, NULL);
 }
 
 void hp_tracker_init(hp_tracker *t)
@@ -424,15 +457,21 @@ void hp_tracker_init(hp_tracker *t)
         t->last = -1;
 }
 
-int hp_tracker_search(hp_tracker *t, const hp_db *db, const hp_features *q, hp_match *m)
+int hp_tracker_search_k(hp_tracker *t, const hp_db *db, const hp_features *q, int k, hp_match *m,
+                        int32_t *index, uint64_t *e_q8)
 {
     int st;
     if (!t)
         return HP_ERR_NULL;
     if (db && (t->last < -1 || (t->last >= 0 && (uint32_t)t->last >= db->count)))
         t->last = -1; /* from another database */
-    st = hp_search(db, q, t->last, m);
+    st = hp_search_k(db, q, t->last, k, m, index, e_q8);
     if (st == HP_OK)
         t->last = m->index;
     return st;
+}
+
+int hp_tracker_search(hp_tracker *t, const hp_db *db, const hp_features *q, hp_match *m)
+{
+    return hp_tracker_search_k(t, db, q, 2, m, NULL, NULL);
 }

@@ -171,6 +171,54 @@ static void tracker_follows_a_sequence(void **state)
     tdb_free(&t);
 }
 
+static void k_best_equal_reference(void **state)
+{
+    tdb t = tdb_make(700, 31, 0);
+    h64_rng r;
+    int q;
+    (void)state;
+    r.s = 77;
+    tu_seed(31);
+    for (q = 0; q < 120; q++) {
+        hp_bitmap64 sil;
+        hp_features f;
+        hp_match a, b;
+        int32_t ia[HP_SEARCH_MAX_K], ib[HP_SEARCH_MAX_K];
+        uint64_t ea[HP_SEARCH_MAX_K], eb[HP_SEARCH_MAX_K];
+        int k = tu_range(1, HP_SEARCH_MAX_K), j;
+        if (q % 2) {
+            sil = t.sil[tu_rand() % t.n];
+            sil.row[tu_rand() % 64] ^= 1ull << (tu_rand() % 64);
+        } else {
+            h64_hand(&sil, &r);
+        }
+        h64_features(&sil, &f);
+        assert_int_equal(hp_search_k(&t.db, &f, q % 3 ? (int32_t)(tu_rand() % t.n) : -1, k, &a, ia, ea),
+                         hp_search_exhaustive_k(&t.db, &f, k, &b, ib, eb));
+        for (j = 0; j < k; j++) {
+            assert_int_equal(ia[j], ib[j]);
+            assert_int_equal(ea[j], eb[j]);
+            if (j && ia[j] >= 0) /* sorted by (E, index) */
+                assert_true(ea[j] > ea[j - 1] || (ea[j] == ea[j - 1] && ia[j] > ia[j - 1]));
+        }
+        assert_int_equal(a.index, ia[0]);
+        if (k >= 2)
+            assert_int_equal(a.runner_up, ia[1]);
+    }
+    {
+        hp_features f;
+        hp_match m;
+        int32_t idx[1];
+        h64_features(&t.sil[0], &f);
+        assert_int_equal(hp_search_k(&t.db, &f, -1, 0, &m, idx, NULL), HP_ERR_PARAM);
+        assert_int_equal(hp_search_k(&t.db, &f, -1, HP_SEARCH_MAX_K + 1, &m, idx, NULL), HP_ERR_PARAM);
+        assert_int_equal(hp_search_exhaustive_k(&t.db, &f, 0, &m, idx, NULL), HP_ERR_PARAM);
+        assert_int_equal(hp_search_k(&t.db, &f, -1, 1, &m, idx, NULL), HP_OK);
+        assert_int_equal(idx[0], 0);
+    }
+    tdb_free(&t);
+}
+
 static void bad_arguments_are_refused(void **state)
 {
     tdb t = tdb_make(5, 13, 0);
@@ -198,6 +246,7 @@ int main(void)
         cmocka_unit_test(ties_go_to_the_lowest_index),
         cmocka_unit_test(all_dropped_is_no_match),
         cmocka_unit_test(tracker_follows_a_sequence),
+        cmocka_unit_test(k_best_equal_reference),
         cmocka_unit_test(bad_arguments_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
