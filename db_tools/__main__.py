@@ -88,6 +88,11 @@ def cmd_eval(a):
         Path(a.json).write_text(json.dumps(r, indent=2))
 
 
+def cmd_accuracy(a):
+    from . import accuracy
+    print(accuracy.main_accuracy(a.db, a.suite, a.hp_sim, a.blend, a.json))
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m db_tools", description=__doc__)
     sub = ap.add_subparsers(dest="cmd", required=True)
@@ -132,6 +137,13 @@ def main(argv=None):
     v.add_argument("--title", default="Accuracy")
     v.add_argument("--json")
     v.set_defaults(fn=cmd_eval)
+    c = sub.add_parser("accuracy", help="the held-out accuracy suite through hp_sim, table by motion")
+    c.add_argument("--db", default="build/hand.hpdb")
+    c.add_argument("--suite", default="build/accuracy", help="where the held-out sequences are rendered (once)")
+    c.add_argument("--hp-sim", default="build/hp_sim")
+    c.add_argument("--blend", type=int, default=1, help="average the K best matches")
+    c.add_argument("--json")
+    c.set_defaults(fn=cmd_accuracy)
     a = ap.parse_args(argv)
     a.fn(a)
     return 0

@@ -1,10 +1,12 @@
 """Poses for the database and for test sequences (degrees, spec joint order).
 
-Database poses follow the paper's design - the four fingers flex and
-spread together on a grid while the thumb moves on its own grid - plus
-natural poses: grasp and pinch synergies, single-finger motions, thumb
-opposition, each finger's DIP about 2/3 of its PIP. Poses whose fingers
-intersect are rejected.
+Database poses: a quarter from the paper's design (the four fingers flex
+and spread together on a grid while the thumb moves on its own grid), half
+from a generic synergy prior (a shared grasp level, per-finger deviations,
+coupled joints), a quarter natural poses of every kind (grasp and pinch
+synergies, single-finger motions, thumb opposition, free poses); each
+finger's DIP about 2/3 of its PIP. Poses whose fingers intersect are
+rejected.
 """
 import numpy as np
 
@@ -71,9 +73,27 @@ def natural_pose(rng, kind=None):
     return hm.clamp_pose(p)
 
 
-def sample(n, rng, shape=None, grid_share=0.5):
-    """n poses: grid_share of them from the grid (cycled), the rest natural;
-    none with intersecting fingers."""
+def synergy_pose(rng):
+    """A pose from a generic synergy prior, the way hands move: a grasp
+    level shared by the fingers with per-finger deviations, MCP and PIP
+    coupled to it (DIP = 2/3 PIP), spread that closes as the hand closes,
+    and a thumb that opposes with the grasp."""
+    g = rng.uniform(0, 1)
+    sp = rng.uniform(-10, 18) * (1 - 0.6 * g)
+    p = np.zeros(20)
+    for name in hm.FINGERS:
+        lv = float(np.clip(g + rng.normal(0, 0.15), 0, 1))
+        finger(p, name, -5 + 90 * lv + rng.normal(0, 5), 105 * lv + rng.normal(0, 8),
+               SPREAD[name] * sp + rng.normal(0, 2))
+    p[0:4] = [10 + 45 * g + rng.normal(0, 10), 15 + 35 * g + rng.normal(0, 10),
+              50 * g + rng.normal(0, 8), 60 * g + rng.normal(0, 10)]
+    return hm.clamp_pose(p)
+
+
+def sample(n, rng, shape=None, grid_share=0.25, synergy_share=0.5):
+    """n poses: grid_share from the paper's grid (cycled), synergy_share from
+    the synergy prior, the rest natural poses of every kind; none with
+    intersecting fingers."""
     grid = grid_poses()
     out = []
     g = 0
@@ -83,6 +103,8 @@ def sample(n, rng, shape=None, grid_share=0.5):
             g += 1
             if g > 4 * len(grid):
                 grid_share = 0.0
+        elif len(out) < n * (grid_share + synergy_share):
+            p = synergy_pose(rng)
         else:
             p = natural_pose(rng)
         if not hm.fingers_intersect(p, shape):

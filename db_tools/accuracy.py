@@ -1,0 +1,111 @@
+"""The held-out accuracy suite: sequences of hand shapes that are NOT in the
+database (their own per-bone draw, several sizes), every motion, all skin
+tones, textured backgrounds, noise and mount offsets; estimated by
+build/hp_sim (the board's code) and scored by db_tools.evaluate. Prints the
+table by motion and the headline figures against the targets.
+"""
+import json
+import subprocess
+from pathlib import Path
+
+import numpy as np
+
+from . import build, evaluate, hand_model as hm, poses, render
+
+# motion, skin tone, background, size of the held-out hand
+SUITE = [("grasp", "light", "stripes", 0.92), ("spread", "dark", "checks", 1.00),
+         ("single", "medium", "noise", 1.08), ("pinch", "fair", "lab", 0.96),
+         ("thumb", "brown", "stripes", 1.04), ("random", "olive", "checks", 1.00)]
+TARGETS = {"mae": 6.0, "index_pip_bias": 1.7, "index_pip_sd": 6.0, "thumb_cmc_sd": 6.0, "with_pose": 0.98}
+
+
+def render_suite(out, frames=90, seed=21):
+    """Render the suite into out/<motion>/ (once; kept for later runs)."""
+    out = Path(out)
+    for k, (motion, tone, bg, scale) in enumerate(SUITE):
+        d = out / motion
+        if (d / "truth.csv").exists():
+            continue
+        d.mkdir(parents=True, exist_ok=True)
+        rng = np.random.default_rng(seed + k)
+        shape = build.shapes(1, seed=991 + k)[0]  # never one of the database's shapes (seed 11)
+        shape.length *= scale
+        shape.radius *= scale
+        mount = render.Mount("heldout", *rng.uniform(-3, 3, 3), *rng.uniform(-3, 3, 3))
+        cam = render.Camera(mount)
+        rows = []
+        for i, p in enumerate(poses.motion(motion, frames, rng)):
+            rgb, _ = render.render_frame(p, shape, cam, tone, bg, 4.0, rng)
+            render.write_ppm(d / f"frame{i:05d}.ppm", rgb)
+            rows.append(f"{i}," + ",".join(f"{v:.2f}" for v in p))
+        (d / "truth.csv").write_text("frame," + ",".join(hm.JOINTS) + "\n" + "\n".join(rows) + "\n")
+    return out
+
+
+def run(db, suite_dir, hp_sim="build/hp_sim", blend=1, tag="est"):
+    """hp_sim over each sequence; returns {motion: score} and the pooled score."""
+    res, pooled_t, pooled_e = {}, [], []
+    for motion, *_ in SUITE:
+        d = Path(suite_dir) / motion
+        est = d / f"{tag}.csv"
+        subprocess.run([hp_sim, "--db", str(db), "--track", "--blend", str(blend), "--csv", str(est), str(d)],
+                       check=True, capture_output=True)
+        res[motion] = evaluate.score(d / "truth.csv", est)
+        pooled_t.append(d / "truth.csv")
+        pooled_e.append(est)
+    return res
+
+
+def pooled(res):
+    """Errors over all frames of all sequences."""
+    errs, ok = [], []
+    for r in res.values():
+        tf, truth, ef, est, okm = r["_series"]
+        idx = {f: i for i, f in enumerate(tf)}
+        t = truth[[idx[f] for f in ef]][okm]
+        errs.append(est[okm] - t)
+        ok.append(okm)
+    e = np.concatenate(errs)
+    ok = np.concatenate(ok)
+    j = {n: e[:, k] for k, n in enumerate(hm.JOINTS)}
+    return {"mae": float(np.mean(np.abs(e))), "with_pose": float(ok.mean()),
+            "index_pip_bias": float(j["index_pip_flex"].mean()), "index_pip_sd": float(j["index_pip_flex"].std()),
+            "thumb_cmc_bias": float(j["thumb_cmc_flex"].mean()), "thumb_cmc_sd": float(j["thumb_cmc_flex"].std())}
+
+
+def table(res, p):
+    lines = ["| motion | frames | with pose | MAE (20 joints) | index PIP bias +- SD | thumb CMC bias +- SD |",
+             "|---|---:|---:|---:|---:|---:|"]
+    for motion, r in res.items():
+        ip, tc = r["joints"]["index_pip_flex"]["raw"], r["joints"]["thumb_cmc_flex"]["raw"]
+        lines.append(f"| {motion} | {r['frames']} | {100 * r['with_pose']:.0f} % | {r['mae_all']:.2f} | "
+                     f"{ip['bias']:+.2f} +- {ip['sd']:.2f} | {tc['bias']:+.2f} +- {tc['sd']:.2f} |")
+    lines.append(f"| **all** | {sum(r['frames'] for r in res.values())} | {100 * p['with_pose']:.1f} % | "
+                 f"**{p['mae']:.2f}** | {p['index_pip_bias']:+.2f} +- {p['index_pip_sd']:.2f} | "
+                 f"{p['thumb_cmc_bias']:+.2f} +- {p['thumb_cmc_sd']:.2f} |")
+    misses = []
+    if p["mae"] > TARGETS["mae"]:
+        misses.append(f"MAE {p['mae']:.2f} > {TARGETS['mae']}")
+    if abs(p["index_pip_bias"]) > TARGETS["index_pip_bias"]:
+        misses.append(f"index PIP bias {p['index_pip_bias']:+.2f}")
+    if p["index_pip_sd"] > TARGETS["index_pip_sd"]:
+        misses.append(f"index PIP SD {p['index_pip_sd']:.2f}")
+    if p["thumb_cmc_sd"] > TARGETS["thumb_cmc_sd"]:
+        misses.append(f"thumb CMC SD {p['thumb_cmc_sd']:.2f}")
+    if p["with_pose"] < TARGETS["with_pose"]:
+        misses.append(f"pose on {100 * p['with_pose']:.1f} % of frames")
+    lines.append("")
+    lines.append("targets (MAE <= 6.0, index PIP |bias| <= 1.7 and SD <= 6.0, thumb CMC SD <= 6.0, pose >= 98 %): "
+                 + ("all met" if not misses else "MISSED: " + "; ".join(misses)))
+    return "\n".join(lines)
+
+
+def main_accuracy(db, suite_dir, hp_sim, blend, out_json=None):
+    render_suite(suite_dir)
+    res = run(db, suite_dir, hp_sim, blend)
+    p = pooled(res)
+    text = table(res, p)
+    if out_json:
+        Path(out_json).write_text(json.dumps({"pooled": p, "by_motion": {
+            m: {k: v for k, v in r.items() if k != "_series"} for m, r in res.items()}}, indent=2))
+    return text
