@@ -57,6 +57,8 @@ def features_of_silhouette_frame(sil):
 
 def _work(task):
     pose, shape, mount = task
+    if hm.fingers_intersect(pose, shape):
+        return None
     sil = rd.render_silhouette(pose, shape, rd.Camera(mount))
     st, f = features_of_silhouette_frame(sil)
     return (hp.bitmap_words(f.silhouette), hp.bitmap_words(f.ridge),
@@ -78,18 +80,30 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
     rng = np.random.default_rng(seed)
     shp, mnt = shapes(n_shapes), mounts(n_mounts)
     combos = [(s, m) for s in shp for m in mnt]
-    poses = ps.sample(entries, rng)
-    tasks = [(poses[i], *combos[i % len(combos)]) for i in range(entries)]
+    # Candidates in a fixed order; workers drop those whose fingers
+    # intersect (for the shape they are rendered with), and the first
+    # `entries` kept, in order, make the database: the same seed, the same
+    # bytes, however many workers.
     sil = np.zeros((entries, 64), np.uint64)
     rid = np.zeros((entries, 64), np.uint64)
     hl = np.zeros((entries, hpdb.HLAC_SIZE), np.uint8)
-    no_hand = 0
+    poses, no_hand, n, tried = [], 0, 0, 0
     with Pool(jobs or os.cpu_count() or 1) as pool:
-        for i, (s, r, h, st) in enumerate(pool.imap(_work, tasks, chunksize=32)):
-            sil[i], rid[i], hl[i] = s, r, h
-            no_hand += st != hp.HP_OK
-            if not quiet and (i % 256 == 255 or i == entries - 1):
-                progress(i + 1, entries, t0)
+        while n < entries:
+            cand = ps.candidates(int((entries - n) * 1.15) + 16, rng)
+            tasks = [(p, *combos[(tried + k) % len(combos)]) for k, p in enumerate(cand)]
+            tried += len(cand)
+            for (p, _, _), r in zip(tasks, pool.imap(_work, tasks, chunksize=32)):
+                if n == entries:
+                    break  # leaving the pool stops the workers on the surplus
+                if r is None:
+                    continue
+                sil[n], rid[n], hl[n] = r[0], r[1], r[2]
+                no_hand += r[3] != hp.HP_OK
+                poses.append(p)
+                n += 1
+                if not quiet and (n % 256 == 0 or n == entries):
+                    progress(n, entries, t0)
     joints = np.rint(np.array(poses) * 100).astype(np.int16)
     desc = (f"db_tools build: {entries} entries, seed {seed}; normalization fixed, whole 720x480 frame; "
             f"shapes: " + "; ".join(s.describe() for s in shp) + ". mounts: " +

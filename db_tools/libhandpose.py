@@ -125,6 +125,8 @@ def _lib():
             "hp_db_read_header": (C.c_int, [C.c_void_p, C.c_size_t, P(DbHeader)]),
             "hp_search": (C.c_int, [P(Db), P(Features), C.c_int32, P(Match)]),
             "hp_search_exhaustive": (C.c_int, [P(Db), P(Features), P(Match)]),
+            "hp_search_k": (C.c_int, [P(Db), P(Features), C.c_int32, C.c_int, P(Match), P(C.c_int32),
+                                      P(C.c_uint64)]),
         }
         for name, (res, args) in sig.items():
             fn = getattr(lib, name)
@@ -347,6 +349,16 @@ class Database:
             st = _lib().hp_search(C.byref(self.db), C.byref(features), seed, C.byref(m))
         _check(st, "hp_search")
         return st, m
+
+
+def search_k(database, features, k, seed=-1):
+    """(status, Match, indices, E_q8) of the k best (exact)."""
+    m = Match()
+    idx = (C.c_int32 * k)()
+    e = (C.c_uint64 * k)()
+    st = _check(_lib().hp_search_k(C.byref(database.db), C.byref(features), seed, k, C.byref(m), idx, e),
+                "hp_search_k")
+    return st, m, list(idx), list(e)
 
 
 def db_open_status(data, trusted=False):

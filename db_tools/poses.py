@@ -90,26 +90,26 @@ def synergy_pose(rng):
     return hm.clamp_pose(p)
 
 
-def sample(n, rng, shape=None, grid_share=0.25, synergy_share=0.5):
-    """n poses: grid_share from the paper's grid (cycled), synergy_share from
-    the synergy prior, the rest natural poses of every kind; none with
-    intersecting fingers."""
+def candidates(n, rng, grid_share=0.25, synergy_share=0.5):
+    """n candidate poses, in a fixed order for a seed: grid_share from the
+    paper's grid (cycled), synergy_share from the synergy prior, the rest
+    natural poses of every kind. Intersecting ones are still among them."""
     grid = grid_poses()
-    out = []
-    g = 0
-    while len(out) < n:
-        if len(out) < n * grid_share:
-            p = grid[g % len(grid)]
-            g += 1
-            if g > 4 * len(grid):
-                grid_share = 0.0
-        elif len(out) < n * (grid_share + synergy_share):
-            p = synergy_pose(rng)
-        else:
-            p = natural_pose(rng)
-        if not hm.fingers_intersect(p, shape):
-            out.append(p)
+    n_grid, n_syn = int(n * grid_share), int(n * synergy_share)
+    out = [grid[k % len(grid)] for k in range(n_grid)]
+    out += [synergy_pose(rng) for _ in range(n_syn)]
+    out += [natural_pose(rng) for _ in range(n - n_grid - n_syn)]
     return out
+
+
+def sample(n, rng, shape=None, grid_share=0.25, synergy_share=0.5):
+    """n poses as candidates() draws them, without those whose fingers
+    intersect (more candidates are drawn to replace them)."""
+    out = []
+    while len(out) < n:
+        out += [p for p in candidates(n - len(out), rng, grid_share, synergy_share)
+                if not hm.fingers_intersect(p, shape)]
+    return out[:n]
 
 
 def motion(kind, n_frames, rng):

@@ -146,7 +146,8 @@ def test_end_to_end_on_a_held_out_hand(small_db, tmp_path):
     report = evaluate.report(res, tmp_path / "report")
     assert report.exists()
     assert res["with_pose"] >= 0.95
-    assert res["mae_all"] < 15.0, res["mae_all"]
+    print(f"held-out grasp, 2,000 entries: MAE {res['mae_all']:.2f} deg")
+    assert res["mae_all"] < 13.0, res["mae_all"]  # measured 11.48 (deterministic: fixed seeds)
 
 
 def test_render_writes_pgm_and_y4m(tmp_path):
