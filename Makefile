@@ -102,10 +102,10 @@ $(BUILD)/tests/portable/test_binarize: tests/test_binarize.c tests/test_util.h t
 	$(Q)$(CC) $(ALL_CFLAGS) -DHP_CONFIG_NO_TARGET_CLONES -Itests $< $(LIB_SRC) -o $@ -lcmocka $(LDLIBS_M)
 
 # Benchmark programs (bench/*.c), linked like the tests.
-$(BUILD)/hp_%: bench/hp_%.c $(wildcard tests/*.h) $(BUILD)/libhandpose.a
+$(BUILD)/hp_%: bench/hp_%.c bench/bench_util.h $(wildcard tests/*.h) $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
 	$(call say,CC,$@)
-	$(Q)$(CC) $(ALL_CFLAGS) -Itests $< -o $@ $(BUILD)/libhandpose.a $(LDLIBS_M)
+	$(Q)$(CC) $(ALL_CFLAGS) -Itests -Ibench $< -o $@ $(BUILD)/libhandpose.a $(LDLIBS_M)
 
 # ---- dependencies ---------------------------------------------------------
 APT_PKGS := gcc make pkg-config libcmocka-dev valgrind gcc-aarch64-linux-gnu libc6-dev-arm64-cross

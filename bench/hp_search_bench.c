@@ -20,20 +20,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "bench_util.h"
 #include "hands64.h"
-
-static double now_us(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e6 + (double)ts.tv_nsec / 1e3;
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return (x > y) - (x < y);
-}
 
 typedef struct {
     double *t;
@@ -52,9 +40,9 @@ static void add(stats_t *s, double us, const hp_match *m, uint32_t count)
 
 static void report(const char *name, stats_t *s, uint32_t count)
 {
-    qsort(s->t, (size_t)s->n, sizeof s->t[0], cmp_double);
+    double med = median(s->t, s->n);
     printf("%s median_us %.3f reached %.6f %.6f %.6f %.6f %.6f evaluated %.6f n %d entries %u\n", name,
-           s->t[s->n / 2], s->reached[0] / s->n, s->reached[1] / s->n, s->reached[2] / s->n,
+           med, s->reached[0] / s->n, s->reached[1] / s->n, s->reached[2] / s->n,
            s->reached[3] / s->n, s->reached[4] / s->n, s->evaluated / s->n, s->n, count);
 }
 

@@ -11,6 +11,8 @@ from pathlib import Path
 
 import numpy as np
 
+from .hand_model import JOINTS  # the spec's order, as the C side's hp_joint_names
+
 MAGIC = b"HPDB\r\n\x1a\n"
 VERSION = 1
 HEADER_SIZE = 2048
@@ -20,13 +22,6 @@ TEXT_LEN = 1024
 MAX_ENTRIES = 1 << 24
 FEATURE_LAYOUT = 1
 HLAC_SIZE = 1600
-JOINTS = [
-    "thumb_cmc_flex", "thumb_cmc_abd", "thumb_mcp_flex", "thumb_ip_flex",
-    "index_mcp_flex", "index_mcp_abd", "index_pip_flex", "index_dip_flex",
-    "middle_mcp_flex", "middle_mcp_abd", "middle_pip_flex", "middle_dip_flex",
-    "ring_mcp_flex", "ring_mcp_abd", "ring_pip_flex", "ring_dip_flex",
-    "little_mcp_flex", "little_mcp_abd", "little_pip_flex", "little_dip_flex",
-]
 NORM = {"stretch": 0, "square": 1, "fixed": 2}
 
 # sections in file order: name, bytes per entry, numpy dtype, per-entry shape

@@ -183,6 +183,21 @@ HP_INLINE uint32_t sqdiff(const uint8_t *a, const uint8_t *b, int n)
     return s;
 }
 
+/* Checks and preparation shared by the searches. */
+static int begin(const hp_db *db, const hp_features *q, int k, hp_match *m, query_t *qq, topk_t *t)
+{
+    int st;
+    if (!m)
+        return HP_ERR_NULL;
+    if (k < 1 || k > HP_SEARCH_MAX_K)
+        return HP_ERR_PARAM;
+    if ((st = prepare(db, q, qq)) != HP_OK)
+        return st;
+    memset(m, 0, sizeof *m);
+    topk_init(t, k < 2 ? 2 : k); /* the runner-up is always kept */
+    return HP_OK;
+}
+
 static void finish(const topk_t *t, hp_match *m, int k, int32_t *index, uint64_t *e_q8)
 {
     int j;
@@ -208,14 +223,8 @@ int hp_search_exhaustive_k(const hp_db *db, const hp_features *q, int k, hp_matc
     uint32_t i;
     int st;
 
-    if (!m)
-        return HP_ERR_NULL;
-    if (k < 1 || k > HP_SEARCH_MAX_K)
-        return HP_ERR_PARAM;
-    if ((st = prepare(db, q, &qq)) != HP_OK)
+    if ((st = begin(db, q, k, m, &qq, &t)) != HP_OK)
         return st;
-    memset(m, 0, sizeof *m);
-    topk_init(&t, k < 2 ? 2 : k);
     for (i = 0; i < db->count; i++) {
         uint32_t p1 = outside(qq.ridge, db->silhouettes + (size_t)i * HP_SIL_SIZE), p2;
         uint64_t d;
@@ -424,17 +433,11 @@ int hp_search_k(const hp_db *db, const hp_features *q, int32_t seed, int k, hp_m
     tally_t n;
     int st;
 
-    if (!m)
-        return HP_ERR_NULL;
-    if (k < 1 || k > HP_SEARCH_MAX_K)
-        return HP_ERR_PARAM;
-    if ((st = prepare(db, q, &qq)) != HP_OK)
+    if ((st = begin(db, q, k, m, &qq, &t)) != HP_OK)
         return st;
     if (seed < -1 || (seed >= 0 && (uint32_t)seed >= db->count))
         return HP_ERR_PARAM;
-    memset(m, 0, sizeof *m);
     memset(&n, 0, sizeof n);
-    topk_init(&t, k < 2 ? 2 : k);
     scan(db, &qq, seed, &t, &n);
     m->dropped_p1 = n.dropped_p1;
     m->dropped_p2 = n.dropped_p2;
