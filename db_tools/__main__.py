@@ -10,7 +10,10 @@ import numpy as np
 
 def cmd_build(a):
     from . import build
-    r = build.build(a.out, a.entries, a.shapes, a.mounts, a.seed, a.jobs, quiet=a.quiet)
+    rect = tuple(int(v) for v in a.rect.split(",")) if a.rect else (0, 0, 0, 0)
+    if len(rect) != 4:
+        sys.exit("db_tools build: --rect wants x,y,width,height")
+    r = build.build(a.out, a.entries, a.shapes, a.mounts, a.seed, a.jobs, quiet=a.quiet, norm=a.norm, rect=rect)
     print(f"{r['path']}: {r['entries']} entries in {r['seconds']:.1f} s ({r['no_hand']} without a hand)")
 
 
@@ -103,6 +106,9 @@ def main(argv=None):
     b.add_argument("--mounts", type=int, default=3, help="camera mounts: nominal and offsets")
     b.add_argument("--seed", type=int, default=1)
     b.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    b.add_argument("--norm", default="fixed", choices=["stretch", "square", "fixed"],
+                   help="how the hand's region becomes the 64x64 silhouette (recorded in the header)")
+    b.add_argument("--rect", help="fixed normalization: x,y,width,height of the frame (default: all of it)")
     b.add_argument("--quiet", action="store_true")
     b.set_defaults(fn=cmd_build)
     i = sub.add_parser("info", help="print a database's header and statistics")

@@ -41,26 +41,26 @@ def mounts(n, seed=12):
     return out
 
 
-_EXTRACTOR = None
+_EXTRACTOR = {}
 
 
-def features_of_silhouette_frame(sil):
+def features_of_silhouette_frame(sil, norm="fixed", rect=(0, 0, 0, 0)):
     """Features of a rendered silhouette, through the whole library chain
     (fixed threshold on a grey frame: the same labeling and downscale as a
     camera frame)."""
-    global _EXTRACTOR
-    if _EXTRACTOR is None or (_EXTRACTOR.width, _EXTRACTOR.height) != (sil.shape[1], sil.shape[0]):
-        _EXTRACTOR = hp.Extractor(sil.shape[1], sil.shape[0], method="fixed", threshold=127, norm="fixed")
-    st, f = _EXTRACTOR(sil.astype(np.uint8) * 255, "grey")
-    return st, f
+    key = (sil.shape, norm, tuple(rect))
+    if key not in _EXTRACTOR:
+        _EXTRACTOR[key] = hp.Extractor(sil.shape[1], sil.shape[0], method="fixed", threshold=127, norm=norm,
+                                       fixed_rect=tuple(rect))
+    return _EXTRACTOR[key](sil.astype(np.uint8) * 255, "grey")
 
 
 def _work(task):
-    pose, shape, mount = task
+    pose, shape, mount, norm, rect = task
     if hm.fingers_intersect(pose, shape):
         return None
     sil = rd.render_silhouette(pose, shape, rd.Camera(mount))
-    st, f = features_of_silhouette_frame(sil)
+    st, f = features_of_silhouette_frame(sil, norm, rect)
     return (hp.bitmap_words(f.silhouette), hp.bitmap_words(f.ridge),
             np.frombuffer(bytes(f.hlac), dtype=np.uint8).copy(), st)
 
@@ -75,7 +75,8 @@ def progress(done, total, t0, what="build"):
     sys.stderr.flush()
 
 
-def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=False):
+def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=False, norm="fixed",
+          rect=(0, 0, 0, 0)):
     t0 = time.time()
     rng = np.random.default_rng(seed)
     shp, mnt = shapes(n_shapes), mounts(n_mounts)
@@ -91,9 +92,9 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
     with Pool(jobs or os.cpu_count() or 1) as pool:
         while n < entries:
             cand = ps.candidates(int((entries - n) * 1.15) + 16, rng)
-            tasks = [(p, *combos[(tried + k) % len(combos)]) for k, p in enumerate(cand)]
+            tasks = [(p, *combos[(tried + k) % len(combos)], norm, rect) for k, p in enumerate(cand)]
             tried += len(cand)
-            for (p, _, _), r in zip(tasks, pool.imap(_work, tasks, chunksize=32)):
+            for (p, *_), r in zip(tasks, pool.imap(_work, tasks, chunksize=32)):
                 if n == entries:
                     break  # leaving the pool stops the workers on the surplus
                 if r is None:
@@ -105,10 +106,13 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
                 if not quiet and (n % 256 == 0 or n == entries):
                     progress(n, entries, t0)
     joints = np.rint(np.array(poses) * 100).astype(np.int16)
-    desc = (f"db_tools build: {entries} entries, seed {seed}; normalization fixed, whole 720x480 frame; "
+    region = "whole 720x480 frame" if not any(rect[2:]) else f"rectangle {tuple(rect)}"
+    desc = (f"db_tools build: {entries} entries, seed {seed}; normalization {norm}"
+            f"{', ' + region if norm == 'fixed' else ''}; "
             f"shapes: " + "; ".join(s.describe() for s in shp) + ". mounts: " +
             "; ".join(m.describe() for m in mnt))
-    h = hpdb.Header(description=desc[:hpdb.TEXT_LEN - 1],
-                    build_id=hashlib.sha256(f"db_tools v1 {entries} {n_shapes} {n_mounts} {seed}".encode()).digest()[:16])
+    h = hpdb.Header(norm_mode=hpdb.NORM[norm], fixed_rect=tuple(rect), description=desc[:hpdb.TEXT_LEN - 1],
+                    build_id=hashlib.sha256(f"db_tools v1 {entries} {n_shapes} {n_mounts} {seed} {norm} {tuple(rect)}"
+                                             .encode()).digest()[:16])
     hpdb.write(out, h, sil, rid, hl, joints)
     return {"entries": entries, "seconds": time.time() - t0, "no_hand": no_hand, "path": str(out)}
