@@ -132,11 +132,17 @@ $(VENV)/.installed: tests/python/requirements.txt
 	@touch $@
 
 # ---- tests ----------------------------------------------------------------
+# make check: everything; make check SANITIZE=1: the C tests under ASan and
+# UBSan only (a sanitized library cannot be loaded into Python).
 check: deps
+ifeq ($(SANITIZE),1)
+	$(MAKE) --no-print-directory check-c
+else
 	$(MAKE) --no-print-directory check-c
 	$(MAKE) --no-print-directory check-c SANITIZE=1
 	$(MAKE) --no-print-directory check-python
 	$(MAKE) --no-print-directory check-cross
+endif
 
 check-c: lib $(TEST_BIN) $(BUILD)/tests/portable/test_binarize
 	@set -e; for t in $(TEST_BIN) $(BUILD)/tests/portable/test_binarize; do echo "== $$t"; $$t; done
