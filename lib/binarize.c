@@ -212,18 +212,11 @@ int hp_luma_histogram(const hp_frame *f, uint32_t hist[256])
     return HP_OK;
 }
 
-/* x86-64: one copy of the row loop per instruction set, chosen at load
- * time (ifunc); AVX2 and SSSE3 shuffle the RGB planes apart far faster than
- * the SSE2 baseline. Other targets (the aarch64 board: NEON's ld3 already
- * loads planes) get the one portable build. */
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__) && \
-    !defined(HP_CONFIG_NO_TARGET_CLONES)
-#define HP_ROW_CLONES __attribute__((target_clones("avx2", "ssse3", "default")))
-#else
-#define HP_ROW_CLONES
-#endif
-
-HP_ROW_CLONES
+/* The row loop is compiled once per x86-64 level and chosen at load time
+ * (HP_TARGET_CLONES): SSSE3 (v2) and AVX2 (v3) shuffle the RGB planes apart
+ * far faster than the SSE2 baseline. The aarch64 board's NEON loads planes
+ * with ld3 in its one portable build. */
+HP_TARGET_CLONES
 static void binarize_row(const uint8_t *row, hp_format fmt, int width, hp_binarize_method method,
                          const skin_ctx *sc, int t, int invert, uint64_t *out, int stride_words)
 {
