@@ -39,6 +39,7 @@ typedef struct {
     uint64_t planes[7];          /* bit b of plane j: bit j of the ridge count of block b */
     int nplanes;                 /* planes up to the top bit of the largest count */
     uint64_t ridge_blocks;       /* blocks with a ridge pixel: each is at least one pixel */
+    uint64_t ridge_blocks2;      /* blocks with at least two: one more each */
     uint64_t sil_empty;          /* blocks where the input silhouette has no pixel */
     uint64_t cplanes[5][4];      /* the same for 4x4 cells: bit c of plane j, bit j of the count */
     int ncplanes;                /* cell planes up to the top bit of the largest count */
@@ -110,7 +111,7 @@ static int prepare(const hp_db *db, const hp_features *q, query_t *qq)
     qq->c4 = db->header.c4_q8;
     memset(qq->planes, 0, sizeof qq->planes);
     qq->nplanes = 0;
-    qq->ridge_blocks = 0;
+    qq->ridge_blocks = qq->ridge_blocks2 = 0;
     qq->sil_empty = 0;
     for (b = 0; b < 64; b++) {
         int k;
@@ -139,6 +140,8 @@ static int prepare(const hp_db *db, const hp_features *q, query_t *qq)
                 qq->nplanes++;
             if (cnt)
                 qq->ridge_blocks |= 1ull << b;
+            if (cnt >= 2)
+                qq->ridge_blocks2 |= 1ull << b;
             if (!sil_any)
                 qq->sil_empty |= 1ull << b;
         }
@@ -399,7 +402,9 @@ HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint3
         uint64_t keep = 0, lim = t->lim->e;
         for (k = 0; k < cnt; k++) {
             uint32_t i = base + k;
-            uint64_t pen = qq->c3 * (uint64_t)hp_popcount64(qq->ridge_blocks & ~db->sil_blocks[i]) +
+            uint64_t out = ~db->sil_blocks[i];
+            uint64_t pen = qq->c3 * (uint64_t)(hp_popcount64(qq->ridge_blocks & out) +
+                                               hp_popcount64(qq->ridge_blocks2 & out)) +
                            qq->c4 * (uint64_t)hp_popcount64(db->ridge_blocks[i] & qq->sil_empty);
             keep |= (uint64_t)(pen <= lim) << k;
         }
