@@ -400,13 +400,26 @@ HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint3
     for (base = lo; base < hi; base += 64) {
         uint32_t k, cnt = hi - base < 64 ? hi - base : 64;
         uint64_t keep = 0, lim = t->lim->e;
-        for (k = 0; k < cnt; k++) {
-            uint32_t i = base + k;
-            uint64_t out = ~db->sil_blocks[i];
-            uint64_t pen = qq->c3 * (uint64_t)(hp_popcount64(qq->ridge_blocks & out) +
-                                               hp_popcount64(qq->ridge_blocks2 & out)) +
-                           qq->c4 * (uint64_t)hp_popcount64(db->ridge_blocks[i] & qq->sil_empty);
-            keep |= (uint64_t)(pen <= lim) << k;
+        if (qq->c3 == qq->c4 && qq->c3 > 0) {
+            /* C3 = C4 (the paper's): pen <= lim is a pixel count against lim / C */
+            uint64_t q = lim / qq->c3;
+            uint32_t most = q > 0xffffffffu ? 0xffffffffu : (uint32_t)q;
+            for (k = 0; k < cnt; k++) {
+                uint32_t i = base + k;
+                uint64_t out = ~db->sil_blocks[i];
+                uint32_t c = (uint32_t)(hp_popcount64(qq->ridge_blocks & out) + hp_popcount64(qq->ridge_blocks2 & out) +
+                                        hp_popcount64(db->ridge_blocks[i] & qq->sil_empty));
+                keep |= (uint64_t)(c <= most) << k;
+            }
+        } else {
+            for (k = 0; k < cnt; k++) {
+                uint32_t i = base + k;
+                uint64_t out = ~db->sil_blocks[i];
+                uint64_t pen = qq->c3 * (uint64_t)(hp_popcount64(qq->ridge_blocks & out) +
+                                                   hp_popcount64(qq->ridge_blocks2 & out)) +
+                               qq->c4 * (uint64_t)hp_popcount64(db->ridge_blocks[i] & qq->sil_empty);
+                keep |= (uint64_t)(pen <= lim) << k;
+            }
         }
         while (keep) {
             k = (uint32_t)hp_ctz64(keep);
