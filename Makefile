@@ -95,8 +95,10 @@ $(BUILD)/tests/%: tests/%.c $(wildcard tests/*.h) $(BUILD)/libhandpose.a
 	$(call say,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) -Itests $< -o $@ $(BUILD)/libhandpose.a -lcmocka $(LDLIBS_M)
 
-# The binarization tests once more on the portable row loop (no per-ISA clones).
-$(BUILD)/tests/portable/test_binarize: tests/test_binarize.c tests/test_util.h tests/synth.h $(LIB_SRC) $(HEADERS) lib/hp_internal.h
+# The binarization and search tests once more on the portable build (no
+# per-ISA clones, no AVX2 pass): the scalar paths must give the same answers.
+PORTABLE_TESTS := $(BUILD)/tests/portable/test_binarize $(BUILD)/tests/portable/test_search
+$(BUILD)/tests/portable/%: tests/%.c $(wildcard tests/*.h) $(LIB_SRC) $(HEADERS) lib/hp_internal.h
 	@mkdir -p $(@D)
 	$(call say,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) -DHP_CONFIG_NO_TARGET_CLONES -Itests $< $(LIB_SRC) -o $@ -lcmocka $(LDLIBS_M)
@@ -144,8 +146,8 @@ else
 	$(MAKE) --no-print-directory check-cross
 endif
 
-check-c: lib $(TEST_BIN) $(BUILD)/tests/portable/test_binarize
-	@set -e; for t in $(TEST_BIN) $(BUILD)/tests/portable/test_binarize; do echo "== $$t"; $$t; done
+check-c: lib $(TEST_BIN) $(PORTABLE_TESTS)
+	@set -e; for t in $(TEST_BIN) $(PORTABLE_TESTS); do echo "== $$t"; $$t; done
 
 check-python: lib $(BUILD)/hp_sim
 	HP_LIB=$(abspath $(BUILD))/libhandpose.so HP_BUILD=$(BUILD) $(PY) -m pytest -q tests/python tests/e2e

@@ -389,12 +389,51 @@ HP_INLINE void visit(const hp_db *db, const query_t *qq, uint32_t i, topk_t *t, 
         n->evaluated++;
 }
 
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__) && \
+    !defined(HP_CONFIG_NO_TARGET_CLONES)
+#include <immintrin.h>
+#define HAVE_AVX2_PASS 1
+
+/* The C3 = C4 batch pass for 4 entries at a time (entries cnt4 = a multiple
+ * of 4): per-lane popcounts by nibble lookup (VPSHUFB), summed per entry by
+ * VPSADBW. The same counts as the scalar loop, so the same keep mask. */
+__attribute__((target("avx2"))) static uint64_t pass_avx2(const hp_db *db, const query_t *qq, uint32_t base,
+                                                          uint32_t cnt4, uint32_t most)
+{
+    const __m256i lut = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4,
+                                         0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4);
+    const __m256i low = _mm256_set1_epi8(0x0f), zero = _mm256_setzero_si256();
+    const __m256i rb1 = _mm256_set1_epi64x((long long)qq->ridge_blocks);
+    const __m256i rb2 = _mm256_set1_epi64x((long long)qq->ridge_blocks2);
+    const __m256i se = _mm256_set1_epi64x((long long)qq->sil_empty);
+    const __m256i lim = _mm256_set1_epi64x((long long)most + 1);
+    uint64_t keep = 0;
+    uint32_t k;
+    for (k = 0; k < cnt4; k += 4) {
+        __m256i sb = _mm256_loadu_si256((const __m256i *)(const void *)(db->sil_blocks + base + k));
+        __m256i rb = _mm256_loadu_si256((const __m256i *)(const void *)(db->ridge_blocks + base + k));
+        __m256i a = _mm256_andnot_si256(sb, rb1), b = _mm256_andnot_si256(sb, rb2), c = _mm256_and_si256(rb, se);
+        __m256i ca = _mm256_add_epi8(_mm256_shuffle_epi8(lut, _mm256_and_si256(a, low)),
+                                     _mm256_shuffle_epi8(lut, _mm256_and_si256(_mm256_srli_epi16(a, 4), low)));
+        __m256i cb = _mm256_add_epi8(_mm256_shuffle_epi8(lut, _mm256_and_si256(b, low)),
+                                     _mm256_shuffle_epi8(lut, _mm256_and_si256(_mm256_srli_epi16(b, 4), low)));
+        __m256i cc = _mm256_add_epi8(_mm256_shuffle_epi8(lut, _mm256_and_si256(c, low)),
+                                     _mm256_shuffle_epi8(lut, _mm256_and_si256(_mm256_srli_epi16(c, 4), low)));
+        __m256i n = _mm256_sad_epu8(_mm256_add_epi8(_mm256_add_epi8(ca, cb), cc), zero); /* bytes <= 24 */
+        int m = _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpgt_epi64(lim, n)));
+        keep |= (uint64_t)(unsigned)m << k;
+    }
+    return keep;
+}
+#endif
+
 /* Entries [lo, hi) in batches of 64. A first, branch-free pass over the
  * batch bounds each entry by one popcount per mask (a block holding ridge
  * counts at least one pixel) against the runner-up as it was when the batch
  * started (it only ever decreases, so that is looser, never wrong); the
  * survivors, a few in each batch, go through all the stages. */
-HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint32_t hi, topk_t *t, tally_t *n)
+HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint32_t hi, topk_t *t, tally_t *n,
+                          int have_avx2)
 {
     uint32_t base;
     for (base = lo; base < hi; base += 64) {
@@ -404,7 +443,14 @@ HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint3
             /* C3 = C4 (the paper's): pen <= lim is a pixel count against lim / C */
             uint64_t q = lim / qq->c3;
             uint32_t most = q > 0xffffffffu ? 0xffffffffu : (uint32_t)q;
-            for (k = 0; k < cnt; k++) {
+            k = 0;
+#ifdef HAVE_AVX2_PASS
+            if (have_avx2) {
+                keep = pass_avx2(db, qq, base, cnt & ~3u, most);
+                k = cnt & ~3u;
+            }
+#endif
+            for (; k < cnt; k++) {
                 uint32_t i = base + k;
                 uint64_t out = ~db->sil_blocks[i];
                 uint32_t c = (uint32_t)(hp_popcount64(qq->ridge_blocks & out) + hp_popcount64(qq->ridge_blocks2 & out) +
@@ -434,12 +480,17 @@ HP_TARGET_CLONES
 static void scan(const hp_db *db, const query_t *qq, int32_t seed, topk_t *t, tally_t *n)
 {
     uint32_t skip = seed >= 0 ? (uint32_t)seed : db->count;
+#ifdef HAVE_AVX2_PASS
+    int have_avx2 = __builtin_cpu_supports("avx2");
+#else
+    int have_avx2 = 0;
+#endif
     if (seed >= 0) {
         visit(db, qq, skip, t, n);
-        scan_range(db, qq, 0, skip, t, n);
-        scan_range(db, qq, skip + 1, db->count, t, n);
+        scan_range(db, qq, 0, skip, t, n, have_avx2);
+        scan_range(db, qq, skip + 1, db->count, t, n, have_avx2);
     } else {
-        scan_range(db, qq, 0, db->count, t, n);
+        scan_range(db, qq, 0, db->count, t, n, have_avx2);
     }
 }
 
