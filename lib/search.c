@@ -436,6 +436,7 @@ HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint3
                           int have_avx2)
 {
     uint32_t base;
+    (void)have_avx2; /* unused where the AVX2 pass is not built */
     for (base = lo; base < hi; base += 64) {
         uint32_t k, cnt = hi - base < 64 ? hi - base : 64;
         uint64_t keep = 0, lim = t->lim->e;
