@@ -432,7 +432,7 @@ typedef struct hp_match {
  * HP_OK, HP_NO_MATCH (all dropped; index -1) or an error. seed (-1 for
  * none) is an entry evaluated first to start the bounds (the previous
  * frame's result); the answer does not depend on it. Allocates nothing;
- * uses under 1 KiB of stack. */
+ * uses about 2 KiB of stack. */
 int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m);
 
 /* The reference: evaluates the rule on every entry, no bounds. Same answer
