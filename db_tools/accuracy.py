@@ -43,16 +43,14 @@ def render_suite(out, frames=90, seed=21):
 
 
 def run(db, suite_dir, hp_sim="build/hp_sim", blend=1, tag="est"):
-    """hp_sim over each sequence; returns {motion: score} and the pooled score."""
-    res, pooled_t, pooled_e = {}, [], []
+    """hp_sim over each sequence; returns {motion: score}."""
+    res = {}
     for motion, *_ in SUITE:
         d = Path(suite_dir) / motion
         est = d / f"{tag}.csv"
         subprocess.run([hp_sim, "--db", str(db), "--track", "--blend", str(blend), "--csv", str(est), str(d)],
                        check=True, capture_output=True)
         res[motion] = evaluate.score(d / "truth.csv", est)
-        pooled_t.append(d / "truth.csv")
-        pooled_e.append(est)
     return res
 
 
