@@ -96,12 +96,20 @@ $(BUILD)/tests/%: tests/%.c $(wildcard tests/*.h) $(BUILD)/libhandpose.a
 	$(Q)$(CC) $(ALL_CFLAGS) -Itests $< -o $@ $(BUILD)/libhandpose.a -lcmocka $(LDLIBS_M)
 
 # The binarization and search tests once more on the portable build (no
-# per-ISA clones, no AVX2 pass): the scalar paths must give the same answers.
+# per-ISA clones, no SIMD passes): the scalar paths must give the same answers.
 PORTABLE_TESTS := $(BUILD)/tests/portable/test_binarize $(BUILD)/tests/portable/test_search
 $(BUILD)/tests/portable/%: tests/%.c $(wildcard tests/*.h) $(LIB_SRC) $(HEADERS) lib/hp_internal.h
 	@mkdir -p $(@D)
 	$(call say,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) -DHP_CONFIG_NO_TARGET_CLONES -Itests $< $(LIB_SRC) -o $@ -lcmocka $(LDLIBS_M)
+
+# The search test on a build without AVX-512, so that a machine that has it
+# still runs the AVX2 pass.
+AVX2_TESTS := $(BUILD)/tests/avx2/test_search
+$(BUILD)/tests/avx2/%: tests/%.c $(wildcard tests/*.h) $(LIB_SRC) $(HEADERS) lib/hp_internal.h
+	@mkdir -p $(@D)
+	$(call say,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) -DHP_CONFIG_SEARCH_AVX512=0 -Itests $< $(LIB_SRC) -o $@ -lcmocka $(LDLIBS_M)
 
 # Benchmark programs (bench/*.c), linked like the tests.
 $(BUILD)/hp_%: bench/hp_%.c bench/bench_util.h $(wildcard tests/*.h) $(BUILD)/libhandpose.a
@@ -146,8 +154,8 @@ else
 	$(MAKE) --no-print-directory check-cross
 endif
 
-check-c: lib $(TEST_BIN) $(PORTABLE_TESTS)
-	@set -e; for t in $(TEST_BIN) $(PORTABLE_TESTS); do echo "== $$t"; $$t; done
+check-c: lib $(TEST_BIN) $(PORTABLE_TESTS) $(AVX2_TESTS)
+	@set -e; for t in $(TEST_BIN) $(PORTABLE_TESTS) $(AVX2_TESTS); do echo "== $$t"; $$t; done
 
 check-python: lib $(BUILD)/hp_sim
 	HP_LIB=$(abspath $(BUILD))/libhandpose.so HP_BUILD=$(BUILD) $(PY) -m pytest -q tests/python tests/e2e

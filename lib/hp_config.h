@@ -26,4 +26,19 @@
 #define HP_CONFIG_MIN_HAND_AREA 400
 #endif
 
+/* Entries the search visits first when it has no seed (independent
+ * queries): those whose 8x8-block silhouette occupancy differs least from
+ * the input's. They only order the scan, so any value gives the same
+ * answer; 0 turns the probe pass off. */
+#ifndef HP_CONFIG_SEARCH_PROBES
+#define HP_CONFIG_SEARCH_PROBES 8
+#endif
+
+/* 1: on x86-64 the search uses AVX-512 (F and VPOPCNTDQ) where the CPU
+ * has it, else AVX2, else scalar code; all give the same answer. 0 leaves
+ * AVX-512 out (AVX2 at most). */
+#ifndef HP_CONFIG_SEARCH_AVX512
+#define HP_CONFIG_SEARCH_AVX512 1
+#endif
+
 #endif /* HP_CONFIG_H */

@@ -34,6 +34,31 @@ static void random_queries_equal_reference(void **state)
     }
 }
 
+/* Fewer entries than the search probes first, and than one SIMD batch. */
+static void small_databases_equal_reference(void **state)
+{
+    static const uint32_t sizes[] = {1, 2, 3, 7, 8, 9, 15, 16, 17, 33, 65};
+    size_t s;
+    (void)state;
+    for (s = 0; s < sizeof sizes / sizeof sizes[0]; s++) {
+        tdb t = tdb_make(sizes[s], 40u + (uint32_t)s, 0);
+        h64_rng r;
+        int k;
+        r.s = 71u + (uint32_t)s;
+        for (k = 0; k < 40; k++) {
+            hp_bitmap64 sil;
+            hp_features q;
+            if (k % 2)
+                h64_hand(&sil, &r);
+            else
+                sil = t.sil[(uint32_t)k % t.n];
+            h64_features(&sil, &q);
+            check_search_equal(&t.db, &q, k % 3 == 0 ? (int32_t)((uint32_t)k % t.n) : -1);
+        }
+        tdb_free(&t);
+    }
+}
+
 static void every_entry_finds_itself(void **state)
 {
     tdb t = tdb_make(800, 7, 0);
@@ -242,6 +267,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(random_queries_equal_reference),
+        cmocka_unit_test(small_databases_equal_reference),
         cmocka_unit_test(every_entry_finds_itself),
         cmocka_unit_test(ties_go_to_the_lowest_index),
         cmocka_unit_test(all_dropped_is_no_match),
