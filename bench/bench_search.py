@@ -23,6 +23,9 @@ def parse(out):
     res = {}
     for line in out.splitlines():
         t = line.split()
+        if t[0] == "simd":
+            res["simd"] = t[1]
+            continue
         d = {"median_us": float(t[2]), "reached": [float(v) for v in t[4:9]], "evaluated": float(t[10])}
         res[t[0]] = d
     return res
@@ -74,7 +77,8 @@ def main():
         rows.append(r)
 
     print("hp_search on synthetic hand-like databases, single thread, median us per query "
-          f"({args.queries} independent queries, {args.frames}-frame smooth sequence)")
+          f"({args.queries} independent queries, {args.frames}-frame smooth sequence; "
+          f"search SIMD: {rows[0]['simd']})")
     print(f"{'entries':>9} | {'independent':>11} {'sequence':>9} | {'exhaustive':>10} {'faiss':>9} | "
           f"{'x faiss ind/seq':>15} | {'x exhaust.':>10} | entries reaching: blocks, cells, sums, P1/P2, D (independent)")
     for r in rows:

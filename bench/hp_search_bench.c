@@ -8,7 +8,8 @@
  * (poses moving between random key poses over 30 frames, as a hand in
  * 33 ms steps) through hp_tracker. Prints key value lines:
  *     <set> median_us <v> reached <s0> .. <s4> evaluated <e> n <count>
- * where s0..s4 are the mean shares of entries reaching each bound.
+ * where s0..s4 are the mean shares of entries reaching each bound, after a
+ * line "simd <instruction set the search used>".
  */
 #define _POSIX_C_SOURCE 200809L
 #include <fcntl.h>
@@ -175,6 +176,7 @@ int main(int argc, char **argv)
             add(&s_seq, t, &m, db.count);
         }
     }
+    printf("simd %s\n", hp_search_simd());
     report("independent", &s_ind, db.count);
     if (nex)
         report("exhaustive", &s_ex, db.count);

@@ -431,8 +431,9 @@ typedef struct hp_match {
  * P2 <= th2 (ties to the lowest index), and the runner-up the same way.
  * HP_OK, HP_NO_MATCH (all dropped; index -1) or an error. seed (-1 for
  * none) is an entry evaluated first to start the bounds (the previous
- * frame's result); the answer does not depend on it. Allocates nothing;
- * uses about 2 KiB of stack. */
+ * frame's result); without one, the HP_CONFIG_SEARCH_PROBES entries of
+ * most alike coarse silhouette go first. The answer depends on neither.
+ * Allocates nothing; uses about 2 KiB of stack. */
 int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m);
 
 /* The reference: evaluates the rule on every entry, no bounds. Same answer
@@ -448,6 +449,10 @@ int hp_search_k(const hp_db *db, const hp_features *q, int32_t seed, int k, hp_m
                 uint64_t *e_q8);
 int hp_search_exhaustive_k(const hp_db *db, const hp_features *q, int k, hp_match *m, int32_t *index,
                            uint64_t *e_q8);
+
+/* The instruction set hp_search uses on this CPU: "avx512", "avx2" or
+ * "scalar" (every one gives the same answers). A static string. */
+const char *hp_search_simd(void);
 
 /* Video: keeps the previous result and seeds the next search with it. */
 typedef struct hp_tracker {

@@ -606,6 +606,26 @@ HP_INLINE int probes(const hp_db *db, const query_t *qq, uint32_t *out, int isa)
 #define NVISIT 1
 #endif
 
+/* The best instruction set the CPU has and the build allows. */
+static int best_isa(void)
+{
+#ifdef HAVE_X86_SIMD
+#if HP_CONFIG_SEARCH_AVX512
+    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vpopcntdq"))
+        return ISA_AVX512;
+#endif
+    if (__builtin_cpu_supports("avx2"))
+        return ISA_AVX2;
+#endif
+    return ISA_SCALAR;
+}
+
+const char *hp_search_simd(void)
+{
+    static const char *const name[] = {"scalar", "avx2", "avx512"};
+    return name[best_isa()];
+}
+
 /* The seed (or, without one, the probes) first, then every other entry in
  * index order. */
 HP_TARGET_CLONES
@@ -613,15 +633,7 @@ static void scan(const hp_db *db, const query_t *qq, int32_t seed, topk_t *t, ta
 {
     uint32_t first[NVISIT];
     int nfirst = 0, j, m;
-    int isa = ISA_SCALAR;
-#ifdef HAVE_X86_SIMD
-    if (__builtin_cpu_supports("avx2"))
-        isa = ISA_AVX2;
-#if HP_CONFIG_SEARCH_AVX512
-    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vpopcntdq"))
-        isa = ISA_AVX512;
-#endif
-#endif
+    int isa = best_isa();
     if (seed >= 0)
         first[nfirst++] = (uint32_t)seed;
 #if HP_CONFIG_SEARCH_PROBES > 0
