@@ -93,6 +93,9 @@ def cmd_eval(a):
 
 def cmd_accuracy(a):
     from . import accuracy
+    if a.headroom:
+        print(accuracy.headroom(a.db, a.suite, tuple(int(v) for v in a.headroom.split(",")))[0])
+        return
     print(accuracy.main_accuracy(a.db, a.suite, a.hp_sim, a.blend, a.json))
 
 
@@ -149,6 +152,8 @@ def main(argv=None):
     c.add_argument("--hp-sim", default="build/hp_sim")
     c.add_argument("--blend", type=int, default=1, help="average the K best matches")
     c.add_argument("--json")
+    c.add_argument("--headroom", metavar="K,K,...",
+                   help="instead: the best a chooser among the K best entries could do (oracle), per K")
     c.set_defaults(fn=cmd_accuracy)
     a = ap.parse_args(argv)
     a.fn(a)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import build, evaluate, hand_model as hm, poses, render
+from . import build, evaluate, hand_model as hm, hpdb, poses, render
 
 # motion, skin tone, background, size of the held-out hand
 SUITE = [("grasp", "light", "stripes", 0.92), ("spread", "dark", "checks", 1.00),
@@ -107,3 +107,61 @@ def main_accuracy(db, suite_dir, hp_sim, blend, out_json=None):
         Path(out_json).write_text(json.dumps({"pooled": p, "by_motion": {
             m: {k: v for k, v in r.items() if k != "_series"} for m, r in res.items()}}, indent=2))
     return text
+
+
+def headroom(db, suite_dir, ks=(1, 10, 32), motions=None):
+    """What the features allow: for each frame the k best entries (exact,
+    tracked as hp_sim does), and the one of them closest to the truth - an
+    oracle choice no estimator can beat with these candidates; and the
+    closest entry of the whole database (its coverage). MAE over 20 joints,
+    index PIP and thumb CMC flexion SD, per motion and pooled. Returns the
+    markdown text and {k: pooled MAE, "nearest": pooled MAE}."""
+    from . import libhandpose as hp
+    if motions is None:
+        render_suite(suite_dir)
+        motions = [m for m, *_ in SUITE]
+    dbo = hp.Database.from_file(db)
+    h, sec = hpdb.read(db, verify=False)
+    joints = sec["joints"].astype(np.float64) / 100
+    kmax = max(ks)
+    ipip, tcmc = hm.JOINTS.index("index_pip_flex"), hm.JOINTS.index("thumb_cmc_flex")
+    errs = {k: [] for k in ks}
+    cover = []
+    lines = ["| motion | " + " | ".join(f"best of {k}: MAE" for k in ks) + " | nearest entry: MAE |",
+             "|---|" + "---:|" * (len(ks) + 1)]
+    for motion in motions:
+        d = Path(suite_dir) / motion
+        _, _, truth = evaluate.read_csv(d / "truth.csv")
+        ext, last, row = None, -1, {k: [] for k in ks}
+        for i, path in enumerate(sorted(d.glob("*.ppm"))):
+            rgb = render.read_ppm(path)
+            if ext is None:
+                norm = {v: n for n, v in hpdb.NORM.items()}[h.norm_mode]
+                ext = hp.Extractor(rgb.shape[1], rgb.shape[0], norm=norm, fixed_rect=tuple(h.fixed_rect))
+            st, f = ext(rgb, "rgb24")
+            if st != hp.HP_OK:
+                continue
+            st, _, idx, _ = hp.search_k(dbo, f, kmax, seed=last)
+            if st != hp.HP_OK:
+                continue
+            last = idx[0]
+            for k in ks:
+                c = joints[[j for j in idx[:k] if j >= 0]]
+                row[k].append(c[np.abs(c - truth[i]).mean(1).argmin()] - truth[i])
+        near = np.array([np.abs(joints - t).mean(1).min() for t in truth])
+        cover.append(near)
+        for k in ks:
+            errs[k].append(np.array(row[k]))
+        lines.append(f"| {motion} | " + " | ".join(f"{np.abs(errs[k][-1]).mean():.2f}" for k in ks) +
+                     f" | {near.mean():.2f} |")
+    pooled_e = {k: np.concatenate(errs[k]) for k in ks}
+    lines.append("| **all** | " + " | ".join(f"**{np.abs(pooled_e[k]).mean():.2f}**" for k in ks) +
+                 f" | {np.concatenate(cover).mean():.2f} |")
+    lines.append("")
+    for k in ks:
+        e = pooled_e[k]
+        lines.append(f"best of {k}: index PIP {e[:, ipip].mean():+.2f} +- {e[:, ipip].std():.2f}, "
+                     f"thumb CMC {e[:, tcmc].mean():+.2f} +- {e[:, tcmc].std():.2f}")
+    figs = {k: float(np.abs(pooled_e[k]).mean()) for k in ks}
+    figs["nearest"] = float(np.concatenate(cover).mean())
+    return "\n".join(lines), figs

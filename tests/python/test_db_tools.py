@@ -6,7 +6,7 @@ import csv
 import numpy as np
 import pytest
 
-from db_tools import build, evaluate, hand_model as hm, hpdb, libhandpose as hp, poses, render
+from db_tools import accuracy, build, evaluate, hand_model as hm, hpdb, libhandpose as hp, poses, render
 
 C5, S5 = np.cos(np.radians(5)), np.sin(np.radians(5))
 
@@ -148,6 +148,15 @@ def test_end_to_end_on_a_held_out_hand(small_db, tmp_path):
     assert res["with_pose"] >= 0.95
     print(f"held-out grasp, 2,000 entries: MAE {res['mae_all']:.2f} deg")
     assert res["mae_all"] < 13.0, res["mae_all"]  # measured 11.48 (deterministic: fixed seeds)
+
+    # headroom: the oracle among the 1 best is the tracked answer itself, and
+    # choosing among more candidates can only get closer to the truth
+    (seq.parent / "suite").mkdir()
+    (seq.parent / "suite" / "grasp").symlink_to(seq)
+    _, figs = accuracy.headroom(small_db, seq.parent / "suite", ks=(1, 4, 16), motions=["grasp"])
+    assert abs(figs[1] - res["mae_all"]) < 0.01, (figs[1], res["mae_all"])
+    assert figs[16] <= figs[4] <= figs[1]
+    assert figs["nearest"] <= figs[16]
 
 
 def test_render_writes_pgm_and_y4m(tmp_path):
