@@ -1,9 +1,12 @@
 /* frame_io.c - PGM/PPM (one or several concatenated), YUV4MPEG2 and raw YUYV
  * frames for hp_sim. Every header field is checked; a short file is an
  * error with a sentence, never a partial frame. */
+#define _POSIX_C_SOURCE 200809L
 #include "frame_io.h"
 
 #include <ctype.h>
+#include <dirent.h>
+#include <errno.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -205,4 +208,62 @@ void fio_close(fio_reader *r)
     free(r->buf);
     free(r->tmp);
     memset(r, 0, sizeof *r);
+}
+
+static int cmp_str(const void *a, const void *b)
+{
+    return strcmp(*(char *const *)a, *(char *const *)b);
+}
+
+static int is_frame_name(const char *s)
+{
+    size_t n = strlen(s);
+    return n > 4 && (!strcmp(s + n - 4, ".pgm") || !strcmp(s + n - 4, ".ppm") || !strcmp(s + n - 4, ".PGM") ||
+                     !strcmp(s + n - 4, ".PPM"));
+}
+
+int fio_list_frames(const char *dir, char ***names, size_t *n)
+{
+    DIR *d = opendir(dir);
+    struct dirent *e;
+    char **v = NULL;
+    size_t cnt = 0, cap = 0;
+    *names = NULL;
+    *n = 0;
+    if (!d)
+        return -1;
+    while ((e = readdir(d))) {
+        char *name;
+        if (!is_frame_name(e->d_name))
+            continue;
+        if (cnt == cap) {
+            char **q = (char **)realloc(v, (cap = cap ? 2 * cap : 256) * sizeof *q);
+            if (!q)
+                goto fail;
+            v = q;
+        }
+        if (!(name = (char *)malloc(strlen(dir) + strlen(e->d_name) + 2)))
+            goto fail;
+        sprintf(name, "%s/%s", dir, e->d_name);
+        v[cnt++] = name;
+    }
+    closedir(d);
+    if (v)
+        qsort(v, cnt, sizeof *v, cmp_str);
+    *names = v;
+    *n = cnt;
+    return 0;
+fail:
+    closedir(d);
+    fio_free_list(v, cnt);
+    errno = ENOMEM;
+    return -1;
+}
+
+void fio_free_list(char **names, size_t n)
+{
+    size_t i;
+    for (i = 0; i < n; i++)
+        free(names[i]);
+    free(names);
 }

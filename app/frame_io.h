@@ -36,4 +36,10 @@ int fio_next(fio_reader *r, hp_frame *f);
 
 void fio_close(fio_reader *r);
 
+/* The .pgm/.ppm files of directory dir, as "dir/name" paths in name order:
+ * *names (n of them) allocated here, freed by fio_free_list(). 0, or -1
+ * with errno set. */
+int fio_list_frames(const char *dir, char ***names, size_t *n);
+void fio_free_list(char **names, size_t n);
+
 #endif /* FRAME_IO_H */

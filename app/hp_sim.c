@@ -284,57 +284,18 @@ static int run_file(sim_t *s, const char *path, int in_dir)
     return 0;
 }
 
-static int cmp_str(const void *a, const void *b)
-{
-    return strcmp(*(char *const *)a, *(char *const *)b);
-}
-
-static int ends_with(const char *s, const char *suffix)
-{
-    size_t n = strlen(s), k = strlen(suffix);
-    return n >= k && !strcmp(s + n - k, suffix);
-}
-
 static int run_dir(sim_t *s, const char *path)
 {
-    DIR *d = opendir(path);
-    struct dirent *e;
-    char **names = NULL;
-    size_t n = 0, cap = 0, i;
+    char **names;
+    size_t n, i;
     int rc = 0;
-    if (!d) {
+    if (fio_list_frames(path, &names, &n) < 0) {
         fprintf(stderr, "hp_sim: %s: %s\n", path, strerror(errno));
         return -1;
     }
-    while ((e = readdir(d))) {
-        char *name;
-        if (!ends_with(e->d_name, ".pgm") && !ends_with(e->d_name, ".ppm") && !ends_with(e->d_name, ".PGM") &&
-            !ends_with(e->d_name, ".PPM"))
-            continue;
-        if (n == cap) {
-            char **q = (char **)realloc(names, (cap = cap ? 2 * cap : 256) * sizeof *q);
-            if (!q) {
-                rc = -1;
-                break;
-            }
-            names = q;
-        }
-        name = (char *)malloc(strlen(path) + strlen(e->d_name) + 2);
-        if (!name) {
-            rc = -1;
-            break;
-        }
-        sprintf(name, "%s/%s", path, e->d_name);
-        names[n++] = name;
-    }
-    closedir(d);
-    if (names)
-        qsort(names, n, sizeof *names, cmp_str);
     for (i = 0; i < n && !rc; i++)
         rc = run_file(s, names[i], 1);
-    for (i = 0; i < n; i++)
-        free(names[i]);
-    free(names);
+    fio_free_list(names, n);
     if (!rc && n == 0)
         fprintf(stderr, "hp_sim: %s: no .pgm or .ppm files\n", path);
     return rc;
