@@ -56,12 +56,48 @@ PY := $(VENV)/bin/python
 APP_SRC := app/frame_io.c app/png.c
 APP_HDR := app/frame_io.h app/png.h
 
+WRIST_SRC := $(wildcard app/wrist/*.c)
+WRIST_HDR := $(wildcard app/wrist/*.h)
+WRIST_LIBS := -linih -lgpiod -lusb-1.0 -lpthread $(LDLIBS_M)
+WRIST_CFLAGS := -I/usr/include/libusb-1.0
+
+ifeq ($(CROSS_COMPILE),)
+all: lib $(BENCH_BIN) $(BUILD)/hp_sim $(BUILD)/hp_wrist
+else
 all: lib $(BENCH_BIN) $(BUILD)/hp_sim
+endif
 
 $(BUILD)/hp_sim: app/hp_sim.c $(APP_SRC) $(APP_HDR) $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
 	$(call say,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) -Iapp $< $(APP_SRC) -o $@ $(BUILD)/libhandpose.a $(LDLIBS_M)
+
+# The wrist app: app/hp_wrist.c, its modules in app/wrist/, the library.
+$(BUILD)/hp_wrist: app/hp_wrist.c $(WRIST_SRC) $(WRIST_HDR) $(APP_SRC) $(APP_HDR) $(BUILD)/libhandpose.a
+	@mkdir -p $(@D)
+	$(call say,LD,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) $(WRIST_CFLAGS) -Iapp app/hp_wrist.c $(WRIST_SRC) $(APP_SRC) -o $@ $(BUILD)/libhandpose.a $(WRIST_LIBS)
+
+# Wrist module tests (tests/wrist/test_<module>.c): each links every wrist
+# module, with the system and library calls its module makes replaced by
+# the test's __wrap_ functions (WRAP_<test>).
+WRIST_TEST_SRC := $(wildcard tests/wrist/test_*.c)
+WRIST_TEST_BIN := $(patsubst tests/wrist/%.c,$(BUILD)/tests/wrist/%,$(WRIST_TEST_SRC))
+wrapped = $(if $(1),-Wl$(foreach f,$(1),$(comma)--wrap=$(f)))
+comma := ,
+WRAP_test_can_out := socket ioctl bind setsockopt fcntl write read close
+WRAP_test_maestro := libusb_init libusb_exit libusb_get_device_list libusb_free_device_list \
+  libusb_get_device_descriptor libusb_open libusb_close libusb_control_transfer libusb_alloc_transfer \
+  libusb_free_transfer libusb_submit_transfer libusb_cancel_transfer libusb_handle_events_timeout_completed
+WRAP_test_gpio := gpiod_chip_open_lookup gpiod_chip_close gpiod_chip_get_line gpiod_chip_find_line \
+  gpiod_line_request_input_flags gpiod_line_request_output_flags gpiod_line_get_value gpiod_line_set_value \
+  gpiod_line_release
+WRAP_test_capture_v4l2 := open ioctl mmap munmap poll close
+$(BUILD)/tests/wrist/%: tests/wrist/%.c $(wildcard tests/wrist/*.h) $(WRIST_SRC) $(WRIST_HDR) $(APP_SRC) $(BUILD)/libhandpose.a
+	@mkdir -p $(@D)
+	$(call say,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) $(WRIST_CFLAGS) -Iapp -Itests $< $(WRIST_SRC) $(APP_SRC) -o $@ \
+	  $(call wrapped,$(WRAP_$*)) $(BUILD)/libhandpose.a -lcmocka $(WRIST_LIBS)
 
 lib: $(BUILD)/libhandpose.a $(BUILD)/libhandpose.so $(BUILD)/libhandpose.pc
 
@@ -118,7 +154,8 @@ $(BUILD)/hp_%: bench/hp_%.c bench/bench_util.h $(wildcard tests/*.h) $(BUILD)/li
 	$(Q)$(CC) $(ALL_CFLAGS) -Itests -Ibench $< -o $@ $(BUILD)/libhandpose.a $(LDLIBS_M)
 
 # ---- dependencies ---------------------------------------------------------
-APT_PKGS := gcc make pkg-config libcmocka-dev valgrind gcc-aarch64-linux-gnu libc6-dev-arm64-cross
+APT_PKGS := gcc make pkg-config libcmocka-dev valgrind gcc-aarch64-linux-gnu libc6-dev-arm64-cross \
+  libinih-dev libgpiod-dev libusb-1.0-0-dev
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 deps: deps-apt deps-venv
@@ -154,10 +191,10 @@ else
 	$(MAKE) --no-print-directory check-cross
 endif
 
-check-c: lib $(TEST_BIN) $(PORTABLE_TESTS) $(AVX2_TESTS)
-	@set -e; for t in $(TEST_BIN) $(PORTABLE_TESTS) $(AVX2_TESTS); do echo "== $$t"; $$t; done
+check-c: lib $(TEST_BIN) $(PORTABLE_TESTS) $(AVX2_TESTS) $(WRIST_TEST_BIN)
+	@set -e; for t in $(TEST_BIN) $(PORTABLE_TESTS) $(AVX2_TESTS) $(WRIST_TEST_BIN); do echo "== $$t"; $$t; done
 
-check-python: lib $(BUILD)/hp_sim
+check-python: lib $(BUILD)/hp_sim $(BUILD)/hp_wrist
 	HP_LIB=$(abspath $(BUILD))/libhandpose.so HP_BUILD=$(BUILD) $(PY) -m pytest -q tests/python tests/e2e
 
 check-cross:

@@ -1,0 +1,117 @@
+/* can_proto.c - see can_proto.h. */
+#include "can_proto.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+static void put16(uint8_t *p, uint16_t v)
+{
+    p[0] = (uint8_t)v;
+    p[1] = (uint8_t)(v >> 8);
+}
+
+int16_t wr_can_cdeg(double deg)
+{
+    double c = deg * 100;
+    if (!(c == c))
+        return WR_CAN_NO_CHANNEL;
+    c = c < 0 ? ceil(c - 0.5) : floor(c + 0.5);
+    return (int16_t)(c > 32767 ? 32767 : c < -32767 ? -32767 : c); /* -32768 means "no channel" */
+}
+
+int wr_can_encode(uint32_t base_id, const wr_can_status *st, const int16_t *slot_cdeg, int nslots,
+                  wr_can_frame *out)
+{
+    int nf = (nslots + 3) / 4, k, s;
+    uint32_t lat = st->latency_us / 100;
+    if (nslots < 0 || nslots > WR_CAN_MAX_SLOTS || base_id + (uint32_t)nf > 0x7ff)
+        return -1;
+    memset(out, 0, (size_t)(1 + nf) * sizeof *out);
+    out[0].id = base_id;
+    out[0].len = 8;
+    out[0].data[0] = st->seq;
+    out[0].data[1] = st->flags;
+    put16(out[0].data + 2, (uint16_t)(lat > 0xffff ? 0xffff : lat));
+    out[0].data[4] = st->channels;
+    put16(out[0].data + 6, st->frame);
+    for (k = 0; k < nf; k++) {
+        out[1 + k].id = base_id + 1 + (uint32_t)k;
+        out[1 + k].len = 8;
+        for (s = 0; s < 4; s++) {
+            int slot = 4 * k + s;
+            put16(out[1 + k].data + 2 * s, (uint16_t)(slot < nslots ? slot_cdeg[slot] : WR_CAN_NO_CHANNEL));
+        }
+    }
+    return 1 + nf;
+}
+
+typedef struct {
+    char *buf;
+    size_t cap, len;
+    int fail;
+} out_t;
+
+static void emit(out_t *o, const char *fmt, ...)
+{
+    va_list ap;
+    int n;
+    va_start(ap, fmt);
+    n = vsnprintf(o->buf + (o->len < o->cap ? o->len : o->cap), o->len < o->cap ? o->cap - o->len : 0, fmt, ap);
+    va_end(ap);
+    if (n < 0)
+        o->fail = 1;
+    else
+        o->len += (size_t)n;
+}
+
+int wr_can_dbc(uint32_t base_id, int nslots, const char *const *names, char *buf, size_t cap)
+{
+    static const char *const flag[7] = {"enabled", "tracking", "no_hand", "camera_lost",
+                                        "watchdog_hold", "low_confidence", "safe_pose"};
+    out_t o;
+    int k, s;
+    if (!buf || !cap || nslots < 0 || nslots > WR_CAN_MAX_SLOTS || base_id + (uint32_t)(nslots + 3) / 4 > 0x7ff)
+        return -1;
+    o.buf = buf;
+    o.cap = cap;
+    o.len = 0;
+    o.fail = 0;
+    emit(&o, "VERSION \"\"\n\nNS_ :\n\nBS_:\n\nBU_: HP_WRIST\n\n");
+    emit(&o, "BO_ %u HP_STATUS: 8 HP_WRIST\n", (unsigned)base_id);
+    emit(&o, " SG_ sequence : 0|8@1+ (1,0) [0|255] \"\" Vector__XXX\n");
+    for (k = 0; k < 7; k++)
+        emit(&o, " SG_ %s : %d|1@1+ (1,0) [0|1] \"\" Vector__XXX\n", flag[k], 8 + k);
+    emit(&o, " SG_ latency : 16|16@1+ (0.1,0) [0|6553.5] \"ms\" Vector__XXX\n");
+    emit(&o, " SG_ channels : 32|8@1+ (1,0) [0|32] \"\" Vector__XXX\n");
+    emit(&o, " SG_ frame : 48|16@1+ (1,0) [0|65535] \"\" Vector__XXX\n\n");
+    for (k = 0; k < (nslots + 3) / 4; k++) {
+        emit(&o, "BO_ %u HP_TARGETS_%d: 8 HP_WRIST\n", (unsigned)(base_id + 1 + (uint32_t)k), k);
+        for (s = 4 * k; s < 4 * k + 4; s++) {
+            if (s < nslots && names && names[s] && names[s][0])
+                emit(&o, " SG_ %s", names[s]);
+            else
+                emit(&o, " SG_ ch%d", s);
+            emit(&o, " : %d|16@1- (0.01,0) [-327.67|327.67] \"deg\" Vector__XXX\n", 16 * (s - 4 * k));
+        }
+        emit(&o, "\n");
+    }
+    emit(&o, "CM_ BO_ %u \"hp_wrist status, sent every loop (at least 20 Hz).\";\n", (unsigned)base_id);
+    emit(&o, "CM_ SG_ %u latency \"Camera capture to this frame being sent.\";\n", (unsigned)base_id);
+    for (k = 0; k < (nslots + 3) / 4; k++) {
+        emit(&o, "CM_ BO_ %u \"Channel targets, slots %d..%d.\";\n", (unsigned)(base_id + 1 + (uint32_t)k), 4 * k,
+             4 * k + 3);
+        for (s = 4 * k; s < 4 * k + 4; s++) {
+            emit(&o, "VAL_ %u ", (unsigned)(base_id + 1 + (uint32_t)k));
+            if (s < nslots && names && names[s] && names[s][0])
+                emit(&o, "%s", names[s]);
+            else
+                emit(&o, "ch%d", s);
+            emit(&o, " -32768 \"no_channel\" ;\n");
+        }
+    }
+    if (o.fail || o.len >= cap)
+        return -1;
+    return (int)o.len;
+}

@@ -1,0 +1,55 @@
+/* can_proto.h - hp_wrist's CAN protocol (docs/can-protocol.md,
+ * docs/handpose.dbc): classic CAN, standard ids, little-endian signals.
+ *
+ *   base_id       HP_STATUS, every loop: sequence, flags, latency, counts
+ *   base_id+1+k   HP_TARGETS_k: channel slots 4k..4k+3 as int16 in 0.01 deg
+ *                 (-32768 = no channel in that slot)
+ *
+ * Pure encoding; can_out.c sends. */
+#ifndef WR_CAN_PROTO_H
+#define WR_CAN_PROTO_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#define WR_CAN_MAX_SLOTS 32
+#define WR_CAN_NO_CHANNEL (-32768)
+
+enum {
+    WR_FLAG_ENABLED = 1 << 0,        /* the deadman is held: servos follow */
+    WR_FLAG_TRACKING = 1 << 1,       /* this frame gave a pose the outputs follow */
+    WR_FLAG_NO_HAND = 1 << 2,        /* no hand in the frame */
+    WR_FLAG_CAMERA_LOST = 1 << 3,    /* no frame from the camera: reopening */
+    WR_FLAG_WATCHDOG = 1 << 4,       /* no valid frame for watchdog_ms: holding */
+    WR_FLAG_LOW_CONFIDENCE = 1 << 5, /* runner-up too close: holding */
+    WR_FLAG_SAFE = 1 << 6            /* shutting down: going to the safe pose */
+};
+
+typedef struct {
+    uint32_t id;
+    uint8_t len;
+    uint8_t data[8];
+} wr_can_frame;
+
+typedef struct {
+    uint8_t seq, flags, channels;
+    uint32_t latency_us;             /* capture to this frame; saturates at 6553.5 ms */
+    uint16_t frame;                  /* camera frame counter, wraps */
+} wr_can_status;
+
+/* Frames for one loop: out[0] the status, then ceil(nslots / 4) target
+ * frames; slot_cdeg[s] in 0.01 deg (WR_CAN_NO_CHANNEL for an empty slot).
+ * Returns the frame count, or -1 if nslots is outside 0..32 or base_id
+ * leaves no room for the target ids below 0x800. */
+int wr_can_encode(uint32_t base_id, const wr_can_status *st, const int16_t *slot_cdeg, int nslots,
+                  wr_can_frame *out);
+
+/* Degrees to the int16 0.01 deg of the protocol, rounded and saturated. */
+int16_t wr_can_cdeg(double deg);
+
+/* The DBC describing these frames: slot names from names[] (NULL or an
+ * empty name: chN). Returns the length written (cap permitting, always
+ * NUL-terminated), or -1. */
+int wr_can_dbc(uint32_t base_id, int nslots, const char *const *names, char *buf, size_t cap);
+
+#endif

@@ -1,0 +1,342 @@
+/* config.c - see config.h. inih reads the file; a line-counting reader
+ * gives every error its line number. */
+#define _POSIX_C_SOURCE 200809L
+#include "config.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <ini.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct {
+    wr_config *c;
+    FILE *fp;
+    int line;                        /* of the line inih is handling */
+    int ch_line[WR_MAX_CHANNELS];    /* where each channel section began */
+    char section[64];
+    const char *path;
+} parse_t;
+
+void wr_config_default(wr_config *c)
+{
+    memset(c, 0, sizeof *c);
+    snprintf(c->camera.device, sizeof c->camera.device, "/dev/video0");
+    c->camera.width = 720;
+    c->camera.height = 480;
+    c->camera.fps = 30;
+    c->camera.buffers = 4;
+    c->camera.timeout_ms = 1000;
+    c->camera.format = HP_FORMAT_YUYV;
+    snprintf(c->pose.db, sizeof c->pose.db, "hand.hpdb");
+    snprintf(c->pose.binarize, sizeof c->pose.binarize, "auto");
+    c->pose.blend = 10;
+    c->pose.min_margin = 0;
+    c->safety.watchdog_ms = 200;
+    c->safety.exit_ramp_ms = 1000;
+    c->safety.ramp_speed = 45;
+    c->safety.hold_ramp_s = 0.5;
+    snprintf(c->can.iface, sizeof c->can.iface, "can0");
+    c->can.base_id = 0x300;
+    c->maestro.serial_timeout_ms = 500;
+    snprintf(c->json.target, sizeof c->json.target, "-");
+    snprintf(c->gpio.chip, sizeof c->gpio.chip, "gpiochip0");
+    c->gpio.deadman_active_low = 1;
+    c->gpio.debounce_ms = 20;
+}
+
+static int bad(parse_t *p, const char *fmt, const char *a, const char *b)
+{
+    char msg[200];
+    if (p->c->err[0]) /* inih goes on after an error: keep the first */
+        return 0;
+    snprintf(msg, sizeof msg, fmt, a, b);
+    snprintf(p->c->err, sizeof p->c->err, "%s:%d: %s", p->path, p->line, msg);
+    return 0;
+}
+
+static int get_int(parse_t *p, const char *name, const char *v, long lo, long hi, int *out)
+{
+    char *end;
+    long x;
+    errno = 0;
+    x = strtol(v, &end, 0);
+    if (!*v || *end || errno || x < lo || x > hi) {
+        char range[64];
+        snprintf(range, sizeof range, "an integer %ld..%ld", lo, hi);
+        return bad(p, "%s wants %s", name, range);
+    }
+    *out = (int)x;
+    return 1;
+}
+
+static int get_num(parse_t *p, const char *name, const char *v, double lo, double hi, double *out)
+{
+    char *end;
+    double x;
+    errno = 0;
+    x = strtod(v, &end);
+    if (!*v || *end || errno || !isfinite(x) || x < lo || x > hi) {
+        char range[64];
+        snprintf(range, sizeof range, "a number %g..%g", lo, hi);
+        return bad(p, "%s wants %s", name, range);
+    }
+    *out = x;
+    return 1;
+}
+
+static int get_bool(parse_t *p, const char *name, const char *v, int *out)
+{
+    if (!strcmp(v, "1") || !strcmp(v, "yes") || !strcmp(v, "true") || !strcmp(v, "on"))
+        *out = 1;
+    else if (!strcmp(v, "0") || !strcmp(v, "no") || !strcmp(v, "false") || !strcmp(v, "off"))
+        *out = 0;
+    else
+        return bad(p, "%s wants yes or no, not '%s'", name, v);
+    return 1;
+}
+
+static int get_str(parse_t *p, const char *name, const char *v, char *out, size_t cap)
+{
+    if (strlen(v) >= cap)
+        return bad(p, "%s is too long", name, "");
+    memcpy(out, v, strlen(v) + 1);
+    return 1;
+}
+
+static int get_level(parse_t *p, const char *name, const char *v, int *active_low)
+{
+    if (!strcmp(v, "low"))
+        *active_low = 1;
+    else if (!strcmp(v, "high"))
+        *active_low = 0;
+    else
+        return bad(p, "%s wants low or high, not '%s'", name, v);
+    return 1;
+}
+
+int wr_config_parse_joints(wr_channel_cfg *ch, const char *text)
+{
+    char buf[1024], *tok, *save = NULL;
+    if (strlen(text) >= sizeof buf)
+        return -1;
+    strcpy(buf, text);
+    ch->nterms = 0;
+    for (tok = strtok_r(buf, ",+", &save); tok; tok = strtok_r(NULL, ",+", &save)) {
+        char *star, *end, *name = tok;
+        double w = 1;
+        int j;
+        while (isspace((unsigned char)*name))
+            name++;
+        if ((star = strchr(name, '*'))) {
+            *star = 0;
+            errno = 0;
+            w = strtod(star + 1, &end);
+            while (isspace((unsigned char)*end))
+                end++;
+            if (end == star + 1 || *end || errno || !isfinite(w))
+                return -1;
+        }
+        end = name + strlen(name);
+        while (end > name && isspace((unsigned char)end[-1]))
+            *--end = 0;
+        for (j = 0; j < HP_JOINTS && strcmp(name, hp_joint_names[j]); j++)
+            ;
+        if (j == HP_JOINTS || ch->nterms == WR_MAX_TERMS)
+            return -1;
+        ch->joint[ch->nterms] = j;
+        ch->weight[ch->nterms++] = w;
+    }
+    return ch->nterms ? 0 : -1;
+}
+
+static int channel_key(parse_t *p, wr_channel_cfg *ch, const char *n, const char *v)
+{
+    if (!strcmp(n, "joints")) {
+        if (wr_config_parse_joints(ch, v) < 0)
+            return bad(p, "joints: '%s' is not a list of joint[*weight] with the spec's joint names%s", v, "");
+        return 1;
+    }
+    if (!strcmp(n, "gain")) return get_num(p, n, v, -100, 100, &ch->gain);
+    if (!strcmp(n, "offset")) return get_num(p, n, v, -3600, 3600, &ch->offset);
+    if (!strcmp(n, "min")) return get_num(p, n, v, -3600, 3600, &ch->min);
+    if (!strcmp(n, "max")) return get_num(p, n, v, -3600, 3600, &ch->max);
+    if (!strcmp(n, "neutral")) return get_num(p, n, v, -3600, 3600, &ch->neutral);
+    if (!strcmp(n, "safe")) return get_num(p, n, v, -3600, 3600, &ch->safe);
+    if (!strcmp(n, "max_speed")) return get_num(p, n, v, 0.1, 10000, &ch->max_speed);
+    if (!strcmp(n, "min_cutoff")) return get_num(p, n, v, 0, 1000, &ch->min_cutoff);
+    if (!strcmp(n, "beta")) return get_num(p, n, v, 0, 1000, &ch->beta);
+    if (!strcmp(n, "d_cutoff")) return get_num(p, n, v, 0.001, 1000, &ch->d_cutoff);
+    if (!strcmp(n, "can_slot")) return get_int(p, n, v, -1, WR_MAX_CHANNELS - 1, &ch->can_slot);
+    if (!strcmp(n, "maestro_channel")) return get_int(p, n, v, -1, 23, &ch->maestro_channel);
+    if (!strcmp(n, "us_min")) return get_num(p, n, v, 64, 4000, &ch->us_min);
+    if (!strcmp(n, "us_max")) return get_num(p, n, v, 64, 4000, &ch->us_max);
+    return bad(p, "unknown key '%s' in a [channel] section%s", n, "");
+}
+
+static void channel_default(wr_channel_cfg *ch, const char *name, int slot)
+{
+    memset(ch, 0, sizeof *ch);
+    snprintf(ch->name, sizeof ch->name, "%s", name);
+    ch->gain = 1;
+    ch->min = 0;
+    ch->max = 90;
+    ch->max_speed = 180;
+    ch->min_cutoff = 1.0;
+    ch->beta = 0.02;
+    ch->d_cutoff = 1.0;
+    ch->can_slot = slot;
+    ch->maestro_channel = -1;
+    ch->us_min = 1000;
+    ch->us_max = 2000;
+}
+
+static int handler(void *user, const char *s, const char *n, const char *v)
+{
+    parse_t *p = (parse_t *)user;
+    wr_config *c = p->c;
+    if (strcmp(s, p->section)) { /* a new section */
+        snprintf(p->section, sizeof p->section, "%s", s);
+        if (!strncmp(s, "channel ", 8)) {
+            const char *name = s + 8;
+            int k;
+            if (c->nch == WR_MAX_CHANNELS)
+                return bad(p, "more than %s channels%s", "32", "");
+            if (!*name || strlen(name) >= sizeof c->ch[0].name)
+                return bad(p, "a channel wants a name of 1 to 31 characters: [channel NAME]%s%s", "", "");
+            for (k = 0; k < c->nch; k++)
+                if (!strcmp(c->ch[k].name, name))
+                    return bad(p, "channel '%s' defined twice%s", name, "");
+            channel_default(&c->ch[c->nch], name, c->nch);
+            p->ch_line[c->nch++] = p->line;
+        }
+    }
+    if (!strcmp(s, "camera")) {
+        if (!strcmp(n, "device")) return get_str(p, n, v, c->camera.device, sizeof c->camera.device);
+        if (!strcmp(n, "width")) return get_int(p, n, v, 16, HP_CONFIG_MAX_WIDTH, &c->camera.width);
+        if (!strcmp(n, "height")) return get_int(p, n, v, 16, HP_CONFIG_MAX_HEIGHT, &c->camera.height);
+        if (!strcmp(n, "fps")) return get_int(p, n, v, 1, 240, &c->camera.fps);
+        if (!strcmp(n, "buffers")) return get_int(p, n, v, 3, 32, &c->camera.buffers);
+        if (!strcmp(n, "timeout_ms")) return get_int(p, n, v, 10, 60000, &c->camera.timeout_ms);
+        if (!strcmp(n, "format")) {
+            if (!strcmp(v, "yuyv"))
+                c->camera.format = HP_FORMAT_YUYV;
+            else if (!strcmp(v, "grey"))
+                c->camera.format = HP_FORMAT_GREY;
+            else
+                return bad(p, "format wants yuyv or grey, not '%s'%s", v, "");
+            return 1;
+        }
+    } else if (!strcmp(s, "pose")) {
+        if (!strcmp(n, "db")) return get_str(p, n, v, c->pose.db, sizeof c->pose.db);
+        if (!strcmp(n, "blend")) return get_int(p, n, v, 1, HP_SEARCH_MAX_K, &c->pose.blend);
+        if (!strcmp(n, "min_margin")) return get_num(p, n, v, 0, 10, &c->pose.min_margin);
+        if (!strcmp(n, "binarize")) {
+            int t;
+            if (strcmp(v, "auto") && strcmp(v, "skin") && strcmp(v, "otsu") && !get_int(p, n, v, 0, 255, &t))
+                return bad(p, "binarize wants auto, skin, otsu or a threshold 0..255, not '%s'%s", v, "");
+            return get_str(p, n, v, c->pose.binarize, sizeof c->pose.binarize);
+        }
+    } else if (!strcmp(s, "safety")) {
+        if (!strcmp(n, "watchdog_ms")) return get_int(p, n, v, 20, 10000, &c->safety.watchdog_ms);
+        if (!strcmp(n, "exit_ramp_ms")) return get_int(p, n, v, 0, 10000, &c->safety.exit_ramp_ms);
+        if (!strcmp(n, "ramp_speed")) return get_num(p, n, v, 0.1, 10000, &c->safety.ramp_speed);
+        if (!strcmp(n, "hold_ramp_s")) return get_num(p, n, v, 0, 3600, &c->safety.hold_ramp_s);
+    } else if (!strcmp(s, "can")) {
+        if (!strcmp(n, "enabled")) return get_bool(p, n, v, &c->can.enabled);
+        if (!strcmp(n, "interface")) return get_str(p, n, v, c->can.iface, sizeof c->can.iface);
+        if (!strcmp(n, "base_id")) {
+            int id;
+            if (!get_int(p, n, v, 0, 0x7ff - 8, &id))
+                return 0;
+            c->can.base_id = (uint32_t)id;
+            return 1;
+        }
+    } else if (!strcmp(s, "maestro")) {
+        if (!strcmp(n, "enabled")) return get_bool(p, n, v, &c->maestro.enabled);
+        if (!strcmp(n, "serial_timeout_ms")) return get_int(p, n, v, 0, 655350, &c->maestro.serial_timeout_ms);
+    } else if (!strcmp(s, "json")) {
+        if (!strcmp(n, "enabled")) return get_bool(p, n, v, &c->json.enabled);
+        if (!strcmp(n, "target")) return get_str(p, n, v, c->json.target, sizeof c->json.target);
+    } else if (!strcmp(s, "gpio")) {
+        if (!strcmp(n, "enabled")) return get_bool(p, n, v, &c->gpio.enabled);
+        if (!strcmp(n, "chip")) return get_str(p, n, v, c->gpio.chip, sizeof c->gpio.chip);
+        if (!strcmp(n, "deadman")) return get_str(p, n, v, c->gpio.deadman, sizeof c->gpio.deadman);
+        if (!strcmp(n, "deadman_active")) return get_level(p, n, v, &c->gpio.deadman_active_low);
+        if (!strcmp(n, "debounce_ms")) return get_int(p, n, v, 0, 1000, &c->gpio.debounce_ms);
+        if (!strcmp(n, "led")) return get_str(p, n, v, c->gpio.led, sizeof c->gpio.led);
+        if (!strcmp(n, "led_active")) return get_level(p, n, v, &c->gpio.led_active_low);
+    } else if (!strncmp(s, "channel ", 8)) {
+        return channel_key(p, &c->ch[c->nch - 1], n, v);
+    } else {
+        return bad(p, "unknown section [%s]%s", s, "");
+    }
+    return bad(p, "unknown key '%s' in [%s]", n, s);
+}
+
+/* fgets that counts lines, so the handler knows where it is */
+static char *reader(char *str, int num, void *stream)
+{
+    parse_t *p = (parse_t *)stream;
+    char *r = fgets(str, num, p->fp);
+    if (r)
+        p->line++;
+    return r;
+}
+
+/* what cannot be checked key by key */
+static int check_channels(parse_t *p)
+{
+    wr_config *c = p->c;
+    int k, j;
+    for (k = 0; k < c->nch; k++) {
+        const wr_channel_cfg *ch = &c->ch[k];
+        const char *why = NULL;
+        p->line = p->ch_line[k];
+        if (!ch->nterms)
+            why = "has no joints";
+        else if (!(ch->min < ch->max))
+            why = "wants min < max";
+        else if (ch->neutral < ch->min || ch->neutral > ch->max)
+            why = "wants min <= neutral <= max";
+        else if (ch->safe < ch->min || ch->safe > ch->max)
+            why = "wants min <= safe <= max";
+        else if (ch->maestro_channel >= 0 && !(ch->us_min != ch->us_max))
+            why = "wants us_min != us_max";
+        for (j = 0; !why && j < k; j++) {
+            if (ch->maestro_channel >= 0 && ch->maestro_channel == c->ch[j].maestro_channel)
+                why = "uses a Maestro channel another channel uses";
+            if (ch->can_slot >= 0 && ch->can_slot == c->ch[j].can_slot)
+                why = "uses a CAN slot another channel uses";
+        }
+        if (why) {
+            bad(p, "channel '%s' %s", ch->name, why);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+int wr_config_load(wr_config *c, const char *path)
+{
+    parse_t p;
+    int r;
+    wr_config_default(c);
+    memset(&p, 0, sizeof p);
+    p.c = c;
+    p.path = path;
+    if (!(p.fp = fopen(path, "r"))) {
+        snprintf(c->err, sizeof c->err, "%s: %s", path, strerror(errno));
+        return -1;
+    }
+    r = ini_parse_stream(reader, &p, handler, &p);
+    fclose(p.fp);
+    if (r != 0) {
+        if (!c->err[0]) /* inih's own complaint: a line that is not a key, value or section */
+            snprintf(c->err, sizeof c->err, "%s:%d: not a 'key = value' line or a [section]", path, r);
+        return -1;
+    }
+    return check_channels(&p);
+}

@@ -1,0 +1,76 @@
+/* config.h - hp_wrist's INI configuration (parsed by inih), every key
+ * checked: an unknown section or key, a malformed or out-of-range value
+ * is an error naming the file and line. docs/hp_wrist.md lists the keys. */
+#ifndef WR_CONFIG_H
+#define WR_CONFIG_H
+
+#include <stdint.h>
+
+#include "handpose.h"
+#include "retarget.h"
+
+typedef struct {
+    char device[128];
+    int width, height, fps, buffers, timeout_ms;
+    hp_format format;                /* HP_FORMAT_YUYV or HP_FORMAT_GREY */
+} wr_camera_cfg;
+
+typedef struct {
+    char db[256];
+    char binarize[16];               /* auto, skin, otsu or a threshold 0..255 */
+    int blend;                       /* mean of the K best, 1..HP_SEARCH_MAX_K */
+    double min_margin;               /* (E2 - E1) < min_margin * E1: low confidence */
+} wr_pose_cfg;
+
+typedef struct {
+    int watchdog_ms, exit_ramp_ms;
+    double ramp_speed, hold_ramp_s;
+} wr_safety_cfg;
+
+typedef struct {
+    int enabled;
+    char iface[16];
+    uint32_t base_id;                /* standard 11-bit ids base_id .. base_id + 8 */
+} wr_can_cfg;
+
+typedef struct {
+    int enabled;
+    int serial_timeout_ms;           /* 0: leave the device's setting alone */
+} wr_maestro_cfg;
+
+typedef struct {
+    int enabled;
+    char target[128];                /* "-" (stdout) or host:port (UDP) */
+} wr_json_cfg;
+
+typedef struct {
+    int enabled;
+    char chip[64];
+    char deadman[64], led[64];       /* line name or offset; "" = none */
+    int deadman_active_low, led_active_low, debounce_ms;
+} wr_gpio_cfg;
+
+typedef struct {
+    wr_camera_cfg camera;
+    wr_pose_cfg pose;
+    wr_safety_cfg safety;
+    wr_can_cfg can;
+    wr_maestro_cfg maestro;
+    wr_json_cfg json;
+    wr_gpio_cfg gpio;
+    int nch;
+    wr_channel_cfg ch[WR_MAX_CHANNELS];
+    char err[320];                   /* "file:line: what" after a failed load */
+} wr_config;
+
+/* Defaults: camera /dev/video0 YUYV 720x480 at 30 fps with 4 buffers, no
+ * outputs, no GPIO, no channels. */
+void wr_config_default(wr_config *c);
+
+/* Defaults, then the file. 0, or -1 with c->err set. */
+int wr_config_load(wr_config *c, const char *path);
+
+/* Parse a joint list "name[*weight], ..." into ch (for tools and tests). */
+int wr_config_parse_joints(wr_channel_cfg *ch, const char *text);
+
+#endif

@@ -1,0 +1,55 @@
+/* gpio.h - the deadman (enable) switch and the status LED through the
+ * GPIO character device, with libgpiod 1.6 (Debian bookworm, Raspberry Pi
+ * OS). Lines by name or by offset on a chip (name, path or number).
+ *
+ * The deadman is debounced in software: a new level counts once it has
+ * held for debounce_ms. A read that fails counts as released, so a lost
+ * line stops the servos rather than freeing them. */
+#ifndef WR_GPIO_H
+#define WR_GPIO_H
+
+#include <time.h> /* gpiod.h uses struct timespec */
+
+#include <gpiod.h>
+
+typedef struct {
+    int stable, pending;             /* debounced level, level being timed */
+    double since;                    /* when pending began */
+    double debounce_s;
+} wr_debounce;
+
+void wr_debounce_init(wr_debounce *d, double debounce_s, int level);
+/* Feed a raw level at time t; returns the debounced level. */
+int wr_debounce_update(wr_debounce *d, int raw, double t);
+
+/* LED patterns, in priority order. */
+typedef enum { WR_LED_RUNNING, WR_LED_NO_HAND, WR_LED_DISABLED, WR_LED_CAMERA_LOST, WR_LED_OFF } wr_led_state;
+
+/* The LED level at time t for a state: running steady on; no hand 1 Hz
+ * blink; deadman released a 100 ms flash every 2 s; camera lost 4 Hz
+ * blink; off. */
+int wr_led_level(wr_led_state s, double t);
+
+typedef struct {
+    struct gpiod_chip *chip;
+    struct gpiod_line *deadman, *led;
+    wr_debounce db;
+    int has_deadman;
+} wr_gpio;
+
+/* Open chip and request the lines given ("" = not used; a string of
+ * digits is an offset, anything else a line name). 0, or -1 with a
+ * message on stderr. */
+int wr_gpio_open(wr_gpio *g, const char *chip, const char *deadman, int deadman_active_low, double debounce_s,
+                 const char *led, int led_active_low, double now);
+
+/* The debounced deadman at time t: 1 held, 0 released (or unreadable).
+ * Without a deadman line: always 1. */
+int wr_gpio_enabled(wr_gpio *g, double t);
+
+void wr_gpio_led(wr_gpio *g, wr_led_state s, double t);
+
+/* Releases the lines (the LED is switched off first). */
+void wr_gpio_close(wr_gpio *g);
+
+#endif

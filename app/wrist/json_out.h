@@ -1,0 +1,18 @@
+/* json_out.h - one JSON object per line to stdout or to a UDP host:port
+ * (non-blocking: a datagram that cannot go now is dropped and counted). */
+#ifndef WR_JSON_OUT_H
+#define WR_JSON_OUT_H
+
+#include <stddef.h>
+
+typedef struct {
+    int fd;                          /* UDP socket, or -1 for stdout */
+    unsigned long sent, dropped;
+} wr_json;
+
+/* target: "-" (stdout) or host:port. 0, or -1 with a message on stderr. */
+int wr_json_open(wr_json *j, const char *target);
+void wr_json_send(wr_json *j, const char *line, size_t len);
+void wr_json_close(wr_json *j);
+
+#endif

@@ -1,0 +1,271 @@
+/* record.c - see record.h. */
+#define _POSIX_C_SOURCE 200809L
+#include "record.h"
+
+#include <errno.h>
+#include <fcntl.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "handpose.h"
+
+#define MAGIC 0x52534848u
+static const uint8_t header[WR_REC_HEADER_SIZE] = {'H', 'P', 'S', 'E', 'S', 'S', '1', '\n', 1, 0, 0, 0, 20, 0, 0, 0};
+
+static void p16(uint8_t *p, uint32_t v) { p[0] = (uint8_t)v; p[1] = (uint8_t)(v >> 8); }
+static void p32(uint8_t *p, uint32_t v) { p16(p, v); p16(p + 2, v >> 16); }
+static void p64(uint8_t *p, uint64_t v) { p32(p, (uint32_t)v); p32(p + 4, (uint32_t)(v >> 32)); }
+static uint32_t g16(const uint8_t *p) { return (uint32_t)p[0] | (uint32_t)p[1] << 8; }
+static uint32_t g32(const uint8_t *p) { return g16(p) | g16(p + 2) << 16; }
+static uint64_t g64(const uint8_t *p) { return (uint64_t)g32(p) | (uint64_t)g32(p + 4) << 32; }
+
+enum { FIXED = 8 + 8 + 4 + 4 + 4 + 4 + 4 + 40 }; /* payload bytes before the commands */
+
+size_t wr_record_encode(const wr_record *rec, uint8_t *buf, size_t cap)
+{
+    int nch = rec->nch < 0 ? 0 : rec->nch > WR_REC_MAX_CHANNELS ? WR_REC_MAX_CHANNELS : rec->nch, k;
+    size_t plen = FIXED + 2 * (size_t)nch, total = 8 + plen + 4;
+    uint8_t *p = buf + 8;
+    if (cap < total)
+        return 0;
+    p32(buf, MAGIC);
+    p16(buf + 4, (uint32_t)plen);
+    p16(buf + 6, 0);
+    p64(p, (uint64_t)rec->t_capture_ns);
+    p64(p + 8, (uint64_t)rec->t_command_ns);
+    p32(p + 16, rec->frame);
+    p[20] = rec->status;
+    p[21] = rec->flags;
+    p[22] = 20;
+    p[23] = (uint8_t)nch;
+    p32(p + 24, (uint32_t)rec->db_index);
+    p32(p + 28, rec->e);
+    p32(p + 32, rec->e_runner_up);
+    for (k = 0; k < 20; k++)
+        p16(p + 36 + 2 * k, (uint16_t)rec->pose[k]);
+    for (k = 0; k < nch; k++)
+        p16(p + FIXED + 2 * k, (uint16_t)rec->cmd[k]);
+    p32(p + plen, hp_crc32(0, p, plen));
+    return total;
+}
+
+long wr_record_decode(const uint8_t *buf, size_t len, wr_record *rec)
+{
+    size_t plen;
+    const uint8_t *p = buf + 8;
+    int k;
+    if (len == 0)
+        return 0;
+    if (len < 8 || g32(buf) != MAGIC)
+        return -1;
+    plen = g16(buf + 4);
+    if (plen < FIXED || len < 8 + plen + 4 || g32(p + plen) != hp_crc32(0, p, plen) || p[22] != 20 ||
+        plen != FIXED + 2u * p[23] || p[23] > WR_REC_MAX_CHANNELS)
+        return -1;
+    rec->t_capture_ns = (int64_t)g64(p);
+    rec->t_command_ns = (int64_t)g64(p + 8);
+    rec->frame = g32(p + 16);
+    rec->status = p[20];
+    rec->flags = p[21];
+    rec->nch = p[23];
+    rec->db_index = (int32_t)g32(p + 24);
+    rec->e = g32(p + 28);
+    rec->e_runner_up = g32(p + 32);
+    for (k = 0; k < 20; k++)
+        rec->pose[k] = (int16_t)g16(p + 36 + 2 * k);
+    for (k = 0; k < rec->nch; k++)
+        rec->cmd[k] = (int16_t)g16(p + FIXED + 2 * k);
+    return (long)(8 + plen + 4);
+}
+
+/* The whole file in memory (a session log of hours is tens of MB). */
+static uint8_t *slurp(int fd, size_t *len)
+{
+    struct stat sb;
+    uint8_t *b;
+    size_t got = 0;
+    if (fstat(fd, &sb) < 0)
+        return NULL;
+    if (!(b = (uint8_t *)malloc((size_t)sb.st_size + 1)))
+        return NULL;
+    while (got < (size_t)sb.st_size) {
+        ssize_t n = pread(fd, b + got, (size_t)sb.st_size - got, (off_t)got);
+        if (n <= 0)
+            break;
+        got += (size_t)n;
+    }
+    *len = got;
+    return b;
+}
+
+/* Bytes of valid header and records at the start of b. */
+static size_t valid_prefix(const uint8_t *b, size_t len, long *count)
+{
+    size_t off = WR_REC_HEADER_SIZE;
+    wr_record rec;
+    long n;
+    *count = 0;
+    if (len < WR_REC_HEADER_SIZE || memcmp(b, header, WR_REC_HEADER_SIZE))
+        return 0;
+    while ((n = wr_record_decode(b + off, len - off, &rec)) > 0) {
+        off += (size_t)n;
+        ++*count;
+    }
+    return off;
+}
+
+static void *sync_loop(void *arg)
+{
+    wr_recorder *r = (wr_recorder *)arg;
+    pthread_mutex_lock(&r->mu);
+    while (!r->stop) {
+        struct timespec ts;
+        clock_gettime(CLOCK_REALTIME, &ts);
+        ts.tv_sec += 1;
+        pthread_cond_timedwait(&r->cv, &r->mu, &ts);
+        pthread_mutex_unlock(&r->mu);
+        fdatasync(r->fd);
+        pthread_mutex_lock(&r->mu);
+    }
+    pthread_mutex_unlock(&r->mu);
+    return NULL;
+}
+
+int wr_recorder_open(wr_recorder *r, const char *path, char *err, size_t errlen)
+{
+    size_t len = 0, keep;
+    uint8_t *b;
+    long count;
+    memset(r, 0, sizeof *r);
+    if ((r->fd = open(path, O_RDWR | O_CREAT, 0644)) < 0) {
+        snprintf(err, errlen, "%s: %s", path, strerror(errno));
+        return -1;
+    }
+    if (!(b = slurp(r->fd, &len))) {
+        snprintf(err, errlen, "%s: %s", path, strerror(errno));
+        close(r->fd);
+        return -1;
+    }
+    keep = valid_prefix(b, len, &count);
+    free(b);
+    if (len > 0 && keep == 0) { /* something else: never overwrite it */
+        snprintf(err, errlen, "%s: exists and is not a session log", path);
+        close(r->fd);
+        return -1;
+    }
+    if (len == 0 && write(r->fd, header, sizeof header) != (ssize_t)sizeof header) {
+        snprintf(err, errlen, "%s: %s", path, strerror(errno));
+        close(r->fd);
+        return -1;
+    }
+    if (len > keep) {
+        fprintf(stderr, "hp_wrist: %s: cutting a damaged tail of %zu bytes after %ld records\n", path, len - keep,
+                count);
+        if (ftruncate(r->fd, (off_t)keep) < 0) {
+            snprintf(err, errlen, "%s: %s", path, strerror(errno));
+            close(r->fd);
+            return -1;
+        }
+    }
+    if (lseek(r->fd, 0, SEEK_END) < 0) {
+        snprintf(err, errlen, "%s: %s", path, strerror(errno));
+        close(r->fd);
+        return -1;
+    }
+    pthread_mutex_init(&r->mu, NULL);
+    pthread_cond_init(&r->cv, NULL);
+    r->have_thread = pthread_create(&r->syncer, NULL, sync_loop, r) == 0;
+    return 0;
+}
+
+int wr_recorder_write(wr_recorder *r, const wr_record *rec)
+{
+    uint8_t buf[8 + FIXED + 2 * WR_REC_MAX_CHANNELS + 4];
+    size_t n = wr_record_encode(rec, buf, sizeof buf);
+    ssize_t w = n ? write(r->fd, buf, n) : -1;
+    if (w == (ssize_t)n) {
+        r->written++;
+        return 0;
+    }
+    if (w > 0) /* a short write leaves a cut record: undo it, so later records stay readable */
+        if (ftruncate(r->fd, lseek(r->fd, 0, SEEK_CUR) - w) == 0)
+            lseek(r->fd, 0, SEEK_END);
+    r->failed++;
+    return -1;
+}
+
+void wr_recorder_close(wr_recorder *r)
+{
+    if (r->fd < 0)
+        return;
+    if (r->have_thread) {
+        pthread_mutex_lock(&r->mu);
+        r->stop = 1;
+        pthread_cond_signal(&r->cv);
+        pthread_mutex_unlock(&r->mu);
+        pthread_join(r->syncer, NULL);
+    }
+    fdatasync(r->fd);
+    close(r->fd);
+    r->fd = -1;
+    pthread_mutex_destroy(&r->mu);
+    pthread_cond_destroy(&r->cv);
+}
+
+static const char *const status_name[4] = {"ok", "no_hand", "low_confidence", "camera_lost"};
+
+long wr_record_replay(const char *path, FILE *out, const char *const *channel_names)
+{
+    int fd = open(path, O_RDONLY), k;
+    size_t len = 0, off = WR_REC_HEADER_SIZE;
+    uint8_t *b;
+    wr_record rec;
+    long n, count = 0;
+    int nch_header = -1;
+    if (fd < 0)
+        return -1;
+    b = slurp(fd, &len);
+    close(fd);
+    if (!b)
+        return -1;
+    if (len < WR_REC_HEADER_SIZE || memcmp(b, header, WR_REC_HEADER_SIZE)) {
+        free(b);
+        errno = EINVAL;
+        return -1;
+    }
+    while ((n = wr_record_decode(b + off, len - off, &rec)) > 0) {
+        if (nch_header < 0) {
+            nch_header = rec.nch;
+            fprintf(out, "t_capture_s,t_command_s,latency_ms,frame,status,flags,db_index,score,runner_up_score");
+            for (k = 0; k < 20; k++)
+                fprintf(out, ",%s", hp_joint_names[k]);
+            for (k = 0; k < rec.nch; k++)
+                if (channel_names && channel_names[k])
+                    fprintf(out, ",%s", channel_names[k]);
+                else
+                    fprintf(out, ",ch%d", k);
+            fputc('\n', out);
+        }
+        fprintf(out, "%.6f,%.6f,%.3f,%u,%s,%u,%d,%u,%u", (double)rec.t_capture_ns / 1e9,
+                (double)rec.t_command_ns / 1e9, (double)(rec.t_command_ns - rec.t_capture_ns) / 1e6, rec.frame,
+                rec.status < 4 ? status_name[rec.status] : "?", rec.flags, rec.db_index, rec.e, rec.e_runner_up);
+        for (k = 0; k < 20; k++)
+            if (rec.status == 0 || rec.status == 2)
+                fprintf(out, ",%.2f", rec.pose[k] / 100.0);
+            else
+                fputc(',', out);
+        for (k = 0; k < rec.nch; k++)
+            fprintf(out, ",%.2f", rec.cmd[k] / 100.0);
+        fputc('\n', out);
+        off += (size_t)n;
+        count++;
+    }
+    if (n < 0)
+        fprintf(stderr, "hp_wrist: %s: damaged or cut record at byte %zu after %ld good ones; %zu bytes ignored\n",
+                path, off, count, len - off);
+    free(b);
+    return count;
+}

@@ -1,0 +1,71 @@
+/* record.h - the session log (hp_wrist --record FILE, docs/session-log.md).
+ *
+ * File: an 16-byte header ("HPSESS1\n", u32 version 1, u32 joint count 20),
+ * then one record per frame, appended:
+ *   u32 magic 0x52534848 ("HHSR"), u16 payload bytes, u16 0,
+ *   payload, u32 CRC-32 (IEEE, as zlib) of the payload.
+ * Payload (little-endian): i64 capture time and i64 command time (ns,
+ * CLOCK_MONOTONIC), u32 frame, u8 status (0 ok, 1 no hand, 2 low
+ * confidence, 3 camera lost), u8 flags (the CAN status flags), u8 joint
+ * count (20), u8 channel count, i32 database index (-1 none), u32 E and u32
+ * runner-up E (whole units, saturated), 20 x i16 pose (0.01 deg), then per
+ * channel i16 command (0.01 deg).
+ *
+ * Each record is one write() (to the page cache: it does not wait for the
+ * disk); a thread calls fdatasync() once a second, so a power cut loses at
+ * most the last second, and a crash nothing. A record cut short is found
+ * by its length or CRC: on reopening the file for appending, such a tail is
+ * cut off first, so the records before it stay readable. */
+#ifndef WR_RECORD_H
+#define WR_RECORD_H
+
+#include <pthread.h>
+#include <stdint.h>
+#include <stdio.h>
+
+#define WR_REC_MAX_CHANNELS 32
+
+typedef struct {
+    int64_t t_capture_ns, t_command_ns;
+    uint32_t frame;
+    uint8_t status, flags;
+    int32_t db_index;
+    uint32_t e, e_runner_up;
+    int16_t pose[20];
+    int nch;
+    int16_t cmd[WR_REC_MAX_CHANNELS];
+} wr_record;
+
+typedef struct {
+    int fd;
+    pthread_t syncer;
+    pthread_mutex_t mu;
+    pthread_cond_t cv;
+    int stop, have_thread;
+    unsigned long written, failed;
+} wr_recorder;
+
+/* Open (create, or append to after cutting a damaged tail) and start the
+ * once-a-second sync. 0, or -1 with a message in err. */
+int wr_recorder_open(wr_recorder *r, const char *path, char *err, size_t errlen);
+
+/* Append one record (one write; never waits for the disk). 0 or -1. */
+int wr_recorder_write(wr_recorder *r, const wr_record *rec);
+
+/* Stop the thread, sync and close. */
+void wr_recorder_close(wr_recorder *r);
+
+/* Encode / decode one record; encode returns the bytes written to buf
+ * (cap >= 16 + 76 + 2 * 32), decode the bytes consumed, 0 at a clean end of
+ * data, -1 for a damaged or cut record. */
+size_t wr_record_encode(const wr_record *rec, uint8_t *buf, size_t cap);
+long wr_record_decode(const uint8_t *buf, size_t len, wr_record *rec);
+
+/* Replay a log to CSV on out. Returns the records written, or -1 when the
+ * file cannot be read or is not a session log; a damaged tail is reported
+ * on stderr and ends the replay. */
+long wr_record_replay(const char *path, FILE *out, const char *const *channel_names);
+
+#define WR_REC_HEADER_SIZE 16
+
+#endif

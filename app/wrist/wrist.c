@@ -1,0 +1,341 @@
+/* wrist.c - see wrist.h. */
+#define _POSIX_C_SOURCE 200809L
+#include "wrist.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+enum { ST_OK, ST_NO_HAND, ST_LOW_CONF, ST_CAMERA_LOST };
+
+static double mono(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec / 1e9;
+}
+
+static double wall(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec / 1e9;
+}
+
+static int binarize_params(const char *spec, hp_binarize_params *b)
+{
+    if (!strcmp(spec, "auto"))
+        b->method = HP_BINARIZE_AUTO;
+    else if (!strcmp(spec, "skin"))
+        b->method = HP_BINARIZE_SKIN;
+    else if (!strcmp(spec, "otsu"))
+        b->method = HP_BINARIZE_OTSU;
+    else {
+        b->method = HP_BINARIZE_FIXED;
+        b->threshold = atoi(spec);
+    }
+    return 0;
+}
+
+int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, const hp_db *db, void *ws,
+                size_t ws_size)
+{
+    memset(a, 0, sizeof *a);
+    a->cfg = cfg;
+    a->src = src;
+    a->src_mono = src_mono;
+    a->db = db;
+    a->ws = ws;
+    a->ws_size = ws_size;
+    hp_params_default(&a->params);
+    binarize_params(cfg->pose.binarize, &a->params.binarize);
+    a->params.norm = (hp_norm_mode)db->header.norm_mode;
+    a->params.fixed_rect = db->header.fixed_rect;
+    hp_tracker_init(&a->tracker);
+    wr_retarget_init(&a->rt, cfg->ch, cfg->nch, cfg->safety.ramp_speed, cfg->safety.hold_ramp_s);
+    a->last_frame = a->last_valid = src->now(src);
+    a->reopen_backoff = 0.25;
+    a->match.index = -1;
+    return 0;
+}
+
+/* the pose of a frame: the mean of the K best entries' angles */
+static int estimate(wr_app *a, const hp_frame *f)
+{
+    hp_features ft;
+    int32_t best[HP_SEARCH_MAX_K];
+    uint64_t e[HP_SEARCH_MAX_K];
+    int st, k, j, n = 0;
+    st = hp_features_extract(f, &a->params, a->ws, a->ws_size, &ft);
+    if (st == HP_NO_HAND)
+        return ST_NO_HAND;
+    if (st != HP_OK) {
+        fprintf(stderr, "hp_wrist: frame %u: %s\n", a->frame, hp_strerror(st));
+        return ST_NO_HAND;
+    }
+    st = hp_tracker_search_k(&a->tracker, a->db, &ft, a->cfg->pose.blend < 2 ? 2 : a->cfg->pose.blend, &a->match,
+                             best, e);
+    if (st != HP_OK)
+        return ST_NO_HAND;
+    for (j = 0; j < 20; j++)
+        a->pose[j] = 0;
+    for (k = 0; k < a->cfg->pose.blend && best[k] >= 0; k++, n++)
+        for (j = 0; j < 20; j++)
+            a->pose[j] += a->db->joints[(size_t)best[k] * HP_JOINTS + (size_t)j] / 100.0;
+    for (j = 0; j < 20; j++)
+        a->pose[j] /= n;
+    /* ambiguous: the runner-up is about as good as the best */
+    if (a->cfg->pose.min_margin > 0 && a->match.runner_up >= 0 &&
+        (double)(a->match.runner_up_e_q8 - a->match.e_q8) < a->cfg->pose.min_margin * (double)a->match.e_q8)
+        return ST_LOW_CONF;
+    return ST_OK;
+}
+
+static void record_latency(wr_app *a, double proc_ms, double e2e_ms)
+{
+    a->proc_ms[a->nlat % WR_LAT_RING] = proc_ms;
+    a->e2e_ms[a->nlat % WR_LAT_RING] = e2e_ms;
+    a->nlat++;
+}
+
+static uint32_t sat32(uint64_t v)
+{
+    return v > 0xffffffffu ? 0xffffffffu : (uint32_t)v;
+}
+
+/* status, targets, Maestro, JSON, record: everything for this step */
+static void send_all(wr_app *a, double now, double t_capture, int have_frame, double t_proc0)
+{
+    const wr_config *c = a->cfg;
+    int16_t slot[WR_CAN_MAX_SLOTS], cmd[WR_MAX_CHANNELS];
+    int nslots = 0, k;
+    double lat_s = have_frame ? (a->src_mono ? mono() - t_capture : mono() - t_proc0) : 0;
+    for (k = 0; k < WR_CAN_MAX_SLOTS; k++)
+        slot[k] = WR_CAN_NO_CHANNEL;
+    for (k = 0; k < c->nch; k++) {
+        cmd[k] = wr_can_cdeg(wr_retarget_out(&a->rt, k));
+        if (c->ch[k].can_slot >= 0) {
+            slot[c->ch[k].can_slot] = cmd[k];
+            if (c->ch[k].can_slot + 1 > nslots)
+                nslots = c->ch[k].can_slot + 1;
+        }
+    }
+    if (a->can) {
+        wr_can_frame fr[1 + WR_CAN_MAX_SLOTS / 4];
+        wr_can_status st;
+        int n;
+        st.seq = a->seq++;
+        st.flags = a->flags;
+        st.channels = (uint8_t)c->nch;
+        st.latency_us = (uint32_t)(lat_s * 1e6);
+        st.frame = (uint16_t)a->frame;
+        wr_can_poll(a->can);
+        if ((n = wr_can_encode(c->can.base_id, &st, slot, nslots, fr)) > 0)
+            wr_can_send(a->can, fr, n, now, wall());
+    }
+    if (a->maestro) {
+        wr_maestro_poll(a->maestro);
+        for (k = 0; k < c->nch; k++)
+            if (c->ch[k].maestro_channel >= 0)
+                wr_maestro_set(a->maestro, c->ch[k].maestro_channel,
+                               wr_maestro_quarter_us(wr_retarget_out(&a->rt, k), c->ch[k].min, c->ch[k].max,
+                                                     c->ch[k].us_min, c->ch[k].us_max),
+                               now);
+    }
+    if (a->json && have_frame) {
+        char line[4096];
+        int n = snprintf(line, sizeof line, "{\"t\":%.6f,\"frame\":%u,\"status\":\"%s\",\"flags\":%u,\"db_index\":%d",
+                         t_capture, a->frame - 1,
+                         a->last_status == ST_OK ? "ok" : a->last_status == ST_NO_HAND ? "no_hand" : "low_confidence",
+                         a->flags, a->have_pose ? a->match.index : -1);
+        if (a->have_pose) {
+            n += snprintf(line + n, sizeof line - (size_t)n, ",\"pose\":[");
+            for (k = 0; k < 20; k++)
+                n += snprintf(line + n, sizeof line - (size_t)n, "%s%.2f", k ? "," : "", a->pose[k]);
+            n += snprintf(line + n, sizeof line - (size_t)n, "]");
+        }
+        n += snprintf(line + n, sizeof line - (size_t)n, ",\"channels\":{");
+        for (k = 0; k < c->nch && n < (int)sizeof line - 64; k++)
+            n += snprintf(line + n, sizeof line - (size_t)n, "%s\"%s\":%.2f", k ? "," : "", c->ch[k].name,
+                          wr_retarget_out(&a->rt, k));
+        n += snprintf(line + n, sizeof line - (size_t)n, "},\"latency_ms\":%.3f}\n", lat_s * 1e3);
+        if (n > 0 && n < (int)sizeof line)
+            wr_json_send(a->json, line, (size_t)n);
+    }
+    if (have_frame)
+        record_latency(a, (mono() - t_proc0) * 1e3, a->src_mono ? lat_s * 1e3 : NAN);
+    if (a->rec && have_frame) {
+        wr_record r;
+        memset(&r, 0, sizeof r);
+        r.t_capture_ns = (int64_t)llround(t_capture * 1e9);
+        r.t_command_ns = (int64_t)llround((t_capture + lat_s) * 1e9);
+        r.frame = a->frame - 1;
+        r.status = (uint8_t)a->last_status;
+        r.flags = a->flags;
+        r.db_index = a->have_pose ? a->match.index : -1;
+        r.e = a->have_pose ? sat32(a->match.e_q8 >> 8) : 0;
+        r.e_runner_up = a->have_pose ? sat32(a->match.runner_up_e_q8 >> 8) : 0;
+        for (k = 0; k < 20; k++)
+            r.pose[k] = a->have_pose ? wr_can_cdeg(a->pose[k]) : 0;
+        r.nch = c->nch;
+        memcpy(r.cmd, cmd, sizeof(int16_t) * (size_t)c->nch);
+        wr_recorder_write(a->rec, &r);
+    }
+}
+
+static wr_led_state led_state(uint8_t flags)
+{
+    if (flags & WR_FLAG_CAMERA_LOST)
+        return WR_LED_CAMERA_LOST;
+    if (!(flags & WR_FLAG_ENABLED))
+        return WR_LED_DISABLED;
+    if (flags & (WR_FLAG_NO_HAND | WR_FLAG_WATCHDOG))
+        return WR_LED_NO_HAND;
+    return WR_LED_RUNNING;
+}
+
+int wr_app_step(wr_app *a)
+{
+    const wr_config *c = a->cfg;
+    hp_frame f;
+    double t_capture = 0, now, t_proc0 = 0;
+    int r, enabled, have_frame = 0, valid = 0;
+
+    r = a->src->next(a->src, &f, &t_capture, 0.05);
+    now = a->src->now(a->src);
+    if (r == WR_SRC_END) {
+        a->ended = 1;
+        return 1;
+    }
+    if (r == WR_SRC_FRAME) {
+        t_proc0 = mono();
+        have_frame = 1;
+        a->frame++;
+        a->frames++;
+        a->last_frame = now;
+        if (a->camera_lost)
+            fprintf(stderr, "hp_wrist: camera back\n");
+        a->camera_lost = 0;
+        a->lost_logged = 0;
+        a->reopen_backoff = 0.25;
+        a->last_status = estimate(a, &f);
+        a->have_pose = a->last_status != ST_NO_HAND;
+        valid = a->last_status == ST_OK;
+        a->posed += valid;
+        a->no_hand += a->last_status == ST_NO_HAND;
+        a->low_conf += a->last_status == ST_LOW_CONF;
+        if (valid)
+            a->last_valid = now;
+    } else if (r == WR_SRC_LOST || (r == WR_SRC_TIMEOUT && now - a->last_frame > c->camera.timeout_ms / 1e3)) {
+        if (!a->camera_lost) {
+            a->camera_losses++;
+            a->next_reopen = now;
+        }
+        a->camera_lost = 1;
+    }
+    if (a->camera_lost && now >= a->next_reopen) {
+        if (!a->lost_logged)
+            fprintf(stderr, "hp_wrist: camera lost (%s); reopening with backoff, outputs holding\n",
+                    r == WR_SRC_LOST ? "device error" : "no frames");
+        a->lost_logged = 1;
+        if (a->src->reopen(a->src) == 0) {
+            a->last_frame = now; /* give it its timeout to deliver */
+            a->camera_lost = 0;
+        } else {
+            a->next_reopen = now + a->reopen_backoff;
+            a->reopen_backoff = a->reopen_backoff < 2.5 ? 2 * a->reopen_backoff : 5.0;
+        }
+    }
+
+    enabled = a->gpio ? wr_gpio_enabled(a->gpio, now) : 1;
+    a->flags = 0;
+    if (enabled)
+        a->flags |= WR_FLAG_ENABLED;
+    if (valid)
+        a->flags |= WR_FLAG_TRACKING;
+    if (have_frame && a->last_status == ST_NO_HAND)
+        a->flags |= WR_FLAG_NO_HAND;
+    if (have_frame && a->last_status == ST_LOW_CONF)
+        a->flags |= WR_FLAG_LOW_CONFIDENCE;
+    if (a->camera_lost)
+        a->flags |= WR_FLAG_CAMERA_LOST;
+    if (now - a->last_valid > c->safety.watchdog_ms / 1e3) {
+        a->flags |= WR_FLAG_WATCHDOG;
+        a->watchdog_holds += have_frame;
+    }
+    /* only a fresh valid pose moves the outputs; anything else holds */
+    wr_retarget_step(&a->rt, now, valid ? a->pose : NULL, enabled);
+    send_all(a, now, t_capture, have_frame, t_proc0);
+    if (a->gpio)
+        wr_gpio_led(a->gpio, led_state(a->flags), now);
+    return 0;
+}
+
+void wr_app_shutdown(wr_app *a, int sleep_real)
+{
+    double t = a->rt.last_t, end = t + a->cfg->safety.exit_ramp_ms / 1e3;
+    int done = 0;
+    a->flags = (uint8_t)((a->flags & ~(WR_FLAG_TRACKING)) | WR_FLAG_SAFE);
+    while (!done && t < end) {
+        t += 0.02;
+        done = wr_retarget_to_safe(&a->rt, t);
+        send_all(a, t, 0, 0, 0);
+        if (sleep_real) {
+            struct timespec ts = {0, 20000000};
+            nanosleep(&ts, NULL);
+        }
+    }
+    if (!done) { /* out of time: the rest of the way at once */
+        int k;
+        for (k = 0; k < a->rt.n; k++) {
+            double s = a->cfg->ch[k].safe;
+            a->rt.st[k].out = s < a->cfg->ch[k].min ? a->cfg->ch[k].min : s > a->cfg->ch[k].max ? a->cfg->ch[k].max : s;
+        }
+        send_all(a, t, 0, 0, 0);
+    }
+    if (a->maestro) { /* let the last targets go out */
+        int k;
+        for (k = 0; k < 10; k++) {
+            struct timespec ts = {0, 2000000};
+            wr_maestro_poll(a->maestro);
+            nanosleep(&ts, NULL);
+        }
+    }
+    if (a->gpio)
+        wr_gpio_led(a->gpio, WR_LED_OFF, t);
+}
+
+static int cmp_d(const void *x, const void *y)
+{
+    double p = *(const double *)x, q = *(const double *)y;
+    return (p > q) - (p < q);
+}
+
+static void med_max(const double *v, unsigned long n, double *med, double *mx)
+{
+    double *s = (double *)malloc(sizeof(double) * (n ? n : 1));
+    unsigned long i, m = 0;
+    *med = *mx = NAN;
+    if (!s)
+        return;
+    for (i = 0; i < n; i++)
+        if (!isnan(v[i]))
+            s[m++] = v[i];
+    if (m) {
+        qsort(s, m, sizeof *s, cmp_d);
+        *med = m % 2 ? s[m / 2] : 0.5 * (s[m / 2 - 1] + s[m / 2]);
+        *mx = s[m - 1];
+    }
+    free(s);
+}
+
+unsigned long wr_app_latency(const wr_app *a, double *proc_median, double *proc_max, double *e2e_median,
+                             double *e2e_max)
+{
+    unsigned long n = a->nlat < WR_LAT_RING ? a->nlat : WR_LAT_RING;
+    med_max(a->proc_ms, n, proc_median, proc_max);
+    med_max(a->e2e_ms, n, e2e_median, e2e_max);
+    return n;
+}

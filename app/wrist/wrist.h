@@ -1,0 +1,75 @@
+/* wrist.h - hp_wrist's loop: frame -> features -> tracked exact search ->
+ * retargeting -> outputs, with the watchdog, the deadman and the status
+ * LED. hp_wrist.c sets it up from the config and the command line; tests
+ * drive wr_app_step() directly.
+ *
+ * Every step waits at most 50 ms for a frame, so status frames keep coming
+ * (a heartbeat) while the camera is gone; no output ever blocks it. */
+#ifndef WR_WRIST_H
+#define WR_WRIST_H
+
+#include <stdint.h>
+
+#include "can_out.h"
+#include "config.h"
+#include "gpio.h"
+#include "json_out.h"
+#include "maestro.h"
+#include "record.h"
+#include "retarget.h"
+#include "source.h"
+
+#define WR_LAT_RING 4096
+
+typedef struct {
+    const wr_config *cfg;
+    wr_source *src;
+    int src_mono;                    /* the source's clock is CLOCK_MONOTONIC (a camera) */
+    const hp_db *db;
+    hp_params params;
+    void *ws;                        /* feature workspace, hp_features_workspace_size() */
+    size_t ws_size;
+    hp_tracker tracker;
+    wr_retarget rt;
+
+    wr_can *can;                     /* outputs: NULL = not used */
+    wr_maestro *maestro;
+    wr_json *json;
+    wr_recorder *rec;
+    wr_gpio *gpio;
+
+    /* state */
+    double last_frame, last_valid, next_reopen, reopen_backoff;
+    int camera_lost, lost_logged, ended;
+    uint8_t seq, flags;
+    uint32_t frame;
+    double pose[20];
+    int have_pose;                   /* the last frame gave a pose */
+    hp_match match;
+    int last_status;                 /* record.h's status codes */
+
+    /* figures */
+    unsigned long frames, posed, no_hand, low_conf, watchdog_holds, camera_losses;
+    double proc_ms[WR_LAT_RING], e2e_ms[WR_LAT_RING];
+    unsigned long nlat;
+} wr_app;
+
+/* Set up (everything given is kept by the caller). 0, or -1 with a
+ * message on stderr. */
+int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, const hp_db *db, void *ws,
+                size_t ws_size);
+
+/* One iteration. 0 to go on, 1 when the source has ended. */
+int wr_app_step(wr_app *a);
+
+/* Ramp to the safe pose (at most exit_ramp_ms, then the safe pose
+ * exactly), sending it on every output. sleep_real: pace on the real clock
+ * (a camera), else step through virtual time. */
+void wr_app_shutdown(wr_app *a, int sleep_real);
+
+/* Median and maximum of the recorded latencies (ms); e2e: capture to
+ * command (camera sources only). Returns how many there are. */
+unsigned long wr_app_latency(const wr_app *a, double *proc_median, double *proc_max, double *e2e_median,
+                             double *e2e_max);
+
+#endif
