@@ -15,8 +15,9 @@ typedef struct {
     wr_config *c;
     FILE *fp;
     int line;                        /* of the line inih is handling */
+    int section_line;                /* of the last [section] line read */
+    int new_section;                 /* a [section] line came since the last key */
     int ch_line[WR_MAX_CHANNELS];    /* where each channel section began */
-    char section[64];
     const char *path;
 } parse_t;
 
@@ -197,20 +198,34 @@ static int handler(void *user, const char *s, const char *n, const char *v)
 {
     parse_t *p = (parse_t *)user;
     wr_config *c = p->c;
-    if (strcmp(s, p->section)) { /* a new section */
-        snprintf(p->section, sizeof p->section, "%s", s);
+    if (p->new_section) { /* the first key of a section (a repeated one too) */
+        p->new_section = 0;
         if (!strncmp(s, "channel ", 8)) {
             const char *name = s + 8;
-            int k;
+            int k, key_line = p->line;
+            p->line = p->section_line; /* errors about the section name its line */
             if (c->nch == WR_MAX_CHANNELS)
-                return bad(p, "more than %s channels%s", "32", "");
+                {
+                bad(p, "more than %s channels%s", "32", "");
+                p->line = key_line;
+                return 0;
+            }
             if (!*name || strlen(name) >= sizeof c->ch[0].name)
-                return bad(p, "a channel wants a name of 1 to 31 characters: [channel NAME]%s%s", "", "");
+                {
+                bad(p, "a channel wants a name of 1 to 31 characters: [channel NAME]%s%s", "", "");
+                p->line = key_line;
+                return 0;
+            }
             for (k = 0; k < c->nch; k++)
                 if (!strcmp(c->ch[k].name, name))
-                    return bad(p, "channel '%s' defined twice%s", name, "");
+                    {
+                bad(p, "channel '%s' defined twice%s", name, "");
+                p->line = key_line;
+                return 0;
+            }
             channel_default(&c->ch[c->nch], name, c->nch);
-            p->ch_line[c->nch++] = p->line;
+            p->ch_line[c->nch++] = p->section_line;
+            p->line = key_line;
         }
     }
     if (!strcmp(s, "camera")) {
@@ -271,7 +286,11 @@ static int handler(void *user, const char *s, const char *n, const char *v)
     } else if (!strncmp(s, "channel ", 8)) {
         return channel_key(p, &c->ch[c->nch - 1], n, v);
     } else {
-        return bad(p, "unknown section [%s]%s", s, "");
+        int r, key_line = p->line;
+        p->line = p->section_line;
+        r = bad(p, "unknown section [%s]%s", s, "");
+        p->line = key_line;
+        return r;
     }
     return bad(p, "unknown key '%s' in [%s]", n, s);
 }
@@ -280,9 +299,16 @@ static int handler(void *user, const char *s, const char *n, const char *v)
 static char *reader(char *str, int num, void *stream)
 {
     parse_t *p = (parse_t *)stream;
-    char *r = fgets(str, num, p->fp);
-    if (r)
+    char *r = fgets(str, num, p->fp), *q = str;
+    if (r) {
         p->line++;
+        while (isspace((unsigned char)*q))
+            q++;
+        if (*q == '[') {
+            p->section_line = p->line;
+            p->new_section = 1;
+        }
+    }
     return r;
 }
 

@@ -1,0 +1,108 @@
+/* test_config.c - the INI configuration: the example configs load, every
+ * key lands where it should, and each kind of mistake is refused with the
+ * file and line named. */
+#include "wrist_test.h"
+
+#include "wrist/config.h"
+
+static void examples_load(void **state)
+{
+    static wr_config c;
+    (void)state;
+    assert_int_equal(wr_config_load(&c, "board/inmoov-maestro.ini"), 0);
+    assert_int_equal(c.nch, 6);
+    assert_true(c.maestro.enabled);
+    assert_false(c.can.enabled);
+    assert_int_equal(c.maestro.serial_timeout_ms, 500);
+    assert_string_equal(c.ch[4].name, "ring");
+    assert_near(c.ch[4].us_min, 2000, 0);
+    assert_int_equal(c.ch[2].nterms, 3);
+    assert_int_equal(wr_config_load(&c, "board/can-hand-16.ini"), 0);
+    assert_int_equal(c.nch, 16);
+    assert_true(c.can.enabled);
+    assert_int_equal(c.can.base_id, 0x300);
+    assert_string_equal(c.gpio.deadman, "17");
+    assert_int_equal(c.ch[15].can_slot, 15);
+}
+
+static void keys_land(void **state)
+{
+    static wr_config c;
+    const char *p = tmp_file("keys.ini",
+                             "# comment\n[camera]\ndevice = /dev/video7\nformat = grey\nwidth = 640\nheight = 360\n"
+                             "fps = 60\nbuffers = 5\n[pose]\nblend = 4\nmin_margin = 0.02\nbinarize = 90\n"
+                             "[safety]\nwatchdog_ms = 150\n[can]\nenabled = on\ninterface = vcan0\nbase_id = 0x120\n"
+                             "[gpio]\nenabled = yes\ndeadman_active = high\n"
+                             "[channel a]\njoints = index_pip_flex * 0.5 + index_dip_flex*0.25\ngain = -1\n"
+                             "min = -90\nmax = 0\nsafe = -10\nmax_speed = 90\n");
+    (void)state;
+    assert_int_equal(wr_config_load(&c, p), 0);
+    assert_string_equal(c.camera.device, "/dev/video7");
+    assert_int_equal(c.camera.format, HP_FORMAT_GREY);
+    assert_int_equal(c.camera.width, 640);
+    assert_int_equal(c.camera.fps, 60);
+    assert_int_equal(c.camera.buffers, 5);
+    assert_int_equal(c.pose.blend, 4);
+    assert_string_equal(c.pose.binarize, "90");
+    assert_int_equal(c.safety.watchdog_ms, 150);
+    assert_string_equal(c.can.iface, "vcan0");
+    assert_int_equal(c.can.base_id, 0x120);
+    assert_int_equal(c.gpio.deadman_active_low, 0);
+    assert_int_equal(c.nch, 1);
+    assert_int_equal(c.ch[0].nterms, 2);
+    assert_int_equal(c.ch[0].joint[0], 6);
+    assert_near(c.ch[0].weight[0], 0.5, 0);
+    assert_int_equal(c.ch[0].joint[1], 7);
+    assert_near(c.ch[0].weight[1], 0.25, 0);
+    assert_near(c.ch[0].gain, -1, 0);
+    assert_near(c.ch[0].safe, -10, 0);
+}
+
+static void mistakes_name_the_line(void **state)
+{
+    static const struct {
+        const char *text, *want;
+    } cases[] = {
+        {"[camera]\nwidth = 720\ncolour = yes\n", ":3: unknown key 'colour' in [camera]"},
+        {"[camera]\nfps = 30\n[cameras]\nwidth = 720\n", ":3: unknown section [cameras]"},
+        {"[camera]\n\nfps = 1000\n", ":3: fps wants an integer 1..240"},
+        {"[camera]\nbuffers = 2\n", ":2: buffers wants an integer 3..32"},
+        {"[camera]\nformat = rgb\n", ":2: format wants yuyv or grey"},
+        {"[pose]\nblend = 0\n", ":2: blend wants an integer 1..32"},
+        {"[can]\nbase_id = 0x7fc\n", ":2: base_id wants an integer"},
+        {"[can]\nenabled = maybe\n", ":2: enabled wants yes or no"},
+        {"[channel x]\njoints = index_pip\n", ":2: joints: 'index_pip' is not a list"},
+        {"[channel x]\njoints = index_pip_flex*two\n", ":2: joints:"},
+        {"[channel x]\njoints = index_pip_flex\nmin = 10\nmax = 5\n", ":1: channel 'x' wants min < max"},
+        {"[channel x]\njoints = index_pip_flex\nneutral = 100\n", ":1: channel 'x' wants min <= neutral <= max"},
+        {"[channel x]\nmax = 9\n", ":1: channel 'x' has no joints"},
+        {"[channel x]\njoints = index_pip_flex\n[channel x]\njoints = index_dip_flex\n", ":3: channel 'x' defined twice"},
+        {"[channel x]\njoints=index_pip_flex\nmaestro_channel=1\n[channel y]\njoints=index_dip_flex\nmaestro_channel=1\n",
+         ":4: channel 'y' uses a Maestro channel another channel uses"},
+        {"[channel x]\njoints = index_pip_flex\nspeed = 3\n", ":3: unknown key 'speed' in a [channel] section"},
+        {"[camera]\nthis is not ini\n", ":2: not a 'key = value' line"},
+        {"[safety]\nwatchdog_ms = 20x\n", ":2: watchdog_ms wants an integer"},
+    };
+    static wr_config c;
+    size_t k;
+    (void)state;
+    for (k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        const char *p = tmp_file("bad.ini", cases[k].text);
+        if (wr_config_load(&c, p) != -1)
+            fail_msg("case %zu: accepted", k);
+        if (!strstr(c.err, cases[k].want) || strncmp(c.err, p, strlen(p)))
+            fail_msg("case %zu: got '%s', want '%s'", k, c.err, cases[k].want);
+    }
+    assert_int_equal(wr_config_load(&c, "/nonexistent/x.ini"), -1);
+    assert_non_null(strstr(c.err, "No such file"));
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(examples_load),
+        cmocka_unit_test(keys_land),
+        cmocka_unit_test(mistakes_name_the_line),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
