@@ -194,38 +194,38 @@ static void channel_default(wr_channel_cfg *ch, const char *name, int slot)
     ch->us_max = 2000;
 }
 
+/* A [channel NAME] section begins: NULL, or what is wrong with it. */
+static const char *channel_start(wr_config *c, const char *s, int line, int *ch_line)
+{
+    const char *name = s + 8;
+    int k;
+    if (strncmp(s, "channel ", 8))
+        return NULL;
+    if (c->nch == WR_MAX_CHANNELS)
+        return "more than 32 channels";
+    if (!*name || strlen(name) >= sizeof c->ch[0].name)
+        return "a channel wants a name of 1 to 31 characters";
+    for (k = 0; k < c->nch; k++)
+        if (!strcmp(c->ch[k].name, name))
+            return "a channel defined twice";
+    channel_default(&c->ch[c->nch], name, c->nch);
+    ch_line[c->nch++] = line;
+    return NULL;
+}
+
 static int handler(void *user, const char *s, const char *n, const char *v)
 {
     parse_t *p = (parse_t *)user;
     wr_config *c = p->c;
     if (p->new_section) { /* the first key of a section (a repeated one too) */
+        const char *why;
         p->new_section = 0;
-        if (!strncmp(s, "channel ", 8)) {
-            const char *name = s + 8;
-            int k, key_line = p->line;
-            p->line = p->section_line; /* errors about the section name its line */
-            if (c->nch == WR_MAX_CHANNELS)
-                {
-                bad(p, "more than %s channels%s", "32", "");
-                p->line = key_line;
-                return 0;
-            }
-            if (!*name || strlen(name) >= sizeof c->ch[0].name)
-                {
-                bad(p, "a channel wants a name of 1 to 31 characters: [channel NAME]%s%s", "", "");
-                p->line = key_line;
-                return 0;
-            }
-            for (k = 0; k < c->nch; k++)
-                if (!strcmp(c->ch[k].name, name))
-                    {
-                bad(p, "channel '%s' defined twice%s", name, "");
-                p->line = key_line;
-                return 0;
-            }
-            channel_default(&c->ch[c->nch], name, c->nch);
-            p->ch_line[c->nch++] = p->section_line;
+        if ((why = channel_start(c, s, p->section_line, p->ch_line))) {
+            int key_line = p->line;
+            p->line = p->section_line; /* a section's error names its line */
+            bad(p, "%s: [%s]", why, s);
             p->line = key_line;
+            return 0;
         }
     }
     if (!strcmp(s, "camera")) {

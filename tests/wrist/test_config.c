@@ -76,7 +76,7 @@ static void mistakes_name_the_line(void **state)
         {"[channel x]\njoints = index_pip_flex\nmin = 10\nmax = 5\n", ":1: channel 'x' wants min < max"},
         {"[channel x]\njoints = index_pip_flex\nneutral = 100\n", ":1: channel 'x' wants min <= neutral <= max"},
         {"[channel x]\nmax = 9\n", ":1: channel 'x' has no joints"},
-        {"[channel x]\njoints = index_pip_flex\n[channel x]\njoints = index_dip_flex\n", ":3: channel 'x' defined twice"},
+        {"[channel x]\njoints = index_pip_flex\n[channel x]\njoints = index_dip_flex\n", ":3: a channel defined twice: [channel x]"},
         {"[channel x]\njoints=index_pip_flex\nmaestro_channel=1\n[channel y]\njoints=index_dip_flex\nmaestro_channel=1\n",
          ":4: channel 'y' uses a Maestro channel another channel uses"},
         {"[channel x]\njoints = index_pip_flex\nspeed = 3\n", ":3: unknown key 'speed' in a [channel] section"},
