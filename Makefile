@@ -83,8 +83,7 @@ $(BUILD)/hp_wrist: app/hp_wrist.c $(WRIST_SRC) $(WRIST_HDR) $(APP_SRC) $(APP_HDR
 # the test's __wrap_ functions (WRAP_<test>).
 WRIST_TEST_SRC := $(wildcard tests/wrist/test_*.c)
 WRIST_TEST_BIN := $(patsubst tests/wrist/%.c,$(BUILD)/tests/wrist/%,$(WRIST_TEST_SRC))
-wrapped = $(if $(1),-Wl$(foreach f,$(1),$(comma)--wrap=$(f)))
-comma := ,
+wrapped = $(foreach f,$(1),-Wl,--wrap=$(f))
 WRAP_test_can_out := socket ioctl bind setsockopt fcntl write read close
 WRAP_test_maestro := libusb_init libusb_exit libusb_get_device_list libusb_free_device_list \
   libusb_get_device_descriptor libusb_open libusb_close libusb_control_transfer libusb_alloc_transfer \

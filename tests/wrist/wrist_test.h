@@ -2,7 +2,9 @@
 #ifndef WRIST_TEST_H
 #define WRIST_TEST_H
 
+#ifndef _DEFAULT_SOURCE
 #define _POSIX_C_SOURCE 200809L
+#endif
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
