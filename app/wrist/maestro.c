@@ -112,6 +112,7 @@ static void drop_device(wr_maestro *m)
     libusb_close(m->h);
     m->h = NULL;
     m->lost = 0;
+    m->next_try = 0; /* look again at once, then back off */
 }
 
 void wr_maestro_poll(wr_maestro *m)
