@@ -92,6 +92,8 @@ WRAP_test_gpio := gpiod_chip_open_lookup gpiod_chip_close gpiod_chip_get_line gp
   gpiod_line_request_input_flags gpiod_line_request_output_flags gpiod_line_get_value gpiod_line_set_value \
   gpiod_line_release
 WRAP_test_capture_v4l2 := open ioctl mmap munmap poll close
+WRAP_test_wrist := gpiod_chip_open_lookup gpiod_chip_close gpiod_chip_find_line gpiod_line_request_input_flags \
+  gpiod_line_get_value gpiod_line_release
 $(BUILD)/tests/wrist/%: tests/wrist/%.c $(wildcard tests/wrist/*.h) $(WRIST_SRC) $(WRIST_HDR) $(APP_SRC) $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
 	$(call say,CC,$@)

@@ -19,7 +19,7 @@ typedef struct {
     char db[256];
     char binarize[16];               /* auto, skin, otsu or a threshold 0..255 */
     int blend;                       /* mean of the K best, 1..HP_SEARCH_MAX_K */
-    double min_margin;               /* (E2 - E1) < min_margin * E1: low confidence */
+    double min_margin;               /* E2 - E1 < min_margin * max(E1, 1): low confidence; 0 off */
 } wr_pose_cfg;
 
 typedef struct {

@@ -18,6 +18,10 @@ void wr_debounce_init(wr_debounce *d, double debounce_s, int level)
 
 int wr_debounce_update(wr_debounce *d, int raw, double t)
 {
+    if (!raw) { /* a release counts at once: stopping must never wait */
+        d->stable = d->pending = 0;
+        return 0;
+    }
     if (raw == d->stable) {
         d->pending = raw;
         return d->stable;

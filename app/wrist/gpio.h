@@ -2,9 +2,10 @@
  * GPIO character device, with libgpiod 1.6 (Debian bookworm, Raspberry Pi
  * OS). Lines by name or by offset on a chip (name, path or number).
  *
- * The deadman is debounced in software: a new level counts once it has
- * held for debounce_ms. A read that fails counts as released, so a lost
- * line stops the servos rather than freeing them. */
+ * The deadman's press is debounced in software (it counts once it has
+ * held for debounce_ms); a release counts at once. A read that fails
+ * counts as released, so a lost line stops the servos rather than freeing
+ * them. */
 #ifndef WR_GPIO_H
 #define WR_GPIO_H
 
@@ -19,7 +20,8 @@ typedef struct {
 } wr_debounce;
 
 void wr_debounce_init(wr_debounce *d, double debounce_s, int level);
-/* Feed a raw level at time t; returns the debounced level. */
+/* Feed a raw level at time t; returns the debounced level (a 1 must hold
+ * for debounce_s, a 0 counts at once). */
 int wr_debounce_update(wr_debounce *d, int raw, double t);
 
 /* LED patterns, in priority order. */

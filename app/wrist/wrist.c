@@ -86,9 +86,11 @@ static int estimate(wr_app *a, const hp_frame *f)
             a->pose[j] += a->db->joints[(size_t)best[k] * HP_JOINTS + (size_t)j] / 100.0;
     for (j = 0; j < 20; j++)
         a->pose[j] /= n;
-    /* ambiguous: the runner-up is about as good as the best */
+    /* ambiguous: the runner-up is about as good as the best (E in Q8; a
+     * perfect match, E = 0, is measured against E = 1) */
     if (a->cfg->pose.min_margin > 0 && a->match.runner_up >= 0 &&
-        (double)(a->match.runner_up_e_q8 - a->match.e_q8) < a->cfg->pose.min_margin * (double)a->match.e_q8)
+        (double)(a->match.runner_up_e_q8 - a->match.e_q8) <
+            a->cfg->pose.min_margin * (double)(a->match.e_q8 > 256 ? a->match.e_q8 : 256))
         return ST_LOW_CONF;
     return ST_OK;
 }
@@ -240,9 +242,9 @@ int wr_app_step(wr_app *a)
             fprintf(stderr, "hp_wrist: camera lost (%s); reopening with backoff, outputs holding\n",
                     r == WR_SRC_LOST ? "device error" : "no frames");
         a->lost_logged = 1;
-        if (a->src->reopen(a->src) == 0) {
-            a->last_frame = now; /* give it its timeout to deliver */
-            a->camera_lost = 0;
+        if (a->src->reopen(a->src) == 0) { /* lost until a frame comes; give it its timeout */
+            a->last_frame = now;
+            a->next_reopen = now + c->camera.timeout_ms / 1e3;
         } else {
             a->next_reopen = now + a->reopen_backoff;
             a->reopen_backoff = a->reopen_backoff < 2.5 ? 2 * a->reopen_backoff : 5.0;

@@ -129,10 +129,15 @@ static void deadman_is_debounced_and_fails_safe(void **state)
     assert_int_equal(wr_gpio_enabled(&g, 0.016), 0);
     deadman_value = 1;
     assert_int_equal(wr_gpio_enabled(&g, 0.020), 0);
+    assert_int_equal(wr_gpio_enabled(&g, 0.039), 0);
     assert_int_equal(wr_gpio_enabled(&g, 0.041), 1); /* held for 20 ms */
-    deadman_value = -1;                              /* the line cannot be read */
-    assert_int_equal(wr_gpio_enabled(&g, 0.050), 1);
-    assert_int_equal(wr_gpio_enabled(&g, 0.071), 0); /* released */
+    deadman_value = 0;                               /* a release stops at once */
+    assert_int_equal(wr_gpio_enabled(&g, 0.042), 0);
+    deadman_value = 1;
+    assert_int_equal(wr_gpio_enabled(&g, 0.043), 0);
+    assert_int_equal(wr_gpio_enabled(&g, 0.064), 1);
+    deadman_value = -1; /* the line cannot be read: released */
+    assert_int_equal(wr_gpio_enabled(&g, 0.065), 0);
     wr_gpio_close(&g);
     wr_gpio_open(&g, "gpiochip0", "", 1, 0.02, "", 0, 0); /* no deadman: always enabled */
     assert_int_equal(wr_gpio_enabled(&g, 0), 1);
