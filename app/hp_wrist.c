@@ -3,7 +3,7 @@
  *   hp_wrist --config FILE [--source v4l2[:DEVICE]|file:PATH] [--realtime]
  *            [--db FILE] [--record FILE] [--can-log FILE] [--json TARGET]
  *            [--no-gpio] [--frames N]
- *   hp_wrist --config FILE --dbc          the DBC of this configuration
+ *   hp_wrist [--config FILE] --dbc        the DBC of this configuration (or the generic one)
  *   hp_wrist [--config FILE] --replay LOG  a session log as CSV on stdout
  *
  * Frames come from the V4L2 camera of the config (default) or from files;
@@ -41,7 +41,7 @@ static void usage(FILE *out)
 {
     fprintf(out,
             "usage: hp_wrist --config FILE [options]\n"
-            "       hp_wrist --config FILE --dbc\n"
+            "       hp_wrist [--config FILE] --dbc\n"
             "       hp_wrist [--config FILE] --replay LOG\n"
             "\n"
             "  --config FILE      the INI configuration (docs/hp_wrist.md; examples in board/)\n"
@@ -56,6 +56,7 @@ static void usage(FILE *out)
             "  --no-gpio          ignore [gpio]: deadman always held, no LED\n"
             "  --frames N         stop after N frames\n"
             "  --dbc              print the DBC for this configuration's CAN frames and exit\n"
+            "                     (without --config: base id 0x300, slots ch0..ch31)\n"
             "  --replay LOG       print a session log as CSV and exit\n"
             "  --help             this text\n");
 }
@@ -141,7 +142,9 @@ int main(int argc, char **argv)
         fprintf(stderr, "hp_wrist: %s: %ld records\n", replay, n);
         return 0;
     }
-    if (!config_path) {
+    if (!config_path && dbc)
+        wr_config_default(&cfg); /* the generic DBC: base 0x300, slots ch0..ch31 */
+    else if (!config_path) {
         fprintf(stderr, "hp_wrist: --config FILE is needed\n");
         usage(stderr);
         return 2;
@@ -150,6 +153,8 @@ int main(int argc, char **argv)
         static char text[65536];
         const char *names[WR_CAN_MAX_SLOTS] = {0};
         int k, nslots = 0;
+        if (!cfg.nch)
+            nslots = WR_CAN_MAX_SLOTS;
         for (k = 0; k < cfg.nch; k++)
             if (cfg.ch[k].can_slot >= 0) {
                 names[cfg.ch[k].can_slot] = cfg.ch[k].name;

@@ -1,0 +1,197 @@
+"""hp_wrist end to end, from frame files through the same loop the board
+runs: the example configs in board/ drive it; its CAN frames (candump log)
+are decoded with docs/handpose.dbc by cantools and must follow the rendered
+motion within the retargeting limits; the session log replays to the same
+commands; SIGTERM ends in the safe pose; every option and config key is
+documented."""
+import csv
+import os
+import re
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import cantools
+import numpy as np
+import pytest
+
+from db_tools import build, hand_model as hm, poses, render
+
+ROOT = Path(__file__).resolve().parents[2]
+HP_WRIST = str(ROOT / os.environ.get("HP_BUILD", "build") / "hp_wrist")
+DBC = ROOT / "docs" / "handpose.dbc"
+
+
+@pytest.fixture(scope="module")
+def data(tmp_path_factory):
+    d = tmp_path_factory.mktemp("wrist")
+    db = d / "db.hpdb"
+    build.build(db, entries=3000, n_shapes=2, n_mounts=2, seed=5, jobs=2, quiet=True)
+    frames = d / "frames"
+    frames.mkdir()
+    rng = np.random.default_rng(8)
+    shape = build.shapes(1, seed=993)[0]  # not one of the database's hands
+    truth = []
+    for i, p in enumerate(poses.motion("grasp", 90, rng)):
+        rgb, _ = render.render_frame(p, shape, render.Camera(), "medium", "checks", 3.0, rng)
+        render.write_ppm(frames / f"f{i:03d}.ppm", rgb)
+        truth.append(p)
+    return d, db, frames, np.array(truth)
+
+
+def run(*args, **kw):
+    return subprocess.run([HP_WRIST, *map(str, args)], capture_output=True, text=True, **kw)
+
+
+def read_candump(path):
+    """(id, bytes) of every frame of a candump -l log."""
+    out = []
+    for line in Path(path).read_text().splitlines():
+        m = re.match(r"^\((\d+\.\d{6})\) (\S+) ([0-9A-F]{3})#([0-9A-F]*)$", line)
+        assert m, line
+        out.append((int(m.group(3), 16), bytes.fromhex(m.group(4))))
+    return out
+
+
+def decoded(path, dbc):
+    """Status and target rows, decoded with the DBC: one row per loop."""
+    rows, cur = [], None
+    for fid, data in read_candump(path):
+        msg = dbc.get_message_by_frame_id(fid)
+        sig = msg.decode(data, decode_choices=False)
+        if msg.name == "HP_STATUS":
+            cur = {"status": sig, "targets": {}}
+            rows.append(cur)
+        else:
+            cur["targets"].update(sig)
+    return rows
+
+
+def config_channels(path):
+    chans, cur = [], None
+    for line in Path(path).read_text().splitlines():
+        line = line.split(";")[0].strip()
+        if line.startswith("[channel "):
+            cur = {"name": line[9:-1]}
+            chans.append(cur)
+        elif line.startswith("[") or not line or cur is None:
+            if line.startswith("["):
+                cur = None
+            continue
+        else:
+            k, v = (s.strip() for s in line.split("=", 1))
+            cur[k] = v
+    return chans
+
+
+def test_generic_dbc_is_the_documented_one():
+    r = run("--dbc")
+    assert r.returncode == 0
+    assert r.stdout == DBC.read_text()
+
+
+def test_can_hand_follows_the_motion(data, tmp_path):
+    d, db, frames, truth = data
+    cfg = ROOT / "board" / "can-hand-16.ini"
+    log, rec = tmp_path / "can.log", tmp_path / "session.hplog"
+    # the example's interface (can0) does not exist here: the frames go to the log
+    r = run("--config", cfg, "--db", db, "--source", f"file:{frames}", "--no-gpio", "--can-log", log,
+            "--record", rec)
+    assert r.returncode == 0, r.stderr
+    last = r.stderr.strip().splitlines()[-1]
+    assert re.match(r"^hp_wrist: 90 frames \(pose \d+, no hand 0, .*processing median \d+\.\d{3} ms", last), last
+    dbc = cantools.database.load_file(str(DBC))
+    rows = decoded(log, dbc)
+    chans = config_channels(cfg)
+    assert len(chans) == 16
+    frames_rows = [x for x in rows if not x["status"]["safe_pose"]]
+    assert len(frames_rows) == 90
+    assert [x["status"]["sequence"] for x in rows] == [k % 256 for k in range(len(rows))]
+    assert all(x["status"]["channels"] == 16 and x["status"]["enabled"] for x in frames_rows)
+    assert sum(x["status"]["tracking"] for x in frames_rows) >= 85
+    # within every channel's clamps and speed limit
+    for k, ch in enumerate(chans):
+        v = np.array([x["targets"][f"ch{k}"] for x in frames_rows])
+        assert v.min() >= float(ch["min"]) - 0.01 and v.max() <= float(ch["max"]) + 0.01
+        assert np.abs(np.diff(v)).max() <= float(ch["max_speed"]) / 30 + 0.011
+    # the four fingers' MCP channels follow the grasp
+    mcp = [k for k, ch in enumerate(chans) if ch["name"].endswith("_mcp") and not ch["name"].startswith("thumb")]
+    got = np.array([[x["targets"][f"ch{k}"] for k in mcp] for x in frames_rows]).mean(1)
+    want = truth[:, [hm.JOINTS.index(f"{f}_mcp_flex") for f in ("index", "middle", "ring", "little")]].mean(1)
+    corr = np.corrcoef(got[10:], want[10:])[0, 1]  # after the start ramp
+    print(f"finger MCP channels against the truth: r = {corr:.3f}, "
+          f"mean |error| {np.abs(got[10:] - want[10:]).mean():.2f} deg")
+    assert corr > 0.8
+    # the session log replays to the commands that went out
+    r = run("--config", cfg, "--replay", rec)
+    assert r.returncode == 0, r.stderr
+    table = list(csv.DictReader(r.stdout.splitlines()))
+    assert len(table) == 90
+    assert list(table[0])[9:29] == hm.JOINTS
+    for row, x in zip(table, frames_rows):
+        for k, ch in enumerate(chans):
+            assert abs(float(row[ch["name"]]) - x["targets"][f"ch{k}"]) < 0.006
+    lat = np.array([float(t["latency_ms"]) for t in table])
+    assert (lat > 0).all() and np.median(lat) < 50
+
+
+def test_maestro_hand_runs_without_its_device(data, tmp_path):
+    d, db, frames, truth = data
+    r = run("--config", ROOT / "board" / "inmoov-maestro.ini", "--db", db, "--source", f"file:{frames}",
+            "--no-gpio", "--json", "-", "--frames", 30)
+    assert r.returncode == 0, r.stderr
+    assert r.stderr.count("Maestro: no device") == 1  # said once, not every frame
+    import json
+    lines = [json.loads(s) for s in r.stdout.splitlines()]
+    assert len(lines) == 30
+    assert set(lines[-1]["channels"]) == {"thumb_flex", "thumb_opposition", "index", "middle", "ring", "little"}
+    assert lines[0]["status"] == "ok" and len(lines[0]["pose"]) == 20
+
+
+def test_sigterm_ends_in_the_safe_pose(data, tmp_path):
+    d, db, frames, truth = data
+    cfg = tmp_path / "hand.ini"
+    cfg.write_text("[safety]\nexit_ramp_ms = 3000\n[channel a]\njoints = index_mcp_flex\nmin = 0\nmax = 90\n"
+                   "safe = 5\nmax_speed = 400\n[channel b]\njoints = index_pip_flex\nsafe = 80\nmax_speed = 400\n")
+    log = tmp_path / "can.log"
+    p = subprocess.Popen([HP_WRIST, "--config", str(cfg), "--db", str(db), "--source", f"file:{frames}",
+                          "--realtime", "--can-log", str(log)], stderr=subprocess.PIPE, text=True)
+    time.sleep(1.5)
+    p.send_signal(signal.SIGTERM)
+    _, err = p.communicate(timeout=20)
+    assert p.returncode == 0, err
+    rows = decoded(log, cantools.database.load_file(str(DBC)))
+    n = len([x for x in rows if not x["status"]["safe_pose"]])
+    assert 20 <= n < 90, n  # stopped part way through the sequence
+    last = rows[-1]
+    assert last["status"]["safe_pose"] == 1
+    assert last["targets"]["ch0"] == pytest.approx(5, abs=0.01)
+    assert last["targets"]["ch1"] == pytest.approx(80, abs=0.01)
+    steps = [x["targets"]["ch1"] for x in rows[n - 1:]]
+    assert np.abs(np.diff(steps)).max() <= 400 * 0.02 + 0.011  # ramped, not jumped
+
+
+def test_bad_configs_and_options_are_refused(tmp_path):
+    bad = tmp_path / "bad.ini"
+    bad.write_text("[camera]\nwidth = 720\nframerate = 30\n")
+    r = run("--config", bad)
+    assert r.returncode == 1 and f"{bad}:3: unknown key 'framerate' in [camera]" in r.stderr
+    r = run("--bogus")
+    assert r.returncode == 2 and "unknown or incomplete option '--bogus'" in r.stderr
+    r = run("--config", ROOT / "board" / "can-hand-16.ini", "--db", tmp_path / "missing.hpdb")
+    assert r.returncode == 1 and "missing.hpdb" in r.stderr
+    r = run("--replay", bad)
+    assert r.returncode == 1 and "not a session log" in r.stderr
+
+
+def test_every_option_and_key_is_documented():
+    doc = (ROOT / "docs" / "hp_wrist.md").read_text()
+    help_text = run("--help").stdout
+    for opt in sorted(set(re.findall(r"--[a-z][a-z0-9-]+", help_text))):
+        assert f"`{opt}" in doc, opt
+    src = (ROOT / "app" / "wrist" / "config.c").read_text()
+    for key in sorted(set(re.findall(r'strcmp\(n, "([a-z_0-9]+)"\)', src))):
+        assert f"`{key}`" in doc, key
+    for sec in ("camera", "pose", "safety", "can", "maestro", "json", "gpio", "channel NAME"):
+        assert f"[{sec}]" in doc, sec
