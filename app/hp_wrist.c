@@ -255,15 +255,16 @@ int main(int argc, char **argv)
             break;
     wr_app_shutdown(&app, mono_src);
     {
-        double pm, px, em, ex;
-        unsigned long n = wr_app_latency(&app, &pm, &px, &em, &ex);
+        wr_latency pl, el;
+        unsigned long n = wr_app_latency(&app, &pl, &el);
         fprintf(stderr, "hp_wrist: %lu frames (pose %lu, no hand %lu, low confidence %lu, watchdog holds %lu, "
                         "camera lost %lu times)",
                 app.frames, app.posed, app.no_hand, app.low_conf, app.watchdog_holds, app.camera_losses);
         if (n)
-            fprintf(stderr, "; processing median %.3f ms, max %.3f ms", pm, px);
-        if (n && mono_src && em == em)
-            fprintf(stderr, "; capture to command median %.3f ms, max %.3f ms", em, ex);
+            fprintf(stderr, "; processing median %.3f ms, p99 %.3f ms, max %.3f ms", pl.median, pl.p99, pl.max);
+        if (n && mono_src && el.median == el.median)
+            fprintf(stderr, "; capture to command median %.3f ms, p99 %.3f ms, max %.3f ms", el.median, el.p99,
+                    el.max);
         fputc('\n', stderr);
     }
     if (have_gpio)

@@ -315,11 +315,11 @@ static int cmp_d(const void *x, const void *y)
     return (p > q) - (p < q);
 }
 
-static void med_max(const double *v, unsigned long n, double *med, double *mx)
+static void med_max(const double *v, unsigned long n, double *med, double *p99, double *mx)
 {
     double *s = (double *)malloc(sizeof(double) * (n ? n : 1));
     unsigned long i, m = 0;
-    *med = *mx = NAN;
+    *med = *p99 = *mx = NAN;
     if (!s)
         return;
     for (i = 0; i < n; i++)
@@ -328,16 +328,16 @@ static void med_max(const double *v, unsigned long n, double *med, double *mx)
     if (m) {
         qsort(s, m, sizeof *s, cmp_d);
         *med = m % 2 ? s[m / 2] : 0.5 * (s[m / 2 - 1] + s[m / 2]);
+        *p99 = s[(m - 1) * 99 / 100];
         *mx = s[m - 1];
     }
     free(s);
 }
 
-unsigned long wr_app_latency(const wr_app *a, double *proc_median, double *proc_max, double *e2e_median,
-                             double *e2e_max)
+unsigned long wr_app_latency(const wr_app *a, wr_latency *proc, wr_latency *e2e)
 {
     unsigned long n = a->nlat < WR_LAT_RING ? a->nlat : WR_LAT_RING;
-    med_max(a->proc_ms, n, proc_median, proc_max);
-    med_max(a->e2e_ms, n, e2e_median, e2e_max);
+    med_max(a->proc_ms, n, &proc->median, &proc->p99, &proc->max);
+    med_max(a->e2e_ms, n, &e2e->median, &e2e->p99, &e2e->max);
     return n;
 }

@@ -67,9 +67,13 @@ int wr_app_step(wr_app *a);
  * (a camera), else step through virtual time. */
 void wr_app_shutdown(wr_app *a, int sleep_real);
 
-/* Median and maximum of the recorded latencies (ms); e2e: capture to
- * command (camera sources only). Returns how many there are. */
-unsigned long wr_app_latency(const wr_app *a, double *proc_median, double *proc_max, double *e2e_median,
-                             double *e2e_max);
+typedef struct {
+    double median, p99, max;         /* ms; NaN when there are none */
+} wr_latency;
+
+/* The last WR_LAT_RING frames' latencies: proc from the frame in hand to
+ * its commands sent, e2e from the capture timestamp (camera and realtime
+ * sources only). Returns how many frames they cover. */
+unsigned long wr_app_latency(const wr_app *a, wr_latency *proc, wr_latency *e2e);
 
 #endif
