@@ -195,3 +195,20 @@ def test_every_option_and_key_is_documented():
         assert f"`{key}`" in doc, key
     for sec in ("camera", "pose", "safety", "can", "maestro", "json", "gpio", "channel NAME"):
         assert f"[{sec}]" in doc, sec
+
+
+def test_json_lines_over_udp(data):
+    import json
+    import socket
+    d, db, frames, truth = data
+    s = socket.socket(socket.AF_INET, socket.SOCK_DGRAM)
+    s.bind(("127.0.0.1", 0))
+    s.settimeout(5)
+    port = s.getsockname()[1]
+    r = run("--config", ROOT / "board" / "can-hand-16.ini", "--db", db, "--source", f"file:{frames}", "--no-gpio",
+            "--json", f"127.0.0.1:{port}", "--frames", 5)
+    assert r.returncode == 0, r.stderr
+    got = [json.loads(s.recv(65536)) for _ in range(5)]
+    s.close()
+    assert [g["frame"] for g in got] == [0, 1, 2, 3, 4]
+    assert len(got[0]["channels"]) == 16
