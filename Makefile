@@ -61,10 +61,14 @@ WRIST_HDR := $(wildcard app/wrist/*.h)
 WRIST_LIBS := -linih -lgpiod -lusb-1.0 -lpthread $(LDLIBS_M)
 WRIST_CFLAGS := -I/usr/include/libusb-1.0
 
-ifeq ($(CROSS_COMPILE),)
 all: lib $(BENCH_BIN) $(BUILD)/hp_sim $(BUILD)/hp_wrist
+
+# Cross-built test binaries run under qemu-user (without -L: with it,
+# threaded programs hang).
+ifeq ($(CROSS_COMPILE),aarch64-linux-gnu-)
+  RUN := qemu-aarch64-static
 else
-all: lib $(BENCH_BIN) $(BUILD)/hp_sim
+  RUN :=
 endif
 
 $(BUILD)/hp_sim: app/hp_sim.c $(APP_SRC) $(APP_HDR) $(BUILD)/libhandpose.a
@@ -134,7 +138,9 @@ $(BUILD)/tests/%: tests/%.c $(wildcard tests/*.h) $(BUILD)/libhandpose.a
 
 # The binarization and search tests once more on the portable build (no
 # per-ISA clones, no SIMD passes): the scalar paths must give the same answers.
+ifeq ($(CROSS_COMPILE),)
 PORTABLE_TESTS := $(BUILD)/tests/portable/test_binarize $(BUILD)/tests/portable/test_search
+endif
 $(BUILD)/tests/portable/%: tests/%.c $(wildcard tests/*.h) $(LIB_SRC) $(HEADERS) lib/hp_internal.h
 	@mkdir -p $(@D)
 	$(call say,CC,$@)
@@ -142,7 +148,9 @@ $(BUILD)/tests/portable/%: tests/%.c $(wildcard tests/*.h) $(LIB_SRC) $(HEADERS)
 
 # The search test on a build without AVX-512, so that a machine that has it
 # still runs the AVX2 pass.
+ifeq ($(CROSS_COMPILE),)
 AVX2_TESTS := $(BUILD)/tests/avx2/test_search
+endif
 $(BUILD)/tests/avx2/%: tests/%.c $(wildcard tests/*.h) $(LIB_SRC) $(HEADERS) lib/hp_internal.h
 	@mkdir -p $(@D)
 	$(call say,CC,$@)
@@ -156,12 +164,18 @@ $(BUILD)/hp_%: bench/hp_%.c bench/bench_util.h $(wildcard tests/*.h) $(BUILD)/li
 
 # ---- dependencies ---------------------------------------------------------
 APT_PKGS := gcc make pkg-config libcmocka-dev valgrind gcc-aarch64-linux-gnu libc6-dev-arm64-cross \
-  libinih-dev libgpiod-dev libusb-1.0-0-dev
+  libinih-dev libgpiod-dev libusb-1.0-0-dev \
+  libcmocka-dev:arm64 libinih-dev:arm64 libgpiod-dev:arm64 libusb-1.0-0-dev:arm64 \
+  qemu-user-static qemu-system-arm cpio squashfs-tools
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 deps: deps-apt deps-venv
 
 deps-apt:
+	@if ! dpkg --print-foreign-architectures | grep -qx arm64; then \
+	  echo "deps: adding the arm64 architecture (the board's libraries)"; \
+	  $(SUDO) dpkg --add-architecture arm64 && $(SUDO) apt-get update -qq; \
+	fi
 	@missing=""; for p in $(APT_PKGS); do \
 	  dpkg-query -W -f='$${Status}' $$p 2>/dev/null | grep -q 'install ok installed' || missing="$$missing $$p"; \
 	done; \
@@ -193,15 +207,14 @@ else
 endif
 
 check-c: lib $(TEST_BIN) $(PORTABLE_TESTS) $(AVX2_TESTS) $(WRIST_TEST_BIN)
-	@set -e; for t in $(TEST_BIN) $(PORTABLE_TESTS) $(AVX2_TESTS) $(WRIST_TEST_BIN); do echo "== $$t"; $$t; done
+	@set -e; for t in $(TEST_BIN) $(PORTABLE_TESTS) $(AVX2_TESTS) $(WRIST_TEST_BIN); do echo "== $$t"; $(RUN) $$t; done
 
 check-python: lib $(BUILD)/hp_sim $(BUILD)/hp_wrist
 	HP_LIB=$(abspath $(BUILD))/libhandpose.so HP_BUILD=$(BUILD) $(PY) -m pytest -q tests/python tests/e2e
 
+# The board build, and its unit tests under qemu-user (arm64 code on this machine).
 check-cross:
-	@if command -v aarch64-linux-gnu-gcc >/dev/null; then \
-	  $(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- lib; \
-	else echo "check-cross: aarch64-linux-gnu-gcc not installed (make deps), skipped"; fi
+	$(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- all check-c
 
 bench: deps $(VENV)/.bench-installed all
 	$(PY) bench/bench.py --hp-bench $(BUILD)/hp_bench --json $(BUILD)/bench.json
