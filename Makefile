@@ -50,7 +50,7 @@ BENCH_BIN := $(patsubst bench/%.c,$(BUILD)/%,$(wildcard bench/*.c))
 VENV := build/venv
 PY := $(VENV)/bin/python
 
-.PHONY: all lib check check-c check-python check-cross bench db demo install deps deps-apt deps-venv clean
+.PHONY: all lib check check-c check-python check-cross bench db demo install deps deps-apt deps-venv clean image board-test
 .DEFAULT_GOAL := all
 
 APP_SRC := app/frame_io.c app/png.c
@@ -156,6 +156,12 @@ $(BUILD)/tests/avx2/%: tests/%.c $(wildcard tests/*.h) $(LIB_SRC) $(HEADERS) lib
 	$(call say,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) -DHP_CONFIG_SEARCH_AVX512=0 -Itests $< $(LIB_SRC) -o $@ -lcmocka $(LDLIBS_M)
 
+# The emulated board's CAN listener (board/test/), built for the target.
+$(BUILD)/board/can_sniff: board/test/can_sniff.c
+	@mkdir -p $(@D)
+	$(call say,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) $< -o $@
+
 # Benchmark programs (bench/*.c), linked like the tests.
 $(BUILD)/hp_%: bench/hp_%.c bench/bench_util.h $(wildcard tests/*.h) $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
@@ -166,7 +172,7 @@ $(BUILD)/hp_%: bench/hp_%.c bench/bench_util.h $(wildcard tests/*.h) $(BUILD)/li
 APT_PKGS := gcc make pkg-config libcmocka-dev valgrind gcc-aarch64-linux-gnu libc6-dev-arm64-cross \
   libinih-dev libgpiod-dev libusb-1.0-0-dev \
   libcmocka-dev:arm64 libinih-dev:arm64 libgpiod-dev:arm64 libusb-1.0-0-dev:arm64 \
-  qemu-user-static qemu-system-arm cpio squashfs-tools
+  qemu-user-static qemu-system-arm cpio squashfs-tools kmod
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 deps: deps-apt deps-venv
@@ -223,6 +229,23 @@ bench: deps $(VENV)/.bench-installed all
 $(VENV)/.bench-installed: bench/requirements.txt $(VENV)/.installed
 	$(VENV)/bin/pip install -q --disable-pip-version-check -r bench/requirements.txt
 	@touch $@
+
+# ---- the board's image and the emulated board -------------------------------
+CROSS_BUILD := build/aarch64-linux-gnu
+IMAGE_DB ?= build/hand.hpdb
+IMAGE_CONFIG ?= board/can-hand-16.ini
+
+# build/image/: initramfs.cpio.gz and rootfs.squashfs, reproducible
+image: deps
+	$(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- all
+	@[ -f $(IMAGE_DB) ] || $(MAKE) --no-print-directory db
+	sh board/mkimage.sh build/image $(CROSS_BUILD) $(IMAGE_DB) $(IMAGE_CONFIG)
+
+# Boots the image with its test in qemu-system-aarch64 (board/board_test.py).
+board-test: deps lib
+	$(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- all $(CROSS_BUILD)/board/can_sniff \
+	  $(patsubst build/%,$(CROSS_BUILD)/%,$(TEST_BIN) $(WRIST_TEST_BIN))
+	HP_LIB=$(abspath $(BUILD))/libhandpose.so $(PY) board/board_test.py --cross $(CROSS_BUILD)
 
 # ---- database and demo -----------------------------------------------------
 DB := build/hand.hpdb

@@ -1,0 +1,202 @@
+#!/usr/bin/env python3
+"""make board-test: the wrist unit's image booted in an emulated aarch64
+board (qemu-system-aarch64 -M virt -cpu cortex-a53) on Debian's arm64
+kernel, with real drivers in the loop.
+
+Builds a test image (the firmware image plus /test: the cross-built unit
+tests, a CAN listener, held-out frames, a small database, a config, and
+the kernel modules it needs), boots it, and reads the console: every unit
+test must pass on arm64; hp_wrist's frames on vcan0, read back through the
+kernel's SocketCAN, are decoded with docs/handpose.dbc by cantools and must
+follow the rendered motion; its session log must replay to them.
+"""
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+from db_tools import build, hand_model as hm, poses, render  # noqa: E402
+
+MODULES = ["vcan", "can", "can-raw"]
+
+
+def sh(*cmd, **kw):
+    return subprocess.run([str(c) for c in cmd], check=True, **kw)
+
+
+def kernel(work):
+    """Debian's arm64 kernel package, unpacked, with modules.dep made here
+    (the package has none)."""
+    debs, kdir = work / "debs", work / "kernel"
+    debs.mkdir(parents=True, exist_ok=True)
+    dep = subprocess.run(["apt-cache", "depends", "linux-image-arm64:arm64"], capture_output=True, text=True,
+                         check=True).stdout
+    pkg = re.search(r"Depends: (linux-image-[0-9.]+-\d+-arm64)", dep).group(1)
+    if not list(debs.glob(f"{pkg}_*.deb")):
+        print(f"board-test: fetching {pkg}:arm64", flush=True)
+        sh("apt-get", "download", f"{pkg}:arm64", cwd=debs, stdout=subprocess.DEVNULL)
+    ver = pkg[len("linux-image-"):]
+    if not (kdir / "lib" / "modules" / ver / "modules.dep").exists():
+        shutil.rmtree(kdir, ignore_errors=True)
+        sh("dpkg", "-x", next(debs.glob(f"{pkg}_*.deb")), kdir)
+        sh("depmod", "-b", kdir, ver)
+    return kdir, ver
+
+
+def module_subset(kdir, ver, names, dest):
+    """The named modules and what they depend on, under dest/lib/modules."""
+    mdir = kdir / "lib" / "modules" / ver
+    deps = {}
+    for line in (mdir / "modules.dep").read_text().splitlines():
+        path, _, rest = line.partition(":")
+        deps[path] = rest.split()
+    byname = {Path(p).name[:-3].replace("_", "-"): p for p in deps}
+    want, todo = set(), [byname[n.replace("_", "-")] for n in names]
+    while todo:
+        p = todo.pop()
+        if p not in want:
+            want.add(p)
+            todo += deps[p]
+    out = dest / "lib" / "modules" / ver
+    for p in sorted(want):
+        (out / p).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(mdir / p, out / p)
+    for f in ("modules.builtin", "modules.builtin.modinfo", "modules.order"):
+        if (mdir / f).exists():
+            shutil.copy2(mdir / f, out / f)
+    sh("depmod", "-b", dest, ver)
+    return sorted(want)
+
+
+def test_files(work, cross, extra):
+    """/test: programs, data, config, frames; returns the rendered truth."""
+    t = extra / "test"
+    (t / "bin").mkdir(parents=True)
+    for b in sorted((cross / "tests").glob("test_*")) + sorted((cross / "tests" / "wrist").glob("test_*")):
+        sh("aarch64-linux-gnu-strip", "-o", t / "bin" / b.name, b)
+    sh("aarch64-linux-gnu-strip", "-o", t / "bin" / "can_sniff", cross / "board" / "can_sniff")
+    shutil.copy2(ROOT / "board" / "test" / "run", t / "run")
+    (t / "tests").mkdir()
+    shutil.copytree(ROOT / "tests" / "data", t / "tests" / "data")
+    (t / "board").mkdir()
+    for ini in (ROOT / "board").glob("*.ini"):
+        shutil.copy2(ini, t / "board" / ini.name)
+    cfg = (ROOT / "board" / "can-hand-16.ini").read_text()
+    cfg = cfg.replace("interface = can0", "interface = vcan0").replace("db = /usr/share/handpose/hand.hpdb",
+                                                                      "db = /test/test.hpdb")
+    (t / "hand.ini").write_text(cfg)
+    db = work / "test.hpdb"
+    if not db.exists():
+        print("board-test: a 3,000-entry database", flush=True)
+        build.build(db, entries=3000, n_shapes=2, n_mounts=2, seed=5, jobs=2, quiet=True)
+    shutil.copy2(db, t / "test.hpdb")
+    (t / "frames").mkdir()
+    rng = np.random.default_rng(8)
+    shape = build.shapes(1, seed=993)[0]
+    truth = []
+    for i, p in enumerate(poses.motion("grasp", 60, rng)):
+        rgb, _ = render.render_frame(p, shape, render.Camera(), "medium", "checks", 3.0, rng)
+        render.write_ppm(t / "frames" / f"f{i:03d}.ppm", rgb)
+        truth.append(p)
+    return np.array(truth)
+
+
+def boot(kdir, ver, initrd, timeout, log):
+    cmd = ["qemu-system-aarch64", "-M", "virt", "-cpu", "cortex-a53", "-smp", "2", "-m", "1024", "-nographic", "-nic", "none",
+           "-no-reboot", "-kernel", str(kdir / "boot" / f"vmlinuz-{ver}"), "-initrd", str(initrd),
+           "-append", "console=ttyAMA0 rdinit=/init hp.test panic=-1 quiet"]
+    print("board-test: booting " + " ".join(cmd[:8]) + " ...", flush=True)
+    t0 = time.monotonic()
+    with open(log, "w") as f:
+        p = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, timeout=timeout)
+    print(f"board-test: the board powered off after {time.monotonic() - t0:.0f} s (console: {log})", flush=True)
+    return p.returncode, Path(log).read_text(errors="replace")
+
+
+def between(text, a, b):
+    m = re.search(re.escape(a) + r"\r?\n(.*?)" + re.escape(b), text, re.S)
+    return m.group(1).replace("\r", "").splitlines() if m else None
+
+
+def check(console, truth):
+    import cantools
+    fails = []
+    results = re.findall(r"^HPTEST (\S+) (PASS|FAIL)\r?$", console, re.M)
+    units = [r for r in results if r[0].startswith("unit:")]
+    if "HPTEST-BEGIN" not in console or "HPTEST-END" not in console:
+        fails.append("the test did not run to its end")
+    if len(units) < 20:
+        fails.append(f"only {len(units)} unit tests ran")
+    fails += [f"{n} failed" for n, r in results if r != "PASS"]
+    m = re.search(r"HPTEST-WRIST-EXIT (\d+)", console)
+    if not m or m.group(1) != "0":
+        fails.append("hp_wrist on vcan0 did not exit 0")
+    dump = between(console, "CANDUMP-BEGIN", "CANDUMP-END") or []
+    dbc = cantools.database.load_file(str(ROOT / "docs" / "handpose.dbc"))
+    rows, cur = [], None
+    for line in dump:
+        mm = re.match(r"^\(\d+\.\d{6}\) vcan0 ([0-9A-F]{3})#([0-9A-F]*)$", line.strip())
+        if not mm:
+            continue
+        msg = dbc.get_message_by_frame_id(int(mm.group(1), 16))
+        sig = msg.decode(bytes.fromhex(mm.group(2)), decode_choices=False)
+        if msg.name == "HP_STATUS":
+            cur = {"status": sig, "targets": {}}
+            rows.append(cur)
+        elif cur is not None:
+            cur["targets"].update(sig)
+    live = [r for r in rows if not r["status"]["safe_pose"]]
+    print(f"board-test: {len(units)} unit tests; {len(rows)} status frames read back from vcan0 "
+          f"({len(live)} for frames, {len(rows) - len(live)} on the way to the safe pose)")
+    if len(live) != len(truth):
+        fails.append(f"{len(live)} frames on vcan0, {len(truth)} rendered")
+    else:
+        got = np.array([[r["targets"][f"ch{k}"] for k in (4, 7, 10, 13)] for r in live]).mean(1)
+        want = truth[:, [hm.JOINTS.index(f"{f}_mcp_flex") for f in ("index", "middle", "ring", "little")]].mean(1)
+        corr = float(np.corrcoef(got[10:], want[10:])[0, 1])
+        print(f"board-test: finger MCP targets on vcan0 against the rendered grasp: r = {corr:.3f}")
+        if not corr > 0.8:
+            fails.append(f"the CAN targets do not follow the motion (r = {corr:.3f})")
+        if [r["status"]["sequence"] for r in rows] != [k % 256 for k in range(len(rows))]:
+            fails.append("status sequence numbers skip")
+    replay = [r for r in between(console, "REPLAY-BEGIN", "REPLAY-END") or [] if r[:1].isdigit()]
+    if len(replay) != len(truth):
+        fails.append(f"the session log replays to {len(replay)} records, not {len(truth)}")
+    return fails
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--cross", default="build/aarch64-linux-gnu")
+    ap.add_argument("--work", default="build/board")
+    ap.add_argument("--timeout", type=int, default=1200)
+    a = ap.parse_args()
+    work, cross = ROOT / a.work, ROOT / a.cross
+    kdir, ver = kernel(work)
+    extra = work / "extra"
+    shutil.rmtree(extra, ignore_errors=True)
+    extra.mkdir(parents=True)
+    mods = module_subset(kdir, ver, MODULES, extra)
+    print(f"board-test: kernel {ver}, modules: {', '.join(Path(m).name for m in mods)}", flush=True)
+    truth = test_files(work, cross, extra)
+    bins = " ".join(str(p) for p in sorted((extra / "test" / "bin").iterdir()))
+    sh("sh", ROOT / "board" / "mkimage.sh", work / "image", cross, work / "test.hpdb",
+       ROOT / "board" / "can-hand-16.ini", extra, env={**os.environ, "EXTRA_BINS": bins})
+    code, console = boot(kdir, ver, work / "image" / "initramfs.cpio.gz", a.timeout, work / "console.log")
+    fails = check(console, truth)
+    for f in fails:
+        print(f"board-test: FAILED: {f}")
+    print("board-test: " + ("all passed" if not fails else f"{len(fails)} failures"))
+    return 1 if fails else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

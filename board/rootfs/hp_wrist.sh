@@ -1,0 +1,8 @@
+#!/bin/sh
+# Keep hp_wrist running: restarted a second after it exits, whatever the
+# reason; the session log is appended to across restarts.
+while true; do
+    /usr/bin/hp_wrist --config /etc/handpose/hand.ini --record /var/log/session.hplog
+    echo "hp_wrist: exited with status $?, restarting in 1 s"
+    sleep 1
+done
