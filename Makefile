@@ -156,8 +156,8 @@ $(BUILD)/tests/avx2/%: tests/%.c $(wildcard tests/*.h) $(LIB_SRC) $(HEADERS) lib
 	$(call say,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) -DHP_CONFIG_SEARCH_AVX512=0 -Itests $< $(LIB_SRC) -o $@ -lcmocka $(LDLIBS_M)
 
-# The emulated board's CAN listener (board/test/), built for the target.
-$(BUILD)/board/can_sniff: board/test/can_sniff.c
+# The emulated board's test helpers (board/test/), built for the target.
+$(BUILD)/board/%: board/test/%.c
 	@mkdir -p $(@D)
 	$(call say,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) $< -o $@
@@ -243,7 +243,7 @@ image: deps
 
 # Boots the image with its test in qemu-system-aarch64 (board/board_test.py).
 board-test: deps lib
-	$(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- all $(CROSS_BUILD)/board/can_sniff \
+	$(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- all $(CROSS_BUILD)/board/can_sniff $(CROSS_BUILD)/board/v4l2_feed \
 	  $(patsubst build/%,$(CROSS_BUILD)/%,$(TEST_BIN) $(WRIST_TEST_BIN))
 	HP_LIB=$(abspath $(BUILD))/libhandpose.so $(PY) board/board_test.py --cross $(CROSS_BUILD)
 

@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from db_tools import build, hand_model as hm, poses, render  # noqa: E402
 
-MODULES = ["vcan", "can", "can-raw"]
+MODULES = ["vcan", "can", "can-raw", "vivid"]
 
 
 def sh(*cmd, **kw):
@@ -82,7 +82,8 @@ def test_files(work, cross, extra):
     (t / "bin").mkdir(parents=True)
     for b in sorted((cross / "tests").glob("test_*")) + sorted((cross / "tests" / "wrist").glob("test_*")):
         sh("aarch64-linux-gnu-strip", "-o", t / "bin" / b.name, b)
-    sh("aarch64-linux-gnu-strip", "-o", t / "bin" / "can_sniff", cross / "board" / "can_sniff")
+    for tool in ("can_sniff", "v4l2_feed"):
+        sh("aarch64-linux-gnu-strip", "-o", t / "bin" / tool, cross / "board" / tool)
     shutil.copy2(ROOT / "board" / "test" / "run", t / "run")
     (t / "tests").mkdir()
     shutil.copytree(ROOT / "tests" / "data", t / "tests" / "data")
@@ -126,6 +127,93 @@ def between(text, a, b):
     return m.group(1).replace("\r", "").splitlines() if m else None
 
 
+def decode(dump, dbc):
+    """candump lines to loops: a status and the targets after it."""
+    rows, cur = [], None
+    for line in dump:
+        mm = re.match(r"^\((\d+\.\d{6})\) vcan0 ([0-9A-F]{3})#([0-9A-F]*)$", line.strip())
+        if not mm:
+            continue
+        msg = dbc.get_message_by_frame_id(int(mm.group(2), 16))
+        sig = msg.decode(bytes.fromhex(mm.group(3)), decode_choices=False)
+        if msg.name == "HP_STATUS":
+            cur = {"status": sig, "targets": {}, "t": float(mm.group(1))}
+            rows.append(cur)
+        elif cur is not None:
+            cur["targets"].update(sig)
+    return rows
+
+
+MCP = (4, 7, 10, 13)  # can-hand-16's finger MCP channels
+
+
+def follows(rows, truth):
+    """Correlation of the finger MCP targets with the truth, frame by frame,
+    after the start ramp."""
+    got = np.array([[r["targets"][f"ch{k}"] for k in MCP] for r in rows]).mean(1)
+    want = truth[:, [hm.JOINTS.index(f"{f}_mcp_flex") for f in ("index", "middle", "ring", "little")]].mean(1)
+    return float(np.corrcoef(got[10:], want[10:])[0, 1])
+
+
+def dtw_corr(got, want):
+    """Correlation of two sequences along their dynamic-time-warping path:
+    whether got rises and falls with want when frames are dropped or
+    repeated unevenly (a free-running capture under emulation)."""
+    n, m = len(got), len(want)
+    d = np.full((n + 1, m + 1), np.inf)
+    d[0, 0] = 0
+    cost = np.abs(got[:, None] - want[None, :])
+    for i in range(1, n + 1):
+        for j in range(1, m + 1):
+            d[i, j] = cost[i - 1, j - 1] + min(d[i - 1, j], d[i, j - 1], d[i - 1, j - 1])
+    i, j, path = n, m, []
+    while i > 0 and j > 0:
+        path.append((i - 1, j - 1))
+        k = int(np.argmin([d[i - 1, j - 1], d[i - 1, j], d[i, j - 1]]))
+        i, j = (i - 1, j - 1) if k == 0 else (i - 1, j) if k == 1 else (i, j - 1)
+    p = np.array(path[::-1])
+    return float(np.corrcoef(got[p[:, 0]], want[p[:, 1]])[0, 1])
+
+
+def check_v4l2(console, truth, dbc):
+    fails = []
+    m = re.search(r"HPTEST-WRIST2-EXIT (\d+)", console)
+    if not m or m.group(1) != "0":
+        fails.append("hp_wrist on V4L2 did not exit 0 on SIGTERM")
+    rows = decode(between(console, "CANDUMP2-BEGIN", "CANDUMP2-END") or [], dbc)
+    if not rows:
+        return fails + ["no CAN frames from the V4L2 run"]
+    st = [r["status"] for r in rows]
+    tracking = [r for r in rows if r["status"]["tracking"]]
+    lost = [k for k, s in enumerate(st) if s["camera_lost"]]
+    print(f"board-test: V4L2 run: {len(rows)} status frames, {len(tracking)} tracking, "
+          f"{len(lost)} with camera_lost, last safe_pose={st[-1]['safe_pose']}")
+    first_lost = lost[0] if lost else len(rows)
+    got = np.array([np.mean([r["targets"][f"ch{k}"] for k in MCP]) for r in rows[:first_lost]
+                    if r["status"]["tracking"]])  # the first feed, before the unplug
+    want = truth[:, [hm.JOINTS.index(f"{f}_mcp_flex") for f in ("index", "middle", "ring", "little")]].mean(1)
+    corr = dtw_corr(got, want) if len(got) >= len(want) else -1
+    print(f"board-test: V4L2 run: finger MCP targets against the fed grasp: r = {corr:.3f} along the time warp "
+          "(a constant gives about 0.6)")
+    if corr < 0.85:
+        fails.append(f"the targets from captured frames do not follow the fed motion (r = {corr:.3f})")
+    if not lost:
+        fails.append("the disconnect was not reported (camera_lost)")
+    elif not any(not s["camera_lost"] for s in st[lost[-1] + 1:]):
+        fails.append("the camera did not come back after the reload")
+    if not st[-1]["safe_pose"]:
+        fails.append("SIGTERM did not end in the safe pose")
+    # the heartbeat goes on while the camera is gone (frames may be dropped
+    # when the queue is full, by design: count what arrived)
+    times = [r["t"] for r in rows if r["status"]["camera_lost"]]
+    if len(times) > 1:
+        rate = (len(times) - 1) / (times[-1] - times[0])
+        print(f"board-test: V4L2 run: status frames while the camera was lost: {rate:.1f} per second")
+        if rate < 10:
+            fails.append(f"the heartbeat fell to {rate:.1f} Hz while the camera was lost")
+    return fails
+
+
 def check(console, truth):
     import cantools
     fails = []
@@ -139,29 +227,15 @@ def check(console, truth):
     m = re.search(r"HPTEST-WRIST-EXIT (\d+)", console)
     if not m or m.group(1) != "0":
         fails.append("hp_wrist on vcan0 did not exit 0")
-    dump = between(console, "CANDUMP-BEGIN", "CANDUMP-END") or []
     dbc = cantools.database.load_file(str(ROOT / "docs" / "handpose.dbc"))
-    rows, cur = [], None
-    for line in dump:
-        mm = re.match(r"^\(\d+\.\d{6}\) vcan0 ([0-9A-F]{3})#([0-9A-F]*)$", line.strip())
-        if not mm:
-            continue
-        msg = dbc.get_message_by_frame_id(int(mm.group(1), 16))
-        sig = msg.decode(bytes.fromhex(mm.group(2)), decode_choices=False)
-        if msg.name == "HP_STATUS":
-            cur = {"status": sig, "targets": {}}
-            rows.append(cur)
-        elif cur is not None:
-            cur["targets"].update(sig)
+    rows = decode(between(console, "CANDUMP-BEGIN", "CANDUMP-END") or [], dbc)
     live = [r for r in rows if not r["status"]["safe_pose"]]
     print(f"board-test: {len(units)} unit tests; {len(rows)} status frames read back from vcan0 "
           f"({len(live)} for frames, {len(rows) - len(live)} on the way to the safe pose)")
     if len(live) != len(truth):
         fails.append(f"{len(live)} frames on vcan0, {len(truth)} rendered")
     else:
-        got = np.array([[r["targets"][f"ch{k}"] for k in (4, 7, 10, 13)] for r in live]).mean(1)
-        want = truth[:, [hm.JOINTS.index(f"{f}_mcp_flex") for f in ("index", "middle", "ring", "little")]].mean(1)
-        corr = float(np.corrcoef(got[10:], want[10:])[0, 1])
+        corr = follows(live, truth)
         print(f"board-test: finger MCP targets on vcan0 against the rendered grasp: r = {corr:.3f}")
         if not corr > 0.8:
             fails.append(f"the CAN targets do not follow the motion (r = {corr:.3f})")
@@ -170,7 +244,7 @@ def check(console, truth):
     replay = [r for r in between(console, "REPLAY-BEGIN", "REPLAY-END") or [] if r[:1].isdigit()]
     if len(replay) != len(truth):
         fails.append(f"the session log replays to {len(replay)} records, not {len(truth)}")
-    return fails
+    return fails + check_v4l2(console, truth, dbc)
 
 
 def main():
@@ -188,10 +262,14 @@ def main():
     print(f"board-test: kernel {ver}, modules: {', '.join(Path(m).name for m in mods)}", flush=True)
     truth = test_files(work, cross, extra)
     bins = " ".join(str(p) for p in sorted((extra / "test" / "bin").iterdir()))
-    sh("sh", ROOT / "board" / "mkimage.sh", work / "image", cross, work / "test.hpdb",
-       ROOT / "board" / "can-hand-16.ini", extra, env={**os.environ, "EXTRA_BINS": bins})
+    env = {**os.environ, "EXTRA_BINS": bins}
+    for out in ("image", "image-again"):  # twice: the same bytes
+        sh("sh", ROOT / "board" / "mkimage.sh", work / out, cross, work / "test.hpdb",
+           ROOT / "board" / "can-hand-16.ini", extra, env=env)
+    same = (work / "image" / "SHA256SUMS").read_text() == (work / "image-again" / "SHA256SUMS").read_text()
+    print(f"board-test: the image built twice is {'byte for byte the same' if same else 'DIFFERENT'}")
     code, console = boot(kdir, ver, work / "image" / "initramfs.cpio.gz", a.timeout, work / "console.log")
-    fails = check(console, truth)
+    fails = check(console, truth) + ([] if same else ["the image is not reproducible"])
     for f in fails:
         print(f"board-test: FAILED: {f}")
     print("board-test: " + ("all passed" if not fails else f"{len(fails)} failures"))

@@ -222,10 +222,14 @@ static int v4l2_next(wr_source *s, hp_frame *f, double *t_capture, double timeou
         snprintf(v->err, sizeof v->err, "%s: a short frame (%u bytes)", v->device, newest.bytesused);
         return WR_SRC_ERROR;
     }
-    if ((newest.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) == V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC)
-        *t_capture = (double)newest.timestamp.tv_sec + (double)newest.timestamp.tv_usec / 1e6;
-    else
-        *t_capture = mono_now(s);
+    *t_capture = mono_now(s);
+    if ((newest.flags & V4L2_BUF_FLAG_TIMESTAMP_MASK) == V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC) {
+        /* the driver's stamp, unless it is not plausible (ahead of now, or
+         * older than a second: a driver that stamps its own schedule) */
+        double ts = (double)newest.timestamp.tv_sec + (double)newest.timestamp.tv_usec / 1e6;
+        if (ts <= *t_capture && ts > *t_capture - 1.0)
+            *t_capture = ts;
+    }
     if (hp_frame_init(f, v->format, (const uint8_t *)v->mem[newest.index], v->len[newest.index], v->width,
                       v->height, v->stride) != HP_OK)
         return WR_SRC_ERROR;
@@ -260,6 +264,7 @@ int wr_v4l2_open(wr_v4l2 *v, wr_source *s, const char *device, int width, int he
     s->reopen = v4l2_reopen;
     s->now = mono_now;
     s->close = v4l2_close;
+    s->last_error = v->err;
     s->impl = v;
     return start(v);
 }

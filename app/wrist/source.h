@@ -28,6 +28,7 @@ struct wr_source {
     int (*reopen)(wr_source *s);
     double (*now)(wr_source *s);
     void (*close)(wr_source *s);
+    const char *last_error;          /* why the last open failed, or NULL */
     void *impl;
 };
 

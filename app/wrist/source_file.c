@@ -122,6 +122,7 @@ int wr_file_source_open(wr_file_source *fs, wr_source *s, const char *path, doub
     s->reopen = file_reopen;
     s->now = file_now;
     s->close = file_close;
+    s->last_error = NULL;
     s->impl = fs;
     return 0;
 }

@@ -202,10 +202,21 @@ int wr_app_step(wr_app *a)
 {
     const wr_config *c = a->cfg;
     hp_frame f;
-    double t_capture = 0, now, t_proc0 = 0;
+    double t_capture = 0, now, t_proc0 = 0, t_step = mono();
     int r, enabled, have_frame = 0, valid = 0;
 
     r = a->src->next(a->src, &f, &t_capture, 0.05);
+    if ((r == WR_SRC_LOST || r == WR_SRC_ERROR) && a->src_mono) {
+        /* a source that fails at once must not spin the loop: the step
+         * still takes its 50 ms, and the heartbeat stays at 20 Hz */
+        double left = 0.05 - (mono() - t_step);
+        if (left > 0) {
+            struct timespec ts;
+            ts.tv_sec = 0;
+            ts.tv_nsec = (long)(left * 1e9);
+            nanosleep(&ts, NULL);
+        }
+    }
     now = a->src->now(a->src);
     if (r == WR_SRC_END) {
         a->ended = 1;
@@ -246,8 +257,10 @@ int wr_app_step(wr_app *a)
             a->last_frame = now;
             a->next_reopen = now + c->camera.timeout_ms / 1e3;
         } else {
+            if (a->reopen_backoff == 0.25 && a->src->last_error && a->src->last_error[0])
+                fprintf(stderr, "hp_wrist: camera: %s\n", a->src->last_error); /* once per outage */
             a->next_reopen = now + a->reopen_backoff;
-            a->reopen_backoff = a->reopen_backoff < 2.5 ? 2 * a->reopen_backoff : 5.0;
+            a->reopen_backoff = a->reopen_backoff < 1.0 ? 2 * a->reopen_backoff : 2.0;
         }
     }
 

@@ -11,6 +11,7 @@
 #include <linux/videodev2.h>
 #include <poll.h>
 #include <sys/mman.h>
+#include <time.h>
 
 #include "wrist/capture_v4l2.h"
 
@@ -26,6 +27,7 @@ static struct {
     int next_seq;
     int poll_result;                  /* -1: as the buffers say */
     int dq_errno;
+    double stamp_offset;              /* the driver's timestamp, seconds from now */
     int n_open, n_munmap;
 } drv;
 
@@ -55,6 +57,13 @@ int __wrap_close(int fd)
     drv.open = 0;
     drv.streaming = 0;
     return 0;
+}
+
+static double mono(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec / 1e9;
 }
 
 static int ready_count(void)
@@ -138,8 +147,11 @@ int __wrap_ioctl(int fd, unsigned long req, ...)
         b->index = (uint32_t)best;
         b->bytesused = drv.stride * drv.offer_h;
         b->flags = V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC;
-        b->timestamp.tv_sec = 100;
-        b->timestamp.tv_usec = drv.filled[best] * 1000;
+        {
+            double t = mono() + drv.stamp_offset;
+            b->timestamp.tv_sec = (time_t)t;
+            b->timestamp.tv_usec = (suseconds_t)((t - (double)(time_t)t) * 1e6);
+        }
         b->sequence = (uint32_t)drv.filled[best];
         return 0;
     }
@@ -216,6 +228,7 @@ static int reset(void **state)
     drv.stride = 1536; /* padded rows */
     drv.give_bufs = 4;
     drv.poll_result = -1;
+    drv.stamp_offset = -0.005;
     return 0;
 }
 
@@ -236,13 +249,19 @@ static void negotiates_and_streams_the_newest_frame(void **state)
     assert_int_equal(f.data[0], 30);
     assert_int_equal(f.stride, 1536);
     assert_int_equal(f.width, 720);
-    assert_near(t, 100.003, 1e-9); /* the driver's timestamp */
+    assert_near(t, mono() - 0.005, 0.002); /* the driver's timestamp */
     assert_int_equal(v.dropped, 2);
     assert_int_equal(ready_count(), 0);
     assert_int_equal(s.next(&s, &f, &t, 0.05), WR_SRC_TIMEOUT); /* nothing new */
     deliver(40);
+    drv.stamp_offset = 0.5; /* a stamp from the future: not believed */
     assert_int_equal(s.next(&s, &f, &t, 0.05), WR_SRC_FRAME);
     assert_int_equal(f.data[0], 40);
+    assert_near(t, mono(), 0.002);
+    deliver(50);
+    drv.stamp_offset = -3; /* nor one from long ago */
+    assert_int_equal(s.next(&s, &f, &t, 0.05), WR_SRC_FRAME);
+    assert_near(t, mono(), 0.002);
     s.close(&s);
     assert_int_equal(drv.n_munmap, 4);
     assert_false(drv.open);

@@ -5,6 +5,8 @@
  * heartbeat goes on, and the exit to the safe pose. */
 #include "wrist_test.h"
 
+#include <time.h>
+
 #include "wrist/wrist.h"
 
 enum { W = 160, H = 120, NSHAPES = 3, NENTRIES = 4 };
@@ -193,6 +195,7 @@ static fixture *setup_fixture(int with_gpio)
     x->src.reopen = src_reopen;
     x->src.now = src_now;
     x->src.close = src_close;
+    x->src.last_error = NULL;
     vt = 0;
     pos = nscript = n_reopen = reopen_ok = 0;
     deadman = 1;
@@ -315,6 +318,24 @@ static void lost_camera_reopens_with_backoff_and_heartbeat_goes_on(void **state)
     free_fixture(x);
 }
 
+/* A camera source that fails at once (a closed device) must not spin the
+ * loop: each step still takes its 50 ms of real time. */
+static void failing_camera_does_not_spin(void **state)
+{
+    fixture *x = setup_fixture(0);
+    struct timespec t0, t1;
+    double dt;
+    (void)state;
+    x->app.src_mono = 1;
+    clock_gettime(CLOCK_MONOTONIC, &t0);
+    run(x, EV_LOST, 6);
+    clock_gettime(CLOCK_MONOTONIC, &t1);
+    dt = (double)(t1.tv_sec - t0.tv_sec) + (double)(t1.tv_nsec - t0.tv_nsec) / 1e9;
+    assert_true(dt >= 6 * 0.05 - 0.01);
+    assert_true(x->app.flags & WR_FLAG_CAMERA_LOST);
+    free_fixture(x);
+}
+
 static void exit_ramps_to_the_safe_pose(void **state)
 {
     fixture *x = setup_fixture(0);
@@ -367,6 +388,7 @@ int main(void)
         cmocka_unit_test(follows_ramps_in_and_holds_without_a_hand),
         cmocka_unit_test(deadman_holds_and_reenable_ramps),
         cmocka_unit_test(lost_camera_reopens_with_backoff_and_heartbeat_goes_on),
+        cmocka_unit_test(failing_camera_does_not_spin),
         cmocka_unit_test(exit_ramps_to_the_safe_pose),
         cmocka_unit_test(low_confidence_holds),
     };
