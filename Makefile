@@ -243,7 +243,7 @@ image: deps
 
 # Boots the image with its test in qemu-system-aarch64 (board/board_test.py).
 board-test: deps lib
-	$(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- all $(CROSS_BUILD)/board/can_sniff $(CROSS_BUILD)/board/v4l2_feed \
+	$(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- all $(CROSS_BUILD)/board/can_sniff $(CROSS_BUILD)/board/v4l2_feed $(CROSS_BUILD)/board/maestro_gadget \
 	  $(patsubst build/%,$(CROSS_BUILD)/%,$(TEST_BIN) $(WRIST_TEST_BIN))
 	HP_LIB=$(abspath $(BUILD))/libhandpose.so $(PY) board/board_test.py --cross $(CROSS_BUILD)
 

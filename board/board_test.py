@@ -25,7 +25,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 from db_tools import build, hand_model as hm, poses, render  # noqa: E402
 
-MODULES = ["vcan", "can", "can-raw", "vivid"]
+MODULES = ["vcan", "can", "can-raw", "vivid", "configfs", "dummy_hcd", "libcomposite", "usb_f_fs"]
 
 
 def sh(*cmd, **kw):
@@ -82,7 +82,7 @@ def test_files(work, cross, extra):
     (t / "bin").mkdir(parents=True)
     for b in sorted((cross / "tests").glob("test_*")) + sorted((cross / "tests" / "wrist").glob("test_*")):
         sh("aarch64-linux-gnu-strip", "-o", t / "bin" / b.name, b)
-    for tool in ("can_sniff", "v4l2_feed"):
+    for tool in ("can_sniff", "v4l2_feed", "maestro_gadget"):
         sh("aarch64-linux-gnu-strip", "-o", t / "bin" / tool, cross / "board" / tool)
     shutil.copy2(ROOT / "board" / "test" / "run", t / "run")
     (t / "tests").mkdir()
@@ -94,6 +94,9 @@ def test_files(work, cross, extra):
     cfg = cfg.replace("interface = can0", "interface = vcan0").replace("db = /usr/share/handpose/hand.hpdb",
                                                                       "db = /test/test.hpdb")
     (t / "hand.ini").write_text(cfg)
+    cfg = (ROOT / "board" / "inmoov-maestro.ini").read_text()
+    cfg = cfg.replace("db = /usr/share/handpose/hand.hpdb", "db = /test/test.hpdb").replace("fps = 30", "fps = 5")
+    (t / "maestro.ini").write_text(cfg)
     db = work / "test.hpdb"
     if not db.exists():
         print("board-test: a 3,000-entry database", flush=True)
@@ -244,7 +247,42 @@ def check(console, truth):
     replay = [r for r in between(console, "REPLAY-BEGIN", "REPLAY-END") or [] if r[:1].isdigit()]
     if len(replay) != len(truth):
         fails.append(f"the session log replays to {len(replay)} records, not {len(truth)}")
-    return fails + check_v4l2(console, truth, dbc)
+    return fails + check_v4l2(console, truth, dbc) + check_maestro(console)
+
+
+def check_maestro(console):
+    """What the gadget saw hp_wrist send: the serial timeout once, targets
+    for the 6 channels within their pulse ranges, and targets again after
+    the re-plug."""
+    fails = []
+    m = re.search(r"HPTEST-WRIST3-EXIT (\d+)", console)
+    if not m or m.group(1) != "0":
+        fails.append("hp_wrist with the Maestro did not exit 0")
+    log = [line.strip() for line in between(console, "MAESTRO-BEGIN", "MAESTRO-END") or []]
+    binds = [k for k, line in enumerate(log) if line == "ENABLE"]
+    targets = [(k, *map(int, line.split()[1:])) for k, line in enumerate(log) if line.startswith("SET_TARGET")]
+    sets = [line for line in log if line.startswith("SET_PARAMETER")]
+    gets = [line for line in log if line.startswith("GET_PARAMETER")]
+    chans = sorted({c for _, c, _ in targets})
+    print(f"board-test: Maestro gadget: {len(targets)} SET_TARGET on channels {chans}, {len(gets)} GET_PARAMETER, "
+          f"{len(sets)} SET_PARAMETER, {len(binds)} enables")
+    if chans != [0, 1, 2, 3, 4, 5]:
+        fails.append(f"SET_TARGET went to channels {chans}, not 0..5")
+    if any(not 4000 <= v <= 8000 for _, _, v in targets):
+        fails.append("a Maestro target outside 1000..2000 us")
+    if sets != ["SET_PARAMETER 518 50"]:
+        fails.append(f"the serial timeout was set as {sets}, not once as 50 x 10 ms on parameter 6")
+    if len(gets) < 2:
+        fails.append("the serial timeout was not read again after the re-plug")
+    index = [v for _, c, v in targets if c == 2]
+    if index and max(index) - min(index) < 400:
+        fails.append("the index finger's servo did not move")
+    if len(binds) < 2 or not any(k > binds[-1] for k, _, _ in targets):
+        fails.append("no targets after the re-plug")
+    err = console[console.find("HPTEST-WRIST3-EXIT"):console.find("MAESTRO-BEGIN")].splitlines()
+    if sum("Maestro 1ffb:0089 open" in line for line in err) < 2:
+        fails.append("hp_wrist did not open the Maestro again after the re-plug")
+    return fails
 
 
 def main():

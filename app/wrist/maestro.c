@@ -48,8 +48,17 @@ static void find(wr_maestro *m, double now)
     libusb_device **list;
     ssize_t n, k;
     int r = LIBUSB_ERROR_NOT_FOUND;
-    m->next_try = now + m->backoff;
-    m->backoff = m->backoff < 2.0 ? 2 * m->backoff : 4.0;
+    m->next_try = now + m->backoff; /* a look is cheap (a device list): at most 1 s apart */
+    m->backoff = m->backoff < 0.5 ? 2 * m->backoff : 1.0;
+    if (m->warned) {
+        /* not found last time: start libusb again, which rescans the bus
+         * (without udev, libusb's own list can miss a re-plugged device) */
+        libusb_exit(m->ctx);
+        if (libusb_init(&m->ctx) != 0) {
+            m->ctx = NULL; /* wr_maestro_set() tries again */
+            return;
+        }
+    }
     if ((n = libusb_get_device_list(m->ctx, &list)) < 0)
         return;
     for (k = 0; k < n; k++) {
@@ -109,6 +118,12 @@ static void drop_device(wr_maestro *m)
             break;
     } while (any);
     memset(m->busy, 0, sizeof m->busy);
+    /* a transfer keeps a reference to the device it was submitted to: free
+     * them before the handle (and maybe the context) goes, take new ones */
+    for (ch = 0; ch < WR_MAESTRO_CHANNELS; ch++) {
+        libusb_free_transfer(m->xfer[ch]);
+        m->xfer[ch] = libusb_alloc_transfer(0);
+    }
     libusb_close(m->h);
     m->h = NULL;
     m->lost = 0;
@@ -134,11 +149,16 @@ int wr_maestro_set(wr_maestro *m, int channel, uint16_t quarter_us, double now)
     int r;
     if (channel < 0 || channel >= WR_MAESTRO_CHANNELS)
         return -1;
-    if (!m->ctx)
-        return 0;
+    if (!m->xfer[channel])
+        return 0; /* not opened */
     if (!m->h) {
         if (now < m->next_try)
             return 0;
+        if (!m->ctx && libusb_init(&m->ctx) != 0) { /* a restart of libusb failed: again later */
+            m->ctx = NULL;
+            m->next_try = now + 1.0;
+            return 0;
+        }
         find(m, now);
         if (!m->h)
             return 0;

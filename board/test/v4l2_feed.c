@@ -4,7 +4,8 @@
  *
  *   v4l2_feed CAPTURE_DEV OUTPUT_DEV REPEAT FRAME.ppm...   each frame REPEAT times, at the output's rate
  *
- * Sets up the loop first: capture input S-Video, NTSC on both sides, the
+ * Sets up the loop first: capture input 0 (vivid loaded with num_inputs=1
+ * input_types=0x2: one S-Video input), NTSC on both sides, the
  * "Loop Video" control on (found by name: its id changes between kernels). */
 #define _DEFAULT_SOURCE
 #include <errno.h>
@@ -89,7 +90,8 @@ static void to_yuyv(const uint8_t *rgb, uint8_t *out, int stride)
 
 int main(int argc, char **argv)
 {
-    int cap, out, k, n, input = 2, output = 0, repeat, nq;
+    int cap, out, k, n, input = 0, output = 0, repeat, nq;
+    v4l2_std_id have = 0;
     v4l2_std_id std = V4L2_STD_NTSC_M;
     struct v4l2_format fmt;
     struct v4l2_requestbuffers req;
@@ -102,8 +104,12 @@ int main(int argc, char **argv)
     }
     if ((cap = open(argv[1], O_RDWR)) < 0)
         die(argv[1]);
-    if (ioctl(cap, VIDIOC_S_INPUT, &input) < 0 || ioctl(cap, VIDIOC_S_STD, &std) < 0)
-        die("capture input S-Video, NTSC");
+    /* input 0 (vivid loaded with one S-Video input), NTSC; a capture already
+     * streaming (hp_wrist got there first) keeps what it has */
+    if (ioctl(cap, VIDIOC_S_INPUT, &input) < 0 && errno != EBUSY)
+        die("capture input");
+    if (ioctl(cap, VIDIOC_G_STD, &have) < 0 || (have != std && ioctl(cap, VIDIOC_S_STD, &std) < 0 && errno != EBUSY))
+        die("capture standard NTSC");
     set_ctrl(cap, "Loop Video", 1);
     close(cap);
     if ((out = open(argv[2], O_RDWR)) < 0)
