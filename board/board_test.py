@@ -51,6 +51,49 @@ def kernel(work):
     return kdir, ver
 
 
+def gpio_sim(work, ver):
+    """gpio-sim.ko, built out of tree: the Debian kernel has neither it nor
+    gpio-mockup. From Debian's linux-source (gpio-sim.c, gpiolib.h and
+    irq_sim.c, whose irq_to_desc() is not exported: generic_handle_irq()
+    does the same), the arm64 headers and the host's kbuild tools."""
+    ko = work / "gpio-sim" / "gpio-sim.ko"
+    if ko.exists():
+        return ko
+    debs, root = work / "debs", work / "kheaders"
+    src_pkg = "linux-source-" + ".".join(ver.split(".")[:2])
+    kb_pkg = "linux-kbuild-" + ".".join(ver.split(".")[:2])
+    common = ver.rsplit("-", 1)[0] + "-common"
+    pkgs = [f"linux-headers-{ver}:arm64", f"linux-headers-{common}", kb_pkg, src_pkg]
+    for p in pkgs:
+        if not list(debs.glob(p.split(":")[0] + "_*.deb")):
+            print(f"board-test: fetching {p}", flush=True)
+            sh("apt-get", "download", p, cwd=debs, stdout=subprocess.DEVNULL)
+    shutil.rmtree(root, ignore_errors=True)
+    for p in pkgs:
+        sh("dpkg", "-x", next(debs.glob(p.split(":")[0] + "_*.deb")), root)
+    hdr = root / "usr" / "src" / f"linux-headers-{ver}"
+    mk = hdr / "Makefile"  # it includes the common part by absolute path
+    mk.write_text(mk.read_text().replace("/usr/src/", f"{root}/usr/src/"))
+    tree = work / "gpio-sim"
+    shutil.rmtree(tree, ignore_errors=True)
+    tree.mkdir()
+    tarball = next((root / "usr" / "src").glob(f"{src_pkg}.tar.xz"))
+    members = [f"{src_pkg}/drivers/gpio/gpio-sim.c", f"{src_pkg}/drivers/gpio/gpiolib.h",
+               f"{src_pkg}/kernel/irq/irq_sim.c"]
+    sh("tar", "-xJf", tarball, "-C", tree, "--strip-components=3", members[0], members[1])
+    sh("tar", "-xJf", tarball, "-C", tree, "--strip-components=3", members[2])
+    (tree / "gpio-sim.c").rename(tree / "gpio-sim-main.c")
+    irq = (tree / "irq_sim.c").read_text()
+    assert "handle_simple_irq(irq_to_desc(irqnum));" in irq
+    (tree / "irq_sim.c").write_text(irq.replace("handle_simple_irq(irq_to_desc(irqnum));",
+                                                "generic_handle_irq(irqnum);"))
+    (tree / "Makefile").write_text("obj-m := gpio-sim.o\ngpio-sim-y := gpio-sim-main.o irq_sim.o\n")
+    print("board-test: building gpio-sim.ko out of tree", flush=True)
+    sh("make", "-s", "-C", hdr, f"M={tree}", "ARCH=arm64", "CROSS_COMPILE=aarch64-linux-gnu-", "modules",
+       stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    return ko
+
+
 def module_subset(kdir, ver, names, dest):
     """The named modules and what they depend on, under dest/lib/modules."""
     mdir = kdir / "lib" / "modules" / ver
@@ -247,7 +290,43 @@ def check(console, truth):
     replay = [r for r in between(console, "REPLAY-BEGIN", "REPLAY-END") or [] if r[:1].isdigit()]
     if len(replay) != len(truth):
         fails.append(f"the session log replays to {len(replay)} records, not {len(truth)}")
-    return fails + check_v4l2(console, truth, dbc) + check_maestro(console)
+    return fails + check_v4l2(console, truth, dbc) + check_maestro(console) + check_gpio(console, dbc)
+
+
+def check_gpio(console, dbc):
+    """Deadman and LED through gpio-sim: released holds, pressed follows
+    (ramping in), released again holds; the LED flashes briefly while
+    released and is steadily on while running."""
+    fails = []
+    m = re.search(r"HPTEST-WRIST5-EXIT (\d+)", console)
+    if not m or m.group(1) != "0":
+        fails.append("hp_wrist with GPIO did not exit 0")
+    rows = [r for r in decode(between(console, "CANDUMP5-BEGIN", "CANDUMP5-END") or [], dbc)
+            if not r["status"]["safe_pose"]]
+    en = [r["status"]["enabled"] for r in rows]
+    print(f"board-test: GPIO run: {len(rows)} frames, enabled pattern " +
+          "".join("E" if e else "." for e in en))
+    if not (en and not en[0] and any(en) and not en[-1]):
+        fails.append("the deadman was not released, pressed and released as the test pulled it")
+    for a, b in zip(rows, rows[1:]):
+        if not b["status"]["enabled"] and b["targets"] != a["targets"]:
+            fails.append("targets moved while the deadman was released")
+            break
+    first = en.index(1) if 1 in en else None
+    if first is not None and first + 3 < len(rows):
+        steps = [abs(rows[k + 1]["targets"][f"ch{c}"] - rows[k]["targets"][f"ch{c}"])
+                 for k in range(first, first + 3) for c in range(16)]
+        if max(steps) > 60 / 10 + 0.011:  # can-hand-16's ramp_speed at 10 fps
+            fails.append(f"pressing the deadman did not ramp in (a step of {max(steps):.2f} deg)")
+    led = [line.split() for line in between(console, "LED-BEGIN", "LED-END") or []]
+    rel = [int(v) for _, ph, v in led if ph == "released"]
+    run = [int(v) for _, ph, v in led if ph == "running"]
+    print(f"board-test: GPIO run: LED on {sum(rel)}/{len(rel)} samples released, {sum(run)}/{len(run)} running")
+    if not run or sum(run) < len(run) - 1:
+        fails.append("the LED was not steadily on while running")
+    if not rel or sum(rel) > len(rel) // 4:
+        fails.append("the LED was not mostly off while the deadman was released")
+    return fails
 
 
 def check_maestro(console):
@@ -299,6 +378,7 @@ def main():
     mods = module_subset(kdir, ver, MODULES, extra)
     print(f"board-test: kernel {ver}, modules: {', '.join(Path(m).name for m in mods)}", flush=True)
     truth = test_files(work, cross, extra)
+    shutil.copy2(gpio_sim(work, ver), extra / "test" / "gpio-sim.ko")
     bins = " ".join(str(p) for p in sorted((extra / "test" / "bin").iterdir()))
     env = {**os.environ, "EXTRA_BINS": bins}
     for out in ("image", "image-again"):  # twice: the same bytes
