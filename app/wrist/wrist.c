@@ -113,6 +113,7 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
     const wr_config *c = a->cfg;
     int16_t slot[WR_CAN_MAX_SLOTS], cmd[WR_MAX_CHANNELS];
     int nslots = 0, k;
+    /* the status frame carries the latency up to its own encoding */
     double lat_s = have_frame ? (a->src_mono ? mono() - t_capture : mono() - t_proc0) : 0;
     for (k = 0; k < WR_CAN_MAX_SLOTS; k++)
         slot[k] = WR_CAN_NO_CHANNEL;
@@ -166,8 +167,6 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
         if (n > 0 && n < (int)sizeof line)
             wr_json_send(a->json, line, (size_t)n);
     }
-    if (have_frame)
-        record_latency(a, (mono() - t_proc0) * 1e3, a->src_mono ? lat_s * 1e3 : NAN);
     if (a->rec && have_frame) {
         wr_record r;
         memset(&r, 0, sizeof r);
@@ -184,6 +183,10 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
         r.nch = c->nch;
         memcpy(r.cmd, cmd, sizeof(int16_t) * (size_t)c->nch);
         wr_recorder_write(a->rec, &r);
+    }
+    if (have_frame) { /* every output has its commands now */
+        double t = mono();
+        record_latency(a, (t - t_proc0) * 1e3, a->src_mono ? (t - t_capture) * 1e3 : NAN);
     }
 }
 
