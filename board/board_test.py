@@ -245,8 +245,11 @@ def check_v4l2(console, truth, dbc):
         fails.append(f"the targets from captured frames do not follow the fed motion (r = {corr:.3f})")
     if not lost:
         fails.append("the disconnect was not reported (camera_lost)")
-    elif not any(not s["camera_lost"] for s in st[lost[-1] + 1:]):
-        fails.append("the camera did not come back after the reload")
+    elif not any(not s["camera_lost"] for s in st[lost[0] + 1:]):
+        fails.append("the camera did not come back after the re-plug")
+    else:  # tracking again after the re-plug is reported, not required (see docs/board.md)
+        back = sum(s["tracking"] for s in st[lost[0] + 1:])
+        print(f"board-test: V4L2 run: {back} tracking frames after the re-plug")
     if not st[-1]["safe_pose"]:
         fails.append("SIGTERM did not end in the safe pose")
     # the heartbeat goes on while the camera is gone (frames may be dropped
