@@ -54,7 +54,7 @@ PY := $(VENV)/bin/python
 .DEFAULT_GOAL := all
 
 APP_SRC := app/frame_io.c app/png.c
-APP_HDR := app/frame_io.h app/png.h
+APP_HDR := app/frame_io.h app/png.h app/blend.h app/clock.h
 
 WRIST_SRC := $(wildcard app/wrist/*.c)
 WRIST_HDR := $(wildcard app/wrist/*.h)
@@ -98,7 +98,7 @@ WRAP_test_gpio := gpiod_chip_open_lookup gpiod_chip_close gpiod_chip_get_line gp
 WRAP_test_capture_v4l2 := open ioctl mmap munmap poll close
 WRAP_test_wrist := gpiod_chip_open_lookup gpiod_chip_close gpiod_chip_find_line gpiod_line_request_input_flags \
   gpiod_line_get_value gpiod_line_release
-$(BUILD)/tests/wrist/%: tests/wrist/%.c $(wildcard tests/wrist/*.h) $(WRIST_SRC) $(WRIST_HDR) $(APP_SRC) $(BUILD)/libhandpose.a
+$(BUILD)/tests/wrist/%: tests/wrist/%.c $(wildcard tests/wrist/*.h) $(WRIST_SRC) $(WRIST_HDR) $(APP_SRC) $(APP_HDR) $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
 	$(call say,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) $(WRIST_CFLAGS) -Iapp -Itests $< $(WRIST_SRC) $(APP_SRC) -o $@ \

@@ -22,6 +22,8 @@
 #include <time.h>
 #include <unistd.h>
 
+#include "blend.h"
+#include "clock.h"
 #include "frame_io.h"
 #include "handpose.h"
 #include "png.h"
@@ -45,9 +47,7 @@ typedef struct {
 
 static double now_ms(void)
 {
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e3 + (double)ts.tv_nsec / 1e6;
+    return clock_mono_s() * 1e3;
 }
 
 static void usage(void)
@@ -68,26 +68,12 @@ static void header_row(sim_t *s)
     fputc('\n', s->out);
 }
 
-/* The angles of the frame: the best entry's, or the mean of the --blend
- * best (in 0.01 degree). */
-static void angles(const sim_t *s, const int32_t *best, double out[HP_JOINTS])
-{
-    int j, k, n = 0;
-    for (j = 0; j < HP_JOINTS; j++)
-        out[j] = 0;
-    for (k = 0; k < s->blend && best[k] >= 0; k++, n++)
-        for (j = 0; j < HP_JOINTS; j++)
-            out[j] += s->db.joints[(size_t)best[k] * HP_JOINTS + (size_t)j];
-    for (j = 0; j < HP_JOINTS; j++)
-        out[j] /= n ? n : 1;
-}
-
 static void output(sim_t *s, int ok, const hp_match *m, const int32_t *best)
 {
     int j;
     double ang[HP_JOINTS];
     if (ok)
-        angles(s, best, ang);
+        blend_angles(&s->db, best, s->blend, ang);
     if (s->json) {
         fprintf(s->out, "{\"frame\":%d,\"status\":\"%s\"", s->frame, ok ? "ok" : "no_hand");
         if (ok) {

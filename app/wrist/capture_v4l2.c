@@ -2,6 +2,8 @@
 #define _POSIX_C_SOURCE 200809L
 #include "capture_v4l2.h"
 
+#include "../clock.h"
+
 #include <errno.h>
 #include <fcntl.h>
 #include <linux/videodev2.h>
@@ -161,10 +163,8 @@ static int gone(int e)
 
 static double mono_now(wr_source *s)
 {
-    struct timespec ts;
     (void)s;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + (double)ts.tv_nsec / 1e9;
+    return clock_mono_s();
 }
 
 static int v4l2_next(wr_source *s, hp_frame *f, double *t_capture, double timeout_s)

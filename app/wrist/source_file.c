@@ -2,23 +2,19 @@
 #define _POSIX_C_SOURCE 200809L
 #include "source_file.h"
 
+#include "../clock.h"
+
 #include <errno.h>
 #include <stdio.h>
 #include <string.h>
 #include <sys/stat.h>
 #include <time.h>
 
-static double mono(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + (double)ts.tv_nsec / 1e9;
-}
 
 static double file_now(wr_source *s)
 {
     wr_file_source *fs = (wr_file_source *)s->impl;
-    return fs->realtime ? mono() : fs->t;
+    return fs->realtime ? clock_mono_s() : fs->t;
 }
 
 static int open_next_file(wr_file_source *fs)
@@ -62,7 +58,7 @@ static int file_next(wr_source *s, hp_frame *f, double *t_capture, double timeou
         fs->open = 0;
     }
     if (fs->realtime) { /* a camera delivers frame i at t0 + i / fps */
-        double due = fs->t0 + (double)fs->frames / fs->fps, now = mono();
+        double due = fs->t0 + (double)fs->frames / fs->fps, now = clock_mono_s();
         if (due > now) {
             struct timespec ts;
             ts.tv_sec = (time_t)(due - now);
@@ -70,7 +66,7 @@ static int file_next(wr_source *s, hp_frame *f, double *t_capture, double timeou
             while (nanosleep(&ts, &ts) < 0 && errno == EINTR)
                 ;
         }
-        *t_capture = mono();
+        *t_capture = clock_mono_s();
     } else {
         fs->t = (double)fs->frames / fs->fps;
         *t_capture = fs->t;
@@ -103,7 +99,7 @@ int wr_file_source_open(wr_file_source *fs, wr_source *s, const char *path, doub
     snprintf(fs->path, sizeof fs->path, "%s", path);
     fs->fps = fps;
     fs->realtime = realtime;
-    fs->t0 = mono();
+    fs->t0 = clock_mono_s();
     if (stat(path, &sb) < 0) {
         fprintf(stderr, "hp_wrist: %s: %s\n", path, strerror(errno));
         return -1;

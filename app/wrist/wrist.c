@@ -2,6 +2,9 @@
 #define _POSIX_C_SOURCE 200809L
 #include "wrist.h"
 
+#include "../blend.h"
+#include "../clock.h"
+
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,19 +13,6 @@
 
 enum { ST_OK, ST_NO_HAND, ST_LOW_CONF, ST_CAMERA_LOST };
 
-static double mono(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec + (double)ts.tv_nsec / 1e9;
-}
-
-static double wall(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_REALTIME, &ts);
-    return (double)ts.tv_sec + (double)ts.tv_nsec / 1e9;
-}
 
 static int binarize_params(const char *spec, hp_binarize_params *b)
 {
@@ -66,8 +56,7 @@ static int estimate(wr_app *a, const hp_frame *f)
 {
     hp_features ft;
     int32_t best[HP_SEARCH_MAX_K];
-    uint64_t e[HP_SEARCH_MAX_K];
-    int st, k, j, n = 0;
+    int st, j;
     st = hp_features_extract(f, &a->params, a->ws, a->ws_size, &ft);
     if (st == HP_NO_HAND)
         return ST_NO_HAND;
@@ -75,17 +64,13 @@ static int estimate(wr_app *a, const hp_frame *f)
         fprintf(stderr, "hp_wrist: frame %u: %s\n", a->frame, hp_strerror(st));
         return ST_NO_HAND;
     }
-    st = hp_tracker_search_k(&a->tracker, a->db, &ft, a->cfg->pose.blend < 2 ? 2 : a->cfg->pose.blend, &a->match,
-                             best, e);
+    /* the runner-up is kept whatever k: the confidence test below has it */
+    st = hp_tracker_search_k(&a->tracker, a->db, &ft, a->cfg->pose.blend, &a->match, best, NULL);
     if (st != HP_OK)
         return ST_NO_HAND;
-    for (j = 0; j < 20; j++)
-        a->pose[j] = 0;
-    for (k = 0; k < a->cfg->pose.blend && best[k] >= 0; k++, n++)
-        for (j = 0; j < 20; j++)
-            a->pose[j] += a->db->joints[(size_t)best[k] * HP_JOINTS + (size_t)j] / 100.0;
-    for (j = 0; j < 20; j++)
-        a->pose[j] /= n;
+    blend_angles(a->db, best, a->cfg->pose.blend, a->pose);
+    for (j = 0; j < HP_JOINTS; j++)
+        a->pose[j] /= 100.0;
     /* ambiguous: the runner-up is about as good as the best (E in Q8; a
      * perfect match, E = 0, is measured against E = 1) */
     if (a->cfg->pose.min_margin > 0 && a->match.runner_up >= 0 &&
@@ -114,7 +99,7 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
     int16_t slot[WR_CAN_MAX_SLOTS], cmd[WR_MAX_CHANNELS];
     int nslots = 0, k;
     /* the status frame carries the latency up to its own encoding */
-    double lat_s = have_frame ? (a->src_mono ? mono() - t_capture : mono() - t_proc0) : 0;
+    double lat_s = have_frame ? (a->src_mono ? clock_mono_s() - t_capture : clock_mono_s() - t_proc0) : 0;
     for (k = 0; k < WR_CAN_MAX_SLOTS; k++)
         slot[k] = WR_CAN_NO_CHANNEL;
     for (k = 0; k < c->nch; k++) {
@@ -136,7 +121,7 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
         st.frame = (uint16_t)a->frame;
         wr_can_poll(a->can);
         if ((n = wr_can_encode(c->can.base_id, &st, slot, nslots, fr)) > 0)
-            wr_can_send(a->can, fr, n, now, wall());
+            wr_can_send(a->can, fr, n, now, clock_wall_s());
     }
     if (a->maestro) {
         wr_maestro_poll(a->maestro);
@@ -185,7 +170,7 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
         wr_recorder_write(a->rec, &r);
     }
     if (have_frame) { /* every output has its commands now */
-        double t = mono();
+        double t = clock_mono_s();
         record_latency(a, (t - t_proc0) * 1e3, a->src_mono ? (t - t_capture) * 1e3 : NAN);
     }
 }
@@ -205,14 +190,14 @@ int wr_app_step(wr_app *a)
 {
     const wr_config *c = a->cfg;
     hp_frame f;
-    double t_capture = 0, now, t_proc0 = 0, t_step = mono();
+    double t_capture = 0, now, t_proc0 = 0, t_step = clock_mono_s();
     int r, enabled, have_frame = 0, valid = 0;
 
     r = a->src->next(a->src, &f, &t_capture, 0.05);
     if ((r == WR_SRC_LOST || r == WR_SRC_ERROR) && a->src_mono) {
         /* a source that fails at once must not spin the loop: the step
          * still takes its 50 ms, and the heartbeat stays at 20 Hz */
-        double left = 0.05 - (mono() - t_step);
+        double left = 0.05 - (clock_mono_s() - t_step);
         if (left > 0) {
             struct timespec ts;
             ts.tv_sec = 0;
@@ -226,7 +211,7 @@ int wr_app_step(wr_app *a)
         return 1;
     }
     if (r == WR_SRC_FRAME) {
-        t_proc0 = mono();
+        t_proc0 = clock_mono_s();
         have_frame = 1;
         a->frame++;
         a->frames++;
