@@ -254,10 +254,14 @@ def check_v4l2(console, truth, dbc):
         fails.append("SIGTERM did not end in the safe pose")
     # the heartbeat goes on while the camera is gone (frames may be dropped
     # when the queue is full, by design: count what arrived)
-    times = [r["t"] for r in rows if r["status"]["camera_lost"]]
-    if len(times) > 1:
-        rate = (len(times) - 1) / (times[-1] - times[0])
-        print(f"board-test: V4L2 run: status frames while the camera was lost: {rate:.1f} per second")
+    # between consecutive status frames of the same outage (there may be two:
+    # see docs/board.md on the re-plug race)
+    gaps = [b["t"] - a["t"] for a, b in zip(rows, rows[1:])
+            if a["status"]["camera_lost"] and b["status"]["camera_lost"]]
+    if gaps:
+        rate = 1 / float(np.median(gaps))
+        print(f"board-test: V4L2 run: status frames while the camera was lost: {rate:.1f} per second "
+              f"(longest gap {max(gaps) * 1e3:.0f} ms)")
         if rate < 10:
             fails.append(f"the heartbeat fell to {rate:.1f} Hz while the camera was lost")
     return fails
