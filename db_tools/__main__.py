@@ -14,7 +14,8 @@ def cmd_build(a):
     if len(rect) != 4:
         sys.exit("db_tools build: --rect wants x,y,width,height")
     r = build.build(a.out, a.entries, a.shapes, a.mounts, a.seed, a.jobs, quiet=a.quiet, norm=a.norm, rect=rect)
-    print(f"{r['path']}: {r['entries']} entries in {r['seconds']:.1f} s ({r['no_hand']} without a hand)")
+    print(f"{r['path']}: {r['entries']} entries from {r['rendered']} rendered poses (identical views merged, "
+          f"at most {r['largest_merge']} into one) in {r['seconds']:.1f} s ({r['no_hand']} without a hand)")
 
 
 def cmd_info(a):
@@ -96,7 +97,7 @@ def cmd_accuracy(a):
     if a.headroom:
         print(accuracy.headroom(a.db, a.suite, tuple(int(v) for v in a.headroom.split(",")))[0])
         return
-    print(accuracy.main_accuracy(a.db, a.suite, a.hp_sim, a.blend, a.json))
+    print(accuracy.main_accuracy(a.db, a.suite, a.hp_sim, a.blend, a.json, a.validation))
 
 
 def main(argv=None):
@@ -152,6 +153,8 @@ def main(argv=None):
     c.add_argument("--hp-sim", default="build/hp_sim")
     c.add_argument("--blend", type=int, default=1, help="average the K best matches")
     c.add_argument("--json")
+    c.add_argument("--validation", action="store_true",
+                   help="render the suite with the validation seeds (other hands; where choices are tuned)")
     c.add_argument("--headroom", metavar="K,K,...",
                    help="instead: the best a chooser among the K best entries could do (oracle), per K")
     c.set_defaults(fn=cmd_accuracy)

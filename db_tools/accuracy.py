@@ -16,11 +16,15 @@ from . import build, evaluate, hand_model as hm, hpdb, poses, render
 SUITE = [("grasp", "light", "stripes", 0.92), ("spread", "dark", "checks", 1.00),
          ("single", "medium", "noise", 1.08), ("pinch", "fair", "lab", 0.96),
          ("thumb", "brown", "stripes", 1.04), ("random", "olive", "checks", 1.00)]
+VALIDATION = {"seed": 121, "shape_seed": 1991}  # the suite choices are tuned on
 TARGETS = {"mae": 6.0, "index_pip_bias": 1.7, "index_pip_sd": 6.0, "thumb_cmc_sd": 6.0, "with_pose": 0.98}
 
 
-def render_suite(out, frames=90, seed=21):
-    """Render the suite into out/<motion>/ (once; kept for later runs)."""
+def render_suite(out, frames=90, seed=21, shape_seed=991):
+    """Render the suite into out/<motion>/ (once; kept for later runs).
+    The default seeds give the suite the figures are reported on; a
+    validation suite (other seeds: other hands, mounts and noise) is where
+    choices are tuned, so the reported figures are not fitted to it."""
     out = Path(out)
     for k, (motion, tone, bg, scale) in enumerate(SUITE):
         d = out / motion
@@ -28,7 +32,7 @@ def render_suite(out, frames=90, seed=21):
             continue
         d.mkdir(parents=True, exist_ok=True)
         rng = np.random.default_rng(seed + k)
-        shape = build.shapes(1, seed=991 + k)[0]  # never one of the database's shapes (seed 11)
+        shape = build.shapes(1, seed=shape_seed + k)[0]  # never one of the database's shapes (seed 11)
         shape.length *= scale
         shape.radius *= scale
         mount = render.Mount("heldout", *rng.uniform(-3, 3, 3), *rng.uniform(-3, 3, 3))
@@ -98,8 +102,8 @@ def table(res, p):
     return "\n".join(lines)
 
 
-def main_accuracy(db, suite_dir, hp_sim, blend, out_json=None):
-    render_suite(suite_dir)
+def main_accuracy(db, suite_dir, hp_sim, blend, out_json=None, validation=False):
+    render_suite(suite_dir, **(VALIDATION if validation else {}))
     res = run(db, suite_dir, hp_sim, blend)
     p = pooled(res)
     text = table(res, p)

@@ -65,6 +65,36 @@ def _work(task):
             np.frombuffer(bytes(f.hlac), dtype=np.uint8).copy(), st)
 
 
+class Views:
+    """Distinct views and the poses merged into each: add() a rendered
+    pose's features; one equal to an earlier view's (silhouette, ridge and
+    HLAC) joins it and returns False."""
+
+    def __init__(self, capacity):
+        self.sil = np.zeros((capacity, 64), np.uint64)
+        self.rid = np.zeros((capacity, 64), np.uint64)
+        self.hlac = np.zeros((capacity, hpdb.HLAC_SIZE), np.uint8)
+        self.pose_sum = np.zeros((capacity, 20))
+        self.count = np.zeros(capacity, np.int64)
+        self.index, self.n, self.added = {}, 0, 0
+
+    def add(self, sil, rid, hlac, pose):
+        key = sil.tobytes() + rid.tobytes() + hlac.tobytes()
+        k = self.index.setdefault(key, self.n)
+        self.pose_sum[k] += pose
+        self.count[k] += 1
+        self.added += 1
+        if k < self.n:
+            return False
+        self.sil[k], self.rid[k], self.hlac[k] = sil, rid, hlac
+        self.n += 1
+        return True
+
+    def poses(self):
+        """(n, 20): the mean pose of each view."""
+        return self.pose_sum[:self.n] / self.count[:self.n, None]
+
+
 def progress(done, total, t0, what="build"):
     el = time.time() - t0
     eta = el / done * (total - done) if done else 0
@@ -82,37 +112,40 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
     shp, mnt = shapes(n_shapes), mounts(n_mounts)
     combos = [(s, m) for s in shp for m in mnt]
     # Candidates in a fixed order; workers drop those whose fingers
-    # intersect (for the shape they are rendered with), and the first
-    # `entries` kept, in order, make the database: the same seed, the same
-    # bytes, however many workers.
-    sil = np.zeros((entries, 64), np.uint64)
-    rid = np.zeros((entries, 64), np.uint64)
-    hl = np.zeros((entries, hpdb.HLAC_SIZE), np.uint8)
-    poses, no_hand, n, tried = [], 0, 0, 0
+    # intersect (for the shape they are rendered with). A candidate whose
+    # features (silhouette, ridge and HLAC, all the search sees) equal an
+    # earlier entry's is merged into it: a search can never tell them apart,
+    # so the entry answers with the mean of their poses (what the database
+    # knows of such a view) instead of whichever came first, and the slot
+    # goes to a view not yet in the database. The first `entries` distinct
+    # views, in order, make the database: the same seed, the same bytes,
+    # however many workers.
+    views, no_hand, tried = Views(entries), 0, 0
     with Pool(jobs or os.cpu_count() or 1) as pool:
-        while n < entries:
-            cand = ps.candidates(int((entries - n) * 1.15) + 16, rng)
+        while views.n < entries:
+            cand = ps.candidates(int((entries - views.n) * 1.5) + 16, rng)
             tasks = [(p, *combos[(tried + k) % len(combos)], norm, rect) for k, p in enumerate(cand)]
             tried += len(cand)
             for (p, *_), r in zip(tasks, pool.imap(_work, tasks, chunksize=32)):
-                if n == entries:
+                if views.n == entries:
                     break  # leaving the pool stops the workers on the surplus
                 if r is None:
                     continue
-                sil[n], rid[n], hl[n] = r[0], r[1], r[2]
-                no_hand += r[3] != hp.HP_OK
-                poses.append(p)
-                n += 1
-                if not quiet and (n % 256 == 0 or n == entries):
-                    progress(n, entries, t0)
-    joints = np.rint(np.array(poses) * 100).astype(np.int16)
+                if views.add(r[0], r[1], r[2], p):
+                    no_hand += r[3] != hp.HP_OK
+                    if not quiet and (views.n % 256 == 0 or views.n == entries):
+                        progress(views.n, entries, t0)
+    sil, rid, hl, poses, rendered = views.sil, views.rid, views.hlac, views.poses(), views.added
+    joints = np.rint(poses * 100).astype(np.int16)
     region = "whole 720x480 frame" if not any(rect[2:]) else f"rectangle {tuple(rect)}"
-    desc = (f"db_tools build: {entries} entries, seed {seed}; normalization {norm}"
+    desc = (f"db_tools build: {entries} distinct entries from {rendered} rendered poses (identical views "
+            f"merged, joints their mean), seed {seed}; normalization {norm}"
             f"{', ' + region if norm == 'fixed' else ''}; "
             f"shapes: " + "; ".join(s.describe() for s in shp) + ". mounts: " +
             "; ".join(m.describe() for m in mnt))
     h = hpdb.Header(norm_mode=hpdb.NORM[norm], fixed_rect=tuple(rect), description=desc[:hpdb.TEXT_LEN - 1],
-                    build_id=hashlib.sha256(f"db_tools v1 {entries} {n_shapes} {n_mounts} {seed} {norm} {tuple(rect)}"
+                    build_id=hashlib.sha256(f"db_tools v2 {entries} {n_shapes} {n_mounts} {seed} {norm} {tuple(rect)}"
                                              .encode()).digest()[:16])
     hpdb.write(out, h, sil, rid, hl, joints)
-    return {"entries": entries, "seconds": time.time() - t0, "no_hand": no_hand, "path": str(out)}
+    return {"entries": entries, "seconds": time.time() - t0, "no_hand": no_hand, "path": str(out),
+            "rendered": rendered, "largest_merge": int(views.count.max()) if entries else 0}

@@ -88,11 +88,35 @@ def test_sampled_poses_stay_in_range_and_apart():
     assert abs(nat[7] - 2 / 3 * nat[6]) < 1e-6
 
 
+BUILT = {}
+
+
 @pytest.fixture(scope="module")
 def small_db(tmp_path_factory):
     path = tmp_path_factory.mktemp("db") / "small.hpdb"
-    build.build(path, entries=2000, n_shapes=3, n_mounts=2, seed=3, jobs=2, quiet=True)
+    BUILT["small"] = build.build(path, entries=2000, n_shapes=3, n_mounts=2, seed=3, jobs=2, quiet=True)
     return path
+
+
+def test_identical_views_are_merged_into_one_entry(small_db):
+    # the search cannot tell entries with the same silhouette, ridge and HLAC
+    # apart: the builder keeps one, with the mean of their poses
+    _, sec = hpdb.read(small_db)
+    key = np.concatenate([sec["silhouettes"].view(np.uint8).reshape(2000, -1),
+                          sec["ridges"].view(np.uint8).reshape(2000, -1), sec["hlac"]], axis=1)
+    assert len(np.unique(key, axis=0)) == 2000
+    r = BUILT["small"]
+    assert r["rendered"] > 2000 and r["largest_merge"] > 1
+
+
+def test_views_merge_equal_features_into_their_mean_pose():
+    v = build.Views(3)
+    a, b = np.zeros(64, np.uint64), np.full(64, 5, np.uint64)
+    h = np.zeros(1600, np.uint8)
+    assert v.add(a, a, h, np.full(20, 10.0)) and v.add(b, a, h, np.full(20, 50.0))
+    assert not v.add(a, a, h, np.full(20, 30.0))  # the first view again
+    assert v.n == 2 and v.added == 3
+    np.testing.assert_allclose(v.poses(), [np.full(20, 20.0), np.full(20, 50.0)])
 
 
 def test_builder_is_deterministic(small_db, tmp_path):
