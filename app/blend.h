@@ -21,4 +21,21 @@ static inline int blend_angles(const hp_db *db, const int32_t *best, int k, doub
     return n;
 }
 
+/* The same per part: the joints of part p (thumb 0-3, finger f 4+4f..7+4f)
+ * are the mean of that joint over part p's entries best[p * k .. p * k + k)
+ * (hp_parts_rank's layout). Returns the fewest entries any part averaged. */
+static inline int blend_parts(const hp_db *db, const int32_t *best, int k, double out[HP_JOINTS])
+{
+    int p, j, fewest = k;
+    for (p = 0; p < HP_PARTS; p++) {
+        double part[HP_JOINTS];
+        int n = blend_angles(db, best + p * k, k, part);
+        for (j = 4 * p; j < 4 * p + 4; j++)
+            out[j] = part[j];
+        if (n < fewest)
+            fewest = n;
+    }
+    return fewest;
+}
+
 #endif /* APP_BLEND_H */

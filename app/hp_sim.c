@@ -32,7 +32,7 @@ typedef struct {
     hp_db db;
     hp_params params;
     hp_tracker tracker;
-    int track, json, blend;
+    int track, json, blend, parts, parts_mix;
     FILE *out;
     const char *dump_dir;
     int yuyv_w, yuyv_h;
@@ -53,7 +53,7 @@ static double now_ms(void)
 static void usage(void)
 {
     fprintf(stderr, "usage: hp_sim --db FILE [--csv FILE|-] [--json] [--binarize skin|otsu|N] [--track]\n"
-                    "              [--blend K] [--dump DIR] [--size WxH] INPUT...\n"
+                    "              [--blend K] [--parts] [--parts-mix W] [--dump DIR] [--size WxH] INPUT...\n"
                     "INPUT: PGM/PPM file, Y4M file, raw YUYV (with --size), a directory of PGM/PPM, or -\n");
 }
 
@@ -72,7 +72,9 @@ static void output(sim_t *s, int ok, const hp_match *m, const int32_t *best)
 {
     int j;
     double ang[HP_JOINTS];
-    if (ok)
+    if (ok && s->parts)
+        blend_parts(&s->db, best, s->blend, ang);
+    else if (ok)
         blend_angles(&s->db, best, s->blend, ang);
     if (s->json) {
         fprintf(s->out, "{\"frame\":%d,\"status\":\"%s\"", s->frame, ok ? "ok" : "no_hand");
@@ -200,7 +202,7 @@ static int process(sim_t *s, const hp_frame *f)
 {
     hp_features ft;
     hp_match m;
-    int32_t best[HP_SEARCH_MAX_K];
+    int32_t best[HP_SEARCH_MAX_K * HP_PARTS], cand[HP_SEARCH_MAX_K];
     double t0, t1, t2;
     int st, ok = 0;
     if (!s->ws || s->ws_w != f->width || s->ws_h != f->height) {
@@ -225,9 +227,13 @@ static int process(sim_t *s, const hp_frame *f)
     st = hp_features_extract(f, &s->params, s->ws, s->ws_size, &ft);
     t1 = now_ms();
     if (st == HP_OK) {
-        st = s->track ? hp_tracker_search_k(&s->tracker, &s->db, &ft, s->blend, &m, best, NULL)
-                      : hp_search_k(&s->db, &ft, -1, s->blend, &m, best, NULL);
+        int k = s->parts ? HP_CONFIG_PARTS_CANDIDATES : s->blend;
+        int32_t *found = s->parts ? cand : best;
+        st = s->track ? hp_tracker_search_k(&s->tracker, &s->db, &ft, k, &m, found, NULL)
+                      : hp_search_k(&s->db, &ft, -1, k, &m, found, NULL);
         ok = st == HP_OK;
+        if (ok && s->parts)
+            st = hp_parts_rank(&s->db, &ft, cand, k, s->blend, (uint32_t)s->parts_mix, best);
     }
     t2 = now_ms();
     if (st < 0) {
@@ -311,6 +317,7 @@ int main(int argc, char **argv)
 
     memset(&s, 0, sizeof s);
     s.blend = 1;
+    s.parts_mix = HP_CONFIG_PARTS_OTHERS_Q8;
     for (a = 1; a < argc; a++) {
         const char *o = argv[a];
         if (!strcmp(o, "--db") && a + 1 < argc) db_path = argv[++a];
@@ -322,6 +329,15 @@ int main(int argc, char **argv)
             s.blend = atoi(argv[++a]);
             if (s.blend < 1 || s.blend > HP_SEARCH_MAX_K) {
                 fprintf(stderr, "hp_sim: --blend wants 1..%d\n", HP_SEARCH_MAX_K);
+                return 1;
+            }
+        }
+        else if (!strcmp(o, "--parts")) s.parts = 1;
+        else if (!strcmp(o, "--parts-mix") && a + 1 < argc) {
+            char *end;
+            s.parts_mix = (int)strtol(argv[++a], &end, 10);
+            if (*end || s.parts_mix < 0 || s.parts_mix > 256) {
+                fprintf(stderr, "hp_sim: --parts-mix wants 0..256 (the whole hand's share of a part's score, /256)\n");
                 return 1;
             }
         }
@@ -363,6 +379,11 @@ int main(int argc, char **argv)
     }
     if ((st = hp_db_open(&s.db, map, (size_t)sb.st_size, 0)) != HP_OK) {
         fprintf(stderr, "hp_sim: %s: %s\n", db_path, hp_strerror(st));
+        return 1;
+    }
+    if (s.parts && !(s.db.header.flags & HP_DB_FLAG_PARTS)) {
+        fprintf(stderr, "hp_sim: %s: no part table for --parts (a database built with the fixed normalization "
+                        "by this db_tools has one)\n", db_path);
         return 1;
     }
     hp_params_default(&s.params);

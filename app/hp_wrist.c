@@ -183,6 +183,14 @@ int main(int argc, char **argv)
         fprintf(stderr, "hp_wrist: %s: %s\n", db_path, hp_strerror(st));
         return 1;
     }
+    if (cfg.pose.parts == 1 && !(db.header.flags & HP_DB_FLAG_PARTS)) {
+        fprintf(stderr, "hp_wrist: %s: [pose] parts = on, but the database has no part table\n", db_path);
+        return 1;
+    }
+    if (cfg.pose.parts < 0)
+        cfg.pose.parts = (db.header.flags & HP_DB_FLAG_PARTS) != 0;
+    fprintf(stderr, "hp_wrist: %s: %u entries, %s answers (mean of %d)\n", db_path, db.count,
+            cfg.pose.parts ? "per-part" : "whole-hand", cfg.pose.blend);
     if (!strncmp(source, "file:", 5)) {
         if (wr_file_source_open(&fsrc, &src, source + 5, cfg.camera.fps, realtime) < 0)
             return 1;

@@ -97,7 +97,8 @@ def cmd_accuracy(a):
     if a.headroom:
         print(accuracy.headroom(a.db, a.suite, tuple(int(v) for v in a.headroom.split(",")))[0])
         return
-    print(accuracy.main_accuracy(a.db, a.suite, a.hp_sim, a.blend, a.json, a.validation))
+    extra = (["--parts"] if a.parts else []) + (["--parts-mix", str(a.parts_mix)] if a.parts_mix is not None else [])
+    print(accuracy.main_accuracy(a.db, a.suite, a.hp_sim, a.blend, a.json, a.validation, extra))
 
 
 def main(argv=None):
@@ -153,6 +154,8 @@ def main(argv=None):
     c.add_argument("--hp-sim", default="build/hp_sim")
     c.add_argument("--blend", type=int, default=1, help="average the K best matches")
     c.add_argument("--json")
+    c.add_argument("--parts", action="store_true", help="per-part answers (hp_sim --parts)")
+    c.add_argument("--parts-mix", type=int, help="hp_sim --parts-mix W (0..256)")
     c.add_argument("--validation", action="store_true",
                    help="render the suite with the validation seeds (other hands; where choices are tuned)")
     c.add_argument("--headroom", metavar="K,K,...",

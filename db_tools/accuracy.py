@@ -46,13 +46,13 @@ def render_suite(out, frames=90, seed=21, shape_seed=991):
     return out
 
 
-def run(db, suite_dir, hp_sim="build/hp_sim", blend=1, tag="est"):
-    """hp_sim over each sequence; returns {motion: score}."""
+def run(db, suite_dir, hp_sim="build/hp_sim", blend=1, tag="est", extra=()):
+    """hp_sim over each sequence (extra: more hp_sim options); returns {motion: score}."""
     res = {}
     for motion, *_ in SUITE:
         d = Path(suite_dir) / motion
         est = d / f"{tag}.csv"
-        subprocess.run([hp_sim, "--db", str(db), "--track", "--blend", str(blend), "--csv", str(est), str(d)],
+        subprocess.run([hp_sim, "--db", str(db), "--track", "--blend", str(blend), *extra, "--csv", str(est), str(d)],
                        check=True, capture_output=True)
         res[motion] = evaluate.score(d / "truth.csv", est)
     return res
@@ -102,9 +102,9 @@ def table(res, p):
     return "\n".join(lines)
 
 
-def main_accuracy(db, suite_dir, hp_sim, blend, out_json=None, validation=False):
+def main_accuracy(db, suite_dir, hp_sim, blend, out_json=None, validation=False, extra=()):
     render_suite(suite_dir, **(VALIDATION if validation else {}))
-    res = run(db, suite_dir, hp_sim, blend)
+    res = run(db, suite_dir, hp_sim, blend, extra=extra)
     p = pooled(res)
     text = table(res, p)
     if out_json:

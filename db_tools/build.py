@@ -65,6 +65,30 @@ def _work(task):
             np.frombuffer(bytes(f.hlac), dtype=np.uint8).copy(), st)
 
 
+def part_regions(poses, shp, mnt, norm="fixed", rect=(0, 0, 0, 0), samples=600, share=0.02):
+    """The database's part table: for each part (thumb, index..little), the
+    8x8 blocks of the 64x64 silhouette where that part, rendered alone, is
+    seen in at least `share` of `samples` of the database's poses (spread
+    over its shapes and mounts). A camera fixed to the hand sees each part
+    in a region of its own; only the fixed normalization keeps it there, so
+    other modes get no table (())."""
+    if norm != "fixed" or not len(poses):
+        return ()
+    pick = np.linspace(0, len(poses) - 1, min(samples, len(poses))).astype(int)
+    hits = np.zeros((len(rd.PARTS), 64, 64))
+    for n, i in enumerate(pick):
+        cam = rd.Camera(mnt[(n // len(shp)) % len(mnt)])
+        for p, part in enumerate(rd.PARTS):
+            sil = rd.render_silhouette(poses[i], shp[n % len(shp)], cam, part)
+            st, f = features_of_silhouette_frame(sil, norm, rect)
+            if st == hp.HP_OK:
+                hits[p] += hp.from_bitmap(f.silhouette)
+    seen = hits > share * len(pick)
+    blocks = seen.reshape(len(rd.PARTS), 8, 8, 8, 8).any(axis=(2, 4)).reshape(len(rd.PARTS), 64)
+    masks = tuple(int(sum(1 << b for b in np.nonzero(m)[0])) for m in blocks)
+    return masks if all(masks) else ()
+
+
 class Views:
     """Distinct views and the poses merged into each: add() a rendered
     pose's features; one equal to an earlier view's (silhouette, ridge and
@@ -144,6 +168,7 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
             f"shapes: " + "; ".join(s.describe() for s in shp) + ". mounts: " +
             "; ".join(m.describe() for m in mnt))
     h = hpdb.Header(norm_mode=hpdb.NORM[norm], fixed_rect=tuple(rect), description=desc[:hpdb.TEXT_LEN - 1],
+                    part_blocks=part_regions(poses, shp, mnt, norm, rect),
                     build_id=hashlib.sha256(f"db_tools v2 {entries} {n_shapes} {n_mounts} {seed} {norm} {tuple(rect)}"
                                              .encode()).digest()[:16])
     hpdb.write(out, h, sil, rid, hl, joints)

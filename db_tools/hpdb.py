@@ -20,6 +20,8 @@ ALIGN = 64
 NAME_LEN = 24
 TEXT_LEN = 1024
 MAX_ENTRIES = 1 << 24
+PARTS = 5
+FLAG_PARTS = 1  # the header holds a region (8x8-block mask) per part of the hand
 FEATURE_LAYOUT = 1
 HLAC_SIZE = 1600
 NORM = {"stretch": 0, "square": 1, "fixed": 2}
@@ -43,7 +45,7 @@ SECTIONS = [
 OFF = dict(version=8, header_size=12, header_crc=16, data_crc=20, file_size=24, count=32,
            joints=36, flags=40, norm=44, rect=48, frame_w=64, frame_h=68, sil=72, blocks=76,
            patterns=80, layout=84, c=88, c1=92, c2=96, c3=100, c4=104, nsections=108,
-           build_id=112, sections=128, names=384, text=864, end=1888)
+           build_id=112, sections=128, parts=304, names=384, text=864, end=1888)
 
 
 class DatabaseError(ValueError):
@@ -67,6 +69,7 @@ class Header:
     c3_q8: int = 204800      # C3 = 800
     c4_q8: int = 204800      # C4 = 800
     build_id: bytes = bytes(16)
+    part_blocks: tuple = ()  # HP_PARTS block masks (thumb, index, middle, ring, little) or () for none
     description: str = ""
     data_crc32: int = 0
     file_size: int = 0
@@ -190,6 +193,12 @@ def to_bytes(header, silhouettes, ridges, hlac, joints):
         put(k, "<u4", getattr(header, {"c": "c_q16", "c1": "c1_q24", "c2": "c2_q24",
                                        "c3": "c3_q8", "c4": "c4_q8"}[k]))
     put("nsections", "<u4", len(SECTIONS))
+    parts = tuple(int(v) for v in header.part_blocks)
+    if parts and (len(parts) != PARTS or not all(0 < v < 1 << 64 for v in parts)):
+        raise ValueError(f"part_blocks: {PARTS} non-zero 64-bit block masks, or none")
+    if parts:
+        put("flags", "<u4", FLAG_PARTS)
+        put("parts", "<u8", list(parts))
     buf[OFF["build_id"]:OFF["build_id"] + 16] = bytes(header.build_id)[:16].ljust(16, b"\0")
     for i, (off, size) in enumerate(secs):
         o = OFF["sections"] + 16 * i
@@ -227,13 +236,19 @@ def read_header(data):
         c_q16=_u32(b, "c"), c1_q24=_u32(b, "c1"), c2_q24=_u32(b, "c2"),
         c3_q8=_u32(b, "c3"), c4_q8=_u32(b, "c4"), build_id=b[112:128],
         data_crc32=_u32(b, "data_crc"), file_size=int.from_bytes(b[24:32], "little"))
-    fixed = dict(joints=20, flags=0, sil=64, blocks=8, patterns=25, layout=FEATURE_LAYOUT,
+    flags = _u32(b, "flags")
+    parts = tuple(int(v) for v in np.frombuffer(b[OFF["parts"]:OFF["parts"] + 8 * PARTS], "<u8"))
+    if flags & ~FLAG_PARTS or any((v != 0) != bool(flags & FLAG_PARTS) for v in parts):
+        raise DatabaseError("HP_ERR_DB_CORRUPT", "flags or part table")
+    h.part_blocks = parts if flags & FLAG_PARTS else ()
+    fixed = dict(joints=20, sil=64, blocks=8, patterns=25, layout=FEATURE_LAYOUT,
                  nsections=len(SECTIONS))
     if (any(_u32(b, k) != v for k, v in fixed.items()) or h.entry_count > MAX_ENTRIES or h.norm_mode > 2
             or h.fixed_rect[2] < 0 or h.fixed_rect[3] < 0 or h.c_q16 > 1 << 24 or h.c1_q24 > 1 << 28
             or h.c2_q24 > 1 << 28 or h.c3_q8 > 1 << 24 or h.c4_q8 > 1 << 24):
         raise DatabaseError("HP_ERR_DB_CORRUPT", "header fields")
-    if any(b[128 + 16 * len(SECTIONS):OFF["names"]]) or any(b[OFF["end"]:HEADER_SIZE]):
+    if (any(b[128 + 16 * len(SECTIONS):OFF["parts"]]) or any(b[OFF["parts"] + 8 * PARTS:OFF["names"]])
+            or any(b[OFF["end"]:HEADER_SIZE])):
         raise DatabaseError("HP_ERR_DB_CORRUPT", "reserved header bytes are not zero")
 
     def text(raw):  # NUL-terminated, NUL-padded

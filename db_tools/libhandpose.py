@@ -69,7 +69,8 @@ class DbHeader(C.Structure):
                 ("norm_mode", C.c_uint32), ("fixed_rect", Rect), ("frame_width", C.c_uint32),
                 ("frame_height", C.c_uint32), ("c_q16", C.c_uint32), ("c1_q24", C.c_uint32),
                 ("c2_q24", C.c_uint32), ("c3_q8", C.c_uint32), ("c4_q8", C.c_uint32),
-                ("build_id", C.c_uint8 * 16), ("joint_names", (C.c_char * 24) * 20),
+                ("build_id", C.c_uint8 * 16), ("flags", C.c_uint32), ("part_blocks", C.c_uint64 * 5),
+                ("joint_names", (C.c_char * 24) * 20),
                 ("description", C.c_char * 1024), ("data_crc32", C.c_uint32), ("file_size", C.c_uint64)]
 
 
@@ -127,6 +128,8 @@ def _lib():
             "hp_search_exhaustive": (C.c_int, [P(Db), P(Features), P(Match)]),
             "hp_search_k": (C.c_int, [P(Db), P(Features), C.c_int32, C.c_int, P(Match), P(C.c_int32),
                                       P(C.c_uint64)]),
+            "hp_parts_rank": (C.c_int, [P(Db), P(Features), P(C.c_int32), C.c_int, C.c_int, C.c_uint32,
+                                        P(C.c_int32)]),
         }
         for name, (res, args) in sig.items():
             fn = getattr(lib, name)
@@ -316,6 +319,9 @@ def db_write_c(header_fields, silhouettes, ridges, hlac, joints):
             h.description = v.encode()
         elif k == "build_id":
             h.build_id = (C.c_uint8 * 16)(*v)
+        elif k == "part_blocks":
+            h.part_blocks = (C.c_uint64 * 5)(*v)
+            h.flags = 1 if any(v) else 0
         else:
             setattr(h, k, v)
     size = _lib().hp_db_size(n)
@@ -359,6 +365,15 @@ def search_k(database, features, k, seed=-1):
     st = _check(_lib().hp_search_k(C.byref(database.db), C.byref(features), seed, k, C.byref(m), idx, e),
                 "hp_search_k")
     return st, m, list(idx), list(e)
+
+
+def parts_rank(database, features, cand, k, others_q8):
+    """hp_parts_rank: (5, k) entry indices, per part the k best of cand."""
+    c = (C.c_int32 * max(len(cand), 1))(*cand)
+    out = (C.c_int32 * (5 * k))()
+    _check(_lib().hp_parts_rank(C.byref(database.db), C.byref(features), c, len(cand), k, others_q8, out),
+           "hp_parts_rank")
+    return np.array(list(out), dtype=np.int32).reshape(5, k)
 
 
 def db_open_status(data, trusted=False):

@@ -66,24 +66,33 @@ class Camera:
         return np.stack([u, v], axis=1), z
 
 
-def hand_spheres(pose, shape=None):
-    """Centres (N, 3) and radii (N,) of the spheres that make up the hand."""
+PARTS = ["thumb"] + hm.FINGERS  # the library's parts, in its order (HP_PARTS)
+
+
+def hand_spheres(pose, shape=None, part=None):
+    """Centres (N, 3) and radii (N,) of the spheres that make up the hand,
+    or only those of one part (a name of PARTS: its three bones, no palm)."""
     caps, palm = hm.capsules(pose, shape)
+    if part is not None:
+        k = (hm.FINGERS + ["thumb"]).index(part)  # capsules() lists the fingers, then the thumb
+        caps, palm = caps[3 * k:3 * k + 3], []
     cs, rs = [], []
     for a, b, ra, rb in caps:
         n = max(2, int(np.ceil(np.linalg.norm(b - a) / (0.5 * min(ra, rb)))) + 1)
         t = np.linspace(0, 1, n)[:, None]
         cs.append(a + t * (b - a))
         rs.append(ra + t[:, 0] * (rb - ra))
-    cs.append(np.array([c for c, _ in palm]))
-    rs.append(np.array([r for _, r in palm]))
+    if palm:
+        cs.append(np.array([c for c, _ in palm]))
+        rs.append(np.array([r for _, r in palm]))
     return np.concatenate(cs), np.concatenate(rs)
 
 
-def render_silhouette(pose, shape=None, camera=None):
-    """Bool (height, width) image of the hand as the camera sees it."""
+def render_silhouette(pose, shape=None, camera=None, part=None):
+    """Bool (height, width) image of the hand as the camera sees it (or of
+    one part alone, unoccluded: where that part can be in the image)."""
     cam = camera or Camera()
-    centres, radii = hand_spheres(pose, shape)
+    centres, radii = hand_spheres(pose, shape, part)
     uv, z = cam.project(centres)
     img = np.zeros((cam.height, cam.width), dtype=bool)
     ok = z > radii + 1.0  # in front of the lens (the camera sits above the hand)

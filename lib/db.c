@@ -26,7 +26,7 @@ enum {
     OFF_FLAGS = 40, OFF_NORM = 44, OFF_RECT = 48, OFF_FRAME_W = 64, OFF_FRAME_H = 68,
     OFF_SIL = 72, OFF_BLOCKS = 76, OFF_PATTERNS = 80, OFF_LAYOUT = 84,
     OFF_C = 88, OFF_C1 = 92, OFF_C2 = 96, OFF_C3 = 100, OFF_C4 = 104,
-    OFF_NSECTIONS = 108, OFF_BUILD_ID = 112, OFF_SECTIONS = 128,
+    OFF_NSECTIONS = 108, OFF_BUILD_ID = 112, OFF_SECTIONS = 128, OFF_PARTS = 304,
     OFF_NAMES = 384, OFF_TEXT = 864, OFF_END = 1888
 };
 
@@ -39,7 +39,8 @@ static const uint32_t SEC_ELEM[NSECTIONS] = {
     2, 2, 8, 8, 32, 32, 2 * 3 * 64, 8 * 64, 8 * 64, HP_HLAC_SIZE, 2 * HP_JOINTS
 };
 
-typedef char hp_db_header_fits[(OFF_SECTIONS + 16 * NSECTIONS <= OFF_NAMES &&
+typedef char hp_db_header_fits[(OFF_SECTIONS + 16 * NSECTIONS <= OFF_PARTS &&
+                                OFF_PARTS + 8 * HP_PARTS <= OFF_NAMES &&
                                 OFF_NAMES + HP_JOINTS * HP_DB_NAME_LEN == OFF_TEXT &&
                                 OFF_TEXT + HP_DB_TEXT_LEN == OFF_END &&
                                 OFF_END <= HP_DB_HEADER_SIZE) ? 1 : -1];
@@ -158,9 +159,16 @@ int hp_db_read_header(const void *data, size_t size, hp_db_header *h)
     h->c3_q8 = hp_le32(p + OFF_C3);
     h->c4_q8 = hp_le32(p + OFF_C4);
     memcpy(h->build_id, p + OFF_BUILD_ID, 16);
+    h->flags = hp_le32(p + OFF_FLAGS);
+    for (j = 0; j < HP_PARTS; j++) {
+        h->part_blocks[j] = hp_le64(p + OFF_PARTS + 8 * j);
+        /* a part table is all there or all absent, as the flag says */
+        if (!(h->flags & HP_DB_FLAG_PARTS) != !h->part_blocks[j])
+            return HP_ERR_DB_CORRUPT;
+    }
 
     if (h->entry_count > HP_DB_MAX_ENTRIES || h->joint_count != HP_JOINTS ||
-        hp_le32(p + OFF_FLAGS) != 0 || h->norm_mode > HP_NORM_FIXED ||
+        (h->flags & ~(uint32_t)HP_DB_FLAG_PARTS) != 0 || h->norm_mode > HP_NORM_FIXED ||
         hp_le32(p + OFF_SIL) != HP_SIL_SIZE || hp_le32(p + OFF_BLOCKS) != HP_HLAC_BLOCKS ||
         hp_le32(p + OFF_PATTERNS) != HP_HLAC_PATTERNS || hp_le32(p + OFF_LAYOUT) != FEATURE_LAYOUT ||
         hp_le32(p + OFF_NSECTIONS) != NSECTIONS ||
@@ -168,7 +176,8 @@ int hp_db_read_header(const void *data, size_t size, hp_db_header *h)
         h->c_q16 > (1u << 24) || h->c1_q24 > (1u << 28) || h->c2_q24 > (1u << 28) ||
         h->c3_q8 > (1u << 24) || h->c4_q8 > (1u << 24))
         return HP_ERR_DB_CORRUPT;
-    if (!all_zero(p + OFF_SECTIONS + 16 * NSECTIONS, OFF_NAMES - OFF_SECTIONS - 16 * NSECTIONS) ||
+    if (!all_zero(p + OFF_SECTIONS + 16 * NSECTIONS, OFF_PARTS - OFF_SECTIONS - 16 * NSECTIONS) ||
+        !all_zero(p + OFF_PARTS + 8 * HP_PARTS, OFF_NAMES - OFF_PARTS - 8 * HP_PARTS) ||
         !all_zero(p + OFF_END, HP_DB_HEADER_SIZE - OFF_END))
         return HP_ERR_DB_CORRUPT;
     for (j = 0; j < HP_JOINTS; j++) {
@@ -336,8 +345,11 @@ int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_sourc
         return HP_ERR_NULL;
     if (h->norm_mode > HP_NORM_FIXED || h->fixed_rect.width < 0 || h->fixed_rect.height < 0 ||
         h->c_q16 > (1u << 24) || h->c1_q24 > (1u << 28) || h->c2_q24 > (1u << 28) ||
-        h->c3_q8 > (1u << 24) || h->c4_q8 > (1u << 24))
+        h->c3_q8 > (1u << 24) || h->c4_q8 > (1u << 24) || (h->flags & ~(uint32_t)HP_DB_FLAG_PARTS))
         return HP_ERR_PARAM;
+    for (j = 0; j < HP_PARTS; j++)
+        if (!(h->flags & HP_DB_FLAG_PARTS) != !h->part_blocks[j])
+            return HP_ERR_PARAM;
     for (k = 0; k < (size_t)n * HP_HLAC_SIZE; k++)
         if (src->hlac[k] > 64)
             return HP_ERR_PARAM;
@@ -372,6 +384,9 @@ int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_sourc
     hp_put_le32(p + OFF_C4, h->c4_q8);
     hp_put_le32(p + OFF_NSECTIONS, NSECTIONS);
     memcpy(p + OFF_BUILD_ID, h->build_id, 16);
+    hp_put_le32(p + OFF_FLAGS, h->flags);
+    for (j = 0; j < HP_PARTS; j++)
+        hp_put_le64(p + OFF_PARTS + 8 * j, h->part_blocks[j]);
     for (s = 0; s < NSECTIONS; s++) {
         hp_put_le64(p + OFF_SECTIONS + 16 * s, off[s]);
         hp_put_le64(p + OFF_SECTIONS + 16 * s + 8, len[s]);

@@ -336,6 +336,12 @@ uint32_t hp_crc32(uint32_t crc, const void *data, size_t size);
 /* Joint names, in the order of shared/spec/hand-model.md. */
 extern const char *const hp_joint_names[HP_JOINTS];
 
+/* Parts of the hand a camera fixed to it sees in their own regions of the
+ * image: thumb (joints 0-3), index (4-7), middle (8-11), ring (12-15),
+ * little (16-19). */
+#define HP_PARTS 5
+#define HP_DB_FLAG_PARTS 1u /* the header holds a region per part (hp_parts_rank) */
+
 /* The header, decoded. Search constants are fixed point, the format in
  * the name: th1 = C * A_in, th2 = C1 * A^2 + C2 * A, E = D + C3 * P1 + C4 * P2. */
 typedef struct hp_db_header {
@@ -350,6 +356,8 @@ typedef struct hp_db_header {
     uint32_t c2_q24;             /* C2, default 0.03 -> 503316 */
     uint32_t c3_q8, c4_q8;       /* C3, C4, default 800 -> 204800 */
     uint8_t build_id[16];
+    uint32_t flags;              /* HP_DB_FLAG_* */
+    uint64_t part_blocks[HP_PARTS]; /* HP_DB_FLAG_PARTS: bit b = 8x8 block b is in the part's region */
     char joint_names[HP_JOINTS][HP_DB_NAME_LEN];
     char description[HP_DB_TEXT_LEN]; /* hand shapes and camera mounts, text */
     uint32_t data_crc32;         /* of every byte after the header */
@@ -445,10 +453,25 @@ int hp_search_exhaustive(const hp_db *db, const hp_features *q, hp_match *m);
  * entries survive the rules); *m as hp_search gives it. Exact: pruning is
  * against the k-th best, so a larger k prunes less. */
 #define HP_SEARCH_MAX_K 32
+#if HP_CONFIG_PARTS_CANDIDATES < 1 || HP_CONFIG_PARTS_CANDIDATES > HP_SEARCH_MAX_K
+#error "HP_CONFIG_PARTS_CANDIDATES must be 1..HP_SEARCH_MAX_K"
+#endif
 int hp_search_k(const hp_db *db, const hp_features *q, int32_t seed, int k, hp_match *m, int32_t *index,
                 uint64_t *e_q8);
 int hp_search_exhaustive_k(const hp_db *db, const hp_features *q, int k, hp_match *m, int32_t *index,
                            uint64_t *e_q8);
+
+/* Per-part ranking (parts.c): among candidates cand[0..n) (entries, in
+ * the order a search gave them, stopping at the first -1), the k best for
+ * each part p, scored by the rule over the part's region of the database's
+ * part table mixed with the whole hand's E, others_q8 / 256 of it
+ * (0..256); ties to the earlier candidate. best[p * k + j], -1 where fewer
+ * than k. The caller owns cand and best (HP_PARTS * k entries);
+ * HP_ERR_PARAM for a database without a part table (HP_DB_FLAG_PARTS),
+ * k outside 1..HP_SEARCH_MAX_K or a candidate outside the database.
+ * Allocates nothing. */
+int hp_parts_rank(const hp_db *db, const hp_features *q, const int32_t *cand, int n, int k, uint32_t others_q8,
+                  int32_t *best);
 
 /* The instruction set hp_search uses on this CPU: "avx512", "avx2" or
  * "scalar" (every one gives the same answers). A static string. */

@@ -41,4 +41,16 @@
 #define HP_CONFIG_SEARCH_AVX512 1
 #endif
 
+/* Per-part answers (hp_parts_rank): how many of the whole hand's best
+ * entries each part is chosen from, and the weight of the whole hand's E
+ * in a part's score, Q8 (77 = 0.30: measured on the validation suite,
+ * docs/accuracy.md). Defaults for the programs; the library takes both as
+ * arguments. */
+#ifndef HP_CONFIG_PARTS_CANDIDATES
+#define HP_CONFIG_PARTS_CANDIDATES 32
+#endif
+#ifndef HP_CONFIG_PARTS_OTHERS_Q8
+#define HP_CONFIG_PARTS_OTHERS_Q8 77
+#endif
+
 #endif /* HP_CONFIG_H */

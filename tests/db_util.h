@@ -15,8 +15,9 @@ typedef struct {
     hp_db db;
 } tdb;
 
-/* n entries: hand-like silhouettes (kind 0) or random blobs (kind 1). */
-static inline tdb tdb_make(uint32_t n, uint32_t seed, int kind)
+/* n entries: hand-like silhouettes (kind 0) or random blobs (kind 1);
+ * parts: a part table for the header, or NULL for none. */
+static inline tdb tdb_make_parts(uint32_t n, uint32_t seed, int kind, const uint64_t *parts)
 {
     tdb t;
     hp_db_header h;
@@ -47,6 +48,10 @@ static inline tdb tdb_make(uint32_t n, uint32_t seed, int kind)
     hp_db_header_default(&h, n);
     strcpy(h.description, "test: random hand-like silhouettes");
     h.build_id[0] = (uint8_t)seed;
+    if (parts) {
+        h.flags = HP_DB_FLAG_PARTS;
+        memcpy(h.part_blocks, parts, sizeof h.part_blocks);
+    }
     src.count = n;
     src.silhouettes = t.sil;
     src.ridges = t.ridge;
@@ -57,6 +62,11 @@ static inline tdb tdb_make(uint32_t n, uint32_t seed, int kind)
     assert_int_equal(hp_db_write(t.buf, t.size, &h, &src), HP_OK);
     assert_int_equal(hp_db_open(&t.db, t.buf, t.size, 0), HP_OK);
     return t;
+}
+
+static inline tdb tdb_make(uint32_t n, uint32_t seed, int kind)
+{
+    return tdb_make_parts(n, seed, kind, NULL);
 }
 
 static inline void tdb_free(tdb *t)

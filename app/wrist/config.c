@@ -34,6 +34,8 @@ void wr_config_default(wr_config *c)
     snprintf(c->pose.db, sizeof c->pose.db, "hand.hpdb");
     snprintf(c->pose.binarize, sizeof c->pose.binarize, "auto");
     c->pose.blend = 10;
+    c->pose.parts = -1;
+    c->pose.parts_mix = HP_CONFIG_PARTS_OTHERS_Q8;
     c->pose.min_margin = 0;
     c->safety.watchdog_ms = 200;
     c->safety.exit_ramp_ms = 1000;
@@ -247,6 +249,14 @@ static int handler(void *user, const char *s, const char *n, const char *v)
     } else if (!strcmp(s, "pose")) {
         if (!strcmp(n, "db")) return get_str(p, n, v, c->pose.db, sizeof c->pose.db);
         if (!strcmp(n, "blend")) return get_int(p, n, v, 1, HP_SEARCH_MAX_K, &c->pose.blend);
+        if (!strcmp(n, "parts")) {
+            if (!strcmp(v, "auto")) {
+                c->pose.parts = -1;
+                return 1;
+            }
+            return get_bool(p, n, v, &c->pose.parts);
+        }
+        if (!strcmp(n, "parts_mix")) return get_int(p, n, v, 0, 256, &c->pose.parts_mix);
         if (!strcmp(n, "min_margin")) return get_num(p, n, v, 0, 10, &c->pose.min_margin);
         if (!strcmp(n, "binarize")) {
             int t;

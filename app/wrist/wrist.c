@@ -55,7 +55,9 @@ int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, c
 static int estimate(wr_app *a, const hp_frame *f)
 {
     hp_features ft;
-    int32_t best[HP_SEARCH_MAX_K];
+    int32_t best[HP_SEARCH_MAX_K * HP_PARTS], cand[HP_SEARCH_MAX_K];
+    int parts = a->cfg->pose.parts > 0 && (a->db->header.flags & HP_DB_FLAG_PARTS);
+    int k = parts ? HP_CONFIG_PARTS_CANDIDATES : a->cfg->pose.blend;
     int st, j;
     st = hp_features_extract(f, &a->params, a->ws, a->ws_size, &ft);
     if (st == HP_NO_HAND)
@@ -65,10 +67,15 @@ static int estimate(wr_app *a, const hp_frame *f)
         return ST_NO_HAND;
     }
     /* the runner-up is kept whatever k: the confidence test below has it */
-    st = hp_tracker_search_k(&a->tracker, a->db, &ft, a->cfg->pose.blend, &a->match, best, NULL);
+    st = hp_tracker_search_k(&a->tracker, a->db, &ft, k, &a->match, parts ? cand : best, NULL);
+    if (st == HP_OK && parts)
+        st = hp_parts_rank(a->db, &ft, cand, k, a->cfg->pose.blend, (uint32_t)a->cfg->pose.parts_mix, best);
     if (st != HP_OK)
         return ST_NO_HAND;
-    blend_angles(a->db, best, a->cfg->pose.blend, a->pose);
+    if (parts)
+        blend_parts(a->db, best, a->cfg->pose.blend, a->pose);
+    else
+        blend_angles(a->db, best, a->cfg->pose.blend, a->pose);
     for (j = 0; j < HP_JOINTS; j++)
         a->pose[j] /= 100.0;
     /* ambiguous: the runner-up is about as good as the best (E in Q8; a

@@ -44,7 +44,28 @@ HEADERS = [
     {},
     {"description": "shapes: S M L; mounts: nominal, +3 mm x", "build_id": bytes(range(16)),
      "norm_mode": 1, "fixed_rect": (10, -4, 600, 400), "c_q16": 20000, "c3_q8": 1000, "frame_width": 640},
+    {"part_blocks": (0x0f0f, 0xf0f0 << 16, 1 << 63, 0xff << 40, 0x3c)},
 ]
+
+
+def test_part_table_is_read_back_and_checked(content):
+    parts = (0x0f0f, 0xf0f0 << 16, 1 << 63, 0xff << 40, 0x3c)
+    data = hpdb.to_bytes(hpdb.Header(part_blocks=parts), *content)
+    assert hpdb.read(data)[0].part_blocks == parts
+    db = hp.Database(data)
+    assert db.db.header.flags == hpdb.FLAG_PARTS and tuple(db.db.header.part_blocks) == parts
+    assert hpdb.read(hpdb.to_bytes(hpdb.Header(), *content))[0].part_blocks == ()
+    with pytest.raises(ValueError):
+        hpdb.to_bytes(hpdb.Header(part_blocks=(1, 2, 0, 4, 5)), *content)  # an empty region
+    # a flag without its table, and a table without its flag: both sides refuse
+    for flag, part in ((1, 0), (0, 1)):
+        b = bytearray(hpdb.to_bytes(hpdb.Header(part_blocks=parts), *content))
+        b[40:44] = flag.to_bytes(4, "little")
+        b[304 + 16:304 + 24] = part.to_bytes(8, "little")
+        b[16:20] = bytes(4)
+        b[16:20] = zlib.crc32(bytes(b[:hpdb.HEADER_SIZE])).to_bytes(4, "little")
+        assert hp.db_open_status(bytes(b)) == -12
+        assert python_verdict(bytes(b)) == "HP_ERR_DB_CORRUPT"
 
 
 @pytest.mark.parametrize("fields", HEADERS)

@@ -30,7 +30,8 @@ static void keys_land(void **state)
     static wr_config c;
     const char *p = tmp_file("keys.ini",
                              "# comment\n[camera]\ndevice = /dev/video7\nformat = grey\nwidth = 640\nheight = 360\n"
-                             "fps = 60\nbuffers = 5\n[pose]\nblend = 4\nmin_margin = 0.02\nbinarize = 90\n"
+                             "fps = 60\nbuffers = 5\n[pose]\nblend = 4\nmin_margin = 0.02\nbinarize = 90\nparts = no\n"
+                             "parts_mix = 100\n"
                              "[safety]\nwatchdog_ms = 150\n[can]\nenabled = on\ninterface = vcan0\nbase_id = 0x120\n"
                              "[gpio]\nenabled = yes\ndeadman_active = high\n"
                              "[channel a]\njoints = index_pip_flex * 0.5 + index_dip_flex*0.25\ngain = -1\n"
@@ -43,6 +44,8 @@ static void keys_land(void **state)
     assert_int_equal(c.camera.fps, 60);
     assert_int_equal(c.camera.buffers, 5);
     assert_int_equal(c.pose.blend, 4);
+    assert_int_equal(c.pose.parts, 0);
+    assert_int_equal(c.pose.parts_mix, 100);
     assert_string_equal(c.pose.binarize, "90");
     assert_int_equal(c.safety.watchdog_ms, 150);
     assert_string_equal(c.can.iface, "vcan0");
@@ -69,6 +72,8 @@ static void mistakes_name_the_line(void **state)
         {"[camera]\nbuffers = 2\n", ":2: buffers wants an integer 3..32"},
         {"[camera]\nformat = rgb\n", ":2: format wants yuyv or grey"},
         {"[pose]\nblend = 0\n", ":2: blend wants an integer 1..32"},
+        {"[pose]\nparts = sometimes\n", ":2: parts wants yes or no"},
+        {"[pose]\nparts_mix = 257\n", ":2: parts_mix wants an integer 0..256"},
         {"[can]\nbase_id = 0x7fc\n", ":2: base_id wants an integer"},
         {"[can]\nenabled = maybe\n", ":2: enabled wants yes or no"},
         {"[channel x]\njoints = index_pip\n", ":2: joints: 'index_pip' is not a list"},
