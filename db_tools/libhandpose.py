@@ -55,7 +55,7 @@ class BinarizeParams(C.Structure):
 
 class Params(C.Structure):
     _fields_ = [("binarize", BinarizeParams), ("norm", C.c_int), ("fixed_rect", Rect),
-                ("min_area", C.c_int)]
+                ("min_area", C.c_int), ("edge_min_area", C.c_int)]
 
 
 class Features(C.Structure):
@@ -111,6 +111,8 @@ def _lib():
             "hp_otsu_threshold": (C.c_int, [P(C.c_uint32), P(C.c_int)]),
             "hp_label_workspace_size": (C.c_size_t, [C.c_int, C.c_int]),
             "hp_label_largest": (C.c_int, [P(Mask), P(Mask), C.c_void_p, C.c_size_t, P(Region), P(C.c_int)]),
+            "hp_label_hand": (C.c_int, [P(Mask), P(Mask), C.c_void_p, C.c_size_t, C.c_int, P(Region),
+                                        P(C.c_int)]),
             "hp_downscale": (C.c_int, [P(Mask), P(Rect), P(Bitmap64)]),
             "hp_contour": (C.c_int, [P(Bitmap64), P(Bitmap64)]),
             "hp_hlac": (C.c_int, [P(Bitmap64), C.c_void_p]),
@@ -231,15 +233,20 @@ def otsu_threshold(hist):
     return t.value
 
 
-def label_largest(mask):
+def label_largest(mask, edge_min_area=None):
+    """hp_label_largest, or hp_label_hand with edge_min_area."""
     words, m = pack_mask(mask)
     out = np.zeros_like(words)
     mo = Mask(out.ctypes.data, m.width, m.height, m.stride_words)
     n = _lib().hp_label_workspace_size(m.width, m.height)
     ws = np.zeros(n // 8 + 1, dtype=np.uint64)
     r, count = Region(), C.c_int()
-    _check(_lib().hp_label_largest(C.byref(m), C.byref(mo), ws.ctypes.data, ws.nbytes, C.byref(r),
-                                   C.byref(count)), "hp_label_largest")
+    if edge_min_area is None:
+        _check(_lib().hp_label_largest(C.byref(m), C.byref(mo), ws.ctypes.data, ws.nbytes, C.byref(r),
+                                       C.byref(count)), "hp_label_largest")
+    else:
+        _check(_lib().hp_label_hand(C.byref(m), C.byref(mo), ws.ctypes.data, ws.nbytes, edge_min_area, C.byref(r),
+                                    C.byref(count)), "hp_label_hand")
     region = {k: getattr(r, k) for k, _ in Region._fields_}
     return unpack_mask(out, m.width), region, count.value
 
@@ -269,7 +276,7 @@ def thin(img):
     return from_bitmap(out), area.value, passes.value
 
 
-def params(norm="fixed", fixed_rect=(0, 0, 0, 0), min_area=None, **binarize_kw):
+def params(norm="fixed", fixed_rect=(0, 0, 0, 0), min_area=None, edge_min_area=None, **binarize_kw):
     p = Params()
     _lib().hp_params_default(C.byref(p))
     p.binarize = binarize_params(**binarize_kw)
@@ -277,6 +284,8 @@ def params(norm="fixed", fixed_rect=(0, 0, 0, 0), min_area=None, **binarize_kw):
     p.fixed_rect = Rect(*fixed_rect)
     if min_area is not None:
         p.min_area = min_area
+    if edge_min_area is not None:
+        p.edge_min_area = edge_min_area
     return p
 
 

@@ -1,4 +1,4 @@
-/* features.c - the whole chain: frame -> mask -> largest region ->
+/* features.c - the whole chain: frame -> mask -> hand regions ->
  * 64x64 silhouette -> contour + HLAC, ridge line. */
 #include <string.h>
 
@@ -13,6 +13,7 @@ void hp_params_default(hp_params *p)
     p->fixed_rect.x = p->fixed_rect.y = 0;
     p->fixed_rect.width = p->fixed_rect.height = 0;
     p->min_area = HP_CONFIG_MIN_HAND_AREA;
+    p->edge_min_area = HP_CONFIG_EDGE_REGION_AREA;
 }
 
 /* Workspace: the frame's mask, then the labeling workspace. */
@@ -40,7 +41,7 @@ int hp_features_extract(const hp_frame *f, const hp_params *p, void *workspace,
         hp_params_default(&def);
         p = &def;
     }
-    if (p->min_area < 1)
+    if (p->min_area < 1 || p->edge_min_area < 0)
         return HP_ERR_PARAM;
     if (!HP_ALIGNED8(workspace))
         return HP_ERR_ALIGN;
@@ -53,8 +54,8 @@ int hp_features_extract(const hp_frame *f, const hp_params *p, void *workspace,
     memset(out, 0, sizeof *out);
     if ((st = hp_binarize(f, &p->binarize, &mask, &out->threshold)) != HP_OK)
         return st;
-    if ((st = hp_label_largest(&mask, &mask, (uint8_t *)workspace + mask_bytes,
-                               workspace_size - mask_bytes, &out->hand, NULL)) != HP_OK)
+    if ((st = hp_label_hand(&mask, &mask, (uint8_t *)workspace + mask_bytes, workspace_size - mask_bytes,
+                            p->edge_min_area, &out->hand, NULL)) != HP_OK)
         return st;
     if (out->hand.area < p->min_area)
         return HP_NO_HAND;

@@ -218,6 +218,15 @@ size_t hp_label_workspace_size(int width, int height);
 int hp_label_largest(const hp_mask *in, hp_mask *out, void *workspace,
                      size_t workspace_size, hp_region *r, int *count);
 
+/* As hp_label_largest, and out also keeps every other component of at
+ * least edge_min_area pixels that touches the left, right or bottom edge
+ * of the frame: a camera on the back of the hand sees the hand enter from
+ * there, and the thumb at rest enters apart from the palm. *r is still the
+ * largest component. edge_min_area 0 is hp_label_largest; negative is
+ * HP_ERR_PARAM. */
+int hp_label_hand(const hp_mask *in, hp_mask *out, void *workspace, size_t workspace_size,
+                  int edge_min_area, hp_region *r, int *count);
+
 /* ---- 64x64 images, downscale (downscale.c) ----------------------------- */
 
 #define HP_SIL_SIZE 64
@@ -288,10 +297,12 @@ typedef struct hp_params {
     hp_norm_mode norm;
     hp_rect fixed_rect;      /* HP_NORM_FIXED; zero size = whole frame */
     int min_area;            /* smallest hand region, pixels */
+    int edge_min_area;       /* hp_label_hand: keep edge regions of this many pixels too; 0 = largest only */
 } hp_params;
 
 /* Defaults: hp_binarize_params_default(), HP_NORM_FIXED over the whole
- * frame, min_area HP_CONFIG_MIN_HAND_AREA. */
+ * frame, min_area HP_CONFIG_MIN_HAND_AREA, edge_min_area
+ * HP_CONFIG_EDGE_REGION_AREA. */
 void hp_params_default(hp_params *p);
 
 typedef struct hp_features {

@@ -26,6 +26,14 @@
 #define HP_CONFIG_MIN_HAND_AREA 400
 #endif
 
+/* The hand is the largest region plus every region of at least this many
+ * pixels entering the frame from its left, right or bottom edge (the thumb
+ * at rest, apart from the palm; hp_label_hand). 0: the largest only, as
+ * the paper. A database is built with the default: change both together. */
+#ifndef HP_CONFIG_EDGE_REGION_AREA
+#define HP_CONFIG_EDGE_REGION_AREA 1000
+#endif
+
 /* Entries the search visits first when it has no seed (independent
  * queries): those whose 8x8-block silhouette occupancy differs least from
  * the input's. They only order the scan, so any value gives the same

@@ -1,4 +1,5 @@
-/* label.c - largest 8-connected component, by run-based union-find.
+/* label.c - largest 8-connected component, by run-based union-find;
+ * optionally with the regions entering the frame from its sides or bottom.
  *
  * Runs (maximal horizontal stretches of set bits) are read off the packed
  * rows with count-trailing-zeros, in raster order. A run is joined with
@@ -71,8 +72,16 @@ static int next_bit(const uint64_t *row, int x, int width, int want)
     return x < width ? x : width;
 }
 
-int hp_label_largest(const hp_mask *in, hp_mask *out, void *workspace,
-                     size_t workspace_size, hp_region *r, int *count)
+/* Whether the component with stats s is kept beside the largest: at least
+ * edge_min_area pixels and touching the left, right or bottom edge. */
+static int edge_kept(const stats_t *s, int width, int height, int edge_min_area)
+{
+    return edge_min_area > 0 && s->area >= edge_min_area &&
+           (s->xmin == 0 || s->xmax == width - 1 || s->ymax == height - 1);
+}
+
+static int label_keep(const hp_mask *in, hp_mask *out, void *workspace, size_t workspace_size,
+                      int edge_min_area, hp_region *r, int *count)
 {
     run_t *runs;
     stats_t *st;
@@ -166,11 +175,13 @@ int hp_label_largest(const hp_mask *in, hp_mask *out, void *workspace,
     if (best < 0)
         return HP_OK;
 
-    for (y = st[best].ymin; y <= st[best].ymax; y++) {
+    for (y = edge_min_area > 0 ? 0 : st[best].ymin; y <= (edge_min_area > 0 ? in->height - 1 : st[best].ymax);
+         y++) {
         uint64_t *row = out->words + (size_t)y * (size_t)out->stride_words;
         for (i = row_start[y]; i < row_start[y + 1]; i++) {
             int x0, x1;
-            if (runs[i].parent != best && find_root(runs, i) != best)
+            int32_t root = runs[i].parent == best ? best : find_root(runs, i);
+            if (root != best && !edge_kept(&st[root], in->width, in->height, edge_min_area))
                 continue;
             x0 = runs[i].x0;
             x1 = runs[i].x1;
@@ -191,4 +202,18 @@ int hp_label_largest(const hp_mask *in, hp_mask *out, void *workspace,
     r->first_x = runs[best].x0;
     r->first_y = st[best].ymin; /* the root is the first run */
     return HP_OK;
+}
+
+int hp_label_largest(const hp_mask *in, hp_mask *out, void *workspace,
+                     size_t workspace_size, hp_region *r, int *count)
+{
+    return label_keep(in, out, workspace, workspace_size, 0, r, count);
+}
+
+int hp_label_hand(const hp_mask *in, hp_mask *out, void *workspace, size_t workspace_size,
+                  int edge_min_area, hp_region *r, int *count)
+{
+    if (edge_min_area < 0)
+        return HP_ERR_PARAM;
+    return label_keep(in, out, workspace, workspace_size, edge_min_area, r, count);
 }

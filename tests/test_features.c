@@ -28,7 +28,7 @@ static int chain_by_stages(const hp_frame *f, const hp_params *p, hp_features *o
     memset(out, 0, sizeof *out);
     assert_int_equal(hp_mask_init(&m, mb, n, f->width, f->height), HP_OK);
     assert_int_equal(hp_binarize(f, &p->binarize, &m, &out->threshold), HP_OK);
-    assert_int_equal(hp_label_largest(&m, &m, ws, lw, &out->hand, NULL), HP_OK);
+    assert_int_equal(hp_label_hand(&m, &m, ws, lw, p->edge_min_area, &out->hand, NULL), HP_OK);
     st = HP_NO_HAND;
     if (out->hand.area >= p->min_area) {
         assert_int_equal(hp_norm_rect(p->norm, &out->hand, &p->fixed_rect, f->width, f->height, &out->source), HP_OK);
@@ -129,6 +129,45 @@ static void no_hand_and_small_regions(void **state)
     assert_int_equal(hp_features_extract(&f, &p, ws, n, &out), HP_OK);
     p.min_area = 0;
     assert_int_equal(hp_features_extract(&f, &p, ws, n, &out), HP_ERR_PARAM);
+    p.min_area = 100;
+    p.edge_min_area = -1;
+    assert_int_equal(hp_features_extract(&f, &p, ws, n, &out), HP_ERR_PARAM);
+    free(ws);
+}
+
+/* A thumb entering from the bottom-left corner apart from the palm is part
+ * of the hand by default; with edge_min_area 0 (the paper) it is dropped. */
+static void edge_region_joins_the_hand(void **state)
+{
+    hp_frame f;
+    hp_params p;
+    hp_features with, without;
+    size_t n = hp_features_workspace_size(W, H);
+    void *ws = tu_alloc(n);
+    int x, y, left_with = 0, left_without = 0;
+    (void)state;
+    memset(grey, 0, sizeof grey);
+    for (y = 200; y < H; y++)
+        for (x = 200; x < 520; x++)
+            grey[y * W + x] = 255; /* the palm and fingers */
+    for (y = 400; y < H; y++)
+        for (x = 0; x < 60; x++)
+            grey[y * W + x] = 255; /* the thumb: 4,800 pixels, at the edge */
+    assert_int_equal(hp_frame_init(&f, HP_FORMAT_GREY, grey, sizeof grey, W, H, W), HP_OK);
+    hp_params_default(&p);
+    p.binarize.method = HP_BINARIZE_FIXED;
+    p.binarize.threshold = 127;
+    assert_int_equal(HP_CONFIG_EDGE_REGION_AREA <= 4800, 1);
+    assert_int_equal(hp_features_extract(&f, &p, ws, n, &with), HP_OK);
+    p.edge_min_area = 0;
+    assert_int_equal(hp_features_extract(&f, &p, ws, n, &without), HP_OK);
+    for (y = 56; y < 64; y++) { /* the thumb's 64x64 pixels: columns 0..5 of the bottom rows */
+        left_with += __builtin_popcountll(with.silhouette.row[y] & 0x1f);
+        left_without += __builtin_popcountll(without.silhouette.row[y] & 0x1f);
+    }
+    assert_true(left_with > 20);
+    assert_int_equal(left_without, 0);
+    assert_int_equal(with.hand.area, without.hand.area); /* the region reported is the palm's */
     free(ws);
 }
 
@@ -160,6 +199,7 @@ static void bad_arguments_are_refused(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(edge_region_joins_the_hand),
         cmocka_unit_test(chain_equals_its_stages),
         cmocka_unit_test(silhouette_follows_the_hand),
         cmocka_unit_test(no_hand_and_small_regions),

@@ -1,5 +1,7 @@
-/* test_label.c - largest 8-connected component against a flood-fill
- * reference, on crafted and random masks of many widths and strides. */
+/* test_label.c - largest 8-connected component (and, for hp_label_hand,
+ * the large regions touching the left, right or bottom edge) against a
+ * flood-fill reference, on crafted and random masks of many widths and
+ * strides. */
 #include "test_util.h"
 
 typedef struct {
@@ -8,12 +10,16 @@ typedef struct {
     tu_img keep;
 } ref_result;
 
-/* Flood fill every component in raster order; keep the first largest. */
-static ref_result ref_label(const tu_img *im)
+/* Flood fill every component in raster order; keep the first largest, and
+ * with edge_min > 0 every component of >= edge_min pixels with a pixel in
+ * the first or last column or the last row. */
+static ref_result ref_label(const tu_img *im, int edge_min)
 {
     ref_result res;
-    int *lab = (int *)calloc((size_t)im->w * (size_t)im->h, sizeof(int));
-    int *stack = (int *)malloc((size_t)im->w * (size_t)im->h * sizeof(int) + sizeof(int));
+    size_t np = (size_t)im->w * (size_t)im->h;
+    int *lab = (int *)calloc(np, sizeof(int));
+    int *stack = (int *)malloc(np * sizeof(int) + sizeof(int));
+    int *areas = (int *)calloc(np + 2, sizeof(int)), *edge = (int *)calloc(np + 2, sizeof(int));
     int x, y, best_lab = 0, best_area = 0, next = 0;
     memset(&res, 0, sizeof res);
     res.keep = tu_img_new(im->w, im->h);
@@ -28,6 +34,8 @@ static ref_result ref_label(const tu_img *im)
             while (sp) {
                 int p = stack[--sp], px = p % im->w, py = p / im->w, dx, dy;
                 area++;
+                if (px == 0 || px == im->w - 1 || py == im->h - 1)
+                    edge[next] = 1;
                 if (px < x0) x0 = px;
                 if (px > x1) x1 = px;
                 if (py > y1) y1 = py;
@@ -40,6 +48,7 @@ static ref_result ref_label(const tu_img *im)
                         }
                     }
             }
+            areas[next] = area;
             if (area > best_area) {
                 best_area = area;
                 best_lab = next;
@@ -53,16 +62,20 @@ static ref_result ref_label(const tu_img *im)
             }
         }
     for (x = 0; x < im->w * im->h; x++)
-        res.keep.px[x] = (uint8_t)(best_lab && lab[x] == best_lab);
+        res.keep.px[x] = (uint8_t)(best_lab && (lab[x] == best_lab ||
+                                                (lab[x] && edge_min > 0 && areas[lab[x]] >= edge_min && edge[lab[x]])));
     res.count = next;
     free(lab);
     free(stack);
+    free(areas);
+    free(edge);
     return res;
 }
 
-static void check_image(const tu_img *im, int extra_words, int in_place)
+/* edge_min < 0: hp_label_largest; else hp_label_hand(edge_min). */
+static void check_image_edges(const tu_img *im, int extra_words, int in_place, int edge_min)
 {
-    ref_result want = ref_label(im);
+    ref_result want = ref_label(im, edge_min);
     tu_mask in = tu_mask_from(im, extra_words);
     tu_img got = tu_img_new(im->w, im->h);
     size_t ws_size = hp_label_workspace_size(im->w, im->h);
@@ -80,7 +93,10 @@ static void check_image(const tu_img *im, int extra_words, int in_place)
         memset(outbuf, 0xff, n); /* stale contents must be cleared */
         assert_int_equal(hp_mask_init(&outm, outbuf, n, im->w, im->h), HP_OK);
     }
-    assert_int_equal(hp_label_largest(&in.m, &outm, ws, ws_size, &r, &count), HP_OK);
+    if (edge_min < 0)
+        assert_int_equal(hp_label_largest(&in.m, &outm, ws, ws_size, &r, &count), HP_OK);
+    else
+        assert_int_equal(hp_label_hand(&in.m, &outm, ws, ws_size, edge_min, &r, &count), HP_OK);
     assert_int_equal(count, want.count);
     assert_int_equal(r.area, want.r.area);
     if (want.r.area) {
@@ -104,6 +120,11 @@ static void check_image(const tu_img *im, int extra_words, int in_place)
     free(in.buf);
     free(got.px);
     free(want.keep.px);
+}
+
+static void check_image(const tu_img *im, int extra_words, int in_place)
+{
+    check_image_edges(im, extra_words, in_place, -1);
 }
 
 static void crafted_masks(void **state)
@@ -167,6 +188,49 @@ static void random_masks(void **state)
     }
 }
 
+static void edge_regions_are_kept_with_the_largest(void **state)
+{
+    int i, x, y;
+    tu_img im = tu_img_new(200, 60);
+    tu_mask in;
+    void *ws = tu_alloc(hp_label_workspace_size(200, 60));
+    hp_region r;
+    (void)state;
+    /* crafted: the palm in the middle, a thumb blob in the bottom-left
+     * corner (kept), a blob at the top edge (not kept), a small blob on the
+     * right edge (below the area) */
+    for (y = 10; y < 60; y++)
+        for (x = 60; x < 140; x++)
+            im.px[y * im.w + x] = 1;
+    for (y = 40; y < 60; y++)
+        for (x = 0; x < 20; x++)
+            im.px[y * im.w + x] = 1;
+    for (y = 0; y < 5; y++)
+        for (x = 150; x < 190; x++)
+            im.px[y * im.w + x] = 1;
+    for (y = 20; y < 25; y++)
+        for (x = 195; x < 200; x++)
+            im.px[y * im.w + x] = 1;
+    check_image_edges(&im, 0, 0, 100);
+    check_image_edges(&im, 1, 1, 26); /* the small right blob (25 pixels) is still below */
+    check_image_edges(&im, 0, 0, 25); /* and now kept */
+    check_image_edges(&im, 0, 0, 0);  /* 0: the largest only */
+    in = tu_mask_from(&im, 0);
+    assert_int_equal(hp_label_hand(&in.m, &in.m, ws, hp_label_workspace_size(200, 60), 100, &r, NULL), HP_OK);
+    assert_int_equal(r.area, 80 * 50); /* the region reported is the largest */
+    assert_int_equal(hp_label_hand(&in.m, &in.m, ws, hp_label_workspace_size(200, 60), -1, &r, NULL), HP_ERR_PARAM);
+    free(in.buf);
+    free(ws);
+    free(im.px);
+    tu_seed(77);
+    for (i = 0; i < 800; i++) {
+        tu_img rim = tu_img_new(tu_range(1, 300), tu_range(1, 80));
+        tu_img_random(&rim, tu_range(0, 100));
+        check_image_edges(&rim, tu_range(0, 2), i & 1, tu_range(0, 60));
+        free(rim.px);
+    }
+}
+
 static void workspace_size_is_bounded_by_frame(void **state)
 {
     (void)state;
@@ -213,6 +277,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(crafted_masks),
         cmocka_unit_test(random_masks),
+        cmocka_unit_test(edge_regions_are_kept_with_the_largest),
         cmocka_unit_test(workspace_size_is_bounded_by_frame),
         cmocka_unit_test(bad_arguments_are_refused),
     };

@@ -85,6 +85,27 @@ def test_label_equals_opencv_sauf_and_scipy(density):
         assert region["area"] == sizes.max()
 
 
+@pytest.mark.parametrize("density", [0.05, 0.3, 0.6])
+def test_label_hand_equals_opencv_components_at_the_edges(density):
+    # hp_label_hand: the largest, and every component of >= A pixels touching
+    # the left, right or bottom edge, from OpenCV's component statistics
+    for _ in range(60):
+        h, w = int(RNG.integers(1, 90)), int(RNG.integers(1, 300))
+        mask = RNG.random((h, w)) < density
+        a = int(RNG.integers(1, 40))
+        kept, region, _ = hp.label_largest(mask, edge_min_area=a)
+        best, labels, stats, n = largest_reference(mask)
+        if best is None:
+            assert not kept.any()
+            continue
+        left, top = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
+        edge = (left == 0) | (left + stats[:, cv2.CC_STAT_WIDTH] == w) | (top + stats[:, cv2.CC_STAT_HEIGHT] == h)
+        keep = (edge & (stats[:, cv2.CC_STAT_AREA] >= a))
+        keep[0], keep[best] = False, True
+        assert np.array_equal(kept, keep[labels])
+        assert region["area"] == stats[best, cv2.CC_STAT_AREA]
+
+
 def cv_nearest(mask, rect):
     """cv2.resize INTER_NEAREST of the rectangle, background outside the mask."""
     x, y, w, h = rect
