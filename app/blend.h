@@ -6,18 +6,24 @@
 #include "handpose.h"
 
 /* out[j] = mean over best[0..k) (stopping at the first -1) of entry
- * joint j, in the database's 0.01 degree. Returns how many were averaged
- * (0: out is all zero). */
+ * joint j, in the database's 0.01 degree, each entry weighted by the poses
+ * behind it (db->weights: an entry is the mean of that many rendered poses
+ * with the same view, so this is the mean of all the poses behind the K
+ * best views). Returns how many entries were averaged (0: out is all zero). */
 static inline int blend_angles(const hp_db *db, const int32_t *best, int k, double out[HP_JOINTS])
 {
     int j, i, n = 0;
+    double wsum = 0;
     for (j = 0; j < HP_JOINTS; j++)
         out[j] = 0;
-    for (i = 0; i < k && best[i] >= 0; i++, n++)
+    for (i = 0; i < k && best[i] >= 0; i++, n++) {
+        double w = db->weights[best[i]];
+        wsum += w;
         for (j = 0; j < HP_JOINTS; j++)
-            out[j] += db->joints[(size_t)best[i] * HP_JOINTS + (size_t)j];
+            out[j] += w * db->joints[(size_t)best[i] * HP_JOINTS + (size_t)j];
+    }
     for (j = 0; j < HP_JOINTS; j++)
-        out[j] /= n ? n : 1;
+        out[j] /= wsum > 0 ? wsum : 1;
     return n;
 }
 

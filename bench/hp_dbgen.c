@@ -75,6 +75,7 @@ int main(int argc, char **argv)
     src.ridges = ridge;
     src.hlac = hlac;
     src.joints = joints;
+    src.weights = NULL;
     if ((st = hp_db_write(buf, size, &h, &src)) != HP_OK) {
         fprintf(stderr, "hp_dbgen: %s\n", hp_strerror(st));
         return 1;

@@ -70,9 +70,38 @@ def pooled(res):
     e = np.concatenate(errs)
     ok = np.concatenate(ok)
     j = {n: e[:, k] for k, n in enumerate(hm.JOINTS)}
-    return {"mae": float(np.mean(np.abs(e))), "with_pose": float(ok.mean()),
+    vis = visibility(res)
+    return {**vis, "mae": float(np.mean(np.abs(e))), "with_pose": float(ok.mean()),
             "index_pip_bias": float(j["index_pip_flex"].mean()), "index_pip_sd": float(j["index_pip_flex"].std()),
             "thumb_cmc_bias": float(j["thumb_cmc_flex"].mean()), "thumb_cmc_sd": float(j["thumb_cmc_flex"].std())}
+
+
+HIDDEN_MCP = 45.0  # deg: past this MCP flexion a finger is behind the knuckles from the camera's mount (47 deg ray)
+
+
+def visibility(res):
+    """Errors of the four fingers' joints split by whether the finger is in
+    sight: MCP flexion <= HIDDEN_MCP (seen) or beyond it (curled behind the
+    knuckles). MAE and the share of finger-frames, pooled over sequences."""
+    seen, hidden, ipip = [], [], []
+    for r in res.values():
+        tf, truth, ef, est, okm = r["_series"]
+        idx = {f: i for i, f in enumerate(tf)}
+        t = truth[[idx[f] for f in ef]][okm]
+        err = est[okm] - t
+        for f in range(4):
+            cols = slice(4 + 4 * f, 8 + 4 * f)
+            h = t[:, 4 + 4 * f] > HIDDEN_MCP
+            hidden.append(np.abs(err[h, cols]).ravel())
+            seen.append(np.abs(err[~h, cols]).ravel())
+            if f == 0:
+                ipip.append(err[~h, 6])
+    hs, ss, ip = np.concatenate(hidden), np.concatenate(seen), np.concatenate(ipip)
+    return {"fingers_seen_mae": float(ss.mean()) if ss.size else 0.0,
+            "fingers_hidden_mae": float(hs.mean()) if hs.size else 0.0,
+            "fingers_hidden_share": float(hs.size / max(hs.size + ss.size, 1)),
+            "index_pip_seen_bias": float(ip.mean()) if ip.size else 0.0,
+            "index_pip_seen_sd": float(ip.std()) if ip.size else 0.0}
 
 
 def table(res, p):
@@ -97,6 +126,10 @@ def table(res, p):
     if p["with_pose"] < TARGETS["with_pose"]:
         misses.append(f"pose on {100 * p['with_pose']:.1f} % of frames")
     lines.append("")
+    lines.append(f"fingers in sight (MCP <= {HIDDEN_MCP:.0f} deg): MAE {p['fingers_seen_mae']:.2f} deg over their joints; "
+                 f"curled behind the knuckles ({100 * p['fingers_hidden_share']:.0f} % of finger-frames): "
+                 f"MAE {p['fingers_hidden_mae']:.2f} deg; index PIP while the index is in sight "
+                 f"{p['index_pip_seen_bias']:+.2f} +- {p['index_pip_seen_sd']:.2f}")
     lines.append("targets (MAE <= 6.0, index PIP |bias| <= 1.7 and SD <= 6.0, thumb CMC SD <= 6.0, pose >= 98 %): "
                  + ("all met" if not misses else "MISSED: " + "; ".join(misses)))
     return "\n".join(lines)

@@ -160,6 +160,7 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
                     if not quiet and (views.n % 256 == 0 or views.n == entries):
                         progress(views.n, entries, t0)
     sil, rid, hl, poses, rendered = views.sil, views.rid, views.hlac, views.poses(), views.added
+    weights = np.minimum(views.count[:views.n], 65535)
     joints = np.rint(poses * 100).astype(np.int16)
     region = "whole 720x480 frame" if not any(rect[2:]) else f"rectangle {tuple(rect)}"
     desc = (f"db_tools build: {entries} distinct entries from {rendered} rendered poses (identical views "
@@ -171,6 +172,6 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
                     part_blocks=part_regions(poses, shp, mnt, norm, rect),
                     build_id=hashlib.sha256(f"db_tools v2 {entries} {n_shapes} {n_mounts} {seed} {norm} {tuple(rect)}"
                                              .encode()).digest()[:16])
-    hpdb.write(out, h, sil, rid, hl, joints)
+    hpdb.write(out, h, sil, rid, hl, joints, weights)
     return {"entries": entries, "seconds": time.time() - t0, "no_hand": no_hand, "path": str(out),
             "rendered": rendered, "largest_merge": int(views.count.max()) if entries else 0}

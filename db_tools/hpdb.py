@@ -14,7 +14,7 @@ import numpy as np
 from .hand_model import JOINTS  # the spec's order, as the C side's hp_joint_names
 
 MAGIC = b"HPDB\r\n\x1a\n"
-VERSION = 1
+VERSION = 2
 HEADER_SIZE = 2048
 ALIGN = 64
 NAME_LEN = 24
@@ -39,13 +39,14 @@ SECTIONS = [
     ("ridges", 512, "<u8", (64,)),
     ("hlac", HLAC_SIZE, "u1", (HLAC_SIZE,)),
     ("joints", 40, "<i2", (20,)),
+    ("weights", 2, "<u2", ()),
 ]
 
 # header field offsets (format version 1)
 OFF = dict(version=8, header_size=12, header_crc=16, data_crc=20, file_size=24, count=32,
            joints=36, flags=40, norm=44, rect=48, frame_w=64, frame_h=68, sil=72, blocks=76,
            patterns=80, layout=84, c=88, c1=92, c2=96, c3=100, c4=104, nsections=108,
-           build_id=112, sections=128, parts=304, names=384, text=864, end=1888)
+           build_id=112, sections=128, parts=320, names=384, text=864, end=1888)
 
 
 class DatabaseError(ValueError):
@@ -139,12 +140,13 @@ def _header_crc(hdr):
     return zlib.crc32(bytes(h))
 
 
-def write(path, header, silhouettes, ridges, hlac, joints):
+def write(path, header, silhouettes, ridges, hlac, joints, weights=None):
     """Write a database. silhouettes, ridges: (N, 64) uint64 rows (bit x of
     row y = pixel x, y); hlac: (N, 1600) uint8 <= 64; joints: (N, 20) int16
-    in 0.01 degree. The file is written next to path and renamed, so an
+    in 0.01 degree; weights: (N,) poses behind each entry, 1..65535 (None:
+    all 1). The file is written next to path and renamed, so an
     existing database is never left half written."""
-    data = to_bytes(header, silhouettes, ridges, hlac, joints)
+    data = to_bytes(header, silhouettes, ridges, hlac, joints, weights)
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "wb") as f:
@@ -153,7 +155,7 @@ def write(path, header, silhouettes, ridges, hlac, joints):
     return len(data)
 
 
-def to_bytes(header, silhouettes, ridges, hlac, joints):
+def to_bytes(header, silhouettes, ridges, hlac, joints, weights=None):
     sil = np.ascontiguousarray(silhouettes, dtype=np.uint64).reshape(-1, 64)
     rid = np.ascontiguousarray(ridges, dtype=np.uint64).reshape(-1, 64)
     hl = np.ascontiguousarray(hlac, dtype=np.uint8).reshape(-1, HLAC_SIZE)
@@ -163,10 +165,13 @@ def to_bytes(header, silhouettes, ridges, hlac, joints):
         raise ValueError("sections disagree on the entry count, or too many entries")
     if hl.size and hl.max() > 64:
         raise ValueError("HLAC counts are at most 64")
+    wt = np.ones(n, "<u2") if weights is None else np.asarray(weights)
+    if wt.shape != (n,) or (n and (wt.min() < 1 or wt.max() > 65535)):
+        raise ValueError("weights: one per entry, 1..65535")
     secs, total = layout(n)
     buf = bytearray(total)
     d = derived(sil, rid, hl, header)
-    d.update(silhouettes=sil, ridges=rid, hlac=hl, joints=jt)
+    d.update(silhouettes=sil, ridges=rid, hlac=hl, joints=jt, weights=wt.astype("<u2"))
     for (name, _, dtype, _), (off, size) in zip(SECTIONS, secs):
         buf[off:off + size] = np.ascontiguousarray(d[name], dtype=dtype).tobytes()
 
@@ -286,7 +291,8 @@ def read(source, verify=True):
         if zlib.crc32(data[HEADER_SIZE:h.file_size]) != h.data_crc32:
             raise DatabaseError("HP_ERR_DB_CRC", "data checksum")
         d = derived(out["silhouettes"], out["ridges"], out["hlac"], h)
-        if any(not np.array_equal(d[k], out[k]) for k in d) or (out["hlac"].size and out["hlac"].max() > 64):
+        if (any(not np.array_equal(d[k], out[k]) for k in d) or (out["hlac"].size and out["hlac"].max() > 64)
+                or (out["weights"].size and out["weights"].min() == 0)):
             raise DatabaseError("HP_ERR_DB_CORRUPT", "derived sections disagree with the data")
     return h, out
 

@@ -77,12 +77,12 @@ class DbHeader(C.Structure):
 class Db(C.Structure):
     _fields_ = [("header", DbHeader), ("count", C.c_uint32)] + [
         (n, C.c_void_p) for n in ("area", "th2", "sil_blocks", "ridge_blocks", "sil_cells", "ridge_cells",
-                                  "block_sums", "silhouettes", "ridges", "hlac", "joints")]
+                                  "block_sums", "silhouettes", "ridges", "hlac", "joints", "weights")]
 
 
 class DbSource(C.Structure):
     _fields_ = [("count", C.c_uint32), ("silhouettes", C.c_void_p), ("ridges", C.c_void_p),
-                ("hlac", C.c_void_p), ("joints", C.c_void_p)]
+                ("hlac", C.c_void_p), ("joints", C.c_void_p), ("weights", C.c_void_p)]
 
 
 class Match(C.Structure):
@@ -311,7 +311,7 @@ class Extractor:
 
 # ---- database and search ----------------------------------------------------------
 
-def db_write_c(header_fields, silhouettes, ridges, hlac, joints):
+def db_write_c(header_fields, silhouettes, ridges, hlac, joints, weights=None):
     """The C writer's bytes for this content (header_fields: attributes to set
     on hp_db_header_default())."""
     sil = np.ascontiguousarray(silhouettes, dtype=np.uint64)
@@ -335,7 +335,9 @@ def db_write_c(header_fields, silhouettes, ridges, hlac, joints):
             setattr(h, k, v)
     size = _lib().hp_db_size(n)
     out = np.zeros(size // 8 + 1, dtype=np.uint64)
-    src = DbSource(n, sil.ctypes.data, rid.ctypes.data, hl.ctypes.data, jt.ctypes.data)
+    wt = None if weights is None else np.ascontiguousarray(weights, dtype=np.uint16)
+    src = DbSource(n, sil.ctypes.data, rid.ctypes.data, hl.ctypes.data, jt.ctypes.data,
+                   None if wt is None else wt.ctypes.data)
     _check(_lib().hp_db_write(out.ctypes.data, size, C.byref(h), C.byref(src)), "hp_db_write")
     return out.view(np.uint8)[:size].tobytes()
 

@@ -26,17 +26,17 @@ enum {
     OFF_FLAGS = 40, OFF_NORM = 44, OFF_RECT = 48, OFF_FRAME_W = 64, OFF_FRAME_H = 68,
     OFF_SIL = 72, OFF_BLOCKS = 76, OFF_PATTERNS = 80, OFF_LAYOUT = 84,
     OFF_C = 88, OFF_C1 = 92, OFF_C2 = 96, OFF_C3 = 100, OFF_C4 = 104,
-    OFF_NSECTIONS = 108, OFF_BUILD_ID = 112, OFF_SECTIONS = 128, OFF_PARTS = 304,
+    OFF_NSECTIONS = 108, OFF_BUILD_ID = 112, OFF_SECTIONS = 128, OFF_PARTS = 320,
     OFF_NAMES = 384, OFF_TEXT = 864, OFF_END = 1888
 };
 
 enum { SEC_AREA, SEC_TH2, SEC_SIL_BLOCKS, SEC_RIDGE_BLOCKS, SEC_SIL_CELLS, SEC_RIDGE_CELLS, SEC_BLOCK_SUMS,
-       SEC_SILHOUETTES, SEC_RIDGES, SEC_HLAC, SEC_JOINTS, NSECTIONS };
+       SEC_SILHOUETTES, SEC_RIDGES, SEC_HLAC, SEC_JOINTS, SEC_WEIGHTS, NSECTIONS };
 
 #define FEATURE_LAYOUT 1 /* bitmaps row[y] bit x; hlac[(by * 8 + bx) * 25 + k] */
 
 static const uint32_t SEC_ELEM[NSECTIONS] = {
-    2, 2, 8, 8, 32, 32, 2 * 3 * 64, 8 * 64, 8 * 64, HP_HLAC_SIZE, 2 * HP_JOINTS
+    2, 2, 8, 8, 32, 32, 2 * 3 * 64, 8 * 64, 8 * 64, HP_HLAC_SIZE, 2 * HP_JOINTS, 2
 };
 
 typedef char hp_db_header_fits[(OFF_SECTIONS + 16 * NSECTIONS <= OFF_PARTS &&
@@ -256,7 +256,7 @@ static int derived_ok(const hp_db *db)
         uint64_t sc[4], rc[4];
         cell_mask(sil, sc);
         cell_mask(ridge, rc);
-        if (db->area[i] != area || db->th2[i] != th2_of(&db->header, area) ||
+        if (db->weights[i] == 0 || db->area[i] != area || db->th2[i] != th2_of(&db->header, area) ||
             db->sil_blocks[i] != block_mask(sil) || db->ridge_blocks[i] != block_mask(ridge) ||
             memcmp(db->sil_cells + 4 * (size_t)i, sc, sizeof sc) ||
             memcmp(db->ridge_cells + 4 * (size_t)i, rc, sizeof rc))
@@ -315,6 +315,7 @@ int hp_db_open(hp_db *db, const void *data, size_t size, unsigned flags)
     db->ridges = (const uint64_t *)(const void *)(p + off[SEC_RIDGES]);
     db->hlac = p + off[SEC_HLAC];
     db->joints = (const int16_t *)(const void *)(p + off[SEC_JOINTS]);
+    db->weights = (const uint16_t *)(const void *)(p + off[SEC_WEIGHTS]);
     if (!(flags & HP_DB_TRUSTED) && !derived_ok(db))
         return HP_ERR_DB_CORRUPT;
     return HP_OK;
@@ -352,6 +353,9 @@ int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_sourc
             return HP_ERR_PARAM;
     for (k = 0; k < (size_t)n * HP_HLAC_SIZE; k++)
         if (src->hlac[k] > 64)
+            return HP_ERR_PARAM;
+    for (k = 0; src->weights && k < (size_t)n; k++)
+        if (src->weights[k] == 0)
             return HP_ERR_PARAM;
     total = layout(n, off, len);
     if (total > (uint64_t)size)
@@ -432,6 +436,11 @@ int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_sourc
             uint16_t v = (uint16_t)src->joints[(size_t)i * HP_JOINTS + (size_t)j];
             p[off[SEC_JOINTS] + 40 * (uint64_t)i + 2 * (uint64_t)j] = (uint8_t)v;
             p[off[SEC_JOINTS] + 40 * (uint64_t)i + 2 * (uint64_t)j + 1] = (uint8_t)(v >> 8);
+        }
+        {
+            uint16_t w = src->weights ? src->weights[i] : 1;
+            p[off[SEC_WEIGHTS] + 2 * (uint64_t)i] = (uint8_t)w;
+            p[off[SEC_WEIGHTS] + 2 * (uint64_t)i + 1] = (uint8_t)(w >> 8);
         }
     }
     hp_put_le32(p + OFF_DATA_CRC, hp_crc32(0, p + HP_DB_HEADER_SIZE, (size_t)(total - HP_DB_HEADER_SIZE)));

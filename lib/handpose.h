@@ -337,7 +337,7 @@ uint32_t hp_crc32(uint32_t crc, const void *data, size_t size);
 /* ---- the hand database (db.c, docs/db-format.md) ----------------------- */
 
 #define HP_JOINTS 20
-#define HP_DB_VERSION 1
+#define HP_DB_VERSION 2
 #define HP_DB_HEADER_SIZE 2048
 #define HP_DB_ALIGN 64                /* every section starts at a multiple */
 #define HP_DB_NAME_LEN 24             /* joint name field, NUL-padded */
@@ -396,6 +396,7 @@ typedef struct hp_db {
     const uint64_t *ridges;      /* count x 64 words */
     const uint8_t *hlac;         /* count x 1600 */
     const int16_t *joints;       /* count x 20, 0.01 degree */
+    const uint16_t *weights;     /* poses behind each entry (>= 1): its joints are their mean, count */
 } hp_db;
 
 #define HP_DB_TRUSTED 1u  /* skip the CRC and the derived-section checks (a verified flash image) */
@@ -419,6 +420,7 @@ typedef struct hp_db_source {
     const hp_bitmap64 *ridges;       /* count */
     const uint8_t *hlac;             /* count x 1600, each <= 64 */
     const int16_t *joints;           /* count x 20, 0.01 degree */
+    const uint16_t *weights;         /* count, each >= 1: poses merged into the entry; NULL = all 1 */
 } hp_db_source;
 
 /* Bytes of a database of count entries (0 if count is too large). */

@@ -57,6 +57,7 @@ static inline tdb tdb_make_parts(uint32_t n, uint32_t seed, int kind, const uint
     src.ridges = t.ridge;
     src.hlac = t.hlac;
     src.joints = t.joints;
+    src.weights = NULL;
     t.size = hp_db_size(n);
     t.buf = tu_alloc(t.size);
     assert_int_equal(hp_db_write(t.buf, t.size, &h, &src), HP_OK);

@@ -81,7 +81,7 @@ static void bad_arguments_and_headers(void **state)
     copy[0] = 'X';
     assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_MAGIC);
     memcpy(copy, t.buf, t.size);
-    copy[8] = 2; /* version 2 */
+    copy[8] = 1; /* version 1: the format before weights and the part table */
     assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_VERSION);
     memcpy(copy, t.buf, t.size);
     assert_int_equal(hp_db_open(&db, copy, t.size - 1, 0), HP_ERR_DB_TRUNCATED);
@@ -111,6 +111,7 @@ static void writer_refuses_bad_input(void **state)
     src.ridges = t.ridge;
     src.hlac = t.hlac;
     src.joints = t.joints;
+    src.weights = NULL;
     assert_int_equal(hp_db_write(out, t.size, &h, &src), HP_OK);
     assert_int_equal(hp_db_write(out, t.size - 1, &h, &src), HP_ERR_BUFFER);
     assert_int_equal(hp_db_write(out + 4, t.size, &h, &src), HP_ERR_ALIGN);
@@ -118,6 +119,21 @@ static void writer_refuses_bad_input(void **state)
     h.norm_mode = 7;
     assert_int_equal(hp_db_write(out, t.size, &h, &src), HP_ERR_PARAM);
     hp_db_header_default(&h, 3);
+    {
+        uint16_t w[3] = {1, 0, 4}; /* an entry stands for at least one pose */
+        src.weights = w;
+        assert_int_equal(hp_db_write(out, t.size, &h, &src), HP_ERR_PARAM);
+        w[1] = 65535;
+        assert_int_equal(hp_db_write(out, t.size, &h, &src), HP_OK);
+        {
+            hp_db db;
+            assert_int_equal(hp_db_open(&db, out, t.size, 0), HP_OK);
+            assert_int_equal(db.weights[0], 1);
+            assert_int_equal(db.weights[1], 65535);
+            assert_int_equal(db.weights[2], 4);
+        }
+        src.weights = NULL;
+    }
     t.hlac[5] = 65;
     assert_int_equal(hp_db_write(out, t.size, &h, &src), HP_ERR_PARAM);
     src.hlac = NULL;

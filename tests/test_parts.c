@@ -187,6 +187,7 @@ static void part_table_round_trips(void **state)
     src.ridges = t.ridge;
     src.hlac = t.hlac;
     src.joints = t.joints;
+    src.weights = NULL;
     h.part_blocks[3] = 0; /* a part without a region */
     assert_int_equal(hp_db_write(buf, hp_db_size(10), &h, &src), HP_ERR_PARAM);
     h = t.db.header;

@@ -119,6 +119,7 @@ static void ties_go_to_the_lowest_index(void **state)
     src.ridges = ridge;
     src.hlac = hlac;
     src.joints = joints;
+    src.weights = NULL;
     assert_int_equal(hp_db_write(buf, size, &h, &src), HP_OK);
     assert_int_equal(hp_db_open(&db, buf, size, 0), HP_OK);
     for (k = 0; k < 3; k++) {

@@ -166,14 +166,15 @@ def test_bad_frame_in_a_directory_is_skipped(data, tmp_path):
 
 def test_parts_equal_the_library_calls(data, tmp_path):
     # --parts: the 32 best of the tracked search, each part's 5 best of them
-    # by hp_parts_rank, each part's joints their mean; recomputed here
+    # by hp_parts_rank, each part's joints their mean weighted by the poses
+    # behind each entry; recomputed here
     from db_tools import hpdb, libhandpose as hp
     d, db, frames, _ = data
     r = run("--db", db, "--track", "--blend", "5", "--parts", "--csv", tmp_path / "parts.csv", frames)
     assert r.returncode == 0, r.stderr
     dbo = hp.Database.from_file(db)
     h, sec = hpdb.read(db)
-    assert len(h.part_blocks) == 5
+    assert len(h.part_blocks) == 5 and sec["weights"].max() > 1  # some entries merge several poses
     ext = hp.Extractor(720, 480, norm="fixed", fixed_rect=tuple(h.fixed_rect))
     rows, last = [], -1
     for i, p in enumerate(sorted(frames.glob("*.ppm"))):
@@ -183,11 +184,12 @@ def test_parts_equal_the_library_calls(data, tmp_path):
         best = hp.parts_rank(dbo, f, cand, 5, 77)
         ang = []
         for j in range(20):
-            idx = [e for e in best[j // 4] if e >= 0]
-            s = 0.0
-            for e in idx:
-                s += float(sec["joints"][e, j])
-            ang.append(s / len(idx) / 100.0)
+            s = ws = 0.0
+            for e in (e for e in best[j // 4] if e >= 0):
+                w = float(sec["weights"][e])
+                s += w * float(sec["joints"][e, j])
+                ws += w
+            ang.append(s / ws / 100.0)
         rows.append(f"{i},ok,{m.index},{m.e_q8 / 256.0:.2f}," + ",".join(f"{v:.2f}" for v in ang))
     assert (tmp_path / "parts.csv").read_text().splitlines()[1:] == rows
     # per-part answers differ from the whole hand's somewhere (else the test shows nothing)
@@ -195,7 +197,8 @@ def test_parts_equal_the_library_calls(data, tmp_path):
     assert (tmp_path / "whole.csv").read_text() != (tmp_path / "parts.csv").read_text()
     # a database without a part table: one clear line, no output
     h2 = hpdb.Header(**{k: getattr(h, k) for k in ("norm_mode", "fixed_rect", "description")})
-    hpdb.write(tmp_path / "noparts.hpdb", h2, sec["silhouettes"], sec["ridges"], sec["hlac"], sec["joints"])
+    hpdb.write(tmp_path / "noparts.hpdb", h2, sec["silhouettes"], sec["ridges"], sec["hlac"], sec["joints"],
+               sec["weights"])
     r3 = run("--db", tmp_path / "noparts.hpdb", "--parts", "--csv", tmp_path / "x.csv", frames)
     assert r3.returncode != 0 and b"no part table" in r3.stderr
     assert run("--db", db, "--parts-mix", "300", frames).returncode != 0

@@ -2,6 +2,7 @@
 identical bytes for the same content, each reads what the other wrote, the
 same verdict on damaged files; and a database embedded into a program."""
 import subprocess
+import ctypes as C
 import zlib
 from pathlib import Path
 
@@ -61,7 +62,7 @@ def test_part_table_is_read_back_and_checked(content):
     for flag, part in ((1, 0), (0, 1)):
         b = bytearray(hpdb.to_bytes(hpdb.Header(part_blocks=parts), *content))
         b[40:44] = flag.to_bytes(4, "little")
-        b[304 + 16:304 + 24] = part.to_bytes(8, "little")
+        b[hpdb.OFF["parts"] + 16:hpdb.OFF["parts"] + 24] = part.to_bytes(8, "little")
         b[16:20] = bytes(4)
         b[16:20] = zlib.crc32(bytes(b[:hpdb.HEADER_SIZE])).to_bytes(4, "little")
         assert hp.db_open_status(bytes(b)) == -12
@@ -77,6 +78,27 @@ def test_python_writes_the_bytes_c_writes(content, fields):
     c = hp.db_write_c(fields, *content)
     assert py == c
     assert hp.db_open_status(py) == hp.HP_OK
+
+
+def test_weights_agree_and_are_checked(content):
+    w = RNG.integers(1, 65536, len(content[0])).astype(np.uint16)
+    py = hpdb.to_bytes(hpdb.Header(), *content, weights=w)
+    assert py == hp.db_write_c({}, *content, weights=w)
+    assert np.array_equal(hpdb.read(py)[1]["weights"], w)
+    assert (hpdb.read(hpdb.to_bytes(hpdb.Header(), *content))[1]["weights"] == 1).all()
+    db = hp.Database(py)
+    assert np.ctypeslib.as_array(C.cast(db.db.weights, C.POINTER(C.c_uint16)), (len(w),)).tolist() == w.tolist()
+    with pytest.raises(ValueError):
+        hpdb.to_bytes(hpdb.Header(), *content, weights=np.zeros(len(w)))
+    with pytest.raises(hp.HandposeError):
+        hp.db_write_c({}, *content, weights=np.zeros(len(w)))
+    # a zero weight written behind the writers' backs (checksums fixed): both refuse it
+    b = bytearray(py)
+    off = int(np.frombuffer(py[128 + 16 * 11:136 + 16 * 11], "<u8")[0])
+    b[off:off + 2] = bytes(2)
+    b[20:24] = zlib.crc32(bytes(b[hpdb.HEADER_SIZE:])).to_bytes(4, "little")
+    b[16:20] = hpdb._header_crc(bytes(b[:hpdb.HEADER_SIZE])).to_bytes(4, "little")
+    assert hp.db_open_status(bytes(b)) == -12 and python_verdict(bytes(b)) == "HP_ERR_DB_CORRUPT"
 
 
 def test_empty_database_bytes_agree():

@@ -151,6 +151,7 @@ static void make_db(fixture *x)
     s.ridges = ridge;
     s.hlac = hlac;
     s.joints = joints;
+    s.weights = NULL;
     assert_int_equal(posix_memalign(&x->dbmem, 64, size), 0);
     assert_int_equal(hp_db_write(x->dbmem, size, &h, &s), HP_OK);
     assert_int_equal(hp_db_open(&x->db, x->dbmem, size, 0), HP_OK);
