@@ -71,11 +71,11 @@ static void header_row(sim_t *s)
 static void output(sim_t *s, int ok, const hp_match *m, const int32_t *best)
 {
     int j;
-    double ang[HP_JOINTS];
+    double ang[HP_JOINTS], sd[HP_JOINTS];
     if (ok && s->parts)
-        blend_parts(&s->db, best, s->blend, ang);
+        blend_parts(&s->db, best, s->blend, ang, sd);
     else if (ok)
-        blend_angles(&s->db, best, s->blend, ang);
+        blend_angles_sd(&s->db, best, s->blend, ang, sd);
     if (s->json) {
         fprintf(s->out, "{\"frame\":%d,\"status\":\"%s\"", s->frame, ok ? "ok" : "no_hand");
         if (ok) {
@@ -83,6 +83,9 @@ static void output(sim_t *s, int ok, const hp_match *m, const int32_t *best)
                     (double)m->e_q8 / 256.0, (double)m->runner_up_e_q8 / 256.0);
             for (j = 0; j < HP_JOINTS; j++)
                 fprintf(s->out, "%s\"%s\":%.2f", j ? "," : "", hp_joint_names[j], ang[j] / 100.0);
+            fputs("},\"spread\":{", s->out);
+            for (j = 0; j < HP_JOINTS; j++)
+                fprintf(s->out, "%s\"%s\":%.2f", j ? "," : "", hp_joint_names[j], sd[j] / 100.0);
             fputc('}', s->out);
         }
         fputs("}\n", s->out);

@@ -94,6 +94,9 @@ def cmd_eval(a):
 
 def cmd_accuracy(a):
     from . import accuracy
+    if a.confidence:
+        print(accuracy.confidence(a.db, a.suite, a.hp_sim, max(a.blend, 2)))
+        return
     if a.headroom:
         print(accuracy.headroom(a.db, a.suite, tuple(int(v) for v in a.headroom.split(",")))[0])
         return
@@ -158,6 +161,8 @@ def main(argv=None):
     c.add_argument("--parts-mix", type=int, help="hp_sim --parts-mix W (0..256)")
     c.add_argument("--validation", action="store_true",
                    help="render the suite with the validation seeds (other hands; where choices are tuned)")
+    c.add_argument("--confidence", action="store_true",
+                   help="instead: how well hp_sim's per-joint spread (--parts, mean of --blend K) predicts the error")
     c.add_argument("--headroom", metavar="K,K,...",
                    help="instead: the best a chooser among the K best entries could do (oracle), per K")
     c.set_defaults(fn=cmd_accuracy)

@@ -202,3 +202,39 @@ def headroom(db, suite_dir, ks=(1, 10, 32), motions=None):
     figs = {k: float(np.abs(pooled_e[k]).mean()) for k in ks}
     figs["nearest"] = float(np.concatenate(cover).mean())
     return "\n".join(lines), figs
+
+
+def confidence(db, suite_dir, hp_sim="build/hp_sim", blend=10, extra=("--parts",), thresholds=(5, 10, 20)):
+    """How well hp_sim's per-joint spread (the SD of the blended entries'
+    angles, JSON "spread") tells a seen joint from a guessed one: MAE of the
+    joint-frames at or below each spread threshold and above it, and for
+    index PIP and thumb CMC the MAE at or below the median spread, above the
+    80th percentile, and the rank correlation of spread and error."""
+    render_suite(suite_dir)
+    spread, err = [], []
+    for motion, *_ in SUITE:
+        d = Path(suite_dir) / motion
+        out = subprocess.run([hp_sim, "--db", str(db), "--track", "--blend", str(blend), *extra, "--json", str(d)],
+                             check=True, capture_output=True).stdout.decode().splitlines()
+        _, _, truth = evaluate.read_csv(d / "truth.csv")
+        for row in map(json.loads, out):
+            if row["status"] == "ok":
+                spread.append([row["spread"][n] for n in hm.JOINTS])
+                err.append([row["joints"][n] - truth[row["frame"]][k] for k, n in enumerate(hm.JOINTS)])
+    s_, e_ = np.array(spread), np.abs(np.array(err))
+    lines = ["| spread | share of joint-frames | MAE at or below | MAE above |", "|---:|---:|---:|---:|"]
+    for t in thresholds:
+        m = s_.ravel() <= t
+        lines.append(f"| {t} deg | {100 * m.mean():.0f} % | {e_.ravel()[m].mean():.2f} | "
+                     f"{e_.ravel()[~m].mean() if (~m).any() else 0:.2f} |")
+    lines.append("")
+
+    def ranks(v):
+        return np.argsort(np.argsort(v))
+    for name in ("index_pip_flex", "thumb_cmc_flex"):
+        k = hm.JOINTS.index(name)
+        q50, q80 = np.quantile(s_[:, k], [0.5, 0.8])
+        lines.append(f"{name}: MAE {e_[s_[:, k] <= q50, k].mean():.2f} where the spread is at most its median "
+                     f"({q50:.1f} deg), {e_[s_[:, k] > q80, k].mean():.2f} in its top fifth (> {q80:.1f} deg); "
+                     f"rank correlation of spread and error {np.corrcoef(ranks(s_[:, k]), ranks(e_[:, k]))[0, 1]:.2f}")
+    return "\n".join(lines)

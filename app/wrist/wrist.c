@@ -73,7 +73,7 @@ static int estimate(wr_app *a, const hp_frame *f)
     if (st != HP_OK)
         return ST_NO_HAND;
     if (parts)
-        blend_parts(a->db, best, a->cfg->pose.blend, a->pose);
+        blend_parts(a->db, best, a->cfg->pose.blend, a->pose, NULL);
     else
         blend_angles(a->db, best, a->cfg->pose.blend, a->pose);
     for (j = 0; j < HP_JOINTS; j++)

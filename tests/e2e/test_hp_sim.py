@@ -58,6 +58,21 @@ def test_json_lines_and_stdout(data):
     rows = [json.loads(line) for line in r.stdout.decode().splitlines()]
     assert [x["frame"] for x in rows] == [0, 1]
     assert all(x["status"] == "ok" and len(x["joints"]) == 20 for x in rows)
+    # one entry: nothing to spread over
+    assert all(list(x["spread"]) == list(x["joints"]) and set(x["spread"].values()) == {0.0} for x in rows)
+    # the spread of the blended entries is their weighted SD per joint (recomputed from the library calls)
+    from db_tools import hpdb, libhandpose as hp
+    r = run("--db", db, "--json", "--blend", "6", frames / "f006.ppm")
+    row = json.loads(r.stdout.decode())
+    h, sec = hpdb.read(db)
+    st, f = hp.Extractor(720, 480, norm="fixed", fixed_rect=tuple(h.fixed_rect))(render.read_ppm(frames / "f006.ppm"), "rgb24")
+    _, _, idx, _ = hp.search_k(hp.Database.from_file(db), f, 6)
+    w = sec["weights"][idx].astype(float)
+    jt = sec["joints"][idx].astype(float) / 100
+    mean = (w[:, None] * jt).sum(0) / w.sum()
+    sd = np.sqrt((w[:, None] * (jt - mean) ** 2).sum(0) / w.sum())
+    assert np.allclose([row["spread"][n] for n in evaluate.HEADER[4:]], sd, atol=0.006)
+    assert max(row["spread"].values()) > 0
     c = run("--db", db, frames / "f000.ppm").stdout.decode().splitlines()
     assert int(c[1].split(",")[2]) == rows[0]["db_index"]
 

@@ -2,6 +2,8 @@
 invariants, the builder's database in C, and a small build -> render ->
 estimate -> eval run on a hand shape held out of the database."""
 import csv
+import os
+import subprocess
 
 import numpy as np
 import pytest
@@ -89,6 +91,7 @@ def test_sampled_poses_stay_in_range_and_apart():
 
 
 BUILT = {}
+BOUND_PARTS = 10.0  # measured 8.69 (fixed seeds); the best entry alone 9.63
 
 
 @pytest.fixture(scope="module")
@@ -171,7 +174,34 @@ def test_end_to_end_on_a_held_out_hand(small_db, tmp_path):
     assert report.exists()
     assert res["with_pose"] >= 0.95
     print(f"held-out grasp, 2,000 entries: MAE {res['mae_all']:.2f} deg")
-    assert res["mae_all"] < 13.0, res["mae_all"]  # measured 11.48 (deterministic: fixed seeds)
+    assert res["mae_all"] < 13.0, res["mae_all"]  # measured 9.92 (deterministic: fixed seeds)
+
+    # the product's answer (board code: hp_sim, per-part mean of the 10 best
+    # weighted by the poses behind them) beats the paper's single best entry
+    # on a short held-out sequence of three motions
+    mix = tmp_path / "mix"
+    mix.mkdir()
+    with open(mix / "truth.csv", "w", newline="") as f:
+        w = csv.writer(f, lineterminator="\n")
+        w.writerow(["frame"] + hm.JOINTS)
+        i = 0
+        for motion, n in (("grasp", 30), ("single", 30), ("random", 30)):
+            for p in poses.motion(motion, n, rng):
+                rgb, _ = render.render_frame(p, shape, cam, "olive", "checks", 4.0, rng)
+                render.write_ppm(mix / f"f{i:03d}.ppm", rgb)
+                w.writerow([i] + [f"{v:.2f}" for v in p])
+                i += 1
+    evaluate.estimate(small_db, sorted(mix.glob("*.ppm")), tmp_path / "best.csv")
+    best = evaluate.score(mix / "truth.csv", tmp_path / "best.csv")
+    sim = os.path.join(os.environ.get("HP_BUILD", "build"), "hp_sim")
+    subprocess.run([sim, "--db", str(small_db), "--track", "--blend", "10", "--parts", "--csv",
+                    str(tmp_path / "parts.csv"), str(mix)], check=True, capture_output=True)
+    parts = evaluate.score(mix / "truth.csv", tmp_path / "parts.csv")
+    print(f"held-out grasp+single+random, 2,000 entries: best entry MAE {best['mae_all']:.2f}, "
+          f"hp_sim --blend 10 --parts MAE {parts['mae_all']:.2f} deg")
+    assert parts["with_pose"] >= 0.95
+    assert parts["mae_all"] < BOUND_PARTS, parts["mae_all"]
+    assert parts["mae_all"] < best["mae_all"] - 0.5
 
     # headroom: the oracle among the 1 best is the tracked answer itself, and
     # choosing among more candidates can only get closer to the truth
