@@ -14,12 +14,15 @@
  *   hp_frame_init()        frame.c      view on GREY / RGB24 / YUYV bytes
  *   hp_binarize()          binarize.c   frame -> bit-packed mask
  *   hp_otsu_threshold()    otsu.c       Otsu's threshold of a histogram
- *   hp_label_largest()     label.c      keep the largest 8-connected region
+ *   hp_label_hand()        label.c      keep the hand: largest region + edge regions
  *   hp_downscale()         downscale.c  region -> 64x64 silhouette
  *   hp_contour()           contour.c    boundary pixels of a 64x64 image
  *   hp_hlac()              hlac.c       25 HLAC patterns x 8x8 blocks
  *   hp_thin()              thin.c       Hilditch thinning -> ridge line
  *   hp_features_extract()  features.c   the whole chain in one call
+ *
+ * Database and search: hp_db_open() (db.c), hp_search*() (search.c),
+ * hp_parts_rank() (parts.c: the best entries per part of the hand).
  *
  * Typical use:
  *
