@@ -65,6 +65,19 @@ static inline tdb tdb_make_parts(uint32_t n, uint32_t seed, int kind, const uint
     return t;
 }
 
+/* The primary data of t, as hp_db_write takes it (weights: all 1). */
+static inline hp_db_source tdb_source(const tdb *t)
+{
+    hp_db_source src;
+    src.count = t->n;
+    src.silhouettes = t->sil;
+    src.ridges = t->ridge;
+    src.hlac = t->hlac;
+    src.joints = t->joints;
+    src.weights = NULL;
+    return src;
+}
+
 static inline tdb tdb_make(uint32_t n, uint32_t seed, int kind)
 {
     return tdb_make_parts(n, seed, kind, NULL);

@@ -106,12 +106,7 @@ static void writer_refuses_bad_input(void **state)
     uint8_t *out = (uint8_t *)tu_alloc(t.size + 8);
     (void)state;
     hp_db_header_default(&h, 3);
-    src.count = 3;
-    src.silhouettes = t.sil;
-    src.ridges = t.ridge;
-    src.hlac = t.hlac;
-    src.joints = t.joints;
-    src.weights = NULL;
+    src = tdb_source(&t);
     assert_int_equal(hp_db_write(out, t.size, &h, &src), HP_OK);
     assert_int_equal(hp_db_write(out, t.size - 1, &h, &src), HP_ERR_BUFFER);
     assert_int_equal(hp_db_write(out + 4, t.size, &h, &src), HP_ERR_ALIGN);

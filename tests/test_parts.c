@@ -182,12 +182,7 @@ static void part_table_round_trips(void **state)
     (void)state;
     assert_int_equal(t.db.header.flags, HP_DB_FLAG_PARTS);
     assert_memory_equal(t.db.header.part_blocks, PARTS, sizeof PARTS);
-    src.count = 10;
-    src.silhouettes = t.sil;
-    src.ridges = t.ridge;
-    src.hlac = t.hlac;
-    src.joints = t.joints;
-    src.weights = NULL;
+    src = tdb_source(&t);
     h.part_blocks[3] = 0; /* a part without a region */
     assert_int_equal(hp_db_write(buf, hp_db_size(10), &h, &src), HP_ERR_PARAM);
     h = t.db.header;
