@@ -73,11 +73,13 @@ static int estimate(wr_app *a, const hp_frame *f)
     if (st != HP_OK)
         return ST_NO_HAND;
     if (parts)
-        blend_parts(a->db, best, a->cfg->pose.blend, a->pose, NULL);
+        blend_parts(a->db, best, a->cfg->pose.blend, a->pose, a->spread);
     else
-        blend_angles(a->db, best, a->cfg->pose.blend, a->pose);
-    for (j = 0; j < HP_JOINTS; j++)
+        blend_angles_sd(a->db, best, a->cfg->pose.blend, a->pose, a->spread);
+    for (j = 0; j < HP_JOINTS; j++) {
         a->pose[j] /= 100.0;
+        a->spread[j] /= 100.0;
+    }
     /* ambiguous: the runner-up is about as good as the best (E in Q8; a
      * perfect match, E = 0, is measured against E = 1) */
     if (a->cfg->pose.min_margin > 0 && a->match.runner_up >= 0 &&
@@ -149,6 +151,9 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
             n += snprintf(line + n, sizeof line - (size_t)n, ",\"pose\":[");
             for (k = 0; k < 20; k++)
                 n += snprintf(line + n, sizeof line - (size_t)n, "%s%.2f", k ? "," : "", a->pose[k]);
+            n += snprintf(line + n, sizeof line - (size_t)n, "],\"spread\":[");
+            for (k = 0; k < 20; k++)
+                n += snprintf(line + n, sizeof line - (size_t)n, "%s%.2f", k ? "," : "", a->spread[k]);
             n += snprintf(line + n, sizeof line - (size_t)n, "]");
         }
         n += snprintf(line + n, sizeof line - (size_t)n, ",\"channels\":{");
