@@ -272,6 +272,8 @@ demo: deps lib $(BUILD)/hp_sim
 	@$(PY) -m db_tools eval --truth $(DEMO)/frames/truth.csv --estimate $(DEMO)/estimate.csv --out $(DEMO)/report --title "make demo: held-out hand, random smooth motion"
 	@sed -n '1,30p' $(DEMO)/report/report.md
 	@echo "demo: report and plots in $(DEMO)/report/, hp_sim --dump images in $(DEMO)/dump/"
+	@echo "demo: random motion (independent joints, fingers often curled out of sight) is the hardest of the six held-out motions;"
+	@echo "      all six: python -m db_tools accuracy --blend 10 --parts (docs/accuracy.md)"
 
 # ---- install --------------------------------------------------------------
 install: lib
