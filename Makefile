@@ -273,7 +273,7 @@ demo: deps lib $(BUILD)/hp_sim
 	@sed -n '1,30p' $(DEMO)/report/report.md
 	@echo "demo: report and plots in $(DEMO)/report/, hp_sim --dump images in $(DEMO)/dump/"
 	@echo "demo: random motion (independent joints, fingers often curled out of sight) is the hardest of the six held-out motions;"
-	@echo "      all six: python -m db_tools accuracy --blend 10 --parts (docs/accuracy.md)"
+	@echo "      all six: build/venv/bin/python -m db_tools accuracy --blend 10 --parts (docs/accuracy.md)"
 
 # ---- install --------------------------------------------------------------
 install: lib
