@@ -96,6 +96,11 @@ def main():
                 misses.append(f"20,448: {ex / ind:.1f}x the exhaustive reference (< {TARGET_EXHAUSTIVE:.0f}x)")
         if r["entries"] == 1000000 and seq > TARGET_1M_US:
             misses.append(f"1,000,000: sequence {seq / 1000:.1f} ms (> 33 ms)")
+    for r in rows:
+        if "parts" in r:
+            pt, seq = r["parts"]["median_us"], r["sequence"]["median_us"]
+            print(f"per-part answer at {r['entries']:,} entries (tracked search of the 32 best + hp_parts_rank, "
+                  f"same frames): median {pt:.1f} us, {pt / seq:.1f}x the tracked search of the best")
     print("search targets: " + ("all met" if not misses else "MISSED: " + "; ".join(misses)))
     Path(args.json).write_text(json.dumps({"rows": rows, "misses": misses}, indent=2))
     return 0

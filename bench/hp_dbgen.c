@@ -70,6 +70,14 @@ int main(int argc, char **argv)
     snprintf(h.description, sizeof h.description,
              "synthetic: random hand-like 64x64 silhouettes (bench/hp_dbgen, seed %u)", seed);
     memcpy(h.build_id, &seed, sizeof seed);
+    { /* a part table of five block columns (the synthetic hands' fingers stand in columns), so that
+       * hp_search_bench can time hp_parts_rank; the search never reads it */
+        static const uint64_t cols[HP_PARTS] = {0x0303030303030303ull, 0x0c0c0c0c0c0c0c0cull,
+                                               0x1818181818181818ull, 0x3030303030303030ull,
+                                               0xc0c0c0c0c0c0c0c0ull};
+        h.flags = HP_DB_FLAG_PARTS;
+        memcpy(h.part_blocks, cols, sizeof cols);
+    }
     src.count = n;
     src.silhouettes = sil;
     src.ridges = ridge;

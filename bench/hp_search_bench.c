@@ -9,7 +9,10 @@
  * 33 ms steps) through hp_tracker. Prints key value lines:
  *     <set> median_us <v> reached <s0> .. <s4> evaluated <e> n <count>
  * where s0..s4 are the mean shares of entries reaching each bound, after a
- * line "simd <instruction set the search used>".
+ * line "simd <instruction set the search used>". With a part table in the
+ * database, also "parts": the same sequence through hp_tracker_search_k of
+ * HP_CONFIG_PARTS_CANDIDATES entries plus hp_parts_rank of the 10 best per
+ * part (the programs' per-part answer), in the same loop.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <fcntl.h>
@@ -62,10 +65,10 @@ int main(int argc, char **argv)
     void *map;
     int fd;
     hp_db db;
-    stats_t s_ind, s_ex, s_seq;
+    stats_t s_ind, s_ex, s_seq, s_parts;
     hp_features *qs;
     h64_rng r;
-    hp_tracker tr;
+    hp_tracker tr, tr_parts;
     FILE *qf = NULL;
     double t0;
 
@@ -101,12 +104,14 @@ int main(int argc, char **argv)
     s_ind.t = (double *)calloc((size_t)nq, sizeof(double));
     s_ex.t = (double *)calloc((size_t)nex + 1, sizeof(double));
     s_seq.t = (double *)calloc((size_t)nframes, sizeof(double));
+    s_parts.t = (double *)calloc((size_t)nframes, sizeof(double));
     qs = (hp_features *)calloc((size_t)nq, sizeof *qs);
-    if (!s_ind.t || !s_ex.t || !s_seq.t || !qs)
+    if (!s_ind.t || !s_ex.t || !s_seq.t || !s_parts.t || !qs)
         die("allocation", HP_ERR_BUFFER);
     memset(s_ind.reached, 0, sizeof s_ind.reached);
-    s_ind.n = s_ex.n = s_seq.n = 0;
-    s_ind.evaluated = s_ex.evaluated = s_seq.evaluated = 0;
+    s_ind.n = s_ex.n = s_seq.n = s_parts.n = 0;
+    s_ind.evaluated = s_ex.evaluated = s_seq.evaluated = s_parts.evaluated = 0;
+    memset(s_parts.reached, 0, sizeof s_parts.reached);
     memset(s_ex.reached, 0, sizeof s_ex.reached);
     memset(s_seq.reached, 0, sizeof s_seq.reached);
 
@@ -152,6 +157,7 @@ int main(int argc, char **argv)
     }
 
     hp_tracker_init(&tr);
+    hp_tracker_init(&tr_parts);
     {
         h64_pose from, to, p;
         h64_random_pose(&from, &r);
@@ -174,6 +180,18 @@ int main(int argc, char **argv)
             if (st < 0)
                 die("hp_tracker_search", st);
             add(&s_seq, t, &m, db.count);
+            if (db.header.flags & HP_DB_FLAG_PARTS) {
+                int32_t cand[HP_CONFIG_PARTS_CANDIDATES], best[HP_PARTS * 10];
+                t = now_us();
+                st = hp_tracker_search_k(&tr_parts, &db, &q, HP_CONFIG_PARTS_CANDIDATES, &m, cand, NULL);
+                if (st == HP_OK)
+                    st = hp_parts_rank(&db, &q, cand, HP_CONFIG_PARTS_CANDIDATES, 10, HP_CONFIG_PARTS_OTHERS_Q8,
+                                       best);
+                t = now_us() - t;
+                if (st < 0)
+                    die("per-part answer", st);
+                add(&s_parts, t, &m, db.count);
+            }
         }
     }
     printf("simd %s\n", hp_search_simd());
@@ -181,6 +199,8 @@ int main(int argc, char **argv)
     if (nex)
         report("exhaustive", &s_ex, db.count);
     report("sequence", &s_seq, db.count);
+    if (s_parts.n)
+        report("parts", &s_parts, db.count);
     munmap(map, (size_t)sb.st_size);
     close(fd);
     return 0;
