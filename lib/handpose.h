@@ -407,9 +407,10 @@ typedef struct hp_db {
 /* Validate the database at data (size bytes, 8-byte aligned; 64 is best)
  * and fill *db. Always checked: magic, version, header CRC and fields,
  * joint names, every section's offset, size and alignment inside size.
- * Unless HP_DB_TRUSTED: the data CRC, and that every derived section
- * (areas, th2, block sums and masks) agrees with the primary data, so an
- * accepted database always searches exactly. Nothing is read outside
+ * Unless HP_DB_TRUSTED: the data CRC, that every derived section (areas,
+ * th2, block sums and masks) agrees with the primary data, so an accepted
+ * database always searches exactly, and that every weight is at least 1.
+ * Always: a part table present exactly when HP_DB_FLAG_PARTS says so. Nothing is read outside
  * [data, data + size). */
 int hp_db_open(hp_db *db, const void *data, size_t size, unsigned flags);
 
