@@ -87,7 +87,7 @@ static int label_keep(const hp_mask *in, hp_mask *out, void *workspace, size_t w
     stats_t *st;
     int32_t *row_start;
     int32_t n = 0, best = -1, i;
-    int y, status, components = 0;
+    int y, y0, y1, status, components = 0;
 
     if (!in || !out || !workspace || !r)
         return HP_ERR_NULL;
@@ -175,8 +175,10 @@ static int label_keep(const hp_mask *in, hp_mask *out, void *workspace, size_t w
     if (best < 0)
         return HP_OK;
 
-    for (y = edge_min_area > 0 ? 0 : st[best].ymin; y <= (edge_min_area > 0 ? in->height - 1 : st[best].ymax);
-         y++) {
+    /* the largest alone lies in its own rows; edge regions may be anywhere */
+    y0 = edge_min_area > 0 ? 0 : st[best].ymin;
+    y1 = edge_min_area > 0 ? in->height - 1 : st[best].ymax;
+    for (y = y0; y <= y1; y++) {
         uint64_t *row = out->words + (size_t)y * (size_t)out->stride_words;
         for (i = row_start[y]; i < row_start[y + 1]; i++) {
             int x0, x1;
