@@ -11,7 +11,9 @@
  * joint j, in the database's 0.01 degree, each entry weighted by the poses
  * behind it (db->weights: an entry is the mean of that many rendered poses
  * with the same view, so this is the mean of all the poses behind the K
- * best views). Returns how many entries were averaged (0: out is all zero). */
+ * best views). If sd is not NULL, sd[j] is the weighted standard deviation
+ * of joint j over those entries (0.01 degree): how little the view says of
+ * it. Returns how many entries were averaged (0: out is all zero). */
 static inline int blend_angles_sd(const hp_db *db, const int32_t *best, int k, double out[HP_JOINTS],
                                   double sd[HP_JOINTS])
 {
@@ -48,9 +50,6 @@ static inline int blend_angles(const hp_db *db, const int32_t *best, int k, doub
     return blend_angles_sd(db, best, k, out, NULL);
 }
 
-/* blend_angles_sd also fills sd[j] (if not NULL) with the weighted
- * standard deviation of joint j over those entries, 0.01 degree. */
-
 /* The same per part: the joints of part p (thumb 0-3, finger f 4+4f..7+4f)
  * are the mean of that joint over part p's entries best[p * k .. p * k + k)
  * (hp_parts_rank's layout). Returns the fewest entries any part averaged. */
@@ -70,6 +69,14 @@ static inline int blend_parts(const hp_db *db, const int32_t *best, int k, doubl
             fewest = n;
     }
     return fewest;
+}
+
+/* The programs' answer: per part (best in hp_parts_rank's layout) or for
+ * the whole hand (best: the search's k best). */
+static inline int blend_answer(const hp_db *db, const int32_t *best, int k, int parts, double out[HP_JOINTS],
+                               double sd[HP_JOINTS])
+{
+    return parts ? blend_parts(db, best, k, out, sd) : blend_angles_sd(db, best, k, out, sd);
 }
 
 #endif /* APP_BLEND_H */

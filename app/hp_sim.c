@@ -72,10 +72,8 @@ static void output(sim_t *s, int ok, const hp_match *m, const int32_t *best)
 {
     int j;
     double ang[HP_JOINTS], sd[HP_JOINTS];
-    if (ok && s->parts)
-        blend_parts(&s->db, best, s->blend, ang, sd);
-    else if (ok)
-        blend_angles_sd(&s->db, best, s->blend, ang, sd);
+    if (ok)
+        blend_answer(&s->db, best, s->blend, s->parts, ang, sd);
     if (s->json) {
         fprintf(s->out, "{\"frame\":%d,\"status\":\"%s\"", s->frame, ok ? "ok" : "no_hand");
         if (ok) {

@@ -187,10 +187,6 @@ int main(int argc, char **argv)
         fprintf(stderr, "hp_wrist: %s: [pose] parts = on, but the database has no part table\n", db_path);
         return 1;
     }
-    if (cfg.pose.parts < 0)
-        cfg.pose.parts = (db.header.flags & HP_DB_FLAG_PARTS) != 0;
-    fprintf(stderr, "hp_wrist: %s: %u entries, %s answers (mean of %d)\n", db_path, db.count,
-            cfg.pose.parts ? "per-part" : "whole-hand", cfg.pose.blend);
     if (!strncmp(source, "file:", 5)) {
         if (wr_file_source_open(&fsrc, &src, source + 5, cfg.camera.fps, realtime) < 0)
             return 1;
@@ -212,6 +208,8 @@ int main(int argc, char **argv)
     }
     if (wr_app_init(&app, &cfg, &src, mono_src, &db, ws, ws_size) < 0)
         return 1;
+    fprintf(stderr, "hp_wrist: %s: %u entries, %s answers (mean of %d)\n", db_path, db.count,
+            app.parts ? "per-part" : "whole-hand", cfg.pose.blend);
     if (cfg.can.enabled || can_log) {
         if (wr_can_open(&can, cfg.can.enabled ? cfg.can.iface : NULL, can_log, src.now(&src)) < 0) {
             fprintf(stderr, "hp_wrist: %s: %s\n", can_log, strerror(errno));

@@ -42,7 +42,7 @@ SECTIONS = [
     ("weights", 2, "<u2", ()),
 ]
 
-# header field offsets (format version 1)
+# header field offsets (format version 2)
 OFF = dict(version=8, header_size=12, header_crc=16, data_crc=20, file_size=24, count=32,
            joints=36, flags=40, norm=44, rect=48, frame_w=64, frame_h=68, sil=72, blocks=76,
            patterns=80, layout=84, c=88, c1=92, c2=96, c3=100, c4=104, nsections=108,

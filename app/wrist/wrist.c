@@ -43,6 +43,8 @@ int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, c
     binarize_params(cfg->pose.binarize, &a->params.binarize);
     a->params.norm = (hp_norm_mode)db->header.norm_mode;
     a->params.fixed_rect = db->header.fixed_rect;
+    /* auto (-1) and yes both mean per part when the database has a part table */
+    a->parts = cfg->pose.parts != 0 && (db->header.flags & HP_DB_FLAG_PARTS);
     hp_tracker_init(&a->tracker);
     wr_retarget_init(&a->rt, cfg->ch, cfg->nch, cfg->safety.ramp_speed, cfg->safety.hold_ramp_s);
     a->last_frame = a->last_valid = src->now(src);
@@ -56,8 +58,7 @@ static int estimate(wr_app *a, const hp_frame *f)
 {
     hp_features ft;
     int32_t best[HP_SEARCH_MAX_K * HP_PARTS], cand[HP_SEARCH_MAX_K];
-    int parts = a->cfg->pose.parts > 0 && (a->db->header.flags & HP_DB_FLAG_PARTS);
-    int k = parts ? HP_CONFIG_PARTS_CANDIDATES : a->cfg->pose.blend;
+    int parts = a->parts, k = parts ? HP_CONFIG_PARTS_CANDIDATES : a->cfg->pose.blend;
     int st, j;
     st = hp_features_extract(f, &a->params, a->ws, a->ws_size, &ft);
     if (st == HP_NO_HAND)
@@ -72,10 +73,7 @@ static int estimate(wr_app *a, const hp_frame *f)
         st = hp_parts_rank(a->db, &ft, cand, k, a->cfg->pose.blend, (uint32_t)a->cfg->pose.parts_mix, best);
     if (st != HP_OK)
         return ST_NO_HAND;
-    if (parts)
-        blend_parts(a->db, best, a->cfg->pose.blend, a->pose, a->spread);
-    else
-        blend_angles_sd(a->db, best, a->cfg->pose.blend, a->pose, a->spread);
+    blend_answer(a->db, best, a->cfg->pose.blend, parts, a->pose, a->spread);
     for (j = 0; j < HP_JOINTS; j++) {
         a->pose[j] /= 100.0;
         a->spread[j] /= 100.0;

@@ -45,6 +45,7 @@ typedef struct {
     uint32_t frame;
     double pose[20];
     double spread[20];           /* per joint: SD of the blended entries, degrees (a confidence) */
+    int parts;                       /* per-part answers: [pose] parts resolved against the database */
     int have_pose;                   /* the last frame gave a pose */
     hp_match match;
     int last_status;                 /* record.h's status codes */
