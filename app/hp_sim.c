@@ -2,7 +2,8 @@
  * the same library calls the board makes, the 20 joint angles per frame.
  *
  *   hp_sim --db FILE [--csv FILE|-] [--json] [--binarize skin|otsu|N]
- *          [--track] [--blend K] [--dump DIR] [--size WxH] INPUT...
+ *          [--track] [--blend K] [--blend-mean] [--parts] [--parts-mix W] [--dump DIR]
+ *          [--size WxH] INPUT...
  *
  * INPUT: a PGM (P5) or PPM (P6) file (several concatenated are several
  * frames), a YUV4MPEG2 file (mono or 4:2:0), raw YUYV with --size, a
@@ -32,7 +33,7 @@ typedef struct {
     hp_db db;
     hp_params params;
     hp_tracker tracker;
-    int track, json, blend, parts, parts_mix;
+    int track, json, blend, blend_mode, parts, parts_mix;
     FILE *out;
     const char *dump_dir;
     int yuyv_w, yuyv_h;
@@ -53,7 +54,7 @@ static double now_ms(void)
 static void usage(void)
 {
     fprintf(stderr, "usage: hp_sim --db FILE [--csv FILE|-] [--json] [--binarize skin|otsu|N] [--track]\n"
-                    "              [--blend K] [--parts] [--parts-mix W] [--dump DIR] [--size WxH] INPUT...\n"
+                    "              [--blend K] [--blend-mean] [--parts] [--parts-mix W] [--dump DIR] [--size WxH] INPUT...\n"
                     "INPUT: PGM/PPM file, Y4M file, raw YUYV (with --size), a directory of PGM/PPM, or -\n");
 }
 
@@ -73,7 +74,7 @@ static void output(sim_t *s, int ok, const hp_match *m, const int32_t *best)
     int j;
     double ang[HP_JOINTS], sd[HP_JOINTS];
     if (ok)
-        blend_answer(&s->db, best, s->blend, s->parts, ang, sd);
+        blend_answer(&s->db, best, s->blend, s->parts, s->blend_mode, ang, sd);
     if (s->json) {
         fprintf(s->out, "{\"frame\":%d,\"status\":\"%s\"", s->frame, ok ? "ok" : "no_hand");
         if (ok) {
@@ -333,6 +334,7 @@ int main(int argc, char **argv)
                 return 1;
             }
         }
+        else if (!strcmp(o, "--blend-mean")) s.blend_mode = BLEND_MEAN;
         else if (!strcmp(o, "--parts")) s.parts = 1;
         else if (!strcmp(o, "--parts-mix") && a + 1 < argc) {
             char *end;

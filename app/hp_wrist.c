@@ -25,6 +25,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include "blend.h"
 #include "wrist/capture_v4l2.h"
 #include "wrist/source_file.h"
 #include "wrist/wrist.h"
@@ -208,8 +209,9 @@ int main(int argc, char **argv)
     }
     if (wr_app_init(&app, &cfg, &src, mono_src, &db, ws, ws_size) < 0)
         return 1;
-    fprintf(stderr, "hp_wrist: %s: %u entries, %s answers (mean of %d)\n", db_path, db.count,
-            app.parts ? "per-part" : "whole-hand", cfg.pose.blend);
+    fprintf(stderr, "hp_wrist: %s: %u entries, %s answers (%s of %d)\n", db_path, db.count,
+            app.parts ? "per-part" : "whole-hand", cfg.pose.estimate == BLEND_MEAN ? "mean" : "median",
+            cfg.pose.blend);
     if (cfg.can.enabled || can_log) {
         if (wr_can_open(&can, cfg.can.enabled ? cfg.can.iface : NULL, can_log, src.now(&src)) < 0) {
             fprintf(stderr, "hp_wrist: %s: %s\n", can_log, strerror(errno));

@@ -94,13 +94,17 @@ def cmd_eval(a):
 
 def cmd_accuracy(a):
     from . import accuracy
+    a.suite = a.suite or ("build/accuracy-val" if a.validation else "build/accuracy")
+    extra = ((["--parts"] if a.parts else []) + (["--parts-mix", str(a.parts_mix)] if a.parts_mix is not None else [])
+             + (["--blend-mean"] if a.blend_mean else []))
+    if (a.confidence or a.headroom) and a.validation:
+        sys.exit("db_tools accuracy: --confidence and --headroom run on the reported suite, not with --validation")
     if a.confidence:
-        print(accuracy.confidence(a.db, a.suite, a.hp_sim, max(a.blend, 2)))
+        print(accuracy.confidence(a.db, a.suite, a.hp_sim, max(a.blend, 2), extra))
         return
     if a.headroom:
         print(accuracy.headroom(a.db, a.suite, tuple(int(v) for v in a.headroom.split(",")))[0])
         return
-    extra = (["--parts"] if a.parts else []) + (["--parts-mix", str(a.parts_mix)] if a.parts_mix is not None else [])
     print(accuracy.main_accuracy(a.db, a.suite, a.hp_sim, a.blend, a.json, a.validation, extra))
 
 
@@ -153,16 +157,18 @@ def main(argv=None):
     v.set_defaults(fn=cmd_eval)
     c = sub.add_parser("accuracy", help="the held-out accuracy suite through hp_sim, table by motion")
     c.add_argument("--db", default="build/hand.hpdb")
-    c.add_argument("--suite", default="build/accuracy", help="where the held-out sequences are rendered (once)")
+    c.add_argument("--suite", help="where the held-out sequences are rendered (once; default build/accuracy, "
+                                   "with --validation build/accuracy-val)")
     c.add_argument("--hp-sim", default="build/hp_sim")
-    c.add_argument("--blend", type=int, default=1, help="average the K best matches")
+    c.add_argument("--blend", type=int, default=1, help="the pose from the K best matches (hp_sim --blend K)")
+    c.add_argument("--blend-mean", action="store_true", help="their weighted mean, not the median (hp_sim --blend-mean)")
     c.add_argument("--json")
     c.add_argument("--parts", action="store_true", help="per-part answers (hp_sim --parts)")
     c.add_argument("--parts-mix", type=int, help="hp_sim --parts-mix W (0..256)")
     c.add_argument("--validation", action="store_true",
-                   help="render the suite with the validation seeds (other hands; where choices are tuned)")
+                   help="the five validation suites, pooled (other hands, mounts and noise; where choices are tuned)")
     c.add_argument("--confidence", action="store_true",
-                   help="instead: how well hp_sim's per-joint spread (--parts, mean of --blend K) predicts the error")
+                   help="instead: how well hp_sim's per-joint spread (with --blend K and the options given) predicts the error")
     c.add_argument("--headroom", metavar="K,K,...",
                    help="instead: the best a chooser among the K best entries could do (oracle), per K")
     c.set_defaults(fn=cmd_accuracy)

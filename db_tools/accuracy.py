@@ -16,7 +16,9 @@ from . import build, evaluate, hand_model as hm, hpdb, poses, render
 SUITE = [("grasp", "light", "stripes", 0.92), ("spread", "dark", "checks", 1.00),
          ("single", "medium", "noise", 1.08), ("pinch", "fair", "lab", 0.96),
          ("thumb", "brown", "stripes", 1.04), ("random", "olive", "checks", 1.00)]
-VALIDATION = {"seed": 121, "shape_seed": 1991}  # the suite choices are tuned on
+# the suites choices are tuned on: five of them (2,700 frames), other hands,
+# mounts and noise than the reported suite's, scored pooled
+VALIDATION = [{"seed": 121 + 100 * k, "shape_seed": 1991 + 1000 * k} for k in range(5)]
 TARGETS = {"mae": 6.0, "index_pip_bias": 1.7, "index_pip_sd": 6.0, "thumb_cmc_sd": 6.0, "with_pose": 0.98}
 
 
@@ -135,9 +137,45 @@ def table(res, p):
     return "\n".join(lines)
 
 
+def pool_suites(dirs, out, tag="est"):
+    """The per-motion results of several rendered and estimated suites as
+    one suite: under out/<motion>/ their truth and estimate rows
+    concatenated (frames renumbered k * 100000 + frame), scored together:
+    {motion: score}."""
+    res = {}
+    for motion, *_ in SUITE:
+        d = Path(out) / motion
+        d.mkdir(parents=True, exist_ok=True)
+        for name in ("truth.csv", f"{tag}.csv"):
+            head, rows = None, []
+            for k, src in enumerate(dirs):
+                lines = (Path(src) / motion / name).read_text().splitlines()
+                head = lines[0]
+                for line in lines[1:]:
+                    frame, rest = line.split(",", 1)
+                    rows.append(f"{k * 100000 + int(frame)},{rest}")
+            (d / name).write_text(head + "\n" + "\n".join(rows) + "\n")
+        res[motion] = evaluate.score(d / "truth.csv", d / f"{tag}.csv")
+    return res
+
+
+def validation_dirs(suite_dir):
+    """The validation suites under suite_dir (1/ .. 5/), rendered once."""
+    dirs = [Path(suite_dir) / str(k + 1) for k in range(len(VALIDATION))]
+    for d, seeds in zip(dirs, VALIDATION):
+        render_suite(d, **seeds)
+    return dirs
+
+
 def main_accuracy(db, suite_dir, hp_sim, blend, out_json=None, validation=False, extra=()):
-    render_suite(suite_dir, **(VALIDATION if validation else {}))
-    res = run(db, suite_dir, hp_sim, blend, extra=extra)
+    if validation:
+        dirs = validation_dirs(suite_dir)
+        for d in dirs:
+            run(db, d, hp_sim, blend, extra=extra)
+        res = pool_suites(dirs, Path(suite_dir) / "pooled")
+    else:
+        render_suite(suite_dir)
+        res = run(db, suite_dir, hp_sim, blend, extra=extra)
     p = pooled(res)
     text = table(res, p)
     if out_json:
@@ -204,9 +242,10 @@ def headroom(db, suite_dir, ks=(1, 10, 32), motions=None):
     return "\n".join(lines), figs
 
 
-def confidence(db, suite_dir, hp_sim="build/hp_sim", blend=10, extra=("--parts",), thresholds=(5, 10, 20)):
-    """How well hp_sim's per-joint spread (the SD of the blended entries'
-    angles, JSON "spread") tells a seen joint from a guessed one: MAE of the
+def confidence(db, suite_dir, hp_sim="build/hp_sim", blend=32, extra=("--parts",), thresholds=(5, 10, 20)):
+    """How well hp_sim's per-joint spread (how far the blended entries'
+    angles lie from the answer, JSON "spread") tells a seen joint from a
+    guessed one: MAE of the
     joint-frames at or below each spread threshold and above it, and for
     index PIP and thumb CMC the MAE at or below the median spread, above the
     80th percentile, and the rank correlation of spread and error."""

@@ -2,6 +2,7 @@
  * gives every error its line number. */
 #define _POSIX_C_SOURCE 200809L
 #include "config.h"
+#include "../blend.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -33,7 +34,8 @@ void wr_config_default(wr_config *c)
     c->camera.format = HP_FORMAT_YUYV;
     snprintf(c->pose.db, sizeof c->pose.db, "hand.hpdb");
     snprintf(c->pose.binarize, sizeof c->pose.binarize, "auto");
-    c->pose.blend = 10;
+    c->pose.blend = 32;
+    c->pose.estimate = BLEND_MEDIAN;
     c->pose.parts = -1;
     c->pose.parts_mix = HP_CONFIG_PARTS_OTHERS_Q8;
     c->pose.min_margin = 0;
@@ -255,6 +257,15 @@ static int handler(void *user, const char *s, const char *n, const char *v)
                 return 1;
             }
             return get_bool(p, n, v, &c->pose.parts);
+        }
+        if (!strcmp(n, "estimate")) {
+            if (!strcmp(v, "median"))
+                c->pose.estimate = BLEND_MEDIAN;
+            else if (!strcmp(v, "mean"))
+                c->pose.estimate = BLEND_MEAN;
+            else
+                return bad(p, "estimate wants median or mean, not '%s'%s", v, "");
+            return 1;
         }
         if (!strcmp(n, "parts_mix")) return get_int(p, n, v, 0, 256, &c->pose.parts_mix);
         if (!strcmp(n, "min_margin")) return get_num(p, n, v, 0, 10, &c->pose.min_margin);

@@ -53,7 +53,7 @@ int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, c
     return 0;
 }
 
-/* the pose of a frame: the mean of the K best entries' angles */
+/* the pose of a frame: estimated from the K best entries' angles (app/blend.h) */
 static int estimate(wr_app *a, const hp_frame *f)
 {
     hp_features ft;
@@ -73,7 +73,7 @@ static int estimate(wr_app *a, const hp_frame *f)
         st = hp_parts_rank(a->db, &ft, cand, k, a->cfg->pose.blend, (uint32_t)a->cfg->pose.parts_mix, best);
     if (st != HP_OK)
         return ST_NO_HAND;
-    blend_answer(a->db, best, a->cfg->pose.blend, parts, a->pose, a->spread);
+    blend_answer(a->db, best, a->cfg->pose.blend, parts, a->cfg->pose.estimate, a->pose, a->spread);
     for (j = 0; j < HP_JOINTS; j++) {
         a->pose[j] /= 100.0;
         a->spread[j] /= 100.0;

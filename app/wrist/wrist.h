@@ -44,7 +44,7 @@ typedef struct {
     uint8_t seq, flags;
     uint32_t frame;
     double pose[20];
-    double spread[20];           /* per joint: SD of the blended entries, degrees (a confidence) */
+    double spread[20];           /* per joint: mean deviation of the blended entries from the pose, degrees (a confidence) */
     int parts;                       /* per-part answers: [pose] parts resolved against the database */
     int have_pose;                   /* the last frame gave a pose */
     hp_match match;

@@ -35,6 +35,28 @@ def data(tmp_path_factory):
     return d, db, frames, rgbs
 
 
+def blended(sec, idx, mean=False):
+    """The pose and spread app/blend.h gives for these entries, in degrees:
+    the median of each joint with entry r weighted by the poses behind it
+    times round(256 exp(-r / 16)) (or, mean: their mean weighted by the
+    poses alone), and the weighted mean distance of the entries from it."""
+    idx = [e for e in idx if e >= 0]
+    w = sec["weights"][idx].astype(np.int64)
+    if not mean:
+        w = w * np.floor(256 * np.exp(-np.arange(len(idx)) / 16) + 0.5).astype(np.int64)
+    jt = sec["joints"][idx].astype(np.int64)
+    ang = np.zeros(20)
+    for j in range(20):
+        if mean:
+            ang[j] = (w * jt[:, j]).sum() / w.sum()
+        else:
+            order = np.argsort(jt[:, j], kind="stable")
+            cum = np.cumsum(w[order])
+            ang[j] = jt[order[np.nonzero(2 * cum >= cum[-1])[0][0]], j]
+    spread = (w[:, None] * np.abs(jt - ang)).sum(0) / w.sum()
+    return ang / 100, spread / 100
+
+
 def run(*args, stdin=None):
     return subprocess.run([HP_SIM, *map(str, args)], capture_output=True, input=stdin)
 
@@ -60,18 +82,21 @@ def test_json_lines_and_stdout(data):
     assert all(x["status"] == "ok" and len(x["joints"]) == 20 for x in rows)
     # one entry: nothing to spread over
     assert all(list(x["spread"]) == list(x["joints"]) and set(x["spread"].values()) == {0.0} for x in rows)
-    # the spread of the blended entries is their weighted SD per joint (recomputed from the library calls)
+    # the answer is the rank-weighted median of the blended entries and the
+    # spread their weighted mean distance from it (recomputed from the library calls)
     from db_tools import hpdb, libhandpose as hp
-    r = run("--db", db, "--json", "--blend", "6", frames / "f006.ppm")
-    row = json.loads(r.stdout.decode())
     h, sec = hpdb.read(db)
     st, f = hp.Extractor(720, 480, norm="fixed", fixed_rect=tuple(h.fixed_rect))(render.read_ppm(frames / "f006.ppm"), "rgb24")
     _, _, idx, _ = hp.search_k(hp.Database.from_file(db), f, 6)
-    w = sec["weights"][idx].astype(float)
-    jt = sec["joints"][idx].astype(float) / 100
-    mean = (w[:, None] * jt).sum(0) / w.sum()
-    sd = np.sqrt((w[:, None] * (jt - mean) ** 2).sum(0) / w.sum())
-    assert np.allclose([row["spread"][n] for n in evaluate.HEADER[4:]], sd, atol=0.006)
+    answers = []
+    for mode in ((), ("--blend-mean",)):
+        r = run("--db", db, "--json", "--blend", "6", *mode, frames / "f006.ppm")
+        row = json.loads(r.stdout.decode())
+        ang, spread = blended(sec, idx, mean=bool(mode))
+        answers.append([row["joints"][n] for n in evaluate.HEADER[4:]])
+        assert np.allclose(answers[-1], ang, atol=0.006)
+        assert np.allclose([row["spread"][n] for n in evaluate.HEADER[4:]], spread, atol=0.006)
+    assert not np.allclose(answers[0], answers[1], atol=0.006)  # median and mean differ here
     assert max(row["spread"].values()) > 0
     c = run("--db", db, frames / "f000.ppm").stdout.decode().splitlines()
     assert int(c[1].split(",")[2]) == rows[0]["db_index"]
@@ -181,8 +206,8 @@ def test_bad_frame_in_a_directory_is_skipped(data, tmp_path):
 
 def test_parts_equal_the_library_calls(data, tmp_path):
     # --parts: the 32 best of the tracked search, each part's 5 best of them
-    # by hp_parts_rank, each part's joints their mean weighted by the poses
-    # behind each entry; recomputed here
+    # by hp_parts_rank, each part's joints their rank-weighted median;
+    # recomputed here
     from db_tools import hpdb, libhandpose as hp
     d, db, frames, _ = data
     r = run("--db", db, "--track", "--blend", "5", "--parts", "--csv", tmp_path / "parts.csv", frames)
@@ -197,14 +222,7 @@ def test_parts_equal_the_library_calls(data, tmp_path):
         st, m, cand, _ = hp.search_k(dbo, f, 32, seed=last)
         last = cand[0]
         best = hp.parts_rank(dbo, f, cand, 5, 77)
-        ang = []
-        for j in range(20):
-            s = ws = 0.0
-            for e in (e for e in best[j // 4] if e >= 0):
-                w = float(sec["weights"][e])
-                s += w * float(sec["joints"][e, j])
-                ws += w
-            ang.append(s / ws / 100.0)
+        ang = [blended(sec, best[j // 4], mean=False)[0][j] for j in range(20)]
         rows.append(f"{i},ok,{m.index},{m.e_q8 / 256.0:.2f}," + ",".join(f"{v:.2f}" for v in ang))
     assert (tmp_path / "parts.csv").read_text().splitlines()[1:] == rows
     # per-part answers differ from the whole hand's somewhere (else the test shows nothing)

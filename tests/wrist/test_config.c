@@ -3,6 +3,7 @@
  * file and line named. */
 #include "wrist_test.h"
 
+#include "blend.h"
 #include "wrist/config.h"
 
 static void examples_load(void **state)
@@ -23,6 +24,9 @@ static void examples_load(void **state)
     assert_int_equal(c.can.base_id, 0x300);
     assert_string_equal(c.gpio.deadman, "17");
     assert_int_equal(c.ch[15].can_slot, 15);
+    /* [pose]: the file's blend, and where it is silent the median estimate */
+    assert_int_equal(c.pose.blend, 32);
+    assert_int_equal(c.pose.estimate, BLEND_MEDIAN);
 }
 
 static void keys_land(void **state)
@@ -31,7 +35,7 @@ static void keys_land(void **state)
     const char *p = tmp_file("keys.ini",
                              "# comment\n[camera]\ndevice = /dev/video7\nformat = grey\nwidth = 640\nheight = 360\n"
                              "fps = 60\nbuffers = 5\n[pose]\nblend = 4\nmin_margin = 0.02\nbinarize = 90\nparts = no\n"
-                             "parts_mix = 100\n"
+                             "parts_mix = 100\nestimate = mean\n"
                              "[safety]\nwatchdog_ms = 150\n[can]\nenabled = on\ninterface = vcan0\nbase_id = 0x120\n"
                              "[gpio]\nenabled = yes\ndeadman_active = high\n"
                              "[channel a]\njoints = index_pip_flex * 0.5 + index_dip_flex*0.25\ngain = -1\n"
@@ -46,6 +50,7 @@ static void keys_land(void **state)
     assert_int_equal(c.pose.blend, 4);
     assert_int_equal(c.pose.parts, 0);
     assert_int_equal(c.pose.parts_mix, 100);
+    assert_int_equal(c.pose.estimate, BLEND_MEAN);
     assert_string_equal(c.pose.binarize, "90");
     assert_int_equal(c.safety.watchdog_ms, 150);
     assert_string_equal(c.can.iface, "vcan0");
@@ -74,6 +79,7 @@ static void mistakes_name_the_line(void **state)
         {"[pose]\nblend = 0\n", ":2: blend wants an integer 1..32"},
         {"[pose]\nparts = sometimes\n", ":2: parts wants yes or no"},
         {"[pose]\nparts_mix = 257\n", ":2: parts_mix wants an integer 0..256"},
+        {"[pose]\nestimate = mode\n", ":2: estimate wants median or mean, not 'mode'"},
         {"[can]\nbase_id = 0x7fc\n", ":2: base_id wants an integer"},
         {"[can]\nenabled = maybe\n", ":2: enabled wants yes or no"},
         {"[channel x]\njoints = index_pip\n", ":2: joints: 'index_pip' is not a list"},
