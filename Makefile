@@ -263,8 +263,8 @@ demo: deps lib $(BUILD)/hp_sim
 	@$(MAKE) --no-print-directory db
 	@echo "demo: rendering 90 frames of a hand shape that is not in the database (olive skin, checked background, mount off by a few mm and degrees)"
 	@rm -rf $(DEMO)/frames && $(PY) -m db_tools render --out $(DEMO)/frames --shape heldout --motion random --frames 90 --tone olive --background checks --seed 7
-	@echo "demo: build/hp_sim on every frame (the library's features, tracked exact search, per part the rank-weighted median of the 32 best, as on the board)"
-	@$(BUILD)/hp_sim --db $(DB) --track --blend 32 --parts --csv $(DEMO)/estimate.csv $(DEMO)/frames
+	@echo "demo: build/hp_sim on every frame (the library's features, tracked exact search, per part the kernel-weighted median of the 256 best, as on the board)"
+	@$(BUILD)/hp_sim --db $(DB) --track --blend 256 --parts --csv $(DEMO)/estimate.csv $(DEMO)/frames
 	@rm -rf $(DEMO)/dump && mkdir -p $(DEMO)/dump
 	@$(BUILD)/hp_sim --db $(DB) --dump $(DEMO)/dump --csv /dev/null $(DEMO)/frames/frame00000.ppm \
 	  $(DEMO)/frames/frame00030.ppm $(DEMO)/frames/frame00060.ppm 2>/dev/null
@@ -273,7 +273,7 @@ demo: deps lib $(BUILD)/hp_sim
 	@sed -n '1,30p' $(DEMO)/report/report.md
 	@echo "demo: report and plots in $(DEMO)/report/, hp_sim --dump images in $(DEMO)/dump/"
 	@echo "demo: random motion (independent joints, fingers often curled out of sight) is the hardest of the six held-out motions;"
-	@echo "      all six: build/venv/bin/python -m db_tools accuracy --blend 32 --parts (docs/accuracy.md)"
+	@echo "      all six: build/venv/bin/python -m db_tools accuracy --blend 256 --parts (docs/accuracy.md)"
 
 # ---- install --------------------------------------------------------------
 install: lib

@@ -69,12 +69,12 @@ static void header_row(sim_t *s)
     fputc('\n', s->out);
 }
 
-static void output(sim_t *s, int ok, const hp_match *m, const int32_t *best)
+static void output(sim_t *s, int ok, const hp_match *m, const int32_t *best, const uint64_t *score)
 {
     int j;
     double ang[HP_JOINTS], sd[HP_JOINTS];
     if (ok)
-        blend_answer(&s->db, best, s->blend, s->parts, s->blend_mode, ang, sd);
+        blend_answer(&s->db, best, score, s->blend, s->parts, s->blend_mode, ang, sd);
     if (s->json) {
         fprintf(s->out, "{\"frame\":%d,\"status\":\"%s\"", s->frame, ok ? "ok" : "no_hand");
         if (ok) {
@@ -205,6 +205,7 @@ static int process(sim_t *s, const hp_frame *f)
     hp_features ft;
     hp_match m;
     int32_t best[HP_SEARCH_MAX_K * HP_PARTS], cand[HP_SEARCH_MAX_K];
+    uint64_t score[HP_SEARCH_MAX_K * HP_PARTS];
     double t0, t1, t2;
     int st, ok = 0;
     if (!s->ws || s->ws_w != f->width || s->ws_h != f->height) {
@@ -231,18 +232,18 @@ static int process(sim_t *s, const hp_frame *f)
     if (st == HP_OK) {
         int k = s->parts ? HP_CONFIG_PARTS_CANDIDATES : s->blend;
         int32_t *found = s->parts ? cand : best;
-        st = s->track ? hp_tracker_search_k(&s->tracker, &s->db, &ft, k, &m, found, NULL)
-                      : hp_search_k(&s->db, &ft, -1, k, &m, found, NULL);
+        st = s->track ? hp_tracker_search_k(&s->tracker, &s->db, &ft, k, &m, found, score)
+                      : hp_search_k(&s->db, &ft, -1, k, &m, found, score);
         ok = st == HP_OK;
         if (ok && s->parts)
-            st = hp_parts_rank(&s->db, &ft, cand, k, s->blend, (uint32_t)s->parts_mix, best);
+            st = hp_parts_rank(&s->db, &ft, cand, k, s->blend, (uint32_t)s->parts_mix, best, score);
     }
     t2 = now_ms();
     if (st < 0) {
         fprintf(stderr, "hp_sim: frame %d: %s\n", s->frame, hp_strerror(st));
         return -1;
     }
-    output(s, ok, &m, best);
+    output(s, ok, &m, best, score);
     if (s->dump_dir)
         dump(s, f, &ft, ok, &m);
     if (push_time(s, t1 - t0, t2 - t1))

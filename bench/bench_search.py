@@ -99,7 +99,7 @@ def main():
     for r in rows:
         if "parts" in r:
             pt, seq = r["parts"]["median_us"], r["sequence"]["median_us"]
-            print(f"per-part answer at {r['entries']:,} entries (tracked search of the 32 best + hp_parts_rank, "
+            print(f"per-part answer at {r['entries']:,} entries (tracked search of the 256 best + hp_parts_rank of them per part, "
                   f"same frames): median {pt:.1f} us, {pt / seq:.1f}x the tracked search of the best")
     print("search targets: " + ("all met" if not misses else "MISSED: " + "; ".join(misses)))
     Path(args.json).write_text(json.dumps({"rows": rows, "misses": misses}, indent=2))

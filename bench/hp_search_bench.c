@@ -11,7 +11,7 @@
  * where s0..s4 are the mean shares of entries reaching each bound, after a
  * line "simd <instruction set the search used>". With a part table in the
  * database, also "parts": the same sequence through hp_tracker_search_k of
- * HP_CONFIG_PARTS_CANDIDATES entries plus hp_parts_rank of the 10 best per
+ * HP_CONFIG_PARTS_CANDIDATES entries plus hp_parts_rank of all of them per
  * part (the programs' per-part answer), in the same loop.
  */
 #define _POSIX_C_SOURCE 200809L
@@ -181,12 +181,13 @@ int main(int argc, char **argv)
                 die("hp_tracker_search", st);
             add(&s_seq, t, &m, db.count);
             if (db.header.flags & HP_DB_FLAG_PARTS) {
-                int32_t cand[HP_CONFIG_PARTS_CANDIDATES], best[HP_PARTS * 10];
+                static int32_t cand[HP_CONFIG_PARTS_CANDIDATES], best[HP_PARTS * HP_CONFIG_PARTS_CANDIDATES];
+                static uint64_t score[HP_PARTS * HP_CONFIG_PARTS_CANDIDATES];
                 t = now_us();
                 st = hp_tracker_search_k(&tr_parts, &db, &q, HP_CONFIG_PARTS_CANDIDATES, &m, cand, NULL);
                 if (st == HP_OK)
-                    st = hp_parts_rank(&db, &q, cand, HP_CONFIG_PARTS_CANDIDATES, 10, HP_CONFIG_PARTS_OTHERS_Q8,
-                                       best);
+                    st = hp_parts_rank(&db, &q, cand, HP_CONFIG_PARTS_CANDIDATES, HP_CONFIG_PARTS_CANDIDATES,
+                                       HP_CONFIG_PARTS_OTHERS_Q8, best, score);
                 t = now_us() - t;
                 if (st < 0)
                     die("per-part answer", st);

@@ -131,7 +131,7 @@ def _lib():
             "hp_search_k": (C.c_int, [P(Db), P(Features), C.c_int32, C.c_int, P(Match), P(C.c_int32),
                                       P(C.c_uint64)]),
             "hp_parts_rank": (C.c_int, [P(Db), P(Features), P(C.c_int32), C.c_int, C.c_int, C.c_uint32,
-                                        P(C.c_int32)]),
+                                        P(C.c_int32), P(C.c_uint64)]),
         }
         for name, (res, args) in sig.items():
             fn = getattr(lib, name)
@@ -378,13 +378,16 @@ def search_k(database, features, k, seed=-1):
     return st, m, list(idx), list(e)
 
 
-def parts_rank(database, features, cand, k, others_q8):
-    """hp_parts_rank: (5, k) entry indices, per part the k best of cand."""
+def parts_rank(database, features, cand, k, others_q8, scores=False):
+    """hp_parts_rank: (5, k) entry indices, per part the k best of cand
+    (and, with scores, their (5, k) scores too)."""
     c = (C.c_int32 * max(len(cand), 1))(*cand)
     out = (C.c_int32 * (5 * k))()
-    _check(_lib().hp_parts_rank(C.byref(database.db), C.byref(features), c, len(cand), k, others_q8, out),
+    sc = (C.c_uint64 * (5 * k))()
+    _check(_lib().hp_parts_rank(C.byref(database.db), C.byref(features), c, len(cand), k, others_q8, out, sc),
            "hp_parts_rank")
-    return np.array(list(out), dtype=np.int32).reshape(5, k)
+    best = np.array(list(out), dtype=np.int32).reshape(5, k)
+    return (best, np.array(list(sc), dtype=np.uint64).reshape(5, k)) if scores else best
 
 
 def db_open_status(data, trusted=False):

@@ -469,7 +469,7 @@ int hp_search_exhaustive(const hp_db *db, const hp_features *q, hp_match *m);
  * and, if e_q8 is not NULL, e_q8[j] for j < k (-1 and 0 where fewer than k
  * entries survive the rules); *m as hp_search gives it. Exact: pruning is
  * against the k-th best, so a larger k prunes less. */
-#define HP_SEARCH_MAX_K 32
+#define HP_SEARCH_MAX_K HP_CONFIG_SEARCH_MAX_K
 #if HP_CONFIG_PARTS_CANDIDATES < 1 || HP_CONFIG_PARTS_CANDIDATES > HP_SEARCH_MAX_K
 #error "HP_CONFIG_PARTS_CANDIDATES must be 1..HP_SEARCH_MAX_K"
 #endif
@@ -482,13 +482,15 @@ int hp_search_exhaustive_k(const hp_db *db, const hp_features *q, int k, hp_matc
  * the order a search gave them, stopping at the first -1), the k best for
  * each part p, scored by the rule over the part's region of the database's
  * part table mixed with the whole hand's E, others_q8 / 256 of it
- * (0..256); ties to the earlier candidate. best[p * k + j], -1 where fewer
- * than k. The caller owns cand and best (HP_PARTS * k entries);
+ * (0..256): S_p = (256 - others_q8) E_p + others_q8 E, E in Q8; ties to
+ * the earlier candidate. best[p * k + j] and score[p * k + j] in ascending
+ * score order, -1 and 0 where fewer than k. The caller owns cand, best and
+ * score (HP_PARTS * k entries each); HP_ERR_NULL for a NULL pointer,
  * HP_ERR_PARAM for a database without a part table (HP_DB_FLAG_PARTS),
  * k outside 1..HP_SEARCH_MAX_K or a candidate outside the database.
  * Allocates nothing. */
 int hp_parts_rank(const hp_db *db, const hp_features *q, const int32_t *cand, int n, int k, uint32_t others_q8,
-                  int32_t *best);
+                  int32_t *best, uint64_t *score);
 
 /* The instruction set hp_search uses on this CPU: "avx512", "avx2" or
  * "scalar" (every one gives the same answers). A static string. */

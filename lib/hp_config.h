@@ -49,13 +49,20 @@
 #define HP_CONFIG_SEARCH_AVX512 1
 #endif
 
+/* The most entries hp_search_k returns (HP_SEARCH_MAX_K). The search keeps
+ * them on the stack, 24 bytes each (6 KiB at 256), and so does
+ * hp_parts_rank's caller (12 bytes each per part). */
+#ifndef HP_CONFIG_SEARCH_MAX_K
+#define HP_CONFIG_SEARCH_MAX_K 256
+#endif
+
 /* Per-part answers (hp_parts_rank): how many of the whole hand's best
  * entries each part is chosen from, and the weight of the whole hand's E
- * in a part's score, Q8 (77 = 0.30: measured on the validation suite,
- * docs/accuracy.md). Defaults for the programs; the library takes both as
- * arguments. */
+ * in a part's score, Q8 (77 = 0.30). Both measured on the validation
+ * suites (docs/accuracy.md). Defaults for the programs; the library takes
+ * both as arguments. */
 #ifndef HP_CONFIG_PARTS_CANDIDATES
-#define HP_CONFIG_PARTS_CANDIDATES 32
+#define HP_CONFIG_PARTS_CANDIDATES 256
 #endif
 #ifndef HP_CONFIG_PARTS_OTHERS_Q8
 #define HP_CONFIG_PARTS_OTHERS_Q8 77

@@ -15,7 +15,8 @@
  * combinations of fingers it never rendered together.
  *
  * Exact integer arithmetic; ties go to the earlier candidate. Nothing is
- * allocated; about 2.5 KiB of stack at HP_SEARCH_MAX_K.
+ * allocated: the lists are built in the caller's best and score; 2.5 KiB
+ * of stack.
  */
 #include "hp_internal.h"
 
@@ -51,12 +52,12 @@ static void keep_best(uint64_t *score, int32_t *who, int *len, int k, uint64_t s
 }
 
 int hp_parts_rank(const hp_db *db, const hp_features *q, const int32_t *cand, int n, int k, uint32_t others_q8,
-                  int32_t *best)
+                  int32_t *best, uint64_t *score)
 {
-    uint64_t rows[HP_PARTS][HP_SIL_SIZE], score[HP_PARTS][HP_SEARCH_MAX_K];
+    uint64_t rows[HP_PARTS][HP_SIL_SIZE];
     int len[HP_PARTS] = {0}, p, i, j, y;
 
-    if (!db || !q || !best || (n > 0 && !cand))
+    if (!db || !q || !best || !score || (n > 0 && !cand))
         return HP_ERR_NULL;
     if (k < 1 || k > HP_SEARCH_MAX_K || n < 0 || others_q8 > 256)
         return HP_ERR_PARAM;
@@ -99,12 +100,14 @@ int hp_parts_rank(const hp_db *db, const hp_features *q, const int32_t *cand, in
                 p2 += (uint64_t)hp_popcount64(rid[y] & ~q->silhouette.row[y] & rows[p][y]);
             }
             e_p = 256 * d + (uint64_t)db->header.c3_q8 * p1 + (uint64_t)db->header.c4_q8 * p2;
-            keep_best(score[p], best + p * k, &len[p], k, (256 - others_q8) * e_p + others_q8 * e_all,
+            keep_best(score + p * k, best + p * k, &len[p], k, (256 - others_q8) * e_p + others_q8 * e_all,
                       cand[i]);
         }
     }
     for (p = 0; p < HP_PARTS; p++)
-        for (j = len[p]; j < k; j++)
+        for (j = len[p]; j < k; j++) {
             best[p * k + j] = -1;
+            score[p * k + j] = 0;
+        }
     return HP_OK;
 }

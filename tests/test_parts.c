@@ -1,6 +1,7 @@
 /* test_parts.c - hp_parts_rank against a per-pixel reference: each part's
  * score computed pixel by pixel over the part's blocks, mixed with the
- * whole hand's E, candidates sorted with ties to the earlier one. */
+ * whole hand's E, candidates sorted with ties to the earlier one; the
+ * scores it returns are those. */
 #include "db_util.h"
 
 /* Columns of blocks, as a hand-fixed camera sees thumb and fingers. */
@@ -35,14 +36,14 @@ static uint64_t ref_score(const tdb *t, const hp_features *q, uint32_t e, uint64
 }
 
 static void ref_rank(const tdb *t, const hp_features *q, const int32_t *cand, int n, int k, uint32_t w,
-                     int32_t *out)
+                     int32_t *out, uint64_t *out_score)
 {
     int p, i, j, m = 0;
     while (m < n && cand[m] >= 0)
         m++;
     for (p = 0; p < HP_PARTS; p++) {
-        uint64_t s[64];
-        int used[64] = {0};
+        uint64_t s[HP_SEARCH_MAX_K];
+        int used[HP_SEARCH_MAX_K] = {0};
         for (i = 0; i < m; i++)
             s[i] = (256 - w) * ref_score(t, q, (uint32_t)cand[i], PARTS[p]) +
                    w * ref_score(t, q, (uint32_t)cand[i], ~0ull);
@@ -52,6 +53,7 @@ static void ref_rank(const tdb *t, const hp_features *q, const int32_t *cand, in
                 if (!used[i] && (b < 0 || s[i] < s[b]))
                     b = i;
             out[p * k + j] = b < 0 ? -1 : cand[b];
+            out_score[p * k + j] = b < 0 ? 0 : s[b];
             if (b >= 0)
                 used[b] = 1;
         }
@@ -70,7 +72,9 @@ static void random_candidates_equal_reference(void **state)
         hp_bitmap64 sil;
         hp_features q;
         int32_t cand[HP_SEARCH_MAX_K], got[HP_PARTS * HP_SEARCH_MAX_K], want[HP_PARTS * HP_SEARCH_MAX_K];
-        int n = tu_range(0, HP_SEARCH_MAX_K), k = tu_range(1, HP_SEARCH_MAX_K), i;
+        uint64_t got_s[HP_PARTS * HP_SEARCH_MAX_K], want_s[HP_PARTS * HP_SEARCH_MAX_K];
+        int most = it % 20 ? 40 : HP_SEARCH_MAX_K; /* a few runs at the full length: the reference is slow */
+        int n = tu_range(0, most), k = tu_range(1, most), i;
         uint32_t w = mix[it % 5];
         if (it % 2)
             h64_hand(&sil, &r);
@@ -81,9 +85,10 @@ static void random_candidates_equal_reference(void **state)
             cand[i] = (int32_t)(it % 3 ? tu_rand() % t.n : tu_rand() % 6);
         if (it % 7 == 0 && n > 2)
             cand[n / 2] = -1; /* the list ends at the first -1 */
-        ref_rank(&t, &q, cand, n, k, w, want);
-        assert_int_equal(hp_parts_rank(&t.db, &q, cand, n, k, w, got), HP_OK);
+        ref_rank(&t, &q, cand, n, k, w, want, want_s);
+        assert_int_equal(hp_parts_rank(&t.db, &q, cand, n, k, w, got, got_s), HP_OK);
         assert_memory_equal(got, want, sizeof(int32_t) * (size_t)(HP_PARTS * k));
+        assert_memory_equal(got_s, want_s, sizeof(uint64_t) * (size_t)(HP_PARTS * k));
     }
     tdb_free(&t);
 }
@@ -101,14 +106,18 @@ static void whole_weight_gives_the_search_order(void **state)
         hp_features q;
         hp_match m;
         int32_t cand[HP_SEARCH_MAX_K], got[HP_PARTS * 10];
-        int p;
+        uint64_t e[HP_SEARCH_MAX_K], got_s[HP_PARTS * 10];
+        int p, j;
         h64_hand(&sil, &r);
         h64_features(&sil, &q);
-        if (hp_search_k(&t.db, &q, -1, HP_SEARCH_MAX_K, &m, cand, NULL) != HP_OK)
+        if (hp_search_k(&t.db, &q, -1, HP_SEARCH_MAX_K, &m, cand, e) != HP_OK)
             continue;
-        assert_int_equal(hp_parts_rank(&t.db, &q, cand, HP_SEARCH_MAX_K, 10, 256, got), HP_OK);
-        for (p = 0; p < HP_PARTS; p++)
+        assert_int_equal(hp_parts_rank(&t.db, &q, cand, HP_SEARCH_MAX_K, 10, 256, got, got_s), HP_OK);
+        for (p = 0; p < HP_PARTS; p++) {
             assert_memory_equal(got + p * 10, cand, 10 * sizeof(int32_t));
+            for (j = 0; j < 10; j++) /* the score is then 256 E */
+                assert_true(got_s[p * 10 + j] == 256 * e[j]);
+        }
     }
     tdb_free(&t);
 }
@@ -121,6 +130,7 @@ static void each_part_takes_its_own_region(void **state)
     uint32_t a = 11, b = 12;
     hp_features q;
     int32_t cand[2], got[HP_PARTS];
+    uint64_t sc[HP_PARTS];
     int y, blk, p;
     (void)state;
     memset(&q, 0, sizeof q);
@@ -139,7 +149,7 @@ static void each_part_takes_its_own_region(void **state)
                HP_HLAC_PATTERNS);
     cand[0] = (int32_t)b;
     cand[1] = (int32_t)a;
-    assert_int_equal(hp_parts_rank(&t.db, &q, cand, 2, 1, 0, got), HP_OK);
+    assert_int_equal(hp_parts_rank(&t.db, &q, cand, 2, 1, 0, got, sc), HP_OK);
     for (p = 0; p < HP_PARTS; p++)
         assert_int_equal(got[p], p == 1 ? (int32_t)a : (int32_t)b);
     tdb_free(&t);
@@ -150,22 +160,24 @@ static void bad_arguments_are_refused(void **state)
     tdb t = tdb_make_parts(50, 2, 0, PARTS), plain = tdb_make(50, 2, 0);
     hp_features q;
     int32_t cand[3] = {0, 1, 2}, out[HP_PARTS * (HP_SEARCH_MAX_K + 1)], bad[2] = {0, 50}, neg[2] = {-2, 0};
+    uint64_t sc[HP_PARTS * (HP_SEARCH_MAX_K + 1)];
     int i;
     (void)state;
     memset(&q, 0, sizeof q);
-    assert_int_equal(hp_parts_rank(NULL, &q, cand, 3, 2, 0, out), HP_ERR_NULL);
-    assert_int_equal(hp_parts_rank(&t.db, NULL, cand, 3, 2, 0, out), HP_ERR_NULL);
-    assert_int_equal(hp_parts_rank(&t.db, &q, NULL, 3, 2, 0, out), HP_ERR_NULL);
-    assert_int_equal(hp_parts_rank(&t.db, &q, cand, 3, 2, 0, NULL), HP_ERR_NULL);
-    assert_int_equal(hp_parts_rank(&t.db, &q, cand, 3, 0, 0, out), HP_ERR_PARAM);
-    assert_int_equal(hp_parts_rank(&t.db, &q, cand, 3, HP_SEARCH_MAX_K + 1, 0, out), HP_ERR_PARAM);
-    assert_int_equal(hp_parts_rank(&t.db, &q, cand, -1, 2, 0, out), HP_ERR_PARAM);
-    assert_int_equal(hp_parts_rank(&t.db, &q, cand, 3, 2, 257, out), HP_ERR_PARAM);
-    assert_int_equal(hp_parts_rank(&t.db, &q, bad, 2, 2, 0, out), HP_ERR_PARAM);
-    assert_int_equal(hp_parts_rank(&t.db, &q, neg, 2, 2, 0, out), HP_ERR_PARAM);
-    assert_int_equal(hp_parts_rank(&plain.db, &q, cand, 3, 2, 0, out), HP_ERR_PARAM); /* no part table */
+    assert_int_equal(hp_parts_rank(NULL, &q, cand, 3, 2, 0, out, sc), HP_ERR_NULL);
+    assert_int_equal(hp_parts_rank(&t.db, NULL, cand, 3, 2, 0, out, sc), HP_ERR_NULL);
+    assert_int_equal(hp_parts_rank(&t.db, &q, NULL, 3, 2, 0, out, sc), HP_ERR_NULL);
+    assert_int_equal(hp_parts_rank(&t.db, &q, cand, 3, 2, 0, NULL, sc), HP_ERR_NULL);
+    assert_int_equal(hp_parts_rank(&t.db, &q, cand, 3, 2, 0, out, NULL), HP_ERR_NULL);
+    assert_int_equal(hp_parts_rank(&t.db, &q, cand, 3, 0, 0, out, sc), HP_ERR_PARAM);
+    assert_int_equal(hp_parts_rank(&t.db, &q, cand, 3, HP_SEARCH_MAX_K + 1, 0, out, sc), HP_ERR_PARAM);
+    assert_int_equal(hp_parts_rank(&t.db, &q, cand, -1, 2, 0, out, sc), HP_ERR_PARAM);
+    assert_int_equal(hp_parts_rank(&t.db, &q, cand, 3, 2, 257, out, sc), HP_ERR_PARAM);
+    assert_int_equal(hp_parts_rank(&t.db, &q, bad, 2, 2, 0, out, sc), HP_ERR_PARAM);
+    assert_int_equal(hp_parts_rank(&t.db, &q, neg, 2, 2, 0, out, sc), HP_ERR_PARAM);
+    assert_int_equal(hp_parts_rank(&plain.db, &q, cand, 3, 2, 0, out, sc), HP_ERR_PARAM); /* no part table */
     /* no candidates: every answer is -1 */
-    assert_int_equal(hp_parts_rank(&t.db, &q, NULL, 0, 4, 0, out), HP_OK);
+    assert_int_equal(hp_parts_rank(&t.db, &q, NULL, 0, 4, 0, out, sc), HP_OK);
     for (i = 0; i < HP_PARTS * 4; i++)
         assert_int_equal(out[i], -1);
     tdb_free(&t);

@@ -34,7 +34,7 @@ void wr_config_default(wr_config *c)
     c->camera.format = HP_FORMAT_YUYV;
     snprintf(c->pose.db, sizeof c->pose.db, "hand.hpdb");
     snprintf(c->pose.binarize, sizeof c->pose.binarize, "auto");
-    c->pose.blend = 32;
+    c->pose.blend = HP_SEARCH_MAX_K;
     c->pose.estimate = BLEND_MEDIAN;
     c->pose.parts = -1;
     c->pose.parts_mix = HP_CONFIG_PARTS_OTHERS_Q8;

@@ -58,6 +58,7 @@ static int estimate(wr_app *a, const hp_frame *f)
 {
     hp_features ft;
     int32_t best[HP_SEARCH_MAX_K * HP_PARTS], cand[HP_SEARCH_MAX_K];
+    uint64_t score[HP_SEARCH_MAX_K * HP_PARTS];
     int parts = a->parts, k = parts ? HP_CONFIG_PARTS_CANDIDATES : a->cfg->pose.blend;
     int st, j;
     st = hp_features_extract(f, &a->params, a->ws, a->ws_size, &ft);
@@ -68,12 +69,12 @@ static int estimate(wr_app *a, const hp_frame *f)
         return ST_NO_HAND;
     }
     /* the runner-up is kept whatever k: the confidence test below has it */
-    st = hp_tracker_search_k(&a->tracker, a->db, &ft, k, &a->match, parts ? cand : best, NULL);
+    st = hp_tracker_search_k(&a->tracker, a->db, &ft, k, &a->match, parts ? cand : best, score);
     if (st == HP_OK && parts)
-        st = hp_parts_rank(a->db, &ft, cand, k, a->cfg->pose.blend, (uint32_t)a->cfg->pose.parts_mix, best);
+        st = hp_parts_rank(a->db, &ft, cand, k, a->cfg->pose.blend, (uint32_t)a->cfg->pose.parts_mix, best, score);
     if (st != HP_OK)
         return ST_NO_HAND;
-    blend_answer(a->db, best, a->cfg->pose.blend, parts, a->cfg->pose.estimate, a->pose, a->spread);
+    blend_answer(a->db, best, score, a->cfg->pose.blend, parts, a->cfg->pose.estimate, a->pose, a->spread);
     for (j = 0; j < HP_JOINTS; j++) {
         a->pose[j] /= 100.0;
         a->spread[j] /= 100.0;

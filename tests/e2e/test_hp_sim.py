@@ -35,24 +35,27 @@ def data(tmp_path_factory):
     return d, db, frames, rgbs
 
 
-def blended(sec, idx, mean=False):
-    """The pose and spread app/blend.h gives for these entries, in degrees:
-    the median of each joint with entry r weighted by the poses behind it
-    times round(256 exp(-r / 16)) (or, mean: their mean weighted by the
-    poses alone), and the weighted mean distance of the entries from it."""
-    idx = [e for e in idx if e >= 0]
+def blended(sec, idx, scores, mean=False):
+    """The pose and spread app/blend.h gives for these entries and their
+    scores (ascending), in degrees: the median of each joint with entry i
+    weighted by the poses behind it times round(65535 exp(-x / 32)),
+    x = floor(32 (s_i - s_0) / max(s_0, 1)), none from x = 256 (or, mean:
+    their mean weighted by the poses alone), and the weighted mean distance
+    of the entries from it."""
+    n = len([e for e in idx if e >= 0])
+    idx = list(idx[:n])
+    sc = [int(v) for v in scores[:n]]
     w = sec["weights"][idx].astype(np.int64)
     if not mean:
-        w = w * np.floor(256 * np.exp(-np.arange(len(idx)) / 16) + 0.5).astype(np.int64)
+        x = [(v - sc[0]) * 32 // max(sc[0], 1) for v in sc]
+        w = w * np.array([int(np.floor(65535 * np.exp(-k / 32) + 0.5)) if k < 256 else 0 for k in x], np.int64)
     jt = sec["joints"][idx].astype(np.int64)
     ang = np.zeros(20)
     for j in range(20):
         if mean:
             ang[j] = (w * jt[:, j]).sum() / w.sum()
-        else:
-            order = np.argsort(jt[:, j], kind="stable")
-            cum = np.cumsum(w[order])
-            ang[j] = jt[order[np.nonzero(2 * cum >= cum[-1])[0][0]], j]
+        else:  # the smallest value whose weight at or below it reaches half the total
+            ang[j] = min(v for v in jt[:, j] if 2 * w[jt[:, j] <= v].sum() >= w.sum())
     spread = (w[:, None] * np.abs(jt - ang)).sum(0) / w.sum()
     return ang / 100, spread / 100
 
@@ -87,12 +90,12 @@ def test_json_lines_and_stdout(data):
     from db_tools import hpdb, libhandpose as hp
     h, sec = hpdb.read(db)
     st, f = hp.Extractor(720, 480, norm="fixed", fixed_rect=tuple(h.fixed_rect))(render.read_ppm(frames / "f006.ppm"), "rgb24")
-    _, _, idx, _ = hp.search_k(hp.Database.from_file(db), f, 6)
+    _, _, idx, e = hp.search_k(hp.Database.from_file(db), f, 6)
     answers = []
     for mode in ((), ("--blend-mean",)):
         r = run("--db", db, "--json", "--blend", "6", *mode, frames / "f006.ppm")
         row = json.loads(r.stdout.decode())
-        ang, spread = blended(sec, idx, mean=bool(mode))
+        ang, spread = blended(sec, idx, e, mean=bool(mode))
         answers.append([row["joints"][n] for n in evaluate.HEADER[4:]])
         assert np.allclose(answers[-1], ang, atol=0.006)
         assert np.allclose([row["spread"][n] for n in evaluate.HEADER[4:]], spread, atol=0.006)
@@ -205,9 +208,9 @@ def test_bad_frame_in_a_directory_is_skipped(data, tmp_path):
 
 
 def test_parts_equal_the_library_calls(data, tmp_path):
-    # --parts: the 32 best of the tracked search, each part's 5 best of them
-    # by hp_parts_rank, each part's joints their rank-weighted median;
-    # recomputed here
+    # --parts: the 256 best of the tracked search, each part's 5 best of them
+    # by hp_parts_rank, each part's joints their median weighted by the
+    # poses behind them and a kernel of their part score; recomputed here
     from db_tools import hpdb, libhandpose as hp
     d, db, frames, _ = data
     r = run("--db", db, "--track", "--blend", "5", "--parts", "--csv", tmp_path / "parts.csv", frames)
@@ -219,10 +222,10 @@ def test_parts_equal_the_library_calls(data, tmp_path):
     rows, last = [], -1
     for i, p in enumerate(sorted(frames.glob("*.ppm"))):
         st, f = ext(render.read_ppm(p), "rgb24")
-        st, m, cand, _ = hp.search_k(dbo, f, 32, seed=last)
+        st, m, cand, _ = hp.search_k(dbo, f, 256, seed=last)
         last = cand[0]
-        best = hp.parts_rank(dbo, f, cand, 5, 77)
-        ang = [blended(sec, best[j // 4], mean=False)[0][j] for j in range(20)]
+        best, score = hp.parts_rank(dbo, f, cand, 5, 77, scores=True)
+        ang = [blended(sec, best[j // 4], score[j // 4])[0][j] for j in range(20)]
         rows.append(f"{i},ok,{m.index},{m.e_q8 / 256.0:.2f}," + ",".join(f"{v:.2f}" for v in ang))
     assert (tmp_path / "parts.csv").read_text().splitlines()[1:] == rows
     # per-part answers differ from the whole hand's somewhere (else the test shows nothing)

@@ -147,11 +147,11 @@ def test_maestro_hand_runs_without_its_device(data, tmp_path):
     assert len(lines) == 30
     assert set(lines[-1]["channels"]) == {"thumb_flex", "thumb_opposition", "index", "middle", "ring", "little"}
     assert lines[0]["status"] == "ok" and len(lines[0]["pose"]) == 20
-    # the per-joint confidence: blend 32 spreads somewhere, never below 0
+    # the per-joint confidence: blend 256 spreads somewhere, never below 0
     ok = [x for x in lines if x["status"] == "ok"]
     assert all(len(x["spread"]) == 20 and min(x["spread"]) >= 0 for x in ok)
     assert max(max(x["spread"]) for x in ok) > 0
-    assert "per-part answers (median of 32)" in r.stderr  # the database has a part table: [pose] parts = auto
+    assert "per-part answers (median of 256)" in r.stderr  # the database has a part table: [pose] parts = auto
 
 
 def test_sigterm_ends_in_the_safe_pose(data, tmp_path):

@@ -91,7 +91,7 @@ def test_sampled_poses_stay_in_range_and_apart():
 
 
 BUILT = {}
-BOUND_PARTS = 9.5  # measured 8.52 (fixed seeds); the best entry alone 9.63
+BOUND_PARTS = 9.5  # measured 8.95 (fixed seeds); the best entry alone 9.63
 
 
 @pytest.fixture(scope="module")
@@ -176,8 +176,8 @@ def test_end_to_end_on_a_held_out_hand(small_db, tmp_path):
     print(f"held-out grasp, 2,000 entries: MAE {res['mae_all']:.2f} deg")
     assert res["mae_all"] < 13.0, res["mae_all"]  # measured 9.92 (deterministic: fixed seeds)
 
-    # the product's answer (board code: hp_sim, per part the rank-weighted
-    # median of the best; K 5 here, the default 32 scaled down with the
+    # the product's answer (board code: hp_sim, per part the kernel-weighted
+    # median of the best; K 32 here, the default 256 scaled down with the
     # database, 2,000 entries against 20,448) beats the paper's single best entry
     # on a short held-out sequence of three motions
     mix = tmp_path / "mix"
@@ -195,11 +195,11 @@ def test_end_to_end_on_a_held_out_hand(small_db, tmp_path):
     evaluate.estimate(small_db, sorted(mix.glob("*.ppm")), tmp_path / "best.csv")
     best = evaluate.score(mix / "truth.csv", tmp_path / "best.csv")
     sim = os.path.join(os.environ.get("HP_BUILD", "build"), "hp_sim")
-    subprocess.run([sim, "--db", str(small_db), "--track", "--blend", "5", "--parts", "--csv",
+    subprocess.run([sim, "--db", str(small_db), "--track", "--blend", "32", "--parts", "--csv",
                     str(tmp_path / "parts.csv"), str(mix)], check=True, capture_output=True)
     parts = evaluate.score(mix / "truth.csv", tmp_path / "parts.csv")
     print(f"held-out grasp+single+random, 2,000 entries: best entry MAE {best['mae_all']:.2f}, "
-          f"hp_sim --blend 5 --parts MAE {parts['mae_all']:.2f} deg")
+          f"hp_sim --blend 32 --parts MAE {parts['mae_all']:.2f} deg")
     assert parts["with_pose"] >= 0.95
     assert parts["mae_all"] < BOUND_PARTS, parts["mae_all"]
     assert parts["mae_all"] < best["mae_all"] - 0.5

@@ -25,7 +25,7 @@ static void examples_load(void **state)
     assert_string_equal(c.gpio.deadman, "17");
     assert_int_equal(c.ch[15].can_slot, 15);
     /* [pose]: the file's blend, and where it is silent the median estimate */
-    assert_int_equal(c.pose.blend, 32);
+    assert_int_equal(c.pose.blend, 256);
     assert_int_equal(c.pose.estimate, BLEND_MEDIAN);
 }
 
@@ -76,7 +76,7 @@ static void mistakes_name_the_line(void **state)
         {"[camera]\n\nfps = 1000\n", ":3: fps wants an integer 1..240"},
         {"[camera]\nbuffers = 2\n", ":2: buffers wants an integer 3..32"},
         {"[camera]\nformat = rgb\n", ":2: format wants yuyv or grey"},
-        {"[pose]\nblend = 0\n", ":2: blend wants an integer 1..32"},
+        {"[pose]\nblend = 0\n", ":2: blend wants an integer 1..256"},
         {"[pose]\nparts = sometimes\n", ":2: parts wants yes or no"},
         {"[pose]\nparts_mix = 257\n", ":2: parts_mix wants an integer 0..256"},
         {"[pose]\nestimate = mode\n", ":2: estimate wants median or mean, not 'mode'"},
