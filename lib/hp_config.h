@@ -58,14 +58,14 @@
 
 /* Per-part answers (hp_parts_rank): how many of the whole hand's best
  * entries each part is chosen from, and the weight of the whole hand's E
- * in a part's score, Q8 (77 = 0.30). Both measured on the validation
+ * in a part's score, Q8 (20 = 0.08). Both measured on the validation
  * suites (docs/accuracy.md). Defaults for the programs; the library takes
  * both as arguments. */
 #ifndef HP_CONFIG_PARTS_CANDIDATES
 #define HP_CONFIG_PARTS_CANDIDATES 256
 #endif
 #ifndef HP_CONFIG_PARTS_OTHERS_Q8
-#define HP_CONFIG_PARTS_OTHERS_Q8 77
+#define HP_CONFIG_PARTS_OTHERS_Q8 20
 #endif
 
 #endif /* HP_CONFIG_H */

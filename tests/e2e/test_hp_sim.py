@@ -224,7 +224,7 @@ def test_parts_equal_the_library_calls(data, tmp_path):
         st, f = ext(render.read_ppm(p), "rgb24")
         st, m, cand, _ = hp.search_k(dbo, f, 256, seed=last)
         last = cand[0]
-        best, score = hp.parts_rank(dbo, f, cand, 5, 77, scores=True)
+        best, score = hp.parts_rank(dbo, f, cand, 5, 20, scores=True)
         ang = [blended(sec, best[j // 4], score[j // 4])[0][j] for j in range(20)]
         rows.append(f"{i},ok,{m.index},{m.e_q8 / 256.0:.2f}," + ",".join(f"{v:.2f}" for v in ang))
     assert (tmp_path / "parts.csv").read_text().splitlines()[1:] == rows
