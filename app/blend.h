@@ -75,14 +75,15 @@ static inline int blend_cmp_pair(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-/* out[j] = the estimate of joint j over best[0..k) (stopping at the first
- * -1) with their scores score[0..k) in the same order (ascending), in the
- * database's 0.01 degree. If sd is not NULL, sd[j] is the spread: the
- * weighted mean absolute deviation of the entries' joint j from out[j]
- * (0.01 degree), how little the view says of the joint. Returns how many
- * entries were listed (0: out and sd are all zero). */
-static inline int blend_angles_sd(const hp_db *db, const int32_t *best, const uint64_t *score, int k, int mode,
-                                  double out[HP_JOINTS], double sd[HP_JOINTS])
+/* out[j] for j0 <= j < j1 = the estimate of joint j over best[0..k)
+ * (stopping at the first -1) with their scores score[0..k) in the same
+ * order (ascending), in the database's 0.01 degree. If sd is not NULL,
+ * sd[j] is the spread: the weighted mean absolute deviation of the
+ * entries' joint j from out[j] (0.01 degree), how little the view says of
+ * the joint. Returns how many entries were listed (0: out and sd are all
+ * zero). */
+static inline int blend_joints(const hp_db *db, const int32_t *best, const uint64_t *score, int k, int mode,
+                               int j0, int j1, double out[HP_JOINTS], double sd[HP_JOINTS])
 {
     uint64_t w[HP_SEARCH_MAX_K], total = 0;
     blend_pair pr[HP_SEARCH_MAX_K];
@@ -93,7 +94,7 @@ static inline int blend_angles_sd(const hp_db *db, const int32_t *best, const ui
         w[i] = blend_weight(db, best, score, i, mode);
         total += w[i];
     }
-    for (j = 0; j < HP_JOINTS; j++) {
+    for (j = j0; j < j1; j++) {
         if (n == 0 || total == 0) {
             out[j] = 0;
         } else if (mode == BLEND_MEAN) {
@@ -127,6 +128,13 @@ static inline int blend_angles_sd(const hp_db *db, const int32_t *best, const ui
     return n;
 }
 
+/* All 20 joints from one list. */
+static inline int blend_angles_sd(const hp_db *db, const int32_t *best, const uint64_t *score, int k, int mode,
+                                  double out[HP_JOINTS], double sd[HP_JOINTS])
+{
+    return blend_joints(db, best, score, k, mode, 0, HP_JOINTS, out, sd);
+}
+
 /* The same per part: the joints of part p (thumb 0-3, finger f 4+4f..7+4f)
  * are estimated from part p's entries best[p * k .. p * k + k) and their
  * scores score[p * k ..] (hp_parts_rank's layout). Returns the fewest
@@ -134,16 +142,9 @@ static inline int blend_angles_sd(const hp_db *db, const int32_t *best, const ui
 static inline int blend_parts(const hp_db *db, const int32_t *best, const uint64_t *score, int k, int mode,
                               double out[HP_JOINTS], double sd[HP_JOINTS])
 {
-    int p, j, fewest = k;
+    int p, fewest = k;
     for (p = 0; p < HP_PARTS; p++) {
-        double part[HP_JOINTS], part_sd[HP_JOINTS];
-        int n = blend_angles_sd(db, best + p * k, score ? score + p * k : NULL, k, mode, part,
-                                sd ? part_sd : NULL);
-        for (j = 4 * p; j < 4 * p + 4; j++) {
-            out[j] = part[j];
-            if (sd)
-                sd[j] = part_sd[j];
-        }
+        int n = blend_joints(db, best + p * k, score ? score + p * k : NULL, k, mode, 4 * p, 4 * p + 4, out, sd);
         if (n < fewest)
             fewest = n;
     }

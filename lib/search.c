@@ -53,9 +53,11 @@ typedef struct {
     uint32_t p1, p2;
 } cand_t;
 
-/* The k best so far, in (E, index) order; slots not filled yet hold
- * UINT64_MAX. lim is the k-th: an entry whose bound comes after it cannot
- * enter. */
+/* The k best so far, as a max-heap in (E, index) order: c[0] is the k-th
+ * best (slots not filled yet hold UINT64_MAX and sort last), lim points to
+ * it: an entry whose bound comes after it cannot enter. A heap because k
+ * goes to HP_SEARCH_MAX_K (256): an insertion costs log k moves, not k.
+ * finish() sorts it. */
 typedef struct {
     cand_t c[HP_SEARCH_MAX_K];
     int k;
@@ -77,22 +79,46 @@ static void topk_init(topk_t *t, int k)
         t->c[j].i = INT32_MAX;
         t->c[j].p1 = t->c[j].p2 = 0;
     }
-    t->lim = &t->c[k - 1];
+    t->lim = &t->c[0];
+}
+
+/* Put x at slot j of the heap c[0..n) and move it down to its place. */
+HP_INLINE void sift_down(cand_t *c, int n, int j, cand_t x)
+{
+    for (;;) {
+        int l = 2 * j + 1, m;
+        if (l >= n)
+            break;
+        m = l + 1 < n && after(c[l + 1].e, c[l + 1].i, &c[l]) ? l + 1 : l; /* the later child */
+        if (!after(c[m].e, c[m].i, &x))
+            break;
+        c[j] = c[m];
+        j = m;
+    }
+    c[j] = x;
 }
 
 HP_INLINE void topk_add(topk_t *t, uint64_t e, int32_t i, uint32_t p1, uint32_t p2)
 {
-    int j = t->k - 1;
-    if (after(e, i, &t->c[j]))
+    cand_t x;
+    if (after(e, i, &t->c[0]))
         return;
-    while (j > 0 && !after(e, i, &t->c[j - 1])) { /* insertion: shift the later ones down */
-        t->c[j] = t->c[j - 1];
-        j--;
+    x.e = e;
+    x.i = i;
+    x.p1 = p1;
+    x.p2 = p2;
+    sift_down(t->c, t->k, 0, x); /* replaces the k-th best */
+}
+
+/* The heap in ascending (E, index) order (heapsort, in place). */
+static void topk_sort(topk_t *t)
+{
+    int n;
+    for (n = t->k - 1; n > 0; n--) {
+        cand_t last = t->c[n];
+        t->c[n] = t->c[0];
+        sift_down(t->c, n, 0, last);
     }
-    t->c[j].e = e;
-    t->c[j].i = i;
-    t->c[j].p1 = p1;
-    t->c[j].p2 = p2;
 }
 
 /* Cloned per ISA for its popcounts (1,600 of them). */
@@ -203,9 +229,10 @@ static int begin(const hp_db *db, const hp_features *q, int k, hp_match *m, quer
     return HP_OK;
 }
 
-static void finish(const topk_t *t, hp_match *m, int k, int32_t *index, uint64_t *e_q8)
+static void finish(topk_t *t, hp_match *m, int k, int32_t *index, uint64_t *e_q8)
 {
     int j;
+    topk_sort(t);
     m->index = t->c[0].e == UINT64_MAX ? -1 : t->c[0].i;
     m->e_q8 = t->c[0].e == UINT64_MAX ? 0 : t->c[0].e;
     m->p1 = t->c[0].p1;
