@@ -50,19 +50,19 @@
 #endif
 
 /* The most entries hp_search_k returns (HP_SEARCH_MAX_K). The search keeps
- * them on the stack, 24 bytes each (6 KiB at 256), and so does
- * hp_parts_rank's caller (12 bytes each per part). */
+ * them on the stack, 24 bytes each (6 KiB at 256); the programs keep 12
+ * bytes per part and entry for hp_parts_rank's lists (15 KiB at 256). */
 #ifndef HP_CONFIG_SEARCH_MAX_K
 #define HP_CONFIG_SEARCH_MAX_K 256
 #endif
 
 /* Per-part answers (hp_parts_rank): how many of the whole hand's best
- * entries each part is chosen from, and the weight of the whole hand's E
- * in a part's score, Q8 (20 = 0.08). Both measured on the validation
- * suites (docs/accuracy.md). Defaults for the programs; the library takes
- * both as arguments. */
+ * entries each part is chosen from (by default all HP_CONFIG_SEARCH_MAX_K),
+ * and the weight of the whole hand's E in a part's score, Q8 (20 = 0.08).
+ * Both measured on the validation suites (docs/accuracy.md). Defaults for
+ * the programs; the library takes both as arguments. */
 #ifndef HP_CONFIG_PARTS_CANDIDATES
-#define HP_CONFIG_PARTS_CANDIDATES 256
+#define HP_CONFIG_PARTS_CANDIDATES HP_CONFIG_SEARCH_MAX_K
 #endif
 #ifndef HP_CONFIG_PARTS_OTHERS_Q8
 #define HP_CONFIG_PARTS_OTHERS_Q8 20
