@@ -458,7 +458,8 @@ typedef struct hp_match {
  * none) is an entry evaluated first to start the bounds (the previous
  * frame's result); without one, the HP_CONFIG_SEARCH_PROBES entries of
  * most alike coarse silhouette go first. The answer depends on neither.
- * Allocates nothing; uses about 2 KiB of stack. */
+ * Allocates nothing; uses about 7.5 KiB of stack (24 bytes per
+ * HP_CONFIG_SEARCH_MAX_K: docs/search.md). */
 int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m);
 
 /* The reference: evaluates the rule on every entry, no bounds. Same answer

@@ -15,8 +15,8 @@
  * combinations of fingers it never rendered together.
  *
  * Exact integer arithmetic; ties go to the earlier candidate. Nothing is
- * allocated: the lists are built in the caller's best and score; 2.5 KiB
- * of stack.
+ * allocated: the lists are built in the caller's best and score; 3.3 KiB
+ * of stack (gcc -fstack-usage).
  */
 #include "hp_internal.h"
 
