@@ -242,13 +242,13 @@ def headroom(db, suite_dir, ks=(1, 10, 32), motions=None):
     return "\n".join(lines), figs
 
 
-def confidence(db, suite_dir, hp_sim="build/hp_sim", blend=32, extra=("--parts",), thresholds=(5, 10, 20)):
+def confidence(db, suite_dir, hp_sim="build/hp_sim", blend=256, extra=("--parts",), thresholds=(5, 10, 20)):
     """How well hp_sim's per-joint spread (how far the blended entries'
     angles lie from the answer, JSON "spread") tells a seen joint from a
-    guessed one: MAE of the
-    joint-frames at or below each spread threshold and above it, and for
-    index PIP and thumb CMC the MAE at or below the median spread, above the
-    80th percentile, and the rank correlation of spread and error."""
+    guessed one: MAE of the joint-frames at or below each spread threshold
+    and above it, and for index PIP and thumb CMC the MAE at or below the
+    median spread, above the 80th percentile, and the rank correlation of
+    spread and error."""
     render_suite(suite_dir)
     spread, err = [], []
     for motion, *_ in SUITE:

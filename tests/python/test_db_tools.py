@@ -226,3 +226,30 @@ def test_render_writes_pgm_and_y4m(tmp_path):
     assert pgm.startswith(b"P5\n720 480\n255\n") and len(pgm) == 15 + 720 * 480
     rows = (tmp_path / "g" / "truth.csv").read_text().splitlines()
     assert rows[0].split(",") == ["frame"] + hm.JOINTS and len(rows) == 3
+
+
+def test_validation_suites_pool_into_one_score(tmp_path):
+    # two suites of different errors: the pooled score is the score of all
+    # their frames together, frames kept apart per suite
+    rng = np.random.default_rng(4)
+    dirs, truth, est = [tmp_path / "1", tmp_path / "2"], [], []
+    for k, d in enumerate(dirs):
+        for motion, *_ in accuracy.SUITE:
+            (d / motion).mkdir(parents=True)
+            t = rng.uniform(0, 60, (3, 20))
+            e = t + (k + 1) * rng.normal(0, 2, (3, 20))
+            (d / motion / "truth.csv").write_text("frame," + ",".join(hm.JOINTS) + "\n" + "".join(
+                f"{i}," + ",".join(f"{v:.2f}" for v in row) + "\n" for i, row in enumerate(t)))
+            (d / motion / "est.csv").write_text(",".join(evaluate.HEADER) + "\n" + "".join(
+                f"{i},ok,0,1.00," + ",".join(f"{v:.2f}" for v in row) + "\n" for i, row in enumerate(e)))
+            if motion == "grasp":
+                truth.append(np.round(t, 2))
+                est.append(np.round(e, 2))
+    res = accuracy.pool_suites(dirs, tmp_path / "pooled")
+    assert set(res) == {m for m, *_ in accuracy.SUITE}
+    g = res["grasp"]
+    assert g["frames"] == 6
+    want = np.abs(np.concatenate(est) - np.concatenate(truth)).mean(0).mean()
+    assert abs(g["mae_all"] - want) < 1e-9
+    frames = [int(r.split(",")[0]) for r in (tmp_path / "pooled" / "grasp" / "est.csv").read_text().splitlines()[1:]]
+    assert frames == [0, 1, 2, 100000, 100001, 100002]
