@@ -151,6 +151,24 @@ static inline int blend_parts(const hp_db *db, const int32_t *best, const uint64
     return fewest;
 }
 
+/* The lists blend_answer estimates from, made the same way by both
+ * programs: the search's k best (seeded by tr when it is not NULL) into
+ * best and score; with parts, the search's HP_CONFIG_PARTS_CANDIDATES best
+ * into cand, then each part's k best of them (hp_parts_rank, the whole
+ * hand's share parts_mix / 256) into best and score. The caller owns cand
+ * (HP_SEARCH_MAX_K), best and score (HP_SEARCH_MAX_K * HP_PARTS each).
+ * Returns the search's or hp_parts_rank's status. */
+static inline int blend_lists(const hp_db *db, hp_tracker *tr, const hp_features *ft, int k, int parts,
+                              uint32_t parts_mix, hp_match *m, int32_t *cand, int32_t *best, uint64_t *score)
+{
+    int n = parts ? HP_CONFIG_PARTS_CANDIDATES : k, st;
+    int32_t *found = parts ? cand : best;
+    st = tr ? hp_tracker_search_k(tr, db, ft, n, m, found, score) : hp_search_k(db, ft, -1, n, m, found, score);
+    if (st == HP_OK && parts)
+        st = hp_parts_rank(db, ft, cand, n, k, parts_mix, best, score);
+    return st;
+}
+
 /* The programs' answer: per part (best and score in hp_parts_rank's
  * layout) or for the whole hand (best and score: the search's k best and
  * their E). */

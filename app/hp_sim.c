@@ -230,13 +230,9 @@ static int process(sim_t *s, const hp_frame *f)
     st = hp_features_extract(f, &s->params, s->ws, s->ws_size, &ft);
     t1 = now_ms();
     if (st == HP_OK) {
-        int k = s->parts ? HP_CONFIG_PARTS_CANDIDATES : s->blend;
-        int32_t *found = s->parts ? cand : best;
-        st = s->track ? hp_tracker_search_k(&s->tracker, &s->db, &ft, k, &m, found, score)
-                      : hp_search_k(&s->db, &ft, -1, k, &m, found, score);
+        st = blend_lists(&s->db, s->track ? &s->tracker : NULL, &ft, s->blend, s->parts, (uint32_t)s->parts_mix,
+                         &m, cand, best, score);
         ok = st == HP_OK;
-        if (ok && s->parts)
-            st = hp_parts_rank(&s->db, &ft, cand, k, s->blend, (uint32_t)s->parts_mix, best, score);
     }
     t2 = now_ms();
     if (st < 0) {

@@ -59,7 +59,6 @@ static int estimate(wr_app *a, const hp_frame *f)
     hp_features ft;
     int32_t best[HP_SEARCH_MAX_K * HP_PARTS], cand[HP_SEARCH_MAX_K];
     uint64_t score[HP_SEARCH_MAX_K * HP_PARTS];
-    int parts = a->parts, k = parts ? HP_CONFIG_PARTS_CANDIDATES : a->cfg->pose.blend;
     int st, j;
     st = hp_features_extract(f, &a->params, a->ws, a->ws_size, &ft);
     if (st == HP_NO_HAND)
@@ -69,12 +68,11 @@ static int estimate(wr_app *a, const hp_frame *f)
         return ST_NO_HAND;
     }
     /* the runner-up is kept whatever k: the confidence test below has it */
-    st = hp_tracker_search_k(&a->tracker, a->db, &ft, k, &a->match, parts ? cand : best, score);
-    if (st == HP_OK && parts)
-        st = hp_parts_rank(a->db, &ft, cand, k, a->cfg->pose.blend, (uint32_t)a->cfg->pose.parts_mix, best, score);
+    st = blend_lists(a->db, &a->tracker, &ft, a->cfg->pose.blend, a->parts, (uint32_t)a->cfg->pose.parts_mix,
+                     &a->match, cand, best, score);
     if (st != HP_OK)
         return ST_NO_HAND;
-    blend_answer(a->db, best, score, a->cfg->pose.blend, parts, a->cfg->pose.estimate, a->pose, a->spread);
+    blend_answer(a->db, best, score, a->cfg->pose.blend, a->parts, a->cfg->pose.estimate, a->pose, a->spread);
     for (j = 0; j < HP_JOINTS; j++) {
         a->pose[j] /= 100.0;
         a->spread[j] /= 100.0;
