@@ -97,6 +97,12 @@ def cmd_accuracy(a):
     a.suite = a.suite or ("build/accuracy-val" if a.validation else "build/accuracy")
     extra = ((["--parts"] if a.parts else []) + (["--parts-mix", str(a.parts_mix)] if a.parts_mix is not None else [])
              + (["--blend-mean"] if a.blend_mean else []))
+    if a.ambiguity:
+        dirs = accuracy.validation_dirs(a.suite) if a.validation else [a.suite]
+        if not a.validation:
+            accuracy.render_suite(a.suite)
+        print(accuracy.ambiguity(a.db, dirs)[0])
+        return
     if (a.confidence or a.headroom) and a.validation:
         sys.exit("db_tools accuracy: --confidence and --headroom run on the reported suite, not with --validation")
     if a.confidence:
@@ -171,6 +177,9 @@ def main(argv=None):
                    help="instead: how well hp_sim's per-joint spread (with --blend K and the options given) predicts the error")
     c.add_argument("--headroom", metavar="K,K,...",
                    help="instead: the best a chooser among the K best entries could do (oracle), per K")
+    c.add_argument("--ambiguity", action="store_true",
+                   help="instead: frames whose features are bit-identical to another frame's, and the least error "
+                        "that forces on any frame-by-frame estimator (with --validation: the five suites pooled)")
     c.set_defaults(fn=cmd_accuracy)
     a = ap.parse_args(argv)
     a.fn(a)

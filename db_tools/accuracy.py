@@ -242,6 +242,74 @@ def headroom(db, suite_dir, ks=(1, 10, 32), motions=None):
     return "\n".join(lines), figs
 
 
+def feature_bounds(truth, groups):
+    """Lower bounds for ANY estimator that answers a frame from its features
+    alone: frames whose features are bit-identical get the same answer, so
+    within such a group the error varies exactly as the truth does. truth:
+    (frames, 20) degrees; groups: lists of frame indices (together all the
+    frames counted). The MAE is at least the mean over frames and joints of
+    |truth - its group's median| (the median minimises a sum of absolute
+    errors); a joint's error SD at least the root of the mean of (truth -
+    its group's mean)^2 (the within-group part of the error's variance).
+    Returns (MAE, index PIP SD, thumb CMC SD)."""
+    ipip, tcmc = hm.JOINTS.index("index_pip_flex"), hm.JOINTS.index("thumb_cmc_flex")
+    n, absdev, sq = 0, 0.0, np.zeros(20)
+    for g in groups:
+        x = np.asarray(truth, np.float64)[list(g)]
+        n += len(g)
+        absdev += np.abs(x - np.median(x, 0)).sum()
+        sq += ((x - x.mean(0)) ** 2).sum(0)
+    return absdev / (20 * n), float(np.sqrt(sq[ipip] / n)), float(np.sqrt(sq[tcmc] / n))
+
+
+def ambiguity(db, suite_dirs):
+    """Frames of each motion whose features (HLAC, silhouette and ridge,
+    extracted as the database's header says) are bit-identical to another
+    frame's of the same sequence, and what that alone costs any
+    frame-by-frame estimator built on these features (feature_bounds),
+    per motion and pooled over the given suites. Returns the markdown text
+    and the pooled (MAE, index PIP SD, thumb CMC SD) bounds."""
+    import hashlib
+    from . import libhandpose as hp
+    h, _ = hpdb.read(db, verify=False)
+    norm = {v: n for n, v in hpdb.NORM.items()}[h.norm_mode]
+    lines = ["| motion | frames | sharing their features with another frame | MAE at least | "
+             "index PIP SD at least | thumb CMC SD at least |", "|---|---:|---:|---:|---:|---:|"]
+    every = []
+    for motion, *_ in SUITE:
+        items = []
+        for sd in suite_dirs:
+            d = Path(sd) / motion
+            _, _, truth = evaluate.read_csv(d / "truth.csv")
+            ext, groups = None, {}
+            for i, path in enumerate(sorted(d.glob("*.ppm"))):
+                rgb = render.read_ppm(path)
+                if ext is None:
+                    ext = hp.Extractor(rgb.shape[1], rgb.shape[0], norm=norm, fixed_rect=tuple(h.fixed_rect))
+                st, f = ext(rgb, "rgb24")
+                if st != hp.HP_OK:
+                    continue
+                key = hashlib.sha256(bytes(f.hlac) + hp.bitmap_words(f.silhouette).tobytes()
+                                     + hp.bitmap_words(f.ridge).tobytes()).digest()
+                groups.setdefault(key, []).append(i)
+            items.append((np.asarray(truth), list(groups.values())))
+        every += items
+        frames = sum(len(g) for _, gs in items for g in gs)
+        shared = sum(len(g) for _, gs in items for g in gs if len(g) > 1)
+        b = _pooled_bounds(items)
+        lines.append(f"| {motion} | {frames} | {shared} | {b[0]:.2f} | {b[1]:.2f} | {b[2]:.2f} |")
+    b = _pooled_bounds(every)
+    lines.append(f"| **all** | | | **{b[0]:.2f}** | **{b[1]:.2f}** | **{b[2]:.2f}** |")
+    return "\n".join(lines), b
+
+
+def _pooled_bounds(items):
+    """feature_bounds over several sequences (truth, groups) at once."""
+    truth = np.concatenate([t for t, _ in items])
+    base = np.cumsum([0] + [len(t) for t, _ in items])
+    return feature_bounds(truth, [[base[k] + i for i in g] for k, (_, gs) in enumerate(items) for g in gs])
+
+
 def confidence(db, suite_dir, hp_sim="build/hp_sim", blend=256, extra=("--parts",), thresholds=(5, 10, 20)):
     """How well hp_sim's per-joint spread (how far the blended entries'
     angles lie from the answer, JSON "spread") tells a seen joint from a

@@ -253,3 +253,46 @@ def test_validation_suites_pool_into_one_score(tmp_path):
     assert abs(g["mae_all"] - want) < 1e-9
     frames = [int(r.split(",")[0]) for r in (tmp_path / "pooled" / "grasp" / "est.csv").read_text().splitlines()[1:]]
     assert frames == [0, 1, 2, 100000, 100001, 100002]
+
+
+def test_feature_bounds_by_hand():
+    # frames 0 and 1 share their features, frame 2 stands alone: one answer
+    # serves 0 and 1, so their index PIP (10 and 30) costs at least 10 deg
+    # each, and nothing else costs anything
+    ip = hm.JOINTS.index("index_pip_flex")
+    t = np.zeros((3, 20))
+    t[0, ip], t[1, ip], t[2, ip] = 10, 30, 70
+    mae, ip_sd, tc_sd = accuracy.feature_bounds(t, [[0, 1], [2]])
+    assert abs(mae - 20 / 60) < 1e-12
+    assert abs(ip_sd - np.sqrt(200 / 3)) < 1e-12
+    assert tc_sd == 0
+    # no frame shares its features: no bound
+    assert accuracy.feature_bounds(t, [[0], [1], [2]]) == (0, 0, 0)
+
+
+def test_ambiguity_groups_frames_of_identical_features(small_db, tmp_path):
+    # each motion: a frame, the same file again under another truth, and a
+    # different view; the two copies are one group, whatever the truth says
+    rng = np.random.default_rng(8)
+    shape = build.shapes(1, seed=77)[0]
+    cam = render.Camera(render.Mount("nominal", 0, 0, 0, 0, 0, 0))
+    open_hand, fist = np.zeros(20), np.zeros(20)
+    for name in hm.FINGERS:
+        poses.finger(fist, name, 85, 100)
+    a, _ = render.render_frame(open_hand, shape, cam, "medium", "stripes", 0.0, rng)
+    b, _ = render.render_frame(fist, shape, cam, "medium", "stripes", 0.0, rng)
+    ip = hm.JOINTS.index("index_pip_flex")
+    for motion, *_ in accuracy.SUITE:
+        d = tmp_path / "suite" / motion
+        d.mkdir(parents=True)
+        for i, rgb in enumerate((a, a, b)):
+            render.write_ppm(d / f"frame{i:05d}.ppm", rgb)
+        rows = [np.zeros(20) for _ in range(3)]
+        rows[1][ip] = 40.0
+        (d / "truth.csv").write_text("frame," + ",".join(hm.JOINTS) + "\n" + "".join(
+            f"{i}," + ",".join(f"{v:.2f}" for v in r) + "\n" for i, r in enumerate(rows)))
+    text, (mae, ip_sd, tc_sd) = accuracy.ambiguity(small_db, [tmp_path / "suite"])
+    assert "| grasp | 3 | 2 | " in text
+    assert abs(mae - 40 / 60) < 1e-9  # |0 - 20| + |40 - 20| over 3 frames x 20 joints
+    assert abs(ip_sd - np.sqrt(800 / 3)) < 1e-9
+    assert tc_sd == 0
