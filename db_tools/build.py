@@ -144,6 +144,12 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
     # goes to a view not yet in the database. The first `entries` distinct
     # views, in order, make the database: the same seed, the same bytes,
     # however many workers.
+    # Shapes and mounts are taken in turn. The paper's grid (1,152 poses,
+    # cycled) therefore meets the same combination on every cycle when
+    # len(combos) divides 1,152 (3 x 3 does): each grid pose is rendered
+    # with one hand and one mount, and its repeats merge into one heavy
+    # entry. Rendering the repeats on every combination instead was
+    # measured worse (docs/accuracy.md), so the order stays.
     views, no_hand, tried = Views(entries), 0, 0
     with Pool(jobs or os.cpu_count() or 1) as pool:
         while views.n < entries:
