@@ -177,9 +177,10 @@ def test_end_to_end_on_a_held_out_hand(small_db, tmp_path):
     assert res["mae_all"] < 13.0, res["mae_all"]  # measured 9.92 (deterministic: fixed seeds)
 
     # the product's answer (board code: hp_sim, per part the kernel-weighted
-    # median of the best; K 32 here, the default 256 scaled down with the
-    # database, 2,000 entries against 20,448) beats the paper's single best entry
-    # on a short held-out sequence of three motions
+    # median of the best; K 32 here: on this short sequence and 2,000
+    # entries 32 gains 0.7 deg and 256 nothing, although 256 is as good on
+    # the full suites, docs/accuracy.md "Database size") beats the paper's
+    # single best entry on a short held-out sequence of three motions
     mix = tmp_path / "mix"
     mix.mkdir()
     with open(mix / "truth.csv", "w", newline="") as f:
