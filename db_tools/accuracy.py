@@ -259,6 +259,8 @@ def feature_bounds(truth, groups):
         n += len(g)
         absdev += np.abs(x - np.median(x, 0)).sum()
         sq += ((x - x.mean(0)) ** 2).sum(0)
+    if n == 0:
+        return 0.0, 0.0, 0.0  # no frame with a hand: nothing to bound
     return absdev / (20 * n), float(np.sqrt(sq[ipip] / n)), float(np.sqrt(sq[tcmc] / n))
 
 
@@ -273,7 +275,7 @@ def ambiguity(db, suite_dirs):
     from . import libhandpose as hp
     h, _ = hpdb.read(db, verify=False)
     norm = {v: n for n, v in hpdb.NORM.items()}[h.norm_mode]
-    lines = ["| motion | frames | sharing their features with another frame | MAE at least | "
+    lines = ["| motion | frames with a hand | sharing their features with another frame | MAE at least | "
              "index PIP SD at least | thumb CMC SD at least |", "|---|---:|---:|---:|---:|---:|"]
     every = []
     for motion, *_ in SUITE:

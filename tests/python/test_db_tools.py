@@ -269,6 +269,7 @@ def test_feature_bounds_by_hand():
     assert tc_sd == 0
     # no frame shares its features: no bound
     assert accuracy.feature_bounds(t, [[0], [1], [2]]) == (0, 0, 0)
+    assert accuracy.feature_bounds(t, []) == (0, 0, 0)  # no frame with a hand
 
 
 def test_ambiguity_groups_frames_of_identical_features(small_db, tmp_path):
