@@ -32,7 +32,7 @@ static uint64_t row_mask(uint64_t m, int y)
 }
 
 /* Insert (s, pos) into the sorted top list of length *len (at most k). */
-static void keep_best(uint64_t *score, int32_t *who, int *len, int k, uint64_t s, int32_t id)
+HP_INLINE void keep_best(uint64_t *score, int32_t *who, int *len, int k, uint64_t s, int32_t id)
 {
     int i = *len;
     if (i == k) {
@@ -51,21 +51,16 @@ static void keep_best(uint64_t *score, int32_t *who, int *len, int k, uint64_t s
     who[i] = id;
 }
 
-int hp_parts_rank(const hp_db *db, const hp_features *q, const int32_t *cand, int n, int k, uint32_t others_q8,
-                  int32_t *best, uint64_t *score)
+/* The ranking itself, on checked arguments. Cloned per ISA for its
+ * popcounts (2 x 6 x 64 per candidate): the baseline x86-64 build would
+ * call libgcc's software popcount for each. */
+HP_TARGET_CLONES
+static void rank(const hp_db *db, const hp_features *q, const int32_t *cand, int n, int k, uint32_t others_q8,
+                 int32_t *best, uint64_t *score)
 {
     uint64_t rows[HP_PARTS][HP_SIL_SIZE];
     int len[HP_PARTS] = {0}, p, i, j, y;
 
-    if (!db || !q || !best || !score || (n > 0 && !cand))
-        return HP_ERR_NULL;
-    if (k < 1 || k > HP_SEARCH_MAX_K || n < 0 || others_q8 > 256)
-        return HP_ERR_PARAM;
-    if (!(db->header.flags & HP_DB_FLAG_PARTS))
-        return HP_ERR_PARAM; /* a database without a part table */
-    for (i = 0; i < n; i++)
-        if (cand[i] < -1 || (cand[i] >= 0 && (uint32_t)cand[i] >= db->count))
-            return HP_ERR_PARAM;
     for (p = 0; p < HP_PARTS; p++)
         for (y = 0; y < HP_SIL_SIZE; y++)
             rows[p][y] = row_mask(db->header.part_blocks[p], y);
@@ -109,5 +104,21 @@ int hp_parts_rank(const hp_db *db, const hp_features *q, const int32_t *cand, in
             best[p * k + j] = -1;
             score[p * k + j] = 0;
         }
+}
+
+int hp_parts_rank(const hp_db *db, const hp_features *q, const int32_t *cand, int n, int k, uint32_t others_q8,
+                  int32_t *best, uint64_t *score)
+{
+    int i;
+    if (!db || !q || !best || !score || (n > 0 && !cand))
+        return HP_ERR_NULL;
+    if (k < 1 || k > HP_SEARCH_MAX_K || n < 0 || others_q8 > 256)
+        return HP_ERR_PARAM;
+    if (!(db->header.flags & HP_DB_FLAG_PARTS))
+        return HP_ERR_PARAM; /* a database without a part table */
+    for (i = 0; i < n; i++)
+        if (cand[i] < -1 || (cand[i] >= 0 && (uint32_t)cand[i] >= db->count))
+            return HP_ERR_PARAM;
+    rank(db, q, cand, n, k, others_q8, best, score);
     return HP_OK;
 }
