@@ -184,6 +184,21 @@ def main_accuracy(db, suite_dir, hp_sim, blend, out_json=None, validation=False,
     return text
 
 
+def sequence_features(header, seq_dir):
+    """(frame index, features) for each PPM frame of seq_dir in name order
+    that shows a hand, extracted as the database's header says."""
+    from . import libhandpose as hp
+    norm = {v: n for n, v in hpdb.NORM.items()}[header.norm_mode]
+    ext = None
+    for i, path in enumerate(sorted(Path(seq_dir).glob("*.ppm"))):
+        rgb = render.read_ppm(path)
+        if ext is None:
+            ext = hp.Extractor(rgb.shape[1], rgb.shape[0], norm=norm, fixed_rect=tuple(header.fixed_rect))
+        st, f = ext(rgb, "rgb24")
+        if st == hp.HP_OK:
+            yield i, f
+
+
 def headroom(db, suite_dir, ks=(1, 10, 32), motions=None):
     """What the features allow: for each frame the k best entries (exact,
     tracked as hp_sim does), and the one of them closest to the truth - an
@@ -207,15 +222,8 @@ def headroom(db, suite_dir, ks=(1, 10, 32), motions=None):
     for motion in motions:
         d = Path(suite_dir) / motion
         _, _, truth = evaluate.read_csv(d / "truth.csv")
-        ext, last, row = None, -1, {k: [] for k in ks}
-        for i, path in enumerate(sorted(d.glob("*.ppm"))):
-            rgb = render.read_ppm(path)
-            if ext is None:
-                norm = {v: n for n, v in hpdb.NORM.items()}[h.norm_mode]
-                ext = hp.Extractor(rgb.shape[1], rgb.shape[0], norm=norm, fixed_rect=tuple(h.fixed_rect))
-            st, f = ext(rgb, "rgb24")
-            if st != hp.HP_OK:
-                continue
+        last, row = -1, {k: [] for k in ks}
+        for i, f in sequence_features(h, d):
             st, _, idx, _ = hp.search_k(dbo, f, kmax, seed=last)
             if st != hp.HP_OK:
                 continue
@@ -274,7 +282,6 @@ def ambiguity(db, suite_dirs):
     import hashlib
     from . import libhandpose as hp
     h, _ = hpdb.read(db, verify=False)
-    norm = {v: n for n, v in hpdb.NORM.items()}[h.norm_mode]
     lines = ["| motion | frames with a hand | sharing their features with another frame | MAE at least | "
              "index PIP SD at least | thumb CMC SD at least |", "|---|---:|---:|---:|---:|---:|"]
     every = []
@@ -283,14 +290,8 @@ def ambiguity(db, suite_dirs):
         for sd in suite_dirs:
             d = Path(sd) / motion
             _, _, truth = evaluate.read_csv(d / "truth.csv")
-            ext, groups = None, {}
-            for i, path in enumerate(sorted(d.glob("*.ppm"))):
-                rgb = render.read_ppm(path)
-                if ext is None:
-                    ext = hp.Extractor(rgb.shape[1], rgb.shape[0], norm=norm, fixed_rect=tuple(h.fixed_rect))
-                st, f = ext(rgb, "rgb24")
-                if st != hp.HP_OK:
-                    continue
+            groups = {}
+            for i, f in sequence_features(h, d):
                 key = hashlib.sha256(bytes(f.hlac) + hp.bitmap_words(f.silhouette).tobytes()
                                      + hp.bitmap_words(f.ridge).tobytes()).digest()
                 groups.setdefault(key, []).append(i)
