@@ -23,14 +23,15 @@ TARGETS = {"mae": 6.0, "index_pip_bias": 1.7, "index_pip_sd": 6.0, "thumb_cmc_sd
 
 
 def render_suite(out, frames=90, seed=21, shape_seed=991):
-    """Render the suite into out/<motion>/ (once; kept for later runs).
+    """Render the suite into out/<motion>/ (once per MOTION_VERSION; kept for later runs).
     The default seeds give the suite the figures are reported on; a
     validation suite (other seeds: other hands, mounts and noise) is where
     choices are tuned, so the reported figures are not fitted to it."""
     out = Path(out)
     for k, (motion, tone, bg, scale) in enumerate(SUITE):
         d = out / motion
-        if (d / "truth.csv").exists():
+        stamp = f"motion version {poses.MOTION_VERSION}\n"
+        if (d / "truth.csv").exists() and (d / "rendered").exists() and (d / "rendered").read_text() == stamp:
             continue
         d.mkdir(parents=True, exist_ok=True)
         rng = np.random.default_rng(seed + k)
@@ -45,6 +46,7 @@ def render_suite(out, frames=90, seed=21, shape_seed=991):
             render.write_ppm(d / f"frame{i:05d}.ppm", rgb)
             rows.append(f"{i}," + ",".join(f"{v:.2f}" for v in p))
         (d / "truth.csv").write_text("frame," + ",".join(hm.JOINTS) + "\n" + "\n".join(rows) + "\n")
+        (d / "rendered").write_text(stamp)
     return out
 
 

@@ -112,6 +112,10 @@ def sample(n, rng, shape=None, grid_share=0.25, synergy_share=0.5):
     return out[:n]
 
 
+# bumped whenever motion() changes, so rendered suites are rendered again
+MOTION_VERSION = 2  # 2: "single" no longer jumps from one finger to the next in mid-flexion
+
+
 def motion(kind, n_frames, rng):
     """A test motion of n_frames poses at 30 fps: 'grasp', 'spread',
     'single', 'pinch', 'thumb', 'random' (smooth between random key poses)."""
@@ -130,10 +134,14 @@ def motion(kind, n_frames, rng):
                 finger(p, name, 5, 5, SPREAD[name] * (-10 + 28 * w))
             p[0:4] = [10 * w, 10, 0, 0]
         elif kind == "single":
-            name = hm.FINGERS[(i * len(hm.FINGERS)) // n_frames]
+            # each finger in turn, its own flex-and-extend cycles (a finger
+            # hands over to the next at rest, never in mid-flexion)
+            k, f = divmod(i * len(hm.FINGERS) / n_frames, 1.0)
+            name = hm.FINGERS[int(k)]
+            wf = 0.5 - 0.5 * np.cos(2 * np.pi * f * max(1, n_frames // 240))
             for other in hm.FINGERS:
                 finger(p, other, 0, 0, SPREAD[other] * 5)
-            finger(p, name, 80 * w, 95 * w, SPREAD[name] * 5)
+            finger(p, name, 80 * wf, 95 * wf, SPREAD[name] * 5)
         elif kind == "pinch":
             finger(p, "index", 45 * w, 60 * w)
             for name in ("middle", "ring", "little"):

@@ -90,8 +90,23 @@ def test_sampled_poses_stay_in_range_and_apart():
     assert abs(nat[7] - 2 / 3 * nat[6]) < 1e-6
 
 
+def test_test_motions_move_like_a_hand():
+    # at 30 fps no joint of a test motion steps more than 15 deg a frame (a
+    # brisk finger tap, 400 deg/s) and each motion's fingers start at rest:
+    # a sequence that jumped (the single finger's did, by up to 95 deg, when
+    # it handed over in mid-flexion) would charge a filter for a motion no
+    # hand makes
+    for kind in ("grasp", "spread", "single", "pinch", "thumb", "random"):
+        a = np.array(poses.motion(kind, 90, np.random.default_rng(5)))
+        assert np.abs(np.diff(a, axis=0)).max() <= 15.0, kind
+    a = np.array(poses.motion("single", 90, np.random.default_rng(5)))
+    # each finger in turn reaches the full flexion (MCP 80) and comes back
+    for k, name in enumerate(hm.FINGERS):
+        part = a[k * 90 // 4:(k + 1) * 90 // 4, poses.F[name]]
+        assert part.max() > 79 and part[0] < 1 and part[-1] < 10, name
+
 BUILT = {}
-BOUND_PARTS = 9.5  # measured 8.95 (fixed seeds); the best entry alone 9.63
+BOUND_PARTS = 9.5  # measured 8.71 (fixed seeds); the best entry alone 9.68
 
 
 @pytest.fixture(scope="module")
@@ -178,8 +193,9 @@ def test_end_to_end_on_a_held_out_hand(small_db, tmp_path):
 
     # the product's answer (board code: hp_sim, per part the kernel-weighted
     # median of the best; K 32 here: on this short sequence and 2,000
-    # entries 32 gains 0.7 deg and 256 nothing, although 256 is as good on
-    # the full suites, docs/accuracy.md "Database size") beats the paper's
+    # entries 32 gains 0.5 deg over each part's best entry and 256 0.4,
+    # although 256 is as good on the full suites, docs/accuracy.md
+    # "Database size") beats the paper's
     # single best entry on a short held-out sequence of three motions
     mix = tmp_path / "mix"
     mix.mkdir()
