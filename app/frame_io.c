@@ -65,11 +65,16 @@ int fio_open(fio_reader *r, const char *path, int yuyv_width, int yuyv_height)
         if (!fgets(line, sizeof line, r->fp) || strncmp(line, "YUV4MPEG2 ", 10) || !strchr(line, '\n'))
             return fail(r, "not a YUV4MPEG2 stream (bad header)");
         for (tok = strtok(line + 10, " \n"); tok; tok = strtok(NULL, " \n")) {
-            if (tok[0] == 'W')
-                r->width = atoi(tok + 1);
-            else if (tok[0] == 'H')
-                r->height = atoi(tok + 1);
-            else if (tok[0] == 'C') {
+            if (tok[0] == 'W' || tok[0] == 'H') {
+                /* digits only: atoi would take "W7x" as 7 and overflow silently */
+                char *end;
+                long v;
+                errno = 0;
+                v = strtol(tok + 1, &end, 10);
+                if (end == tok + 1 || *end || errno || v <= 0 || v > 100000)
+                    return fail(r, "Y4M: bad frame size in the header");
+                *(tok[0] == 'W' ? &r->width : &r->height) = (int)v;
+            } else if (tok[0] == 'C') {
                 if (!strcmp(tok, "Cmono"))
                     r->y4m_mono = 1;
                 else if (strncmp(tok, "C420", 4))
@@ -146,8 +151,11 @@ static int next_y4m(fio_reader *r, hp_frame *f)
     int c, x, y, w = r->width, h = r->height;
     size_t ysz = (size_t)w * (size_t)h, csz = (size_t)((w + 1) / 2) * (size_t)((h + 1) / 2);
     size_t in = r->y4m_mono ? ysz : ysz + 2 * csz;
-    if (fread(tag, 1, 5, r->fp) != 5)
+    size_t got = fread(tag, 1, 5, r->fp);
+    if (got == 0)
         return FIO_END;
+    if (got != 5) /* a stream cut inside the tag is damaged, not ended */
+        return fail(r, "Y4M: truncated frame header");
     if (memcmp(tag, "FRAME", 5))
         return fail(r, "Y4M: expected FRAME");
     while ((c = fgetc(r->fp)) != '\n') /* frame parameters, ignored */

@@ -184,6 +184,13 @@ def test_bad_inputs(data, tmp_path):
     assert one_error_line(r := run("--db", db, tmp_path / "junk.bin")) and b"unknown" in r.stderr
     assert one_error_line(run("--db", db, "--size", "720x480", tmp_path / "bad.yuyv"))
     assert one_error_line(run("--db", db, tmp_path / "p3.ppm"))
+    # Y4M: a stream cut inside a FRAME tag is damaged, not ended; a size
+    # with trailing junk is refused, not read as its leading digits
+    y4m = b"YUV4MPEG2 W720 H480 C420jpeg\n" + b"FRAME\n" + bytes(720 * 480 * 3 // 2)
+    (tmp_path / "cut.y4m").write_bytes(y4m + b"FRA")
+    (tmp_path / "size.y4m").write_bytes(y4m.replace(b"W720", b"W720x"))
+    assert one_error_line(r := run("--db", db, tmp_path / "cut.y4m")) and b"truncated frame header" in r.stderr
+    assert one_error_line(r := run("--db", db, tmp_path / "size.y4m")) and b"bad frame size" in r.stderr
     assert one_error_line(run("--db", db, tmp_path / "missing.ppm"))
     assert one_error_line(r := run("--db", tmp_path / "db_short.hpdb", frames)) and b"truncated" in r.stderr
     assert one_error_line(run("--db", tmp_path / "nothere.hpdb", frames))
