@@ -103,6 +103,11 @@ def cmd_accuracy(a):
             accuracy.render_suite(a.suite)
         print(accuracy.ambiguity(a.db, dirs)[0])
         return
+    if a.bound_per_frame:
+        suites = ([(v["seed"], v["shape_seed"]) for v in accuracy.VALIDATION] if a.validation
+                  else [(accuracy.REPORTED["seed"], accuracy.REPORTED["shape_seed"])])
+        print(accuracy.bound_per_frame(suites, jobs=a.jobs)[0])
+        return
     if (a.confidence or a.headroom) and a.validation:
         sys.exit("db_tools accuracy: --confidence and --headroom run on the reported suite, not with --validation")
     if a.confidence:
@@ -112,6 +117,18 @@ def cmd_accuracy(a):
         print(accuracy.headroom(a.db, a.suite, tuple(int(v) for v in a.headroom.split(",")))[0])
         return
     print(accuracy.main_accuracy(a.db, a.suite, a.hp_sim, a.blend, a.json, a.validation, extra))
+
+
+def cmd_commands(a):
+    from . import accuracy, commands
+    if a.validation:
+        dirs = accuracy.validation_dirs(a.suite or "build/accuracy-val")
+    else:
+        dirs = [accuracy.render_suite(a.suite or "build/accuracy")]
+    text, figs = commands.score(a.config, a.db, dirs, a.hp_wrist, a.skip)
+    print(text)
+    print(f"commands: MAE {figs['cmd_mae']:.2f} deg (the pose they follow: {figs['pose_mae']:.2f}), "
+          f"moving {figs['cmd_moves']:.2f} x as much as the truth ({figs['pose_moves']:.2f})")
 
 
 def main(argv=None):
@@ -180,7 +197,19 @@ def main(argv=None):
     c.add_argument("--ambiguity", action="store_true",
                    help="instead: frames whose features are bit-identical to another frame's, and the least error "
                         "that forces on any frame-by-frame estimator (with --validation: the five suites pooled)")
+    c.add_argument("--bound-per-frame", action="store_true",
+                   help="instead: the least error the random motion's hidden joints force on any estimator that "
+                        "answers each frame from that frame (renders; with --validation: the five suites)")
+    c.add_argument("--jobs", type=int, default=2, help="worker processes for --bound-per-frame")
     c.set_defaults(fn=cmd_accuracy)
+    m = sub.add_parser("commands", help="hp_wrist's channel commands on the held-out suite against the truth")
+    m.add_argument("--config", default="board/joints-json.ini", help="an hp_wrist configuration ([channel] sections)")
+    m.add_argument("--db", default="build/hand.hpdb")
+    m.add_argument("--suite", help="as for accuracy (default build/accuracy, with --validation build/accuracy-val)")
+    m.add_argument("--validation", action="store_true", help="the five validation suites, pooled")
+    m.add_argument("--hp-wrist", default="build/hp_wrist")
+    m.add_argument("--skip", type=int, default=15, help="frames left out at the start of each sequence (the start ramp)")
+    m.set_defaults(fn=cmd_commands)
     a = ap.parse_args(argv)
     a.fn(a)
     return 0

@@ -18,11 +18,12 @@ SUITE = [("grasp", "light", "stripes", 0.92), ("spread", "dark", "checks", 1.00)
          ("thumb", "brown", "stripes", 1.04), ("random", "olive", "checks", 1.00)]
 # the suites choices are tuned on: five of them (2,700 frames), other hands,
 # mounts and noise than the reported suite's, scored pooled
+REPORTED = {"seed": 21, "shape_seed": 991}  # the suite the figures are reported on
 VALIDATION = [{"seed": 121 + 100 * k, "shape_seed": 1991 + 1000 * k} for k in range(5)]
 TARGETS = {"mae": 6.0, "index_pip_bias": 1.7, "index_pip_sd": 6.0, "thumb_cmc_sd": 6.0, "with_pose": 0.98}
 
 
-def render_suite(out, frames=90, seed=21, shape_seed=991):
+def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["shape_seed"]):
     """Render the suite into out/<motion>/ (once per MOTION_VERSION; kept for later runs).
     The default seeds give the suite the figures are reported on; a
     validation suite (other seeds: other hands, mounts and noise) is where
@@ -34,20 +35,28 @@ def render_suite(out, frames=90, seed=21, shape_seed=991):
         if (d / "truth.csv").exists() and (d / "rendered").exists() and (d / "rendered").read_text() == stamp:
             continue
         d.mkdir(parents=True, exist_ok=True)
-        rng = np.random.default_rng(seed + k)
-        shape = build.shapes(1, seed=shape_seed + k)[0]  # never one of the database's shapes (seed 11)
-        shape.length *= scale
-        shape.radius *= scale
-        mount = render.Mount("heldout", *rng.uniform(-3, 3, 3), *rng.uniform(-3, 3, 3))
-        cam = render.Camera(mount)
+        shape, cam, rng, seq = suite_sequence(k, frames, seed, shape_seed)
         rows = []
-        for i, p in enumerate(poses.motion(motion, frames, rng)):
+        for i, p in enumerate(seq):
             rgb, _ = render.render_frame(p, shape, cam, tone, bg, 4.0, rng)
             render.write_ppm(d / f"frame{i:05d}.ppm", rgb)
             rows.append(f"{i}," + ",".join(f"{v:.2f}" for v in p))
         (d / "truth.csv").write_text("frame," + ",".join(hm.JOINTS) + "\n" + "\n".join(rows) + "\n")
         (d / "rendered").write_text(stamp)
     return out
+
+
+def suite_sequence(k, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["shape_seed"]):
+    """The held-out hand, camera and poses of the suite's k-th motion, and
+    the random generator that then renders its frames (as render_suite
+    draws them)."""
+    motion, _, _, scale = SUITE[k]
+    rng = np.random.default_rng(seed + k)
+    shape = build.shapes(1, seed=shape_seed + k)[0]  # never one of the database's shapes (seed 11)
+    shape.length *= scale
+    shape.radius *= scale
+    mount = render.Mount("heldout", *rng.uniform(-3, 3, 3), *rng.uniform(-3, 3, 3))
+    return shape, render.Camera(mount), rng, poses.motion(motion, frames, rng)
 
 
 def run(db, suite_dir, hp_sim="build/hp_sim", blend=1, tag="est", extra=()):
@@ -313,6 +322,82 @@ def _pooled_bounds(items):
     truth = np.concatenate([t for t, _ in items])
     base = np.cumsum([0] + [len(t) for t, _ in items])
     return feature_bounds(truth, [[base[k] + i for i in g] for k, (_, gs) in enumerate(items) for g in gs])
+
+
+# the joints bound_per_frame() bounds: name -> (range a free pose draws it
+# from, the joint it carries along as the generator couples them)
+BOUND_JOINTS = {"index_pip_flex": (poses.FREE_PIP, ("index_dip_flex", 2.0 / 3.0)),
+                "thumb_cmc_flex": (poses.FREE_THUMB[0], None)}
+
+
+def same_view_values(pose, joint, shape, cam, step=1.0):
+    """The values v of joint (from its free range, on a grid of step deg)
+    at which pose, every other joint unchanged, renders exactly the
+    silhouette it renders itself. The frame is the silhouette shaded by
+    where it lies in the image, a background and noise that do not depend
+    on the pose: poses of one silhouette give frames alike in
+    distribution, and no estimator can tell them apart."""
+    (lo, hi), carry = BOUND_JOINTS[joint]
+    j = hm.JOINTS.index(joint)
+    ref = render.render_silhouette(pose, shape, cam)
+    out = []
+    for v in np.arange(lo, hi + step / 2, step):
+        q = np.array(pose, np.float64)
+        q[j] = v
+        if carry:
+            q[hm.JOINTS.index(carry[0])] = carry[1] * v
+        if np.array_equal(render.render_silhouette(hm.clamp_pose(q), shape, cam), ref):
+            out.append(v)
+    return np.array(out)
+
+
+def _bound_frame(task):
+    seed, shape_seed, i, frames = task
+    shape, cam, _, seq = suite_sequence([m for m, *_ in SUITE].index("random"), frames, seed, shape_seed)
+    res = {}
+    for joint, ((lo, hi), _) in BOUND_JOINTS.items():
+        v = same_view_values(seq[i], joint, shape, cam)
+        if len(v) < 2:  # the view pins the joint down (or a grid too coarse to see)
+            res[joint] = (0.0, 0.0, len(v))
+            continue
+        w = poses.random_motion_density(v, lo, hi, i)
+        w = w / w.sum()
+        mean = (w * v).sum()
+        med = v[np.searchsorted(np.cumsum(w), 0.5)]
+        res[joint] = (float((w * (v - mean) ** 2).sum()), float((w * np.abs(v - med)).sum()), len(v))
+    return res
+
+
+def bound_per_frame(suites, frames=90, jobs=2):
+    """What the random motion alone costs ANY estimator that answers each
+    frame from that frame. At each of its frames, every value of the joint
+    that renders the very same silhouette (same_view_values) is as likely
+    as the generator makes it (poses.random_motion_density, given every
+    other joint), so no such estimator can do better than that conditional
+    distribution: the expected error variance is at least its variance (law
+    of total variance), the expected absolute error at least its mean
+    deviation from its median. The other five motions are counted as
+    known exactly (their poses follow from the frame number), so the
+    pooled bound over six motions of equal length is sqrt(mean variance /
+    6): conservative. suites: (seed, shape_seed) pairs. Returns the
+    markdown table and {joint: pooled SD bound}."""
+    import multiprocessing as mp
+    tasks = [(seed, shape_seed, i, frames) for seed, shape_seed in suites for i in range(frames)]
+    with mp.get_context("fork").Pool(jobs) as pool:
+        per = pool.map(_bound_frame, tasks, chunksize=5)
+    lines = ["| joint | random-motion frames | frames whose view other values share | its SD there "
+             "(rms) | its MAE at least, random motion | its SD at least, six motions pooled |",
+             "|---|---:|---:|---:|---:|---:|"]
+    out = {}
+    for joint in BOUND_JOINTS:
+        var = np.array([r[joint][0] for r in per])
+        mad = np.array([r[joint][1] for r in per])
+        shared = var > 0
+        out[joint] = float(np.sqrt(var.mean() / len(SUITE)))
+        lines.append(f"| {joint} | {len(per)} | {shared.sum()} | "
+                     f"{np.sqrt(var[shared].mean()) if shared.any() else 0:.2f} | {mad.mean():.2f} | "
+                     f"**{out[joint]:.2f}** |")
+    return "\n".join(lines), out
 
 
 def confidence(db, suite_dir, hp_sim="build/hp_sim", blend=256, extra=("--parts",), thresholds=(5, 10, 20)):

@@ -67,10 +67,15 @@ def natural_pose(rng, kind=None):
         p[0:4] = [rng.uniform(-10, 60), rng.uniform(0, 60), rng.uniform(0, 60), rng.uniform(0, 80)]
     else:
         for name in hm.FINGERS:
-            finger(p, name, rng.uniform(-10, 90), rng.uniform(0, 110), SPREAD[name] * sp + rng.normal(0, 3),
+            finger(p, name, rng.uniform(*FREE_MCP), rng.uniform(*FREE_PIP), SPREAD[name] * sp + rng.normal(0, 3),
                    dip=None)
-        p[0:4] = [rng.uniform(-10, 60), rng.uniform(0, 60), rng.uniform(0, 60), rng.uniform(0, 80)]
+        p[0:4] = [rng.uniform(*FREE_THUMB[k]) for k in range(4)]
     return hm.clamp_pose(p)
+
+
+# the ranges a free pose draws uniformly, each joint on its own (DIP = 2/3 PIP)
+FREE_MCP, FREE_PIP = (-10, 90), (0, 110)
+FREE_THUMB = ((-10, 60), (0, 60), (0, 60), (0, 80))
 
 
 def synergy_pose(rng):
@@ -154,7 +159,25 @@ def motion(kind, n_frames, rng):
         else:  # random smooth
             k, f = divmod(i, 30)
             a, b = keys[k], keys[k + 1]
-            s = 0.5 - 0.5 * np.cos(np.pi * f / 30)
+            s = random_motion_blend(i)
             p = a + s * (b - a)
         out.append(hm.clamp_pose(p))
     return out
+
+
+def random_motion_blend(i):
+    """How far frame i of the random motion has gone from one key pose to
+    the next (a new key every 30 frames, cosine eased)."""
+    return 0.5 - 0.5 * np.cos(np.pi * (i % 30) / 30)
+
+
+def random_motion_density(x, lo, hi, i):
+    """The density at x of a joint that free poses draw uniformly from
+    lo..hi, at frame i of the random motion, whatever the other joints do:
+    (1 - s) a + s b for two independent key values a and b (a trapezoid)."""
+    s = random_motion_blend(i)
+    u, v = sorted([(1 - s) * (hi - lo), s * (hi - lo)])
+    x = np.asarray(x, np.float64) - lo
+    if u < 1e-9:  # at a key: the key's own uniform draw
+        return np.where((x >= 0) & (x <= v), 1.0 / v, 0.0)
+    return np.clip(np.minimum(np.minimum(x, u), u + v - x), 0, None) / (u * v)

@@ -188,7 +188,7 @@ static void channel_default(wr_channel_cfg *ch, const char *name, int slot)
     ch->gain = 1;
     ch->min = 0;
     ch->max = 90;
-    ch->max_speed = 180;
+    ch->max_speed = 360; /* a brisk finger tap; docs/hp_wrist.md "Commands against the truth" */
     ch->min_cutoff = 1.0;
     ch->beta = 0.02;
     ch->d_cutoff = 1.0;

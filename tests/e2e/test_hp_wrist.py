@@ -217,3 +217,40 @@ def test_json_lines_over_udp(data):
     s.close()
     assert [g["frame"] for g in got] == [0, 1, 2, 3, 4]
     assert len(got[0]["channels"]) == 16
+
+
+def test_commands_scorer_maps_channels_as_hp_wrist_does(data, tmp_path):
+    # db_tools.commands computes the truth's channels from the config; with
+    # the filter off and no speed limit hp_wrist's commands are the pose
+    # through the same map, so the two maps must agree to the 0.01 deg
+    # the JSON prints (weights, gain, offset, clamps, defaults)
+    from db_tools import accuracy, commands
+    d, db, frames, truth = data
+    cfg = tmp_path / "map.ini"
+    cfg.write_text("[safety]\nramp_speed = 10000\n[json]\nenabled = yes\n"
+                   "[channel grip]\njoints = index_mcp_flex*0.5 + middle_mcp_flex*0.5\ngain = 1.2\noffset = -5\n"
+                   "min = 0\nmax = 60\nmax_speed = 10000\nmin_cutoff = 0\n"
+                   "[channel pip] ; the default clamps, 0..90\njoints = index_pip_flex\ngain = 4\noffset = -10\n"
+                   "max_speed = 10000\n"
+                   "min_cutoff = 0\n")
+    chans = commands.channels(cfg)
+    assert [c[0] for c in chans] == ["grip", "pip"]
+    assert chans[0][1:] == ([(4, 0.5), (8, 0.5)], 1.2, -5.0, 0.0, 60.0) and chans[1][4:] == (0.0, 90.0)
+    pose, cmd = commands.run_wrist(cfg, db, frames, HP_WRIST)
+    assert len(cmd) == 90 and not np.isnan(pose).any()
+    want = commands.channel_values(chans, pose)
+    assert (want[:, 0] == 60).any() and (want[:, 1] == 90).any() and (want[:, 1] == 0).any()  # clamps bite
+    assert np.abs(cmd[1:] - want[1:]).max() <= 0.011
+    # the whole score over a suite of six copies of the grasp: commands
+    # that are the pose score as the pose does; the default filter moves less
+    for motion, *_ in accuracy.SUITE:
+        (tmp_path / "suite" / motion).mkdir(parents=True)
+        for f in frames.iterdir():
+            (tmp_path / "suite" / motion / f.name).symlink_to(f)
+        evaluate_rows = "\n".join(f"{i}," + ",".join(f"{v:.2f}" for v in p) for i, p in enumerate(truth))
+        (tmp_path / "suite" / motion / "truth.csv").write_text("frame," + ",".join(hm.JOINTS) + "\n"
+                                                                 + evaluate_rows + "\n")
+    _, figs = commands.score(cfg, db, [tmp_path / "suite"], HP_WRIST)
+    assert abs(figs["cmd_mae"] - figs["pose_mae"]) < 0.01 and abs(figs["cmd_moves"] - figs["pose_moves"]) < 0.01
+    _, figs = commands.score(ROOT / "board" / "joints-json.ini", db, [tmp_path / "suite"], HP_WRIST)
+    assert figs["cmd_moves"] < figs["pose_moves"]

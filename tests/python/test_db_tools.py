@@ -314,3 +314,43 @@ def test_ambiguity_groups_frames_of_identical_features(small_db, tmp_path):
     assert abs(mae - 40 / 60) < 1e-9  # |0 - 20| + |40 - 20| over 3 frames x 20 joints
     assert abs(ip_sd - np.sqrt(800 / 3)) < 1e-9
     assert tc_sd == 0
+
+
+def test_random_motion_density_is_the_generators():
+    # the density bound_per_frame weighs a joint's values by is the one the
+    # random motion draws them from: a histogram of index PIP at frames
+    # 0, 7 and 15 over 4,000 draws of the motion follows it
+    ip = hm.JOINTS.index("index_pip_flex")
+    lo, hi = poses.FREE_PIP
+    draws = np.array([np.array(poses.motion("random", 30, np.random.default_rng(s)))[[0, 7, 15], ip]
+                      for s in range(4000)])
+    edges = np.linspace(lo, hi, 12)
+    for col, i in enumerate((0, 7, 15)):
+        hist, _ = np.histogram(draws[:, col], edges, density=True)
+        x = np.linspace(lo, hi, 110001)
+        dens = poses.random_motion_density(x, lo, hi, i)
+        assert abs(dens.sum() * (x[1] - x[0]) - 1) < 1e-3
+        want = [dens[(x >= a) & (x < b)].mean() for a, b in zip(edges[:-1], edges[1:])]
+        assert np.abs(hist - want).max() < 0.0025, (i, hist, want)  # peak density 0.018
+
+
+def test_same_view_values_of_a_hidden_and_a_seen_finger():
+    shape = build.shapes(1, seed=77)[0]
+    cam = render.Camera(render.Mount("nominal", 0, 0, 0, 0, 0, 0))
+    seen, hidden = np.zeros(20), np.zeros(20)
+    poses.finger(seen, "index", 0, 20)
+    poses.finger(hidden, "index", 88, 60)
+    # a straight finger in sight: its PIP changes the silhouette at once
+    v = accuracy.same_view_values(seen, "index_pip_flex", shape, cam)
+    assert 20 in v and v.min() >= 15 and v.max() <= 25, v
+    # curled behind the knuckles: the image holds nothing of its PIP
+    v = accuracy.same_view_values(hidden, "index_pip_flex", shape, cam)
+    assert 60 in v and v.min() <= 20 and v.max() >= 100, v
+    # the pooled bound: the root of the frames' mean conditional variance
+    # over six motions (the other five counted as known)
+    seeds = (accuracy.REPORTED["seed"], accuracy.REPORTED["shape_seed"])
+    text, b = accuracy.bound_per_frame([seeds], frames=4, jobs=1)
+    per = [accuracy._bound_frame((*seeds, i, 4)) for i in range(4)]
+    for joint in ("index_pip_flex", "thumb_cmc_flex"):
+        assert joint in text
+        assert abs(b[joint] - np.sqrt(np.mean([r[joint][0] for r in per]) / 6)) < 1e-9
