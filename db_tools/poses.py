@@ -64,7 +64,7 @@ def natural_pose(rng, kind=None):
     elif kind == "thumb":
         for name in hm.FINGERS:
             finger(p, name, 0, 0, SPREAD[name] * sp)
-        p[0:4] = [rng.uniform(-10, 60), rng.uniform(0, 60), rng.uniform(0, 60), rng.uniform(0, 80)]
+        p[0:4] = [rng.uniform(*FREE_THUMB[k]) for k in range(4)]
     else:
         for name in hm.FINGERS:
             finger(p, name, rng.uniform(*FREE_MCP), rng.uniform(*FREE_PIP), SPREAD[name] * sp + rng.normal(0, 3),
@@ -73,7 +73,8 @@ def natural_pose(rng, kind=None):
     return hm.clamp_pose(p)
 
 
-# the ranges a free pose draws uniformly, each joint on its own (DIP = 2/3 PIP)
+# the ranges a free pose draws uniformly, each joint on its own (DIP = 2/3
+# PIP); a thumb pose draws its thumb from the same box
 FREE_MCP, FREE_PIP = (-10, 90), (0, 110)
 FREE_THUMB = ((-10, 60), (0, 60), (0, 60), (0, 80))
 
@@ -157,8 +158,7 @@ def motion(kind, n_frames, rng):
                 finger(p, name, 0, 0, SPREAD[name] * 5)
             p[0:4] = [-10 + 70 * w, 10 + 40 * w, 50 * w, 60 * w]
         else:  # random smooth
-            k, f = divmod(i, 30)
-            a, b = keys[k], keys[k + 1]
+            a, b = keys[i // 30], keys[i // 30 + 1]
             s = random_motion_blend(i)
             p = a + s * (b - a)
         out.append(hm.clamp_pose(p))
