@@ -1,5 +1,6 @@
 """python -m db_tools build|render|estimate|eval|info - see --help of each."""
 import argparse
+import configparser
 import csv
 import json
 import sys
@@ -125,7 +126,10 @@ def cmd_commands(a):
         dirs = accuracy.validation_dirs(a.suite or "build/accuracy-val")
     else:
         dirs = [accuracy.render_suite(a.suite or "build/accuracy")]
-    text, figs = commands.score(a.config, a.db, dirs, a.hp_wrist, a.skip)
+    try:
+        text, figs = commands.score(a.config, a.db, dirs, a.hp_wrist, a.skip)
+    except (OSError, ValueError, KeyError, RuntimeError, configparser.Error) as e:
+        sys.exit(f"db_tools commands: {e}")
     print(text)
     print(f"commands: MAE {figs['cmd_mae']:.2f} deg (the pose they follow: {figs['pose_mae']:.2f}), "
           f"moving {figs['cmd_moves']:.2f} x as much as the truth ({figs['pose_moves']:.2f})")

@@ -25,7 +25,7 @@ CHANNEL_DEFAULTS = {"gain": 1.0, "offset": 0.0, "min": 0.0, "max": 90.0}
 def channels(config):
     """The [channel NAME] sections of an hp_wrist configuration: a list of
     (name, [(joint index, weight)], gain, offset, min, max) in file order."""
-    cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"), interpolation=None)
+    cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"), interpolation=None, strict=False)
     cp.optionxform = str
     cp.read_string(Path(config).read_text())
     out = []
@@ -36,6 +36,8 @@ def channels(config):
         terms = []
         for tok in c["joints"].replace("+", ",").split(","):
             name, _, w = tok.strip().partition("*")
+            if name.strip() not in hm.JOINTS:
+                raise ValueError(f"{config}: [{sec}]: '{name.strip()}' is not one of the spec's joints")
             terms.append((hm.JOINTS.index(name.strip()), float(w) if w else 1.0))
         v = {k: float(c.get(k, d)) for k, d in CHANNEL_DEFAULTS.items()}
         out.append((sec[len("channel "):].strip(), terms, v["gain"], v["offset"], v["min"], v["max"]))
@@ -58,7 +60,9 @@ def run_wrist(config, db, seq_dir, hp_wrist="build/hp_wrist"):
     """hp_wrist over one sequence directory: (pose, commands) per frame,
     the pose NaN where there was none."""
     p = subprocess.run([hp_wrist, "--config", str(config), "--db", str(db), "--source", f"file:{seq_dir}",
-                        "--no-gpio", "--json", "-"], capture_output=True, text=True, check=True)
+                        "--no-gpio", "--json", "-"], capture_output=True, text=True)
+    if p.returncode:
+        raise RuntimeError(f"{hp_wrist} on {seq_dir} failed: {(p.stderr.strip().splitlines() or ['no message'])[-1]}")
     rows = [json.loads(line) for line in p.stdout.splitlines()]
     names = [n for n, *_ in channels(config)]
     cmd = np.array([[r["channels"][n] for n in names] for r in rows])
