@@ -109,8 +109,12 @@ def cmd_accuracy(a):
                   else [(accuracy.REPORTED["seed"], accuracy.REPORTED["shape_seed"])])
         print(accuracy.bound_per_frame(suites, jobs=a.jobs)[0])
         return
-    if (a.confidence or a.headroom) and a.validation:
-        sys.exit("db_tools accuracy: --confidence and --headroom run on the reported suite, not with --validation")
+    if (a.confidence or a.headroom or a.pinned) and a.validation:
+        sys.exit("db_tools accuracy: --confidence, --headroom and --pinned run on the reported suite, "
+                 "not with --validation")
+    if a.pinned:
+        print(accuracy.pinned(a.db, a.suite, a.hp_sim, max(a.blend, 1), extra, jobs=a.jobs)[0])
+        return
     if a.confidence:
         print(accuracy.confidence(a.db, a.suite, a.hp_sim, max(a.blend, 2), extra))
         return
@@ -204,7 +208,10 @@ def main(argv=None):
     c.add_argument("--bound-per-frame", action="store_true",
                    help="instead: the least error the random motion's hidden joints force on any estimator that "
                         "answers each frame from that frame (renders; with --validation: the five suites)")
-    c.add_argument("--jobs", type=int, default=2, help="worker processes for --bound-per-frame")
+    c.add_argument("--pinned", action="store_true",
+                   help="instead: hp_sim's index PIP error (with --blend K and the options given) on the frames whose "
+                        "view pins index PIP down and on the rest (renders)")
+    c.add_argument("--jobs", type=int, default=2, help="worker processes for --bound-per-frame and --pinned")
     c.set_defaults(fn=cmd_accuracy)
     m = sub.add_parser("commands", help="hp_wrist's channel commands on the held-out suite against the truth")
     m.add_argument("--config", default="board/joints-json.ini", help="an hp_wrist configuration ([channel] sections)")

@@ -400,6 +400,53 @@ def bound_per_frame(suites, frames=90, jobs=2):
     return "\n".join(lines), out
 
 
+def _view_span(task):
+    seed, shape_seed, k, i, frames = task
+    shape, cam, _, seq = suite_sequence(k, frames, seed, shape_seed)
+    v = same_view_values(seq[i], "index_pip_flex", shape, cam)
+    return float(v.max() - v.min()) if len(v) else 0.0  # none on the grid: pinned finer than it
+
+
+def pinned(db, suite_dir, hp_sim="build/hp_sim", blend=256, extra=("--parts",), tol=4.0, jobs=2,
+           seed=REPORTED["seed"], shape_seed=REPORTED["shape_seed"], frames=90):
+    """The product's index PIP error split by what the camera shows of it:
+    frames whose full-resolution view pins index PIP down (every value
+    that renders the same silhouette, same_view_values, within tol deg)
+    and the rest, per motion of the suite (rendered with these seeds).
+    Returns the markdown table and the pooled {"pinned": (frames, bias,
+    SD), "rest": (...)}."""
+    import multiprocessing as mp
+    render_suite(suite_dir, frames, seed, shape_seed)
+    res = run(db, suite_dir, hp_sim, blend, extra=extra)
+    tasks = [(seed, shape_seed, k, i, frames) for k in range(len(SUITE)) for i in range(frames)]
+    with mp.get_context("fork").Pool(jobs) as pool:
+        span = np.array(pool.map(_view_span, tasks, chunksize=6)).reshape(len(SUITE), frames)
+    ip = hm.JOINTS.index("index_pip_flex")
+    lines = [f"| motion | frames whose view pins index PIP to {tol:g} deg | index PIP bias +- SD there | "
+             "frames it does not | index PIP bias +- SD there |", "|---|---:|---:|---:|---:|"]
+    every = {"pinned": [], "rest": []}
+
+    def cell(e):
+        return f"{e.mean():+.2f} +- {e.std():.2f}" if len(e) else "-"
+    for k, (motion, *_) in enumerate(SUITE):
+        tf, truth, ef, est, okm = res[motion]["_series"]
+        row = {f: r for f, r in zip(tf, truth)}
+        err = np.full(frames, np.nan)
+        for f, r, ok in zip(ef, est, okm):
+            if ok and f in row and 0 <= f < frames:
+                err[f] = r[ip] - row[f][ip]
+        have = ~np.isnan(err)
+        pin = have & (span[k] <= tol)
+        rest = have & ~pin
+        every["pinned"].append(err[pin])
+        every["rest"].append(err[rest])
+        lines.append(f"| {motion} | {pin.sum()} | {cell(err[pin])} | {rest.sum()} | {cell(err[rest])} |")
+    p, r = (np.concatenate(every[n]) for n in ("pinned", "rest"))
+    lines.append(f"| **all** | {len(p)} | **{cell(p)}** | {len(r)} | {cell(r)} |")
+    return "\n".join(lines), {n: (len(e), float(e.mean()), float(e.std())) if len(e) else (0, 0.0, 0.0)
+                              for n, e in (("pinned", p), ("rest", r))}
+
+
 def confidence(db, suite_dir, hp_sim="build/hp_sim", blend=256, extra=("--parts",), thresholds=(5, 10, 20)):
     """How well hp_sim's per-joint spread (how far the blended entries'
     angles lie from the answer, JSON "spread") tells a seen joint from a

@@ -354,3 +354,15 @@ def test_same_view_values_of_a_hidden_and_a_seen_finger():
     for joint in ("index_pip_flex", "thumb_cmc_flex"):
         assert joint in text
         assert abs(b[joint] - np.sqrt(np.mean([r[joint][0] for r in per]) / 6)) < 1e-9
+
+
+def test_pinned_splits_every_frame_by_its_view(small_db, tmp_path):
+    # four frames of each motion: each lands on one side; the spread's
+    # straight index shows its PIP at every frame, and the two sides'
+    # errors are those of hp_sim's answer
+    sim = os.path.join(os.environ.get("HP_BUILD", "build"), "hp_sim")
+    text, figs = accuracy.pinned(small_db, tmp_path / "suite", sim, 32, jobs=2, frames=4)
+    assert figs["pinned"][0] + figs["rest"][0] == 24
+    assert "| spread | 4 |" in text
+    est = evaluate.score(tmp_path / "suite" / "spread" / "truth.csv", tmp_path / "suite" / "spread" / "est.csv")
+    assert est["with_pose"] == 1.0
