@@ -107,7 +107,7 @@ def cmd_accuracy(a):
     if a.bound_per_frame:
         suites = ([(v["seed"], v["shape_seed"]) for v in accuracy.VALIDATION] if a.validation
                   else [(accuracy.REPORTED["seed"], accuracy.REPORTED["shape_seed"])])
-        print(accuracy.bound_per_frame(suites, jobs=a.jobs)[0])
+        print(accuracy.bound_per_frame(suites, jobs=a.jobs, features_db=a.db if a.features else None)[0])
         return
     if (a.confidence or a.headroom or a.pinned) and a.validation:
         sys.exit("db_tools accuracy: --confidence, --headroom and --pinned run on the reported suite, "
@@ -208,6 +208,8 @@ def main(argv=None):
     c.add_argument("--bound-per-frame", action="store_true",
                    help="instead: the least error the random motion's hidden joints force on any estimator that "
                         "answers each frame from that frame (renders; with --validation: the five suites)")
+    c.add_argument("--features", action="store_true",
+                   help="with --bound-per-frame: views told apart by the database's features, not the silhouette")
     c.add_argument("--pinned", action="store_true",
                    help="instead: hp_sim's index PIP error (with --blend K and the options given) on the frames whose "
                         "view pins index PIP down and on the rest (renders)")

@@ -330,33 +330,58 @@ BOUND_JOINTS = {"index_pip_flex": (poses.FREE_PIP, ("index_dip_flex", 2.0 / 3.0)
                 "thumb_cmc_flex": (poses.FREE_THUMB[0], None)}
 
 
-def same_view_values(pose, joint, shape, cam, step=1.0):
+def same_view_values(pose, joint, shape, cam, step=1.0, view=None):
     """The values v of joint (from its free range, on a grid of step deg)
     at which pose, every other joint unchanged, renders exactly the
     silhouette it renders itself. The frame is the silhouette shaded by
     where it lies in the image, a background and noise that do not depend
     on the pose: poses of one silhouette give frames alike in
-    distribution, and no estimator can tell them apart."""
+    distribution, and no estimator can tell them apart. view(pose) -> a
+    comparable value replaces the silhouette (features_view: what the
+    database's features keep of it)."""
     (lo, hi), carry = BOUND_JOINTS[joint]
     j = hm.JOINTS.index(joint)
-    ref = render.render_silhouette(pose, shape, cam)
+    view = view or (lambda q: render.render_silhouette(q, shape, cam).tobytes())
+    ref = view(np.asarray(pose, np.float64))
     out = []
     for v in np.arange(lo, hi + step / 2, step):
         q = np.array(pose, np.float64)
         q[j] = v
         if carry:
             q[hm.JOINTS.index(carry[0])] = carry[1] * v
-        if np.array_equal(render.render_silhouette(hm.clamp_pose(q), shape, cam), ref):
+        if view(hm.clamp_pose(q)) == ref:
             out.append(v)
     return np.array(out)
 
 
+def features_view(db, shape, cam, tone, bg):
+    """view(pose) for same_view_values: the features (HLAC, silhouette,
+    ridge) the database's header extracts from the pose's frame without
+    noise, one background for all."""
+    import hashlib
+    from . import libhandpose as hp
+    h, _ = hpdb.read(db, verify=False)
+    norm = {v: n for n, v in hpdb.NORM.items()}[h.norm_mode]
+    ext = hp.Extractor(cam.width, cam.height, norm=norm, fixed_rect=tuple(h.fixed_rect))
+
+    def view(pose):
+        rgb, _ = render.render_frame(pose, shape, cam, tone, bg, 0.0, np.random.default_rng(0))
+        st, f = ext(rgb, "rgb24")
+        if st != hp.HP_OK:
+            return b"no hand"
+        return hashlib.sha256(bytes(f.hlac) + hp.bitmap_words(f.silhouette).tobytes()
+                              + hp.bitmap_words(f.ridge).tobytes()).digest()
+    return view
+
+
 def _bound_frame(task):
-    seed, shape_seed, i, frames = task
-    shape, cam, _, seq = suite_sequence([m for m, *_ in SUITE].index("random"), frames, seed, shape_seed)
+    seed, shape_seed, i, frames, features_db = task
+    k = [m for m, *_ in SUITE].index("random")
+    shape, cam, _, seq = suite_sequence(k, frames, seed, shape_seed)
+    view = features_view(features_db, shape, cam, SUITE[k][1], SUITE[k][2]) if features_db else None
     res = {}
     for joint, ((lo, hi), _) in BOUND_JOINTS.items():
-        v = same_view_values(seq[i], joint, shape, cam)
+        v = same_view_values(seq[i], joint, shape, cam, view=view)
         if len(v) < 2:  # the view pins the joint down (or a grid too coarse to see)
             res[joint] = (0.0, 0.0, len(v))
             continue
@@ -368,7 +393,7 @@ def _bound_frame(task):
     return res
 
 
-def bound_per_frame(suites, frames=90, jobs=2):
+def bound_per_frame(suites, frames=90, jobs=2, features_db=None):
     """What the random motion alone costs ANY estimator that answers each
     frame from that frame. At each of its frames, every value of the joint
     that renders the very same silhouette (same_view_values) is as likely
@@ -379,10 +404,13 @@ def bound_per_frame(suites, frames=90, jobs=2):
     deviation from its median. The other five motions are counted as
     known exactly (their poses follow from the frame number), so the
     pooled bound over six motions of equal length is sqrt(mean variance /
-    6): conservative. suites: (seed, shape_seed) pairs. Returns the
-    markdown table and {joint: pooled SD bound}."""
+    6): conservative. suites: (seed, shape_seed) pairs. With features_db
+    a view is what that database's features keep of the frame (without
+    noise) instead of the silhouette: the bound for estimators built on
+    those features. Returns the markdown table and {joint: pooled SD
+    bound}."""
     import multiprocessing as mp
-    tasks = [(seed, shape_seed, i, frames) for seed, shape_seed in suites for i in range(frames)]
+    tasks = [(seed, shape_seed, i, frames, features_db) for seed, shape_seed in suites for i in range(frames)]
     with mp.get_context("fork").Pool(jobs) as pool:
         per = pool.map(_bound_frame, tasks, chunksize=5)
     lines = ["| joint | random-motion frames | frames whose view other values share | its SD there "

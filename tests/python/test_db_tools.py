@@ -350,7 +350,7 @@ def test_same_view_values_of_a_hidden_and_a_seen_finger():
     # over six motions (the other five counted as known)
     seeds = (accuracy.REPORTED["seed"], accuracy.REPORTED["shape_seed"])
     text, b = accuracy.bound_per_frame([seeds], frames=4, jobs=1)
-    per = [accuracy._bound_frame((*seeds, i, 4)) for i in range(4)]
+    per = [accuracy._bound_frame((*seeds, i, 4, None)) for i in range(4)]
     for joint in ("index_pip_flex", "thumb_cmc_flex"):
         assert joint in text
         assert abs(b[joint] - np.sqrt(np.mean([r[joint][0] for r in per]) / 6)) < 1e-9
@@ -366,3 +366,18 @@ def test_pinned_splits_every_frame_by_its_view(small_db, tmp_path):
     assert "| spread | 4 |" in text
     est = evaluate.score(tmp_path / "suite" / "spread" / "truth.csv", tmp_path / "suite" / "spread" / "est.csv")
     assert est["with_pose"] == 1.0
+
+
+def test_features_keep_no_more_than_the_silhouette(small_db):
+    # the features are computed from the frame, and the frame from the
+    # silhouette: values of one silhouette are values of one feature view,
+    # so the features' classes hold the silhouette's (and the seen
+    # finger's stays narrow: the 64 x 64 features still see it bend)
+    shape = build.shapes(1, seed=77)[0]
+    cam = render.Camera(render.Mount("nominal", 0, 0, 0, 0, 0, 0))
+    view = accuracy.features_view(small_db, shape, cam, "medium", "stripes")
+    seen = np.zeros(20)
+    poses.finger(seen, "index", 0, 20)
+    sil = accuracy.same_view_values(seen, "index_pip_flex", shape, cam)
+    feat = accuracy.same_view_values(seen, "index_pip_flex", shape, cam, view=view)
+    assert set(sil) <= set(feat) and 20 in feat and feat.max() - feat.min() <= 20, feat
