@@ -195,16 +195,32 @@ def main_accuracy(db, suite_dir, hp_sim, blend, out_json=None, validation=False,
     return text
 
 
+def header_extractor(header, width, height):
+    """A feature extractor for width x height frames, set up as the
+    database's header says (normalization, fixed rectangle)."""
+    from . import libhandpose as hp
+    norm = {v: n for n, v in hpdb.NORM.items()}[header.norm_mode]
+    return hp.Extractor(width, height, norm=norm, fixed_rect=tuple(header.fixed_rect))
+
+
+def features_key(f):
+    """A digest of everything the search sees of features f (HLAC,
+    silhouette, ridge): equal keys, views no search tells apart."""
+    import hashlib
+    from . import libhandpose as hp
+    return hashlib.sha256(bytes(f.hlac) + hp.bitmap_words(f.silhouette).tobytes()
+                          + hp.bitmap_words(f.ridge).tobytes()).digest()
+
+
 def sequence_features(header, seq_dir):
     """(frame index, features) for each PPM frame of seq_dir in name order
     that shows a hand, extracted as the database's header says."""
     from . import libhandpose as hp
-    norm = {v: n for n, v in hpdb.NORM.items()}[header.norm_mode]
     ext = None
     for i, path in enumerate(sorted(Path(seq_dir).glob("*.ppm"))):
         rgb = render.read_ppm(path)
         if ext is None:
-            ext = hp.Extractor(rgb.shape[1], rgb.shape[0], norm=norm, fixed_rect=tuple(header.fixed_rect))
+            ext = header_extractor(header, rgb.shape[1], rgb.shape[0])
         st, f = ext(rgb, "rgb24")
         if st == hp.HP_OK:
             yield i, f
@@ -290,8 +306,6 @@ def ambiguity(db, suite_dirs):
     frame-by-frame estimator built on these features (feature_bounds),
     per motion and pooled over the given suites. Returns the markdown text
     and the pooled (MAE, index PIP SD, thumb CMC SD) bounds."""
-    import hashlib
-    from . import libhandpose as hp
     h, _ = hpdb.read(db, verify=False)
     lines = ["| motion | frames with a hand | sharing their features with another frame | MAE at least | "
              "index PIP SD at least | thumb CMC SD at least |", "|---|---:|---:|---:|---:|---:|"]
@@ -303,9 +317,7 @@ def ambiguity(db, suite_dirs):
             _, _, truth = evaluate.read_csv(d / "truth.csv")
             groups = {}
             for i, f in sequence_features(h, d):
-                key = hashlib.sha256(bytes(f.hlac) + hp.bitmap_words(f.silhouette).tobytes()
-                                     + hp.bitmap_words(f.ridge).tobytes()).digest()
-                groups.setdefault(key, []).append(i)
+                groups.setdefault(features_key(f), []).append(i)
             items.append((np.asarray(truth), list(groups.values())))
         every += items
         frames = sum(len(g) for _, gs in items for g in gs)
@@ -358,19 +370,13 @@ def features_view(db, shape, cam, tone, bg):
     """view(pose) for same_view_values: the features (HLAC, silhouette,
     ridge) the database's header extracts from the pose's frame without
     noise, one background for all."""
-    import hashlib
     from . import libhandpose as hp
-    h, _ = hpdb.read(db, verify=False)
-    norm = {v: n for n, v in hpdb.NORM.items()}[h.norm_mode]
-    ext = hp.Extractor(cam.width, cam.height, norm=norm, fixed_rect=tuple(h.fixed_rect))
+    ext = header_extractor(hpdb.read(db, verify=False)[0], cam.width, cam.height)
 
     def view(pose):
         rgb, _ = render.render_frame(pose, shape, cam, tone, bg, 0.0, np.random.default_rng(0))
         st, f = ext(rgb, "rgb24")
-        if st != hp.HP_OK:
-            return b"no hand"
-        return hashlib.sha256(bytes(f.hlac) + hp.bitmap_words(f.silhouette).tobytes()
-                              + hp.bitmap_words(f.ridge).tobytes()).digest()
+        return features_key(f) if st == hp.HP_OK else b"no hand"
     return view
 
 

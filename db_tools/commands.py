@@ -56,15 +56,16 @@ def channel_values(chans, poses):
     return np.stack(cols, axis=1)
 
 
-def run_wrist(config, db, seq_dir, hp_wrist="build/hp_wrist"):
+def run_wrist(config, db, seq_dir, hp_wrist="build/hp_wrist", chans=None):
     """hp_wrist over one sequence directory: (pose, commands) per frame,
-    the pose NaN where there was none."""
+    the pose NaN where there was none (chans: channels(config), if the
+    caller has it)."""
     p = subprocess.run([hp_wrist, "--config", str(config), "--db", str(db), "--source", f"file:{seq_dir}",
                         "--no-gpio", "--json", "-"], capture_output=True, text=True)
     if p.returncode:
         raise RuntimeError(f"{hp_wrist} on {seq_dir} failed: {(p.stderr.strip().splitlines() or ['no message'])[-1]}")
     rows = [json.loads(line) for line in p.stdout.splitlines()]
-    names = [n for n, *_ in channels(config)]
+    names = [n for n, *_ in (chans or channels(config))]
     cmd = np.array([[r["channels"][n] for n in names] for r in rows])
     pose = np.array([r.get("pose", [np.nan] * 20) for r in rows])
     return pose, cmd
@@ -89,7 +90,7 @@ def score(config, db, suite_dirs, hp_wrist="build/hp_wrist", skip=15):
         for sd in suite_dirs:
             d = Path(sd) / motion
             _, _, truth = evaluate.read_csv(d / "truth.csv")
-            pose, cmd = run_wrist(config, db, d, hp_wrist)
+            pose, cmd = run_wrist(config, db, d, hp_wrist, chans)
             t = channel_values(chans, truth)[skip:]
             x = channel_values(chans, np.nan_to_num(pose))[skip:]
             c = cmd[skip:]
