@@ -53,8 +53,8 @@ PY := $(VENV)/bin/python
 .PHONY: all lib check check-c check-python check-cross bench db demo install deps deps-apt deps-venv clean image board-test
 .DEFAULT_GOAL := all
 
-APP_SRC := app/frame_io.c app/png.c
-APP_HDR := app/frame_io.h app/png.h app/blend.h app/clock.h
+APP_SRC := app/frame_io.c app/png.c app/db_map.c app/binarize_spec.c app/json_line.c
+APP_HDR := app/frame_io.h app/png.h app/db_map.h app/binarize_spec.h app/json_line.h app/clock.h
 
 WRIST_SRC := $(wildcard app/wrist/*.c)
 WRIST_HDR := $(wildcard app/wrist/*.h)

@@ -1,44 +1,49 @@
 /* hp_sim - the whole libhandpose pipeline on the desktop: frames from files,
- * the same library calls the board makes, the 20 joint angles per frame.
+ * the same library calls the board makes (hp_features_extract, then
+ * hp_pose_estimate), the 20 joint angles per frame.
  *
- *   hp_sim --db FILE [--csv FILE|-] [--json] [--binarize skin|otsu|N]
- *          [--track] [--blend K] [--blend-mean] [--parts] [--parts-mix W] [--dump DIR]
- *          [--size WxH] INPUT...
+ *   hp_sim --db FILE [options] INPUT...
  *
- * INPUT: a PGM (P5) or PPM (P6) file (several concatenated are several
- * frames), a YUV4MPEG2 file (mono or 4:2:0), raw YUYV with --size, a
- * directory (its .pgm/.ppm files in name order), or - for stdin.
- * Exit status: 0; 1 bad usage, database or input file; 3 when frames of a
- * directory had to be skipped (each is reported).
+ * With no options the answer is the product's (hp_pose_params_default:
+ * tracked search, the 256 best, per part, kernel-weighted median);
+ * --paper gives the paper's (the best entry alone). INPUT: a PGM (P5) or
+ * PPM (P6) file (several concatenated are several frames), a YUV4MPEG2
+ * file (mono or 4:2:0), raw YUYV with --size, a directory (its .pgm/.ppm
+ * files in name order), or - for stdin. Exit status (docs/hp_sim.md): 0;
+ * 1 a database, input or output that failed; 2 bad usage; 3 when frames of
+ * a directory had to be skipped (each is reported).
  */
-#define _POSIX_C_SOURCE 200809L
-#include <dirent.h>
+#define _GNU_SOURCE /* getopt_long */
 #include <errno.h>
-#include <fcntl.h>
+#include <getopt.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
 #include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
-#include "blend.h"
+#include "binarize_spec.h"
 #include "clock.h"
+#include "db_map.h"
 #include "frame_io.h"
 #include "handpose.h"
+#include "json_line.h"
 #include "png.h"
 
+enum { EXIT_USAGE = 2, EXIT_SKIPPED = 3 };
+
 typedef struct {
-    hp_db db;
+    db_map dbm;
+    const hp_db *db;
     hp_params params;
-    hp_tracker tracker;
-    int track, json, blend, blend_mode, parts, parts_mix;
+    hp_pose_params pose;
+    int json;
     FILE *out;
     const char *dump_dir;
     int yuyv_w, yuyv_h;
-    void *ws;
-    size_t ws_size;
+    void *ws, *pose_ws;
+    size_t ws_size, pose_ws_size;
     int ws_w, ws_h, warned_size;
     double *t_feat, *t_search;
     size_t nt, cap_t;
@@ -51,11 +56,27 @@ static double now_ms(void)
     return clock_mono_s() * 1e3;
 }
 
-static void usage(void)
+static void usage(FILE *to)
 {
-    fprintf(stderr, "usage: hp_sim --db FILE [--csv FILE|-] [--json] [--binarize skin|otsu|N] [--track]\n"
-                    "              [--blend K] [--blend-mean] [--parts] [--parts-mix W] [--dump DIR] [--size WxH] INPUT...\n"
-                    "INPUT: PGM/PPM file, Y4M file, raw YUYV (with --size), a directory of PGM/PPM, or -\n");
+    fprintf(to, "usage: hp_sim --db FILE [options] INPUT...\n"
+                "INPUT: PGM/PPM file, Y4M file, raw YUYV (with --size), a directory of PGM/PPM, or -\n"
+                "  --db FILE        the database (hp_db_open: checked in full)\n"
+                "  --csv FILE|-     where the CSV goes (default stdout)\n"
+                "  --json           JSON lines instead of CSV, with each joint's spread\n"
+                "  --binarize SPEC  " BINARIZE_SPEC_HELP " (default auto: skin for colour, Otsu for grey)\n"
+                "  --paper          the paper's rule: the best entry's angles alone\n"
+                "  --blend K        the pose from the K best entries, 1..%d (default %d)\n"
+                "  --blend-mean     their weighted mean, not the kernel-weighted median\n"
+                "  --parts          per-part answers, refused without a part table (default: when the database has one)\n"
+                "  --no-parts       the whole hand's K best for every joint\n"
+                "  --parts-mix W    the whole hand's share of a part's score, 0..256 (default %d)\n"
+                "  --candidates N   per part, the search's N best ranked again, 1..%d (default %d)\n"
+                "  --no-track       search every frame from scratch (same answers, slower)\n"
+                "  --dump DIR       a PNG per frame: input, mask, silhouette and ridge, matched entry\n"
+                "  --size WxH       the frame size of raw YUYV input\n"
+                "  --help           this text\n",
+            HP_SEARCH_MAX_K, HP_CONFIG_POSE_K, HP_CONFIG_PARTS_OTHERS_Q8, HP_SEARCH_MAX_K,
+            HP_CONFIG_PARTS_CANDIDATES);
 }
 
 static void header_row(sim_t *s)
@@ -69,25 +90,22 @@ static void header_row(sim_t *s)
     fputc('\n', s->out);
 }
 
-static void output(sim_t *s, int ok, const hp_match *m, const int32_t *best, const uint64_t *score)
+static void output(sim_t *s, int ok, const hp_pose *pose)
 {
     int j;
-    double ang[HP_JOINTS], sd[HP_JOINTS];
-    if (ok)
-        blend_answer(&s->db, best, score, s->blend, s->parts, s->blend_mode, ang, sd);
     if (s->json) {
-        fprintf(s->out, "{\"frame\":%d,\"status\":\"%s\"", s->frame, ok ? "ok" : "no_hand");
+        char line[4096];
+        json_line jl;
+        jl_begin(&jl, line, sizeof line);
+        jl_printf(&jl, "{\"frame\":%d,\"status\":\"%s\"", s->frame, ok ? "ok" : "no_hand");
         if (ok) {
-            fprintf(s->out, ",\"db_index\":%d,\"score\":%.2f,\"runner_up_score\":%.2f,\"joints\":{", m->index,
-                    (double)m->e_q8 / 256.0, (double)m->runner_up_e_q8 / 256.0);
-            for (j = 0; j < HP_JOINTS; j++)
-                fprintf(s->out, "%s\"%s\":%.2f", j ? "," : "", hp_joint_names[j], ang[j] / 100.0);
-            fputs("},\"spread\":{", s->out);
-            for (j = 0; j < HP_JOINTS; j++)
-                fprintf(s->out, "%s\"%s\":%.2f", j ? "," : "", hp_joint_names[j], sd[j] / 100.0);
-            fputc('}', s->out);
+            jl_printf(&jl, ",\"db_index\":%d,\"score\":%.2f,\"runner_up_score\":%.2f", pose->match.index,
+                      (double)pose->match.e_q8 / 256.0, (double)pose->match.runner_up_e_q8 / 256.0);
+            jl_joints_object(&jl, "joints", pose->joint_cdeg);
+            jl_joints_object(&jl, "spread", pose->spread_cdeg);
         }
-        fputs("}\n", s->out);
+        if (jl_end(&jl) > 0)
+            fputs(line, s->out);
         return;
     }
     if (!ok) {
@@ -97,9 +115,9 @@ static void output(sim_t *s, int ok, const hp_match *m, const int32_t *best, con
         fputc('\n', s->out);
         return;
     }
-    fprintf(s->out, "%d,ok,%d,%.2f", s->frame, m->index, (double)m->e_q8 / 256.0);
+    fprintf(s->out, "%d,ok,%d,%.2f", s->frame, pose->match.index, (double)pose->match.e_q8 / 256.0);
     for (j = 0; j < HP_JOINTS; j++)
-        fprintf(s->out, ",%.2f", ang[j] / 100.0);
+        fprintf(s->out, ",%.2f", pose->joint_cdeg[j] / 100.0);
     fputc('\n', s->out);
 }
 
@@ -181,8 +199,8 @@ static void dump(sim_t *s, const hp_frame *f, const hp_features *ft, int ok, con
             int sil = (int)((ft->silhouette.row[sy] >> sx) & 1), rid = (int)((ft->ridge.row[sy] >> sx) & 1);
             int esil = 0, erid = 0;
             if (ok) {
-                esil = (int)((s->db.silhouettes[(size_t)m->index * 64 + (size_t)sy] >> sx) & 1);
-                erid = (int)((s->db.ridges[(size_t)m->index * 64 + (size_t)sy] >> sx) & 1);
+                esil = (int)((s->db->silhouettes[(size_t)m->index * 64 + (size_t)sy] >> sx) & 1);
+                erid = (int)((s->db->ridges[(size_t)m->index * 64 + (size_t)sy] >> sx) & 1);
             }
             put(img, W, 2 * f->width + x, y, rid ? 255 : (uint8_t)(sil * 200), rid ? 40 : (uint8_t)(sil * 200),
                 rid ? 40 : (uint8_t)(sil * 200));
@@ -203,9 +221,7 @@ out:
 static int process(sim_t *s, const hp_frame *f)
 {
     hp_features ft;
-    hp_match m;
-    int32_t best[HP_SEARCH_MAX_K * HP_PARTS], cand[HP_SEARCH_MAX_K];
-    uint64_t score[HP_SEARCH_MAX_K * HP_PARTS];
+    hp_pose pose;
     double t0, t1, t2;
     int st, ok = 0;
     if (!s->ws || s->ws_w != f->width || s->ws_h != f->height) {
@@ -213,25 +229,25 @@ static int process(sim_t *s, const hp_frame *f)
         s->ws = NULL;
         s->ws_size = hp_features_workspace_size(f->width, f->height);
         if (!s->ws_size || posix_memalign(&s->ws, 64, s->ws_size)) {
+            s->ws = NULL;
             fprintf(stderr, "hp_sim: frame %d: no workspace for %dx%d\n", s->frame, f->width, f->height);
             return -1;
         }
         s->ws_w = f->width;
         s->ws_h = f->height;
     }
-    if (!s->warned_size && ((uint32_t)f->width != s->db.header.frame_width ||
-                            (uint32_t)f->height != s->db.header.frame_height)) {
+    if (!s->warned_size && ((uint32_t)f->width != s->db->header.frame_width ||
+                            (uint32_t)f->height != s->db->header.frame_height)) {
         fprintf(stderr, "hp_sim: warning: frames are %dx%d, the database was rendered at %ux%u\n", f->width,
-                f->height, s->db.header.frame_width, s->db.header.frame_height);
+                f->height, s->db->header.frame_width, s->db->header.frame_height);
         s->warned_size = 1;
     }
-    memset(&m, 0, sizeof m);
+    memset(&pose, 0, sizeof pose);
     t0 = now_ms();
     st = hp_features_extract(f, &s->params, s->ws, s->ws_size, &ft);
     t1 = now_ms();
     if (st == HP_OK) {
-        st = blend_lists(&s->db, s->track ? &s->tracker : NULL, &ft, s->blend, s->parts, (uint32_t)s->parts_mix,
-                         &m, cand, best, score);
+        st = hp_pose_estimate(s->db, &s->pose, &ft, s->pose_ws, s->pose_ws_size, &pose);
         ok = st == HP_OK;
     }
     t2 = now_ms();
@@ -239,9 +255,9 @@ static int process(sim_t *s, const hp_frame *f)
         fprintf(stderr, "hp_sim: frame %d: %s\n", s->frame, hp_strerror(st));
         return -1;
     }
-    output(s, ok, &m, best, score);
+    output(s, ok, &pose);
     if (s->dump_dir)
-        dump(s, f, &ft, ok, &m);
+        dump(s, f, &ft, ok, &pose.match);
     if (push_time(s, t1 - t0, t2 - t1))
         return -1;
     s->frame++;
@@ -306,133 +322,169 @@ static double median(double *v, size_t n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+/* A whole number in lo..hi, or -1 with a line naming the option. */
+static int int_arg(const char *opt, const char *v, long lo, long hi, int *out)
+{
+    char *end;
+    long x;
+    errno = 0;
+    x = strtol(v, &end, 10);
+    if (!*v || *end || errno || x < lo || x > hi) {
+        fprintf(stderr, "hp_sim: --%s wants a whole number %ld..%ld, not '%s'\n", opt, lo, hi, v);
+        return -1;
+    }
+    *out = (int)x;
+    return 0;
+}
+
+enum { OPT_PAPER = 256, OPT_BLEND_MEAN, OPT_NO_PARTS, OPT_PARTS_MIX, OPT_CANDIDATES, OPT_NO_TRACK };
+
+/* The command line into s and the paths; 0, 1 for --help, or -1 (bad usage, reported). */
+static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, const char **csv)
+{
+    static const struct option opts[] = {
+        {"db", required_argument, NULL, 'd'},      {"csv", required_argument, NULL, 'c'},
+        {"json", no_argument, NULL, 'j'},          {"binarize", required_argument, NULL, 'b'},
+        {"track", no_argument, NULL, 't'},         {"no-track", no_argument, NULL, OPT_NO_TRACK},
+        {"paper", no_argument, NULL, OPT_PAPER},   {"blend", required_argument, NULL, 'k'},
+        {"blend-mean", no_argument, NULL, OPT_BLEND_MEAN}, {"parts", no_argument, NULL, 'p'},
+        {"no-parts", no_argument, NULL, OPT_NO_PARTS}, {"parts-mix", required_argument, NULL, OPT_PARTS_MIX},
+        {"candidates", required_argument, NULL, OPT_CANDIDATES}, {"dump", required_argument, NULL, 'D'},
+        {"size", required_argument, NULL, 's'},    {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0}};
+    int c, mix;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+        switch (c) {
+        case 'd': *db_path = optarg; break;
+        case 'c': *csv = optarg; break;
+        case 'j': s->json = 1; break;
+        case 'b':
+            if (binarize_spec_parse(optarg, &s->params.binarize)) {
+                fprintf(stderr, "hp_sim: --binarize wants " BINARIZE_SPEC_HELP ", not '%s'\n", optarg);
+                return -1;
+            }
+            break;
+        case 't': s->pose.track = 1; break; /* the default; kept for scripts that ask */
+        case OPT_NO_TRACK: s->pose.track = 0; break;
+        case OPT_PAPER: s->pose.paper = 1; break;
+        case 'k':
+            if (int_arg("blend", optarg, 1, HP_SEARCH_MAX_K, &s->pose.k))
+                return -1;
+            break;
+        case OPT_BLEND_MEAN: s->pose.blend = HP_POSE_MEAN; break;
+        case 'p': s->pose.parts = 1; break;
+        case OPT_NO_PARTS: s->pose.parts = 0; break;
+        case OPT_PARTS_MIX:
+            if (int_arg("parts-mix", optarg, 0, 256, &mix))
+                return -1;
+            s->pose.parts_mix_q8 = (uint32_t)mix;
+            break;
+        case OPT_CANDIDATES:
+            if (int_arg("candidates", optarg, 1, HP_SEARCH_MAX_K, &s->pose.candidates))
+                return -1;
+            break;
+        case 'D': s->dump_dir = optarg; break;
+        case 's': {
+            char tail;
+            if (sscanf(optarg, "%dx%d%c", &s->yuyv_w, &s->yuyv_h, &tail) != 2 || s->yuyv_w <= 0 || s->yuyv_h <= 0) {
+                fprintf(stderr, "hp_sim: --size wants WxH, e.g. 720x480\n");
+                return -1;
+            }
+            break;
+        }
+        case 'h': return 1;
+        default:
+            fprintf(stderr, "hp_sim: unknown or incomplete option '%s'\n", argv[optind - 1]);
+            return -1;
+        }
+    }
+    if (!*db_path || optind >= argc) {
+        fprintf(stderr, "hp_sim: %s\n", !*db_path ? "--db FILE is needed" : "no INPUT given");
+        return -1;
+    }
+    return 0;
+}
+
+static int run_inputs(sim_t *s, int first, int argc, char **argv)
+{
+    int a, rc = 0;
+    for (a = first; a < argc && !rc; a++) {
+        struct stat is;
+        if (strcmp(argv[a], "-") && stat(argv[a], &is) == 0 && S_ISDIR(is.st_mode))
+            rc = run_dir(s, argv[a]);
+        else
+            rc = run_file(s, argv[a], 0);
+    }
+    return rc;
+}
+
+static void print_timing(const sim_t *s)
+{
+    double *tot = (double *)malloc((s->nt ? s->nt : 1) * sizeof *tot);
+    size_t i;
+    for (i = 0; tot && i < s->nt; i++)
+        tot[i] = s->t_feat[i] + s->t_search[i];
+    fprintf(stderr, "hp_sim: %d frames, %.3f ms/frame (features %.3f ms, search %.3f ms)\n", s->frame,
+            tot ? median(tot, s->nt) : 0.0, median(s->t_feat, s->nt), median(s->t_search, s->nt));
+    free(tot);
+}
+
 int main(int argc, char **argv)
 {
-    sim_t s;
-    const char *db_path = NULL, *csv = "-", *bin = NULL;
-    int a, st, fd, rc = 0, first_input = 0;
-    struct stat sb;
-    void *map;
+    static sim_t s;
+    const char *db_path = NULL, *csv = "-";
+    char err[600];
+    int rc = 1, st;
 
-    memset(&s, 0, sizeof s);
-    s.blend = 1;
-    s.parts_mix = HP_CONFIG_PARTS_OTHERS_Q8;
-    for (a = 1; a < argc; a++) {
-        const char *o = argv[a];
-        if (!strcmp(o, "--db") && a + 1 < argc) db_path = argv[++a];
-        else if (!strcmp(o, "--csv") && a + 1 < argc) csv = argv[++a];
-        else if (!strcmp(o, "--json")) s.json = 1;
-        else if (!strcmp(o, "--binarize") && a + 1 < argc) bin = argv[++a];
-        else if (!strcmp(o, "--track")) s.track = 1;
-        else if (!strcmp(o, "--blend") && a + 1 < argc) {
-            s.blend = atoi(argv[++a]);
-            if (s.blend < 1 || s.blend > HP_SEARCH_MAX_K) {
-                fprintf(stderr, "hp_sim: --blend wants 1..%d\n", HP_SEARCH_MAX_K);
-                return 1;
-            }
-        }
-        else if (!strcmp(o, "--blend-mean")) s.blend_mode = BLEND_MEAN;
-        else if (!strcmp(o, "--parts")) s.parts = 1;
-        else if (!strcmp(o, "--parts-mix") && a + 1 < argc) {
-            char *end;
-            s.parts_mix = (int)strtol(argv[++a], &end, 10);
-            if (*end || s.parts_mix < 0 || s.parts_mix > 256) {
-                fprintf(stderr, "hp_sim: --parts-mix wants 0..256 (the whole hand's share of a part's score, /256)\n");
-                return 1;
-            }
-        }
-        else if (!strcmp(o, "--dump") && a + 1 < argc) s.dump_dir = argv[++a];
-        else if (!strcmp(o, "--size") && a + 1 < argc) {
-            if (sscanf(argv[++a], "%dx%d", &s.yuyv_w, &s.yuyv_h) != 2 || s.yuyv_w <= 0 || s.yuyv_h <= 0) {
-                fprintf(stderr, "hp_sim: --size wants WxH, e.g. 720x480\n");
-                return 1;
-            }
-        } else if (!strcmp(o, "-h") || !strcmp(o, "--help")) {
-            usage();
-            return 0;
-        } else if (o[0] == '-' && o[1]) {
-            fprintf(stderr, "hp_sim: unknown option %s\n", o);
-            usage();
-            return 1;
-        } else {
-            if (!first_input)
-                first_input = a;
-            continue;
-        }
-        if (first_input) {
-            fprintf(stderr, "hp_sim: options go before the inputs (%s)\n", o);
-            return 1;
-        }
+    hp_params_default(&s.params);
+    hp_pose_params_default(&s.pose);
+    if ((st = parse_args(&s, argc, argv, &db_path, &csv)) != 0) {
+        usage(st > 0 ? stdout : stderr);
+        return st > 0 ? 0 : EXIT_USAGE;
     }
-    if (!db_path || !first_input) {
-        usage();
+    if (db_map_open(&s.dbm, db_path, 0, err, sizeof err)) {
+        fprintf(stderr, "hp_sim: %s\n", err);
         return 1;
     }
-    if ((fd = open(db_path, O_RDONLY)) < 0 || fstat(fd, &sb) < 0) {
-        fprintf(stderr, "hp_sim: %s: %s\n", db_path, strerror(errno));
-        return 1;
-    }
-    map = sb.st_size ? mmap(NULL, (size_t)sb.st_size, PROT_READ, MAP_PRIVATE, fd, 0) : MAP_FAILED;
-    if (map == MAP_FAILED) {
-        fprintf(stderr, "hp_sim: %s: cannot map (%s)\n", db_path, sb.st_size ? strerror(errno) : "empty file");
-        return 1;
-    }
-    if ((st = hp_db_open(&s.db, map, (size_t)sb.st_size, 0)) != HP_OK) {
-        fprintf(stderr, "hp_sim: %s: %s\n", db_path, hp_strerror(st));
-        return 1;
-    }
-    if (s.parts && !(s.db.header.flags & HP_DB_FLAG_PARTS)) {
+    s.db = &s.dbm.db;
+    if (hp_pose_params_check(&s.pose, s.db, NULL) != HP_OK) { /* every value is in range: the part table */
         fprintf(stderr, "hp_sim: %s: no part table for --parts (a database built with the fixed normalization "
                         "by this db_tools has one)\n", db_path);
-        return 1;
+        goto out;
     }
-    hp_params_default(&s.params);
-    s.params.norm = (hp_norm_mode)s.db.header.norm_mode;
-    s.params.fixed_rect = s.db.header.fixed_rect;
-    if (bin) {
-        char *end;
-        long t = strtol(bin, &end, 10);
-        if (!strcmp(bin, "skin")) s.params.binarize.method = HP_BINARIZE_SKIN;
-        else if (!strcmp(bin, "otsu")) s.params.binarize.method = HP_BINARIZE_OTSU;
-        else if (*bin && !*end && t >= 0 && t <= 255) {
-            s.params.binarize.method = HP_BINARIZE_FIXED;
-            s.params.binarize.threshold = (int)t;
-        } else {
-            fprintf(stderr, "hp_sim: --binarize wants skin, otsu or a level 0..255\n");
-            return 1;
-        }
+    s.params.norm = (hp_norm_mode)s.db->header.norm_mode;
+    s.params.fixed_rect = s.db->header.fixed_rect;
+    s.pose_ws_size = hp_pose_workspace_size();
+    if (posix_memalign(&s.pose_ws, 64, s.pose_ws_size)) {
+        s.pose_ws = NULL;
+        fprintf(stderr, "hp_sim: no memory for the pose workspace\n");
+        goto out;
     }
-    hp_tracker_init(&s.tracker);
+    hp_pose_workspace_init(s.pose_ws, s.pose_ws_size);
     s.out = strcmp(csv, "-") ? fopen(csv, "w") : stdout;
     if (!s.out) {
         fprintf(stderr, "hp_sim: %s: %s\n", csv, strerror(errno));
-        return 1;
+        goto out;
     }
     header_row(&s);
-    for (a = first_input; a < argc && !rc; a++) {
-        struct stat is;
-        if (strcmp(argv[a], "-") && stat(argv[a], &is) == 0 && S_ISDIR(is.st_mode))
-            rc = run_dir(&s, argv[a]);
-        else
-            rc = run_file(&s, argv[a], 0);
-    }
+    rc = run_inputs(&s, optind, argc, argv) ? 1 : 0;
     if (s.out != stdout && fclose(s.out)) {
         fprintf(stderr, "hp_sim: %s: %s\n", csv, strerror(errno));
-        rc = -1;
+        rc = 1;
+    } else if (s.out == stdout && fflush(stdout)) {
+        fprintf(stderr, "hp_sim: stdout: %s\n", strerror(errno));
+        rc = 1;
     }
-    if (!rc) { /* after a fatal error, its line is the last */
-        double *tot = (double *)malloc((s.nt ? s.nt : 1) * sizeof *tot);
-        size_t i;
-        for (i = 0; tot && i < s.nt; i++)
-            tot[i] = s.t_feat[i] + s.t_search[i];
-        fprintf(stderr, "hp_sim: %d frames, %.3f ms/frame (features %.3f ms, search %.3f ms)\n", s.frame,
-                tot ? median(tot, s.nt) : 0.0, median(s.t_feat, s.nt), median(s.t_search, s.nt));
-        free(tot);
-    }
+    if (!rc) /* after a fatal error, its line is the last */
+        print_timing(&s);
+    if (!rc && s.skipped)
+        rc = EXIT_SKIPPED;
+out:
     free(s.t_feat);
     free(s.t_search);
     free(s.ws);
-    munmap(map, (size_t)sb.st_size);
-    close(fd);
-    return rc ? 1 : s.skipped ? 3 : 0;
+    free(s.pose_ws);
+    db_map_close(&s.dbm);
+    return rc;
 }

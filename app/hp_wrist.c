@@ -7,25 +7,25 @@
  *   hp_wrist [--config FILE] --replay LOG  a session log as CSV on stdout
  *
  * Frames come from the V4L2 camera of the config (default) or from files;
- * each goes through the library (features, tracked exact search, mean of
- * the K best), the retargeting table, and every output the config enables
- * (SocketCAN, Pololu Maestro over USB, JSON lines), with the deadman switch
- * and status LED on GPIO. SIGINT or SIGTERM ramps the outputs to the safe
- * pose and exits. docs/hp_wrist.md explains every option and key.
- * Exit status: 0; 1 setup failed; 2 bad usage.
+ * each goes through the library (hp_features_extract, then
+ * hp_pose_estimate: the product's answer unless [pose] says otherwise),
+ * the retargeting table, and every output the config enables (SocketCAN,
+ * Pololu Maestro over USB, JSON lines), with the deadman switch and status
+ * LED on GPIO. SIGINT or SIGTERM ramps the outputs to the safe pose and
+ * exits. docs/hp_wrist.md explains every option and key.
+ * Exit status (docs/hp_sim.md has the table for both programs): 0; 1 a
+ * configuration, database, device or file that failed; 2 bad usage.
  */
-#define _POSIX_C_SOURCE 200809L
+#define _GNU_SOURCE /* getopt_long */
 #include <errno.h>
-#include <fcntl.h>
+#include <getopt.h>
 #include <signal.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/mman.h>
-#include <sys/stat.h>
 #include <unistd.h>
 
-#include "blend.h"
+#include "db_map.h"
 #include "wrist/capture_v4l2.h"
 #include "wrist/source_file.h"
 #include "wrist/wrist.h"
@@ -72,183 +72,216 @@ static void resolve(char *out, size_t cap, const char *config_path, const char *
         snprintf(out, cap, "%.*s/%s", (int)(slash - config_path), config_path, p);
 }
 
-int main(int argc, char **argv)
+enum { EXIT_USAGE = 2 };
+
+typedef struct {
+    const char *config_path, *source, *db, *record, *can_log, *json, *replay;
+    int realtime, no_gpio, dbc;
+    long max_frames;
+} args_t;
+
+/* 0, 1 for --help, or -1 (bad usage, reported). */
+static int parse_args(args_t *o, int argc, char **argv)
 {
-    const char *config_path = NULL, *source = "v4l2", *db_arg = NULL, *record = NULL, *can_log = NULL,
-               *json_arg = NULL, *replay = NULL;
-    int realtime = 0, no_gpio = 0, dbc = 0, a, st, rc = 0;
-    long max_frames = -1;
-    static wr_config cfg;
-    char db_path[512];
-    struct stat sb;
-    void *map = MAP_FAILED, *ws = NULL;
-    size_t ws_size;
-    int fd;
-    hp_db db;
+    static const struct option opts[] = {
+        {"config", required_argument, NULL, 'c'}, {"source", required_argument, NULL, 's'},
+        {"db", required_argument, NULL, 'd'},     {"record", required_argument, NULL, 'r'},
+        {"can-log", required_argument, NULL, 'l'}, {"json", required_argument, NULL, 'j'},
+        {"replay", required_argument, NULL, 'R'}, {"frames", required_argument, NULL, 'n'},
+        {"realtime", no_argument, NULL, 't'},     {"no-gpio", no_argument, NULL, 'g'},
+        {"dbc", no_argument, NULL, 'b'},          {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0}};
+    int c;
+    char *end;
+    memset(o, 0, sizeof *o);
+    o->source = "v4l2";
+    o->max_frames = -1;
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+        switch (c) {
+        case 'c': o->config_path = optarg; break;
+        case 's': o->source = optarg; break;
+        case 'd': o->db = optarg; break;
+        case 'r': o->record = optarg; break;
+        case 'l': o->can_log = optarg; break;
+        case 'j': o->json = optarg; break;
+        case 'R': o->replay = optarg; break;
+        case 'n':
+            errno = 0;
+            o->max_frames = strtol(optarg, &end, 10);
+            if (!*optarg || *end || errno || o->max_frames < 1) {
+                fprintf(stderr, "hp_wrist: --frames wants a positive number\n");
+                return -1;
+            }
+            break;
+        case 't': o->realtime = 1; break;
+        case 'g': o->no_gpio = 1; break;
+        case 'b': o->dbc = 1; break;
+        case 'h': return 1;
+        default:
+            fprintf(stderr, "hp_wrist: unknown or incomplete option '%s'\n", argv[optind - 1]);
+            return -1;
+        }
+    }
+    if (optind < argc) {
+        fprintf(stderr, "hp_wrist: unexpected argument '%s'\n", argv[optind]);
+        return -1;
+    }
+    return 0;
+}
+
+/* --replay: the session log as CSV. */
+static int replay_log(const args_t *o, const wr_config *cfg)
+{
+    const char *names[WR_MAX_CHANNELS];
+    long n;
+    int k;
+    for (k = 0; k < WR_MAX_CHANNELS; k++)
+        names[k] = o->config_path && k < cfg->nch ? cfg->ch[k].name : NULL;
+    if ((n = wr_record_replay(o->replay, stdout, names)) < 0) {
+        fprintf(stderr, "hp_wrist: %s: %s\n", o->replay, errno == EINVAL ? "not a session log" : strerror(errno));
+        return 1;
+    }
+    fprintf(stderr, "hp_wrist: %s: %ld records\n", o->replay, n);
+    return 0;
+}
+
+/* --dbc: the DBC of the configuration's CAN frames. */
+static int print_dbc(const wr_config *cfg)
+{
+    static char text[65536];
+    const char *names[WR_CAN_MAX_SLOTS] = {0};
+    int k, nslots = 0;
+    if (!cfg->nch)
+        nslots = WR_CAN_MAX_SLOTS;
+    for (k = 0; k < cfg->nch; k++)
+        if (cfg->ch[k].can_slot >= 0) {
+            names[cfg->ch[k].can_slot] = cfg->ch[k].name;
+            if (cfg->ch[k].can_slot + 1 > nslots)
+                nslots = cfg->ch[k].can_slot + 1;
+        }
+    if (wr_can_dbc(cfg->can.base_id, nslots, names, text, sizeof text) < 0) {
+        fprintf(stderr, "hp_wrist: no DBC for these CAN ids\n");
+        return 1;
+    }
+    fputs(text, stdout);
+    return 0;
+}
+
+/* Everything a run holds; run() opens it in order and closes what it opened. */
+typedef struct {
+    db_map dbm;
     wr_source src;
     wr_v4l2 v4l2;
     wr_file_source fsrc;
-    static wr_app app;
+    wr_app app;
     wr_can can;
     wr_maestro maestro;
     wr_json json;
     wr_recorder rec;
     wr_gpio gpio;
-    int have_can = 0, have_maestro = 0, have_json = 0, have_rec = 0, have_gpio = 0, mono_src;
-    struct sigaction sa;
+    void *ws;
+    int mono_src;
+} run_t;
 
-    for (a = 1; a < argc; a++) {
-        const char *o = argv[a];
-        int more = a + 1 < argc;
-        if (!strcmp(o, "--help") || !strcmp(o, "-h")) {
-            usage(stdout);
-            return 0;
-        } else if (!strcmp(o, "--config") && more) config_path = argv[++a];
-        else if (!strcmp(o, "--source") && more) source = argv[++a];
-        else if (!strcmp(o, "--db") && more) db_arg = argv[++a];
-        else if (!strcmp(o, "--record") && more) record = argv[++a];
-        else if (!strcmp(o, "--can-log") && more) can_log = argv[++a];
-        else if (!strcmp(o, "--json") && more) json_arg = argv[++a];
-        else if (!strcmp(o, "--replay") && more) replay = argv[++a];
-        else if (!strcmp(o, "--frames") && more) {
-            char *end;
-            max_frames = strtol(argv[++a], &end, 10);
-            if (*end || max_frames < 1) {
-                fprintf(stderr, "hp_wrist: --frames wants a positive number\n");
-                return 2;
-            }
-        } else if (!strcmp(o, "--realtime")) realtime = 1;
-        else if (!strcmp(o, "--no-gpio")) no_gpio = 1;
-        else if (!strcmp(o, "--dbc")) dbc = 1;
-        else {
-            fprintf(stderr, "hp_wrist: unknown or incomplete option '%s'\n", o);
-            usage(stderr);
-            return 2;
-        }
-    }
-    if (config_path && wr_config_load(&cfg, config_path) < 0) {
-        fprintf(stderr, "hp_wrist: %s\n", cfg.err);
-        return 1;
-    }
-    if (replay) {
-        const char *names[WR_MAX_CHANNELS];
-        long n;
-        int k;
-        for (k = 0; k < WR_MAX_CHANNELS; k++)
-            names[k] = config_path && k < cfg.nch ? cfg.ch[k].name : NULL;
-        if ((n = wr_record_replay(replay, stdout, names)) < 0) {
-            fprintf(stderr, "hp_wrist: %s: %s\n", replay, errno == EINVAL ? "not a session log" : strerror(errno));
-            return 1;
-        }
-        fprintf(stderr, "hp_wrist: %s: %ld records\n", replay, n);
-        return 0;
-    }
-    if (!config_path && dbc)
-        wr_config_default(&cfg); /* the generic DBC: base 0x300, slots ch0..ch31 */
-    else if (!config_path) {
-        fprintf(stderr, "hp_wrist: --config FILE is needed\n");
-        usage(stderr);
-        return 2;
-    }
-    if (dbc) {
-        static char text[65536];
-        const char *names[WR_CAN_MAX_SLOTS] = {0};
-        int k, nslots = 0;
-        if (!cfg.nch)
-            nslots = WR_CAN_MAX_SLOTS;
-        for (k = 0; k < cfg.nch; k++)
-            if (cfg.ch[k].can_slot >= 0) {
-                names[cfg.ch[k].can_slot] = cfg.ch[k].name;
-                if (cfg.ch[k].can_slot + 1 > nslots)
-                    nslots = cfg.ch[k].can_slot + 1;
-            }
-        if (wr_can_dbc(cfg.can.base_id, nslots, names, text, sizeof text) < 0) {
-            fprintf(stderr, "hp_wrist: no DBC for these CAN ids\n");
-            return 1;
-        }
-        fputs(text, stdout);
-        return 0;
-    }
-
-    if (db_arg)
-        snprintf(db_path, sizeof db_path, "%s", db_arg);
-    else
-        resolve(db_path, sizeof db_path, config_path, cfg.pose.db);
-    if ((fd = open(db_path, O_RDONLY)) < 0 || fstat(fd, &sb) < 0 || sb.st_size == 0 ||
-        (map = mmap(NULL, (size_t)sb.st_size, PROT_READ, MAP_PRIVATE, fd, 0)) == MAP_FAILED) {
-        fprintf(stderr, "hp_wrist: %s: %s\n", db_path, sb.st_size == 0 && fd >= 0 ? "empty" : strerror(errno));
-        return 1;
-    }
-    close(fd);
-    if ((st = hp_db_open(&db, map, (size_t)sb.st_size, 0)) != HP_OK) {
-        fprintf(stderr, "hp_wrist: %s: %s\n", db_path, hp_strerror(st));
-        return 1;
-    }
-    if (cfg.pose.parts == 1 && !(db.header.flags & HP_DB_FLAG_PARTS)) {
-        fprintf(stderr, "hp_wrist: %s: [pose] parts = on, but the database has no part table\n", db_path);
-        return 1;
-    }
-    if (!strncmp(source, "file:", 5)) {
-        if (wr_file_source_open(&fsrc, &src, source + 5, cfg.camera.fps, realtime) < 0)
-            return 1;
-        mono_src = realtime;
-    } else if (!strcmp(source, "v4l2") || !strncmp(source, "v4l2:", 5)) {
-        const char *dev = source[4] == ':' ? source + 5 : cfg.camera.device;
-        if (wr_v4l2_open(&v4l2, &src, dev, cfg.camera.width, cfg.camera.height, cfg.camera.format, cfg.camera.fps,
-                         cfg.camera.buffers) < 0)
-            fprintf(stderr, "hp_wrist: camera: %s; trying again while running\n", v4l2.err);
-        mono_src = 1;
+static int open_source(run_t *r, const args_t *o, const wr_config *cfg)
+{
+    if (!strncmp(o->source, "file:", 5)) {
+        if (wr_file_source_open(&r->fsrc, &r->src, o->source + 5, cfg->camera.fps, o->realtime) < 0)
+            return -1;
+        r->mono_src = o->realtime;
     } else {
-        fprintf(stderr, "hp_wrist: --source wants v4l2, v4l2:DEVICE or file:PATH, not '%s'\n", source);
-        return 2;
+        const char *dev = o->source[4] == ':' ? o->source + 5 : cfg->camera.device;
+        if (wr_v4l2_open(&r->v4l2, &r->src, dev, cfg->camera.width, cfg->camera.height, cfg->camera.format,
+                         cfg->camera.fps, cfg->camera.buffers) < 0)
+            fprintf(stderr, "hp_wrist: camera: %s; trying again while running\n", r->v4l2.err);
+        r->mono_src = 1;
     }
-    ws_size = hp_features_workspace_size(cfg.camera.width, cfg.camera.height);
-    if (!ws_size || !(ws = malloc(ws_size))) {
-        fprintf(stderr, "hp_wrist: no memory for a %dx%d workspace\n", cfg.camera.width, cfg.camera.height);
+    return 0;
+}
+
+static void print_summary(const wr_app *app, int mono_src)
+{
+    wr_latency pl, el;
+    unsigned long n = wr_app_latency(app, &pl, &el);
+    fprintf(stderr, "hp_wrist: %lu frames (pose %lu, no hand %lu, low confidence %lu, watchdog holds %lu, "
+                    "camera lost %lu times)",
+            app->frames, app->posed, app->no_hand, app->low_conf, app->watchdog_holds, app->camera_losses);
+    if (n)
+        fprintf(stderr, "; processing median %.3f ms, p99 %.3f ms, max %.3f ms", pl.median, pl.p99, pl.max);
+    if (n && mono_src && el.median == el.median)
+        fprintf(stderr, "; capture to command median %.3f ms, p99 %.3f ms, max %.3f ms", el.median, el.p99, el.max);
+    fputc('\n', stderr);
+}
+
+/* Open everything, run until the source ends, a signal or --frames, ramp
+ * to the safe pose, close everything opened. The exit status. */
+static int run(const args_t *o, const wr_config *cfg)
+{
+    static run_t r;
+    char db_path[512], err[600];
+    const hp_pose_params *pp = &cfg->pose.params;
+    struct sigaction sa;
+    size_t ws_size;
+    int rc = 1;
+
+    if (o->db)
+        snprintf(db_path, sizeof db_path, "%s", o->db);
+    else
+        resolve(db_path, sizeof db_path, o->config_path, cfg->pose.db);
+    if (db_map_open(&r.dbm, db_path, 0, err, sizeof err)) {
+        fprintf(stderr, "hp_wrist: %s\n", err);
         return 1;
     }
-    if (wr_app_init(&app, &cfg, &src, mono_src, &db, ws, ws_size) < 0)
-        return 1;
-    fprintf(stderr, "hp_wrist: %s: %u entries, %s answers (%s of %d)\n", db_path, db.count,
-            app.parts ? "per-part" : "whole-hand", cfg.pose.estimate == BLEND_MEAN ? "mean" : "median",
-            cfg.pose.blend);
-    if (cfg.can.enabled || can_log) {
-        if (wr_can_open(&can, cfg.can.enabled ? cfg.can.iface : NULL, can_log, src.now(&src)) < 0) {
-            fprintf(stderr, "hp_wrist: %s: %s\n", can_log, strerror(errno));
-            return 1;
-        }
-        app.can = &can;
-        have_can = 1;
+    if (hp_pose_params_check(pp, &r.dbm.db, NULL) != HP_OK) {
+        fprintf(stderr, "hp_wrist: %s: [pose] parts = on, but the database has no part table\n", db_path);
+        goto close_db;
     }
-    if (cfg.maestro.enabled) {
-        if (wr_maestro_open(&maestro, cfg.maestro.serial_timeout_ms, src.now(&src)) < 0) {
+    if (open_source(&r, o, cfg) < 0)
+        goto close_db;
+    ws_size = hp_features_workspace_size(cfg->camera.width, cfg->camera.height);
+    if (!ws_size || !(r.ws = malloc(ws_size))) {
+        fprintf(stderr, "hp_wrist: no memory for a %dx%d workspace\n", cfg->camera.width, cfg->camera.height);
+        goto close_source;
+    }
+    if (wr_app_init(&r.app, cfg, &r.src, r.mono_src, &r.dbm.db, r.ws, ws_size) < 0)
+        goto free_ws;
+    if (pp->paper)
+        fprintf(stderr, "hp_wrist: %s: %u entries, the best entry's angles (paper)\n", db_path, r.dbm.db.count);
+    else
+        fprintf(stderr, "hp_wrist: %s: %u entries, %s answers (%s of %d)\n", db_path, r.dbm.db.count,
+                r.app.parts ? "per-part" : "whole-hand", pp->blend == HP_POSE_MEAN ? "mean" : "median", pp->k);
+    if ((cfg->can.enabled || o->can_log) &&
+        wr_can_open(&r.can, cfg->can.enabled ? cfg->can.iface : NULL, o->can_log, r.src.now(&r.src)) < 0) {
+        fprintf(stderr, "hp_wrist: %s: %s\n", o->can_log ? o->can_log : cfg->can.iface, strerror(errno));
+        goto free_app;
+    }
+    if (cfg->can.enabled || o->can_log)
+        r.app.can = &r.can;
+    if (cfg->maestro.enabled) {
+        if (wr_maestro_open(&r.maestro, cfg->maestro.serial_timeout_ms, r.src.now(&r.src)) < 0) {
             fprintf(stderr, "hp_wrist: libusb could not start\n");
-            return 1;
+            goto close_outputs;
         }
-        app.maestro = &maestro;
-        have_maestro = 1;
+        r.app.maestro = &r.maestro;
     }
-    if (cfg.json.enabled || json_arg) {
-        if (wr_json_open(&json, json_arg ? json_arg : cfg.json.target) < 0)
-            return 1;
-        app.json = &json;
-        have_json = 1;
+    if (cfg->json.enabled || o->json) {
+        if (wr_json_open(&r.json, o->json ? o->json : cfg->json.target) < 0)
+            goto close_outputs;
+        r.app.json = &r.json;
     }
-    if (record) {
-        char err[600];
-        if (wr_recorder_open(&rec, record, err, sizeof err) < 0) {
+    if (o->record) {
+        if (wr_recorder_open(&r.rec, o->record, err, sizeof err) < 0) {
             fprintf(stderr, "hp_wrist: %s\n", err);
-            return 1;
+            goto close_outputs;
         }
-        app.rec = &rec;
-        have_rec = 1;
+        r.app.rec = &r.rec;
     }
-    if (cfg.gpio.enabled && !no_gpio) {
-        if (wr_gpio_open(&gpio, cfg.gpio.chip, cfg.gpio.deadman, cfg.gpio.deadman_active_low,
-                         cfg.gpio.debounce_ms / 1e3, cfg.gpio.led, cfg.gpio.led_active_low, src.now(&src)) < 0)
-            return 1;
-        app.gpio = &gpio;
-        have_gpio = 1;
+    if (cfg->gpio.enabled && !o->no_gpio) {
+        if (wr_gpio_open(&r.gpio, cfg->gpio.chip, cfg->gpio.deadman, cfg->gpio.deadman_active_low,
+                         cfg->gpio.debounce_ms / 1e3, cfg->gpio.led, cfg->gpio.led_active_low, r.src.now(&r.src)) < 0)
+            goto close_outputs;
+        r.app.gpio = &r.gpio;
     }
 
     memset(&sa, 0, sizeof sa);
@@ -257,36 +290,62 @@ int main(int argc, char **argv)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
-
-    while (!stop_requested && (max_frames < 0 || (long)app.frames < max_frames))
-        if (wr_app_step(&app))
+    while (!stop_requested && (o->max_frames < 0 || (long)r.app.frames < o->max_frames))
+        if (wr_app_step(&r.app))
             break;
-    wr_app_shutdown(&app, mono_src);
-    {
-        wr_latency pl, el;
-        unsigned long n = wr_app_latency(&app, &pl, &el);
-        fprintf(stderr, "hp_wrist: %lu frames (pose %lu, no hand %lu, low confidence %lu, watchdog holds %lu, "
-                        "camera lost %lu times)",
-                app.frames, app.posed, app.no_hand, app.low_conf, app.watchdog_holds, app.camera_losses);
-        if (n)
-            fprintf(stderr, "; processing median %.3f ms, p99 %.3f ms, max %.3f ms", pl.median, pl.p99, pl.max);
-        if (n && mono_src && el.median == el.median)
-            fprintf(stderr, "; capture to command median %.3f ms, p99 %.3f ms, max %.3f ms", el.median, el.p99,
-                    el.max);
-        fputc('\n', stderr);
-    }
-    if (have_gpio)
-        wr_gpio_close(&gpio);
-    if (have_rec)
-        wr_recorder_close(&rec);
-    if (have_json)
-        wr_json_close(&json);
-    if (have_maestro)
-        wr_maestro_close(&maestro);
-    if (have_can)
-        wr_can_close(&can);
-    src.close(&src);
-    free(ws);
-    munmap(map, (size_t)sb.st_size);
+    wr_app_shutdown(&r.app, r.mono_src);
+    print_summary(&r.app, r.mono_src);
+    rc = 0;
+
+close_outputs:
+    if (r.app.gpio)
+        wr_gpio_close(&r.gpio);
+    if (r.app.rec)
+        wr_recorder_close(&r.rec);
+    if (r.app.json)
+        wr_json_close(&r.json);
+    if (r.app.maestro)
+        wr_maestro_close(&r.maestro);
+    if (r.app.can)
+        wr_can_close(&r.can);
+free_app:
+    wr_app_free(&r.app);
+free_ws:
+    free(r.ws);
+close_source:
+    r.src.close(&r.src);
+close_db:
+    db_map_close(&r.dbm);
     return rc;
+}
+
+int main(int argc, char **argv)
+{
+    static wr_config cfg;
+    args_t o;
+    int st = parse_args(&o, argc, argv);
+    if (st) {
+        usage(st > 0 ? stdout : stderr);
+        return st > 0 ? 0 : EXIT_USAGE;
+    }
+    if (strcmp(o.source, "v4l2") && strncmp(o.source, "v4l2:", 5) && strncmp(o.source, "file:", 5)) {
+        fprintf(stderr, "hp_wrist: --source wants v4l2, v4l2:DEVICE or file:PATH, not '%s'\n", o.source);
+        return EXIT_USAGE;
+    }
+    if (o.config_path && wr_config_load(&cfg, o.config_path) < 0) {
+        fprintf(stderr, "hp_wrist: %s\n", cfg.err);
+        return 1;
+    }
+    if (o.replay)
+        return replay_log(&o, &cfg);
+    if (!o.config_path && o.dbc)
+        wr_config_default(&cfg); /* the generic DBC: base 0x300, slots ch0..ch31 */
+    else if (!o.config_path) {
+        fprintf(stderr, "hp_wrist: --config FILE is needed\n");
+        usage(stderr);
+        return EXIT_USAGE;
+    }
+    if (o.dbc)
+        return print_dbc(&cfg);
+    return run(&o, &cfg);
 }

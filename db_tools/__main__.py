@@ -96,7 +96,7 @@ def cmd_eval(a):
 def cmd_accuracy(a):
     from . import accuracy
     a.suite = a.suite or ("build/accuracy-val" if a.validation else "build/accuracy")
-    extra = ((["--parts"] if a.parts else []) + (["--parts-mix", str(a.parts_mix)] if a.parts_mix is not None else [])
+    extra = ((["--parts"] if a.parts else ["--no-parts"]) + (["--parts-mix", str(a.parts_mix)] if a.parts_mix is not None else [])
              + (["--blend-mean"] if a.blend_mean else []))
     if a.ambiguity:
         dirs = accuracy.validation_dirs(a.suite) if a.validation else [a.suite]

@@ -17,29 +17,34 @@ from . import render as rd
 HEADER = ["frame", "status", "db_index", "score"] + hm.JOINTS
 
 
-def estimate(db_path, frame_paths, out_csv):
-    """Features, tracked exact search and the best entry's angles for each
-    frame (PPM), as hp_sim writes them."""
+def estimate(db_path, frame_paths, out_csv, **pose_kw):
+    """The library's answer for each frame (PPM): its features, then
+    hp_pose_estimate with the product's settings (pose_kw: those of
+    libhandpose.pose_params, paper=True for the best entry alone), written
+    as hp_sim writes its CSV. Returns the number of frames."""
     db = hp.Database.from_file(db_path)
-    _, sec = hpdb.read(db_path, verify=False)
-    joints = sec["joints"]
-    ext, last = None, -1
+    h = db.db.header
+    pose = hp.PoseEstimator(db, **pose_kw)
+    ext, n = None, 0
     with open(out_csv, "w", newline="") as f:
         w = csv.writer(f, lineterminator="\n")
         w.writerow(HEADER)
         for i, path in enumerate(frame_paths):
             rgb = rd.read_ppm(path)
             if ext is None:
-                ext = hp.Extractor(rgb.shape[1], rgb.shape[0], norm="fixed")
+                ext = hp.Extractor(rgb.shape[1], rgb.shape[0], norm=["stretch", "square", "fixed"][h.norm_mode],
+                                   fixed_rect=(h.fixed_rect.x, h.fixed_rect.y, h.fixed_rect.width,
+                                               h.fixed_rect.height))
             st, feats = ext(rgb, "rgb24")
             if st == hp.HP_OK:
-                st, m = db.search(feats, seed=last)
+                st, p = pose(feats)
+            n += 1
             if st != hp.HP_OK:
                 w.writerow([i, "no_hand", "", ""] + [""] * 20)
                 continue
-            last = m.index
-            w.writerow([i, "ok", m.index, f"{m.e_q8 / 256:.2f}"] +
-                       [f"{v / 100:.2f}" for v in joints[m.index]])
+            w.writerow([i, "ok", p.match.index, f"{p.match.e_q8 / 256:.2f}"] +
+                       [f"{v / 100:.2f}" for v in p.joint_cdeg])
+    return n
 
 
 def read_csv(path):

@@ -92,6 +92,16 @@ class Match(C.Structure):
                 ("reached", C.c_uint32 * 5)]
 
 
+class PoseParams(C.Structure):
+    _fields_ = [("k", C.c_int), ("parts", C.c_int), ("candidates", C.c_int), ("parts_mix_q8", C.c_uint32),
+                ("blend", C.c_int), ("track", C.c_int), ("paper", C.c_int)]
+
+
+class Pose(C.Structure):
+    _fields_ = [("joint_cdeg", C.c_int32 * 20), ("spread_cdeg", C.c_int32 * 20), ("entries", C.c_int),
+                ("match", Match)]
+
+
 _LIB = None
 
 
@@ -132,6 +142,11 @@ def _lib():
                                       P(C.c_uint64)]),
             "hp_parts_rank": (C.c_int, [P(Db), P(Features), P(C.c_int32), C.c_int, C.c_int, C.c_uint32,
                                         P(C.c_int32), P(C.c_uint64)]),
+            "hp_pose_params_default": (None, [P(PoseParams)]),
+            "hp_pose_params_check": (C.c_int, [P(PoseParams), P(Db), P(C.c_int)]),
+            "hp_pose_workspace_size": (C.c_size_t, []),
+            "hp_pose_workspace_init": (C.c_int, [C.c_void_p, C.c_size_t]),
+            "hp_pose_estimate": (C.c_int, [P(Db), P(PoseParams), P(Features), C.c_void_p, C.c_size_t, P(Pose)]),
         }
         for name, (res, args) in sig.items():
             fn = getattr(lib, name)
@@ -388,6 +403,53 @@ def parts_rank(database, features, cand, k, others_q8, scores=False):
            "hp_parts_rank")
     best = np.array(list(out), dtype=np.int32).reshape(5, k)
     return (best, np.array(list(sc), dtype=np.uint64).reshape(5, k)) if scores else best
+
+
+def pose_params(paper=False, k=None, parts=None, candidates=None, parts_mix=None, mean=False, track=True):
+    """hp_pose_params: the product's (hp_pose_params_default) but for what is
+    given. parts: None (when the database has a part table), True or False."""
+    p = PoseParams()
+    _lib().hp_pose_params_default(C.byref(p))
+    p.paper = int(bool(paper))
+    p.track = int(bool(track))
+    p.blend = 1 if mean else 0
+    if k is not None:
+        p.k = k
+    if parts is not None:
+        p.parts = int(bool(parts))
+    if candidates is not None:
+        p.candidates = candidates
+    if parts_mix is not None:
+        p.parts_mix_q8 = parts_mix
+    return p
+
+
+class PoseEstimator:
+    """hp_pose_estimate over one video stream: its workspace (the tracker)
+    kept between frames. Calling it gives (status, Pose); HP_NO_MATCH
+    (every entry dropped) is a status, errors raise."""
+
+    def __init__(self, database, **params_kw):
+        self.database = database
+        self.params = pose_params(**params_kw)
+        parts = C.c_int()
+        _check(_lib().hp_pose_params_check(C.byref(self.params), C.byref(database.db), C.byref(parts)),
+               "hp_pose_params_check")
+        self.parts = bool(parts.value)
+        n = _lib().hp_pose_workspace_size()
+        self._ws = np.zeros(n // 8 + 1, dtype=np.uint64)
+        self.reset()
+
+    def reset(self):
+        """A new video: forget the previous frame."""
+        _check(_lib().hp_pose_workspace_init(self._ws.ctypes.data, self._ws.nbytes), "hp_pose_workspace_init")
+
+    def __call__(self, features):
+        out = Pose()
+        st = _check(_lib().hp_pose_estimate(C.byref(self.database.db), C.byref(self.params), C.byref(features),
+                                            self._ws.ctypes.data, self._ws.nbytes, C.byref(out)),
+                    "hp_pose_estimate")
+        return st, out
 
 
 def db_open_status(data, trusted=False):

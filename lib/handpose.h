@@ -24,6 +24,10 @@
  * Database and search: hp_db_open() (db.c), hp_search*() (search.c),
  * hp_parts_rank() (parts.c: the best entries per part of the hand).
  *
+ * The answer: hp_pose_estimate() (pose.c) gives a frame's 20 joint angles
+ * from its features, the way the product does (tracked search, the 256
+ * best, per-part ranking, kernel-weighted median), in one call.
+ *
  * Typical use:
  *
  *   hp_params p;  hp_params_default(&p);
@@ -34,6 +38,15 @@
  *   hp_features out;
  *   int st = hp_features_extract(&f, &p, ws, n, &out);
  *   if (st < 0) fprintf(stderr, "%s\n", hp_strerror(st));
+ *
+ * and for the pose, once: hp_db_open(&db, mapped_file, file_size, 0) and
+ * a workspace of hp_pose_workspace_size() bytes set up by
+ * hp_pose_workspace_init(); then per frame, after HP_OK from
+ * hp_features_extract:
+ *
+ *   hp_pose pose;
+ *   st = hp_pose_estimate(&db, NULL, &out, pws, pws_size, &pose);
+ *   if (st == HP_OK) use pose.joint_cdeg[0..19] (0.01 degree);
  *
  * Conventions
  * -----------
@@ -76,6 +89,7 @@ extern "C" {
 enum {
     HP_OK = 0,
     HP_NO_HAND = 1,          /* no region large enough to be a hand */
+    HP_NO_MATCH = 2,         /* search: every database entry was dropped */
     HP_ERR_NULL = -1,        /* a required pointer is NULL */
     HP_ERR_SIZE = -2,        /* a width or height is zero, negative or odd where even is required */
     HP_ERR_STRIDE = -3,      /* a stride is smaller than a row */
@@ -84,7 +98,6 @@ enum {
     HP_ERR_BUFFER = -6,      /* a buffer is smaller than required */
     HP_ERR_FORMAT = -7,      /* unknown pixel format, or method not valid for it */
     HP_ERR_PARAM = -8,       /* a parameter is out of its range */
-    HP_NO_MATCH = 2,         /* search: every database entry was dropped */
     HP_ERR_DB_MAGIC = -9,    /* not a libhandpose database */
     HP_ERR_DB_VERSION = -10, /* database format version not supported */
     HP_ERR_DB_TRUNCATED = -11, /* database shorter than its header says */
@@ -471,9 +484,6 @@ int hp_search_exhaustive(const hp_db *db, const hp_features *q, hp_match *m);
  * entries survive the rules); *m as hp_search gives it. Exact: pruning is
  * against the k-th best, so a larger k prunes less. */
 #define HP_SEARCH_MAX_K HP_CONFIG_SEARCH_MAX_K
-#if HP_CONFIG_PARTS_CANDIDATES < 1 || HP_CONFIG_PARTS_CANDIDATES > HP_SEARCH_MAX_K
-#error "HP_CONFIG_PARTS_CANDIDATES must be 1..HP_SEARCH_MAX_K"
-#endif
 int hp_search_k(const hp_db *db, const hp_features *q, int32_t seed, int k, hp_match *m, int32_t *index,
                 uint64_t *e_q8);
 int hp_search_exhaustive_k(const hp_db *db, const hp_features *q, int k, hp_match *m, int32_t *index,
@@ -506,6 +516,72 @@ void hp_tracker_init(hp_tracker *t);
 int hp_tracker_search(hp_tracker *t, const hp_db *db, const hp_features *q, hp_match *m);
 int hp_tracker_search_k(hp_tracker *t, const hp_db *db, const hp_features *q, int k, hp_match *m,
                         int32_t *index, uint64_t *e_q8);
+
+/* ---- the pose (pose.c) ------------------------------------------------- */
+
+typedef enum hp_pose_blend {
+    HP_POSE_MEDIAN = 0,      /* weighted median, each entry weighing its poses times a kernel of its score */
+    HP_POSE_MEAN = 1         /* mean weighted by the poses alone (the earlier estimate, for comparison) */
+} hp_pose_blend;
+
+/* How hp_pose_estimate answers; hp_pose_params_default() gives the
+ * product's. */
+typedef struct hp_pose_params {
+    int k;                   /* entries blended, 1..HP_SEARCH_MAX_K (default HP_CONFIG_POSE_K) */
+    int parts;               /* 1: per part (hp_parts_rank), 0: the whole hand, -1: per part when the
+                                database has a part table (default) */
+    int candidates;          /* per part: the search's best ranked again, 1..HP_SEARCH_MAX_K
+                                (default HP_CONFIG_PARTS_CANDIDATES) */
+    uint32_t parts_mix_q8;   /* the whole hand's share of a part's score, 0..256 (default HP_CONFIG_PARTS_OTHERS_Q8) */
+    hp_pose_blend blend;     /* default HP_POSE_MEDIAN */
+    int track;               /* 1 (default): each search seeded with the previous frame's best, which
+                                makes it faster and never changes its answer; 0: independent frames */
+    int paper;               /* 1: the paper's rule, the best entry's angles alone (k, parts,
+                                candidates, parts_mix and blend are not used); default 0 */
+} hp_pose_params;
+
+/* The product's settings: k HP_CONFIG_POSE_K, parts -1, candidates
+ * HP_CONFIG_PARTS_CANDIDATES, parts_mix_q8 HP_CONFIG_PARTS_OTHERS_Q8,
+ * HP_POSE_MEDIAN, tracking on, paper 0. */
+void hp_pose_params_default(hp_pose_params *p);
+
+/* Check p against db: HP_OK, HP_ERR_NULL, or HP_ERR_PARAM for a value out
+ * of its range or parts = 1 on a database without a part table. *parts,
+ * if not NULL, receives whether the answer will be per part. For programs
+ * that check their settings before the first frame; hp_pose_estimate
+ * checks them again on every call. */
+int hp_pose_params_check(const hp_pose_params *p, const hp_db *db, int *parts);
+
+typedef struct hp_pose {
+    int32_t joint_cdeg[HP_JOINTS];  /* the answer, 0.01 degree, hp_joint_names order */
+    int32_t spread_cdeg[HP_JOINTS]; /* per joint, the weighted mean distance of the blended entries
+                                       from the answer, 0.01 degree: how little the view says of it */
+    int entries;                    /* entries blended (per part: the fewest of any part) */
+    hp_match match;                 /* the whole hand's search: best entry (the paper's answer), its E,
+                                       the runner-up */
+} hp_pose;
+
+/* Bytes of the workspace hp_pose_estimate keeps its state (the tracker)
+ * and lists in: about 24 bytes per HP_SEARCH_MAX_K and part. */
+size_t hp_pose_workspace_size(void);
+
+/* Set up a workspace (caller-owned, 8-byte aligned, at least
+ * hp_pose_workspace_size() bytes) before its first frame, and again
+ * whenever the video starts over. */
+int hp_pose_workspace_init(void *workspace, size_t size);
+
+/* A frame's pose from its features (HP_OK from hp_features_extract), as
+ * p says (NULL: the product's defaults), on database db. workspace keeps
+ * the previous frame's best between calls: one workspace per video
+ * stream. The library keeps no pointer to db, p, ft or out; the
+ * workspace is the caller's and holds no pointer either. Returns HP_OK,
+ * HP_NO_MATCH (every entry dropped: *out zero, match.index -1),
+ * HP_ERR_NULL, HP_ERR_ALIGN / HP_ERR_BUFFER for the workspace, HP_ERR_PARAM
+ * for a workspace hp_pose_workspace_init() did not set up or settings
+ * hp_pose_params_check() refuses, or the search's error for bad features.
+ * Allocates nothing: about 7.5 KiB of stack (the search's). */
+int hp_pose_estimate(const hp_db *db, const hp_pose_params *p, const hp_features *ft, void *workspace,
+                     size_t workspace_size, hp_pose *out);
 
 #ifdef __cplusplus
 }

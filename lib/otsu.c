@@ -11,8 +11,6 @@
  */
 #include "hp_internal.h"
 
-typedef char hp_otsu_max_pixels_ok[((long)HP_CONFIG_MAX_WIDTH * HP_CONFIG_MAX_HEIGHT < 8388608L) ? 1 : -1];
-
 typedef struct { uint64_t w[3]; } u192; /* w[0] least significant */
 
 static void mul_64x64(uint64_t a, uint64_t b, uint64_t *hi, uint64_t *lo)

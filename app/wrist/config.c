@@ -2,7 +2,7 @@
  * gives every error its line number. */
 #define _POSIX_C_SOURCE 200809L
 #include "config.h"
-#include "../blend.h"
+#include "../binarize_spec.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -34,10 +34,7 @@ void wr_config_default(wr_config *c)
     c->camera.format = HP_FORMAT_YUYV;
     snprintf(c->pose.db, sizeof c->pose.db, "hand.hpdb");
     snprintf(c->pose.binarize, sizeof c->pose.binarize, "auto");
-    c->pose.blend = HP_SEARCH_MAX_K;
-    c->pose.estimate = BLEND_MEDIAN;
-    c->pose.parts = -1;
-    c->pose.parts_mix = HP_CONFIG_PARTS_OTHERS_Q8;
+    hp_pose_params_default(&c->pose.params);
     c->pose.min_margin = 0;
     c->safety.watchdog_ms = 200;
     c->safety.exit_ramp_ms = 1000;
@@ -250,29 +247,36 @@ static int handler(void *user, const char *s, const char *n, const char *v)
         }
     } else if (!strcmp(s, "pose")) {
         if (!strcmp(n, "db")) return get_str(p, n, v, c->pose.db, sizeof c->pose.db);
-        if (!strcmp(n, "blend")) return get_int(p, n, v, 1, HP_SEARCH_MAX_K, &c->pose.blend);
+        if (!strcmp(n, "blend")) return get_int(p, n, v, 1, HP_SEARCH_MAX_K, &c->pose.params.k);
+        if (!strcmp(n, "paper")) return get_bool(p, n, v, &c->pose.params.paper);
         if (!strcmp(n, "parts")) {
             if (!strcmp(v, "auto")) {
-                c->pose.parts = -1;
+                c->pose.params.parts = -1;
                 return 1;
             }
-            return get_bool(p, n, v, &c->pose.parts);
+            return get_bool(p, n, v, &c->pose.params.parts);
         }
         if (!strcmp(n, "estimate")) {
             if (!strcmp(v, "median"))
-                c->pose.estimate = BLEND_MEDIAN;
+                c->pose.params.blend = HP_POSE_MEDIAN;
             else if (!strcmp(v, "mean"))
-                c->pose.estimate = BLEND_MEAN;
+                c->pose.params.blend = HP_POSE_MEAN;
             else
                 return bad(p, "estimate wants median or mean, not '%s'%s", v, "");
             return 1;
         }
-        if (!strcmp(n, "parts_mix")) return get_int(p, n, v, 0, 256, &c->pose.parts_mix);
+        if (!strcmp(n, "parts_mix")) {
+            int mix;
+            if (!get_int(p, n, v, 0, 256, &mix))
+                return 0;
+            c->pose.params.parts_mix_q8 = (uint32_t)mix;
+            return 1;
+        }
         if (!strcmp(n, "min_margin")) return get_num(p, n, v, 0, 10, &c->pose.min_margin);
         if (!strcmp(n, "binarize")) {
-            int t;
-            if (strcmp(v, "auto") && strcmp(v, "skin") && strcmp(v, "otsu") && !get_int(p, n, v, 0, 255, &t))
-                return bad(p, "binarize wants auto, skin, otsu or a threshold 0..255, not '%s'%s", v, "");
+            hp_binarize_params b;
+            if (binarize_spec_parse(v, &b))
+                return bad(p, "binarize wants " BINARIZE_SPEC_HELP ", not '%s'%s", v, "");
             return get_str(p, n, v, c->pose.binarize, sizeof c->pose.binarize);
         }
     } else if (!strcmp(s, "safety")) {

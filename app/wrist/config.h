@@ -17,11 +17,9 @@ typedef struct {
 
 typedef struct {
     char db[256];
-    char binarize[16];               /* auto, skin, otsu or a threshold 0..255 */
-    int blend;                       /* the pose is estimated from the K best, 1..HP_SEARCH_MAX_K */
-    int estimate;                    /* BLEND_MEDIAN (rank-weighted median) or BLEND_MEAN (app/blend.h) */
-    int parts;                       /* per-part answers: -1 auto (if the database has a part table), 0 off, 1 on */
-    int parts_mix;                   /* whole hand's share of a part's score, 0..256 (/256) */
+    char binarize[16];               /* auto, skin, otsu or a threshold 0..255 (binarize_spec.h) */
+    hp_pose_params params;           /* hp_pose_estimate's: blend (k), estimate, parts, parts_mix, paper;
+                                        the product's (hp_pose_params_default) where the file is silent */
     double min_margin;               /* E2 - E1 < min_margin * max(E1, 1): low confidence; 0 off */
 } wr_pose_cfg;
 

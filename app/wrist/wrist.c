@@ -2,8 +2,9 @@
 #define _POSIX_C_SOURCE 200809L
 #include "wrist.h"
 
-#include "../blend.h"
+#include "../binarize_spec.h"
 #include "../clock.h"
+#include "../json_line.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -13,21 +14,6 @@
 
 enum { ST_OK, ST_NO_HAND, ST_LOW_CONF, ST_CAMERA_LOST };
 
-
-static int binarize_params(const char *spec, hp_binarize_params *b)
-{
-    if (!strcmp(spec, "auto"))
-        b->method = HP_BINARIZE_AUTO;
-    else if (!strcmp(spec, "skin"))
-        b->method = HP_BINARIZE_SKIN;
-    else if (!strcmp(spec, "otsu"))
-        b->method = HP_BINARIZE_OTSU;
-    else {
-        b->method = HP_BINARIZE_FIXED;
-        b->threshold = atoi(spec);
-    }
-    return 0;
-}
 
 int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, const hp_db *db, void *ws,
                 size_t ws_size)
@@ -40,12 +26,23 @@ int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, c
     a->ws = ws;
     a->ws_size = ws_size;
     hp_params_default(&a->params);
-    binarize_params(cfg->pose.binarize, &a->params.binarize);
+    if (binarize_spec_parse(cfg->pose.binarize, &a->params.binarize)) {
+        fprintf(stderr, "hp_wrist: [pose] binarize wants " BINARIZE_SPEC_HELP ", not '%s'\n", cfg->pose.binarize);
+        return -1;
+    }
     a->params.norm = (hp_norm_mode)db->header.norm_mode;
     a->params.fixed_rect = db->header.fixed_rect;
-    /* auto (-1) and yes both mean per part when the database has a part table */
-    a->parts = cfg->pose.parts != 0 && (db->header.flags & HP_DB_FLAG_PARTS);
-    hp_tracker_init(&a->tracker);
+    if (hp_pose_params_check(&cfg->pose.params, db, &a->parts) != HP_OK) {
+        fprintf(stderr, "hp_wrist: [pose] parts = on, but the database has no part table\n");
+        return -1;
+    }
+    a->pose_ws_size = hp_pose_workspace_size();
+    if (posix_memalign(&a->pose_ws, 64, a->pose_ws_size)) {
+        a->pose_ws = NULL;
+        fprintf(stderr, "hp_wrist: no memory for the pose workspace\n");
+        return -1;
+    }
+    hp_pose_workspace_init(a->pose_ws, a->pose_ws_size);
     wr_retarget_init(&a->rt, cfg->ch, cfg->nch, cfg->safety.ramp_speed, cfg->safety.hold_ramp_s);
     a->last_frame = a->last_valid = src->now(src);
     a->reopen_backoff = 0.25;
@@ -53,12 +50,16 @@ int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, c
     return 0;
 }
 
-/* the pose of a frame: estimated from the K best entries' angles (app/blend.h) */
+void wr_app_free(wr_app *a)
+{
+    free(a->pose_ws);
+    a->pose_ws = NULL;
+}
+
+/* the pose of a frame: the library's answer (hp_pose_estimate) */
 static int estimate(wr_app *a, const hp_frame *f)
 {
     hp_features ft;
-    int32_t best[HP_SEARCH_MAX_K * HP_PARTS], cand[HP_SEARCH_MAX_K];
-    uint64_t score[HP_SEARCH_MAX_K * HP_PARTS];
     int st, j;
     st = hp_features_extract(f, &a->params, a->ws, a->ws_size, &ft);
     if (st == HP_NO_HAND)
@@ -67,16 +68,15 @@ static int estimate(wr_app *a, const hp_frame *f)
         fprintf(stderr, "hp_wrist: frame %u: %s\n", a->frame, hp_strerror(st));
         return ST_NO_HAND;
     }
-    /* the runner-up is kept whatever k: the confidence test below has it */
-    st = blend_lists(a->db, &a->tracker, &ft, a->cfg->pose.blend, a->parts, (uint32_t)a->cfg->pose.parts_mix,
-                     &a->match, cand, best, score);
-    if (st != HP_OK)
+    st = hp_pose_estimate(a->db, &a->cfg->pose.params, &ft, a->pose_ws, a->pose_ws_size, &a->est);
+    if (st != HP_OK) {
+        if (st < 0)
+            fprintf(stderr, "hp_wrist: frame %u: %s\n", a->frame, hp_strerror(st));
         return ST_NO_HAND;
-    blend_answer(a->db, best, score, a->cfg->pose.blend, a->parts, a->cfg->pose.estimate, a->pose, a->spread);
-    for (j = 0; j < HP_JOINTS; j++) {
-        a->pose[j] /= 100.0;
-        a->spread[j] /= 100.0;
     }
+    a->match = a->est.match; /* the runner-up is kept whatever k: the confidence test below has it */
+    for (j = 0; j < HP_JOINTS; j++)
+        a->pose[j] = a->est.joint_cdeg[j] / 100.0;
     /* ambiguous: the runner-up is about as good as the best (E in Q8; a
      * perfect match, E = 0, is measured against E = 1) */
     if (a->cfg->pose.min_margin > 0 && a->match.runner_up >= 0 &&
@@ -140,25 +140,22 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
     }
     if (a->json && have_frame) {
         char line[4096];
-        int n = snprintf(line, sizeof line, "{\"t\":%.6f,\"frame\":%u,\"status\":\"%s\",\"flags\":%u,\"db_index\":%d",
-                         t_capture, a->frame - 1,
-                         a->last_status == ST_OK ? "ok" : a->last_status == ST_NO_HAND ? "no_hand" : "low_confidence",
-                         a->flags, a->have_pose ? a->match.index : -1);
+        json_line jl;
+        int n;
+        jl_begin(&jl, line, sizeof line);
+        jl_printf(&jl, "{\"t\":%.6f,\"frame\":%u,\"status\":\"%s\",\"flags\":%u,\"db_index\":%d", t_capture,
+                  a->frame - 1,
+                  a->last_status == ST_OK ? "ok" : a->last_status == ST_NO_HAND ? "no_hand" : "low_confidence",
+                  a->flags, a->have_pose ? a->match.index : -1);
         if (a->have_pose) {
-            n += snprintf(line + n, sizeof line - (size_t)n, ",\"pose\":[");
-            for (k = 0; k < 20; k++)
-                n += snprintf(line + n, sizeof line - (size_t)n, "%s%.2f", k ? "," : "", a->pose[k]);
-            n += snprintf(line + n, sizeof line - (size_t)n, "],\"spread\":[");
-            for (k = 0; k < 20; k++)
-                n += snprintf(line + n, sizeof line - (size_t)n, "%s%.2f", k ? "," : "", a->spread[k]);
-            n += snprintf(line + n, sizeof line - (size_t)n, "]");
+            jl_joints_array(&jl, "pose", a->est.joint_cdeg);
+            jl_joints_array(&jl, "spread", a->est.spread_cdeg);
         }
-        n += snprintf(line + n, sizeof line - (size_t)n, ",\"channels\":{");
-        for (k = 0; k < c->nch && n < (int)sizeof line - 64; k++)
-            n += snprintf(line + n, sizeof line - (size_t)n, "%s\"%s\":%.2f", k ? "," : "", c->ch[k].name,
-                          wr_retarget_out(&a->rt, k));
-        n += snprintf(line + n, sizeof line - (size_t)n, "},\"latency_ms\":%.3f}\n", lat_s * 1e3);
-        if (n > 0 && n < (int)sizeof line)
+        jl_printf(&jl, ",\"channels\":{");
+        for (k = 0; k < c->nch; k++)
+            jl_printf(&jl, "%s\"%s\":%.2f", k ? "," : "", c->ch[k].name, wr_retarget_out(&a->rt, k));
+        jl_printf(&jl, "},\"latency_ms\":%.3f", lat_s * 1e3);
+        if ((n = jl_end(&jl)) > 0)
             wr_json_send(a->json, line, (size_t)n);
     }
     if (a->rec && have_frame) {
@@ -172,7 +169,7 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
         r.db_index = a->have_pose ? a->match.index : -1;
         r.e = a->have_pose ? sat32(a->match.e_q8 >> 8) : 0;
         r.e_runner_up = a->have_pose ? sat32(a->match.runner_up_e_q8 >> 8) : 0;
-        for (k = 0; k < 20; k++)
+        for (k = 0; k < HP_JOINTS; k++)
             r.pose[k] = a->have_pose ? wr_can_cdeg(a->pose[k]) : 0;
         r.nch = c->nch;
         memcpy(r.cmd, cmd, sizeof(int16_t) * (size_t)c->nch);

@@ -29,7 +29,8 @@ typedef struct {
     hp_params params;
     void *ws;                        /* feature workspace, hp_features_workspace_size() */
     size_t ws_size;
-    hp_tracker tracker;
+    void *pose_ws;                   /* hp_pose_estimate's (its tracker), allocated by wr_app_init */
+    size_t pose_ws_size;
     wr_retarget rt;
 
     wr_can *can;                     /* outputs: NULL = not used */
@@ -43,8 +44,8 @@ typedef struct {
     int camera_lost, lost_logged, ended;
     uint8_t seq, flags;
     uint32_t frame;
-    double pose[20];
-    double spread[20];           /* per joint: mean deviation of the blended entries from the pose, degrees (a confidence) */
+    double pose[HP_JOINTS];          /* the last pose, degrees (what the retargeting follows) */
+    hp_pose est;                     /* the library's answer for the last frame: with each joint's spread */
     int parts;                       /* per-part answers: [pose] parts resolved against the database */
     int have_pose;                   /* the last frame gave a pose */
     hp_match match;
@@ -56,10 +57,14 @@ typedef struct {
     unsigned long nlat;
 } wr_app;
 
-/* Set up (everything given is kept by the caller). 0, or -1 with a
- * message on stderr. */
+/* Set up (everything given is kept by the caller; the pose workspace is
+ * the app's, freed by wr_app_free). 0, or -1 with a message on stderr
+ * (a [pose] the database cannot answer, no memory). */
 int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, const hp_db *db, void *ws,
                 size_t ws_size);
+
+/* Free what wr_app_init allocated (after wr_app_shutdown). */
+void wr_app_free(wr_app *a);
 
 /* One iteration. 0 to go on, 1 when the source has ended. */
 int wr_app_step(wr_app *a);

@@ -1,6 +1,7 @@
 """hp_sim end to end: every input kind, both output formats, the dump, the
 timing line, and each kind of bad input. Its CSV must be byte-identical to
-db_tools estimate's (the same library calls)."""
+db_tools estimate's (the same library call, hp_pose_estimate), and to what
+it wrote before the answer moved into the library (fixtures/)."""
 import json
 import os
 import re
@@ -36,7 +37,7 @@ def data(tmp_path_factory):
 
 
 def blended(sec, idx, scores, mean=False):
-    """The pose and spread app/blend.h gives for these entries and their
+    """The pose and spread hp_pose_estimate gives for these entries and their
     scores (ascending), in degrees: the median of each joint with entry i
     weighted by the poses behind it times round(65535 exp(-x / 32)),
     x = floor(32 (s_i - s_0) / max(s_0, 1)), none from x = 256 (or, mean:
@@ -66,19 +67,42 @@ def run(*args, stdin=None):
 
 def test_csv_equals_db_tools_estimate(data):
     d, db, frames, _ = data
-    r = run("--db", db, "--track", "--csv", d / "sim.csv", frames)
+    for flags, kw in (((), {}), (("--paper",), {"paper": True}), (("--blend", "7", "--no-parts"), {"k": 7, "parts": False})):
+        r = run("--db", db, *flags, "--csv", d / "sim.csv", frames)
+        assert r.returncode == 0, r.stderr
+        lines = r.stderr.decode().strip().splitlines()
+        assert LAST.match(lines[-1]) and LAST.match(lines[-1]).group(1) == "12"
+        assert evaluate.estimate(db, sorted(frames.glob("*.ppm")), d / "py.csv", **kw) == 12
+        assert (d / "sim.csv").read_bytes() == (d / "py.csv").read_bytes(), flags
+        header = (d / "sim.csv").read_text().splitlines()[0]
+        assert header == ",".join(evaluate.HEADER)
+    # the default is the product's answer, not the paper's best entry
+    assert run("--db", db, frames).stdout != run("--db", db, "--paper", frames).stdout
+
+
+# hp_sim's output before hp_pose_estimate existed (the answer was put
+# together in app/blend.h), for the same database and frames: the old
+# flags, then the new ones that ask for the same answer.
+FIXTURES = ROOT / "tests" / "e2e" / "fixtures"
+SAME_ANSWER = {"paper": ("--paper",), "k5": ("--blend", "5", "--no-parts"),
+               "k5mean": ("--blend", "5", "--blend-mean", "--no-parts"), "parts5": ("--blend", "5"),
+               "product": (), "mix0": ("--parts-mix", "0")}
+
+
+@pytest.mark.parametrize("name", sorted(SAME_ANSWER))
+def test_output_unchanged_by_the_move_into_the_library(data, tmp_path, name):
+    d, db, frames, _ = data
+    r = run("--db", db, *SAME_ANSWER[name], "--csv", tmp_path / "out.csv", frames)
     assert r.returncode == 0, r.stderr
-    lines = r.stderr.decode().strip().splitlines()
-    assert LAST.match(lines[-1]) and LAST.match(lines[-1]).group(1) == "12"
-    evaluate.estimate(db, sorted(frames.glob("*.ppm")), d / "py.csv")
-    assert (d / "sim.csv").read_bytes() == (d / "py.csv").read_bytes()
-    header = (d / "sim.csv").read_text().splitlines()[0]
-    assert header == ",".join(evaluate.HEADER)
+    assert (tmp_path / "out.csv").read_bytes() == (FIXTURES / f"sim-{name}.csv").read_bytes()
+    if name == "product":
+        r = run("--db", db, "--json", frames)
+        assert r.stdout == (FIXTURES / "sim-product.jsonl").read_bytes()
 
 
 def test_json_lines_and_stdout(data):
     d, db, frames, _ = data
-    r = run("--db", db, "--json", frames / "f000.ppm", frames / "f001.ppm")
+    r = run("--db", db, "--json", "--paper", frames / "f000.ppm", frames / "f001.ppm")
     assert r.returncode == 0, r.stderr
     rows = [json.loads(line) for line in r.stdout.decode().splitlines()]
     assert [x["frame"] for x in rows] == [0, 1]
@@ -93,7 +117,7 @@ def test_json_lines_and_stdout(data):
     _, _, idx, e = hp.search_k(hp.Database.from_file(db), f, 6)
     answers = []
     for mode in ((), ("--blend-mean",)):
-        r = run("--db", db, "--json", "--blend", "6", *mode, frames / "f006.ppm")
+        r = run("--db", db, "--json", "--blend", "6", "--no-parts", *mode, frames / "f006.ppm")
         row = json.loads(r.stdout.decode())
         ang, spread = blended(sec, idx, e, mean=bool(mode))
         answers.append([row["joints"][n] for n in evaluate.HEADER[4:]])
@@ -151,7 +175,7 @@ def test_pgm_and_binarize_options(data):
         assert r.returncode == 0, r.stderr
         assert len(r.stdout.decode().splitlines()) == 2
     assert run("--db", db, "--binarize", "skin", d / "grey.pgm").returncode == 1  # no chroma in grey
-    assert run("--db", db, "--binarize", "300", d / "grey.pgm").returncode == 1
+    assert run("--db", db, "--binarize", "300", d / "grey.pgm").returncode == 2  # bad usage
 
 
 def test_dump_writes_readable_pngs(data):
@@ -194,9 +218,12 @@ def test_bad_inputs(data, tmp_path):
     assert one_error_line(run("--db", db, tmp_path / "missing.ppm"))
     assert one_error_line(r := run("--db", tmp_path / "db_short.hpdb", frames)) and b"truncated" in r.stderr
     assert one_error_line(run("--db", tmp_path / "nothere.hpdb", frames))
-    assert run("--db", db).returncode == 1
-    assert run("--db", db, "--size", "7x", frames).returncode == 1
-    assert run("--bogus", frames).returncode == 1
+    # bad usage is status 2, with a line saying what is wrong
+    for args in (("--db", db), ("--db", db, "--size", "7x", frames), ("--bogus", frames), (frames,),
+                 ("--db", db, "--blend", "0", frames), ("--db", db, "--blend", "5x", frames),
+                 ("--db", db, "--candidates", "257", frames)):
+        r = run(*args)
+        assert r.returncode == 2 and r.stderr.decode().startswith("hp_sim: "), args
 
 
 def test_bad_frame_in_a_directory_is_skipped(data, tmp_path):
@@ -236,7 +263,7 @@ def test_parts_equal_the_library_calls(data, tmp_path):
         rows.append(f"{i},ok,{m.index},{m.e_q8 / 256.0:.2f}," + ",".join(f"{v:.2f}" for v in ang))
     assert (tmp_path / "parts.csv").read_text().splitlines()[1:] == rows
     # per-part answers differ from the whole hand's somewhere (else the test shows nothing)
-    r2 = run("--db", db, "--track", "--blend", "5", "--csv", tmp_path / "whole.csv", frames)
+    r2 = run("--db", db, "--blend", "5", "--no-parts", "--csv", tmp_path / "whole.csv", frames)
     assert (tmp_path / "whole.csv").read_text() != (tmp_path / "parts.csv").read_text()
     # a database without a part table: one clear line, no output
     h2 = hpdb.Header(**{k: getattr(h, k) for k in ("norm_mode", "fixed_rect", "description")})

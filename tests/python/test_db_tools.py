@@ -183,7 +183,7 @@ def test_end_to_end_on_a_held_out_hand(small_db, tmp_path):
             render.write_ppm(seq / f"f{i:03d}.ppm", rgb)
             w.writerow([i] + [f"{v:.2f}" for v in p])
     est = tmp_path / "est.csv"
-    evaluate.estimate(small_db, sorted(seq.glob("*.ppm")), est)
+    evaluate.estimate(small_db, sorted(seq.glob("*.ppm")), est, paper=True)
     res = evaluate.score(seq / "truth.csv", est)
     report = evaluate.report(res, tmp_path / "report")
     assert report.exists()
@@ -209,10 +209,10 @@ def test_end_to_end_on_a_held_out_hand(small_db, tmp_path):
                 render.write_ppm(mix / f"f{i:03d}.ppm", rgb)
                 w.writerow([i] + [f"{v:.2f}" for v in p])
                 i += 1
-    evaluate.estimate(small_db, sorted(mix.glob("*.ppm")), tmp_path / "best.csv")
+    evaluate.estimate(small_db, sorted(mix.glob("*.ppm")), tmp_path / "best.csv", paper=True)
     best = evaluate.score(mix / "truth.csv", tmp_path / "best.csv")
     sim = os.path.join(os.environ.get("HP_BUILD", "build"), "hp_sim")
-    subprocess.run([sim, "--db", str(small_db), "--track", "--blend", "32", "--parts", "--csv",
+    subprocess.run([sim, "--db", str(small_db), "--blend", "32", "--csv",
                     str(tmp_path / "parts.csv"), str(mix)], check=True, capture_output=True)
     parts = evaluate.score(mix / "truth.csv", tmp_path / "parts.csv")
     print(f"held-out grasp+single+random, 2,000 entries: best entry MAE {best['mae_all']:.2f}, "

@@ -3,7 +3,6 @@
  * file and line named. */
 #include "wrist_test.h"
 
-#include "blend.h"
 #include "wrist/config.h"
 
 static void examples_load(void **state)
@@ -25,8 +24,9 @@ static void examples_load(void **state)
     assert_string_equal(c.gpio.deadman, "17");
     assert_int_equal(c.ch[15].can_slot, 15);
     /* [pose]: the file's blend, and where it is silent the median estimate */
-    assert_int_equal(c.pose.blend, 256);
-    assert_int_equal(c.pose.estimate, BLEND_MEDIAN);
+    assert_int_equal(c.pose.params.k, 256);
+    assert_int_equal(c.pose.params.blend, HP_POSE_MEDIAN);
+    assert_int_equal(c.pose.params.paper, 0);
 }
 
 static void keys_land(void **state)
@@ -35,7 +35,7 @@ static void keys_land(void **state)
     const char *p = tmp_file("keys.ini",
                              "# comment\n[camera]\ndevice = /dev/video7\nformat = grey\nwidth = 640\nheight = 360\n"
                              "fps = 60\nbuffers = 5\n[pose]\nblend = 4\nmin_margin = 0.02\nbinarize = 90\nparts = no\n"
-                             "parts_mix = 100\nestimate = mean\n"
+                             "parts_mix = 100\nestimate = mean\npaper = yes\n"
                              "[safety]\nwatchdog_ms = 150\n[can]\nenabled = on\ninterface = vcan0\nbase_id = 0x120\n"
                              "[gpio]\nenabled = yes\ndeadman_active = high\n"
                              "[channel a]\njoints = index_pip_flex * 0.5 + index_dip_flex*0.25\ngain = -1\n"
@@ -47,10 +47,11 @@ static void keys_land(void **state)
     assert_int_equal(c.camera.width, 640);
     assert_int_equal(c.camera.fps, 60);
     assert_int_equal(c.camera.buffers, 5);
-    assert_int_equal(c.pose.blend, 4);
-    assert_int_equal(c.pose.parts, 0);
-    assert_int_equal(c.pose.parts_mix, 100);
-    assert_int_equal(c.pose.estimate, BLEND_MEAN);
+    assert_int_equal(c.pose.params.k, 4);
+    assert_int_equal(c.pose.params.parts, 0);
+    assert_int_equal(c.pose.params.parts_mix_q8, 100);
+    assert_int_equal(c.pose.params.blend, HP_POSE_MEAN);
+    assert_int_equal(c.pose.params.paper, 1);
     assert_string_equal(c.pose.binarize, "90");
     assert_int_equal(c.safety.watchdog_ms, 150);
     assert_string_equal(c.can.iface, "vcan0");

@@ -170,7 +170,7 @@ static fixture *setup_fixture(int with_gpio)
     make_db(x);
     wr_config_default(&x->cfg);
     snprintf(x->cfg.pose.binarize, sizeof x->cfg.pose.binarize, "128");
-    x->cfg.pose.blend = 1;
+    x->cfg.pose.params.k = 1;
     x->cfg.camera.width = W;
     x->cfg.camera.height = H;
     x->cfg.safety.watchdog_ms = 200;
@@ -217,6 +217,7 @@ static void free_fixture(fixture *x)
         wr_gpio_close(&x->gpio);
     wr_can_close(&x->can);
     unlink(x->log);
+    wr_app_free(&x->app);
     free(x->dbmem);
     free(x->ws);
     free(x);

@@ -1,0 +1,24 @@
+/* db_map.h - a database file mapped read-only and opened in place (both
+ * programs: the database is never copied, the kernel pages it in). */
+#ifndef APP_DB_MAP_H
+#define APP_DB_MAP_H
+
+#include <stddef.h>
+
+#include "handpose.h"
+
+typedef struct {
+    hp_db db;                        /* valid after db_map_open() returned 0 */
+    void *map;                       /* the mapping; NULL when none */
+    size_t size;
+} db_map;
+
+/* Map path and hp_db_open() it (flags as hp_db_open takes them). 0, or -1
+ * with one line naming path and the cause in err (cap bytes); nothing is
+ * left mapped then. */
+int db_map_open(db_map *d, const char *path, unsigned flags, char *err, size_t cap);
+
+/* Unmap (a db_map that never opened, or already closed, is fine). */
+void db_map_close(db_map *d);
+
+#endif
