@@ -8,6 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import paths
+
 
 def cmd_build(a):
     from . import build
@@ -76,10 +78,27 @@ def cmd_render(a):
     print(f"{out}: {a.frames} frames, truth.csv")
 
 
+def pose_settings(a):
+    """The pose dict (accuracy.sim_flags, libhandpose.pose_params) of the
+    answer options; {} is the product's."""
+    pose = {}
+    if a.paper:
+        pose["paper"] = True
+    if a.blend is not None:
+        pose["k"] = a.blend
+    if a.parts is not None:
+        pose["parts"] = a.parts
+    if a.parts_mix is not None:
+        pose["parts_mix"] = a.parts_mix
+    if a.blend_mean:
+        pose["mean"] = True
+    return pose
+
+
 def cmd_estimate(a):
     from . import evaluate
     frames = sorted(Path(a.frames).glob("*.ppm"))
-    evaluate.estimate(a.db, frames, a.out)
+    evaluate.estimate(a.db, frames, a.out, **pose_settings(a))
     print(f"{a.out}: {len(frames)} frames")
 
 
@@ -93,43 +112,50 @@ def cmd_eval(a):
         Path(a.json).write_text(json.dumps(r, indent=2))
 
 
+def suite_dir(a):
+    return a.suite or str(paths.build_dir() / ("accuracy-val" if a.validation else "accuracy"))
+
+
 def cmd_accuracy(a):
     from . import accuracy
-    a.suite = a.suite or ("build/accuracy-val" if a.validation else "build/accuracy")
-    extra = ((["--parts"] if a.parts else ["--no-parts"]) + (["--parts-mix", str(a.parts_mix)] if a.parts_mix is not None else [])
-             + (["--blend-mean"] if a.blend_mean else []))
-    if a.ambiguity:
-        dirs = accuracy.validation_dirs(a.suite) if a.validation else [a.suite]
-        if not a.validation:
-            accuracy.render_suite(a.suite)
-        print(accuracy.ambiguity(a.db, dirs)[0])
-        return
-    if a.bound_per_frame:
-        suites = ([(v["seed"], v["shape_seed"]) for v in accuracy.VALIDATION] if a.validation
-                  else [(accuracy.REPORTED["seed"], accuracy.REPORTED["shape_seed"])])
-        print(accuracy.bound_per_frame(suites, jobs=a.jobs, features_db=a.db if a.features else None)[0])
-        return
-    if (a.confidence or a.headroom or a.pinned) and a.validation:
-        sys.exit("db_tools accuracy: --confidence, --headroom and --pinned run on the reported suite, "
-                 "not with --validation")
-    if a.pinned:
-        print(accuracy.pinned(a.db, a.suite, a.hp_sim, max(a.blend, 1), extra, jobs=a.jobs)[0])
-        return
-    if a.confidence:
-        print(accuracy.confidence(a.db, a.suite, a.hp_sim, max(a.blend, 2), extra))
-        return
-    if a.headroom:
-        print(accuracy.headroom(a.db, a.suite, tuple(int(v) for v in a.headroom.split(",")))[0])
-        return
-    print(accuracy.main_accuracy(a.db, a.suite, a.hp_sim, a.blend, a.json, a.validation, extra))
+    print(accuracy.main_accuracy(a.db, suite_dir(a), a.hp_sim, pose_settings(a), a.json, a.validation, a.via))
+
+
+def cmd_confidence(a):
+    from . import accuracy
+    print(accuracy.confidence(a.db, suite_dir(a), a.hp_sim, pose_settings(a)))
+
+
+def cmd_pinned(a):
+    from . import accuracy
+    print(accuracy.pinned(a.db, suite_dir(a), a.hp_sim, pose_settings(a), jobs=a.jobs)[0])
+
+
+def cmd_headroom(a):
+    from . import accuracy
+    print(accuracy.headroom(a.db, suite_dir(a), tuple(int(v) for v in a.ks.split(",")))[0])
+
+
+def cmd_ambiguity(a):
+    from . import accuracy
+    d = suite_dir(a)
+    dirs = accuracy.validation_dirs(d) if a.validation else [accuracy.render_suite(d)]
+    print(accuracy.ambiguity(a.db, dirs)[0])
+
+
+def cmd_bound(a):
+    from . import accuracy
+    suites = ([(v["seed"], v["shape_seed"]) for v in accuracy.VALIDATION] if a.validation
+              else [(accuracy.REPORTED["seed"], accuracy.REPORTED["shape_seed"])])
+    print(accuracy.bound_per_frame(suites, jobs=a.jobs, features_db=a.db if a.features else None)[0])
 
 
 def cmd_commands(a):
     from . import accuracy, commands
     if a.validation:
-        dirs = accuracy.validation_dirs(a.suite or "build/accuracy-val")
+        dirs = accuracy.validation_dirs(suite_dir(a))
     else:
-        dirs = [accuracy.render_suite(a.suite or "build/accuracy")]
+        dirs = [accuracy.render_suite(suite_dir(a))]
     try:
         text, figs = commands.score(a.config, a.db, dirs, a.hp_wrist, a.skip)
     except (OSError, ValueError, KeyError, RuntimeError, configparser.Error) as e:
@@ -139,11 +165,71 @@ def cmd_commands(a):
           f"moving {figs['cmd_moves']:.2f} x as much as the truth ({figs['pose_moves']:.2f})")
 
 
+def add_pose_options(p):
+    """The answer's settings, as hp_sim takes them; none given: the product's."""
+    g = p.add_argument_group("the answer (default: the product's, hp_pose_estimate's defaults)")
+    g.add_argument("--paper", action="store_true", help="the paper's rule: the best entry alone (hp_sim --paper)")
+    g.add_argument("--blend", type=int, help="the pose from the K best entries (hp_sim --blend K)")
+    g.add_argument("--blend-mean", action="store_true",
+                   help="their weighted mean, not the kernel-weighted median (hp_sim --blend-mean)")
+    g.add_argument("--parts", dest="parts", action="store_true", default=None,
+                   help="per-part answers, refused without a part table (the default when the database has one)")
+    g.add_argument("--no-parts", dest="parts", action="store_false", help="the whole hand's K best for every joint")
+    g.add_argument("--parts-mix", type=int, help="hp_sim --parts-mix W (0..256)")
+
+
+def add_accuracy(sub):
+    """accuracy: the table by motion; its other measurements are subcommands
+    of it, each with the options it uses."""
+    def suite_options(p, answer=True):
+        p.add_argument("--db", default=str(paths.default_db()))
+        p.add_argument("--suite", help="where the held-out sequences are rendered (once; default BUILD/accuracy, "
+                                       "with --validation BUILD/accuracy-val)")
+        if answer:
+            p.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
+            add_pose_options(p)
+    c = sub.add_parser("accuracy", help="the held-out accuracy suite, table by motion (and its other measurements)")
+    suite_options(c)
+    c.add_argument("--json")
+    c.add_argument("--validation", action="store_true",
+                   help="the five validation suites, pooled (other hands, mounts and noise; where choices are tuned)")
+    c.add_argument("--via", choices=["hp_sim", "library"], default="hp_sim",
+                   help="the answer from hp_sim (the board's program, default) or from hp_pose_estimate through "
+                        "ctypes (db_tools estimate): the same bytes")
+    c.set_defaults(fn=cmd_accuracy, validation_ok=True)
+    what = c.add_subparsers(dest="what", metavar="MEASUREMENT")
+    s = what.add_parser("confidence", help="how well the per-joint spread predicts the error (reported suite)")
+    suite_options(s)
+    s.set_defaults(fn=cmd_confidence, validation=False)
+    s = what.add_parser("pinned", help="index PIP error on the frames whose view pins index PIP down, and on the "
+                                       "rest (renders; reported suite)")
+    suite_options(s)
+    s.add_argument("--jobs", type=int, default=2, help="worker processes")
+    s.set_defaults(fn=cmd_pinned, validation=False)
+    s = what.add_parser("headroom", help="the best a chooser among the K best entries could do (oracle), per K")
+    suite_options(s, answer=False)
+    s.add_argument("ks", metavar="K,K,...")
+    s.set_defaults(fn=cmd_headroom, validation=False)
+    s = what.add_parser("ambiguity", help="frames whose features are bit-identical to another frame's, and the "
+                                          "least error that forces on any frame-by-frame estimator")
+    suite_options(s, answer=False)
+    s.add_argument("--validation", action="store_true", help="the five validation suites, pooled")
+    s.set_defaults(fn=cmd_ambiguity)
+    s = what.add_parser("bound-per-frame", help="the least error the random motion's hidden joints force on any "
+                                                "estimator that answers each frame from that frame (renders)")
+    suite_options(s, answer=False)
+    s.add_argument("--validation", action="store_true", help="the five validation suites")
+    s.add_argument("--features", action="store_true",
+                   help="views told apart by the database's features, not the silhouette")
+    s.add_argument("--jobs", type=int, default=2, help="worker processes")
+    s.set_defaults(fn=cmd_bound)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(prog="python -m db_tools", description=__doc__)
     sub = ap.add_subparsers(dest="cmd", required=True)
     b = sub.add_parser("build", help="build a database")
-    b.add_argument("--out", default="build/hand.hpdb")
+    b.add_argument("--out", default=str(paths.default_db()))
     b.add_argument("--entries", type=int, default=20448)
     b.add_argument("--shapes", type=int, default=3, help="hand shapes, small to large")
     b.add_argument("--mounts", type=int, default=3, help="camera mounts: nominal and offsets")
@@ -178,6 +264,7 @@ def main(argv=None):
     e.add_argument("--db", required=True)
     e.add_argument("--frames", required=True, help="directory of PPM frames")
     e.add_argument("--out", required=True)
+    add_pose_options(e)
     e.set_defaults(fn=cmd_estimate)
     v = sub.add_parser("eval", help="score an estimate CSV against a truth CSV")
     v.add_argument("--truth", required=True)
@@ -186,41 +273,13 @@ def main(argv=None):
     v.add_argument("--title", default="Accuracy")
     v.add_argument("--json")
     v.set_defaults(fn=cmd_eval)
-    c = sub.add_parser("accuracy", help="the held-out accuracy suite through hp_sim, table by motion")
-    c.add_argument("--db", default="build/hand.hpdb")
-    c.add_argument("--suite", help="where the held-out sequences are rendered (once; default build/accuracy, "
-                                   "with --validation build/accuracy-val)")
-    c.add_argument("--hp-sim", default="build/hp_sim")
-    c.add_argument("--blend", type=int, default=1, help="the pose from the K best matches (hp_sim --blend K)")
-    c.add_argument("--blend-mean", action="store_true", help="their weighted mean, not the median (hp_sim --blend-mean)")
-    c.add_argument("--json")
-    c.add_argument("--parts", action="store_true", help="per-part answers (hp_sim --parts)")
-    c.add_argument("--parts-mix", type=int, help="hp_sim --parts-mix W (0..256)")
-    c.add_argument("--validation", action="store_true",
-                   help="the five validation suites, pooled (other hands, mounts and noise; where choices are tuned)")
-    c.add_argument("--confidence", action="store_true",
-                   help="instead: how well hp_sim's per-joint spread (with --blend K and the options given) predicts the error")
-    c.add_argument("--headroom", metavar="K,K,...",
-                   help="instead: the best a chooser among the K best entries could do (oracle), per K")
-    c.add_argument("--ambiguity", action="store_true",
-                   help="instead: frames whose features are bit-identical to another frame's, and the least error "
-                        "that forces on any frame-by-frame estimator (with --validation: the five suites pooled)")
-    c.add_argument("--bound-per-frame", action="store_true",
-                   help="instead: the least error the random motion's hidden joints force on any estimator that "
-                        "answers each frame from that frame (renders; with --validation: the five suites)")
-    c.add_argument("--features", action="store_true",
-                   help="with --bound-per-frame: views told apart by the database's features, not the silhouette")
-    c.add_argument("--pinned", action="store_true",
-                   help="instead: hp_sim's index PIP error (with --blend K and the options given) on the frames whose "
-                        "view pins index PIP down and on the rest (renders)")
-    c.add_argument("--jobs", type=int, default=2, help="worker processes for --bound-per-frame and --pinned")
-    c.set_defaults(fn=cmd_accuracy)
+    add_accuracy(sub)
     m = sub.add_parser("commands", help="hp_wrist's channel commands on the held-out suite against the truth")
     m.add_argument("--config", default="board/joints-json.ini", help="an hp_wrist configuration ([channel] sections)")
-    m.add_argument("--db", default="build/hand.hpdb")
-    m.add_argument("--suite", help="as for accuracy (default build/accuracy, with --validation build/accuracy-val)")
+    m.add_argument("--db", default=str(paths.default_db()))
+    m.add_argument("--suite", help="as for accuracy (default BUILD/accuracy, with --validation BUILD/accuracy-val)")
     m.add_argument("--validation", action="store_true", help="the five validation suites, pooled")
-    m.add_argument("--hp-wrist", default="build/hp_wrist")
+    m.add_argument("--hp-wrist", default=str(paths.program("hp_wrist")))
     m.add_argument("--skip", type=int, default=15, help="frames left out at the start of each sequence (the start ramp)")
     m.set_defaults(fn=cmd_commands)
     a = ap.parse_args(argv)

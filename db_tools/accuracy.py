@@ -1,8 +1,14 @@
 """The held-out accuracy suite: sequences of hand shapes that are NOT in the
 database (their own per-bone draw, several sizes), every motion, all skin
 tones, textured backgrounds, noise and mount offsets; estimated by
-build/hp_sim (the board's code) and scored by db_tools.evaluate. Prints the
-table by motion and the headline figures against the targets.
+build/hp_sim (the board's code; or the same library call through ctypes,
+via="library") and scored by db_tools.evaluate. Prints the table by motion
+and the headline figures against the targets.
+
+The answer scored is the product's (hp_pose_estimate's defaults) unless a
+pose dict says otherwise: {"paper": True} for the best entry alone, or any
+of k, parts (True/False), parts_mix, mean - libhandpose.pose_params' keys,
+sim_flags() gives hp_sim's options for the same.
 """
 import json
 import subprocess
@@ -59,14 +65,38 @@ def suite_sequence(k, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["sha
     return shape, render.Camera(mount), rng, poses.motion(motion, frames, rng)
 
 
-def run(db, suite_dir, hp_sim="build/hp_sim", blend=1, tag="est", extra=()):
-    """hp_sim over each sequence (extra: more hp_sim options); returns {motion: score}."""
+def sim_flags(pose=None):
+    """hp_sim's options for a pose dict (None or {}: none, the product's)."""
+    pose = pose or {}
+    unknown = set(pose) - {"paper", "k", "parts", "parts_mix", "mean"}
+    if unknown:
+        raise ValueError(f"unknown pose settings {sorted(unknown)}")
+    flags = ["--paper"] if pose.get("paper") else []
+    if pose.get("k") is not None:
+        flags += ["--blend", str(pose["k"])]
+    if pose.get("parts") is not None:
+        flags.append("--parts" if pose["parts"] else "--no-parts")
+    if pose.get("parts_mix") is not None:
+        flags += ["--parts-mix", str(pose["parts_mix"])]
+    if pose.get("mean"):
+        flags.append("--blend-mean")
+    return flags
+
+
+def run(db, suite_dir, hp_sim="build/hp_sim", pose=None, tag="est", via="hp_sim"):
+    """The answer over each sequence: hp_sim with sim_flags(pose), or
+    (via="library") db_tools estimate's hp_pose_estimate through ctypes
+    with the same settings; returns {motion: score}."""
     res = {}
+    flags = sim_flags(pose)
     for motion, *_ in SUITE:
         d = Path(suite_dir) / motion
         est = d / f"{tag}.csv"
-        subprocess.run([hp_sim, "--db", str(db), "--track", "--blend", str(blend), *extra, "--csv", str(est), str(d)],
-                       check=True, capture_output=True)
+        if via == "library":
+            evaluate.estimate(db, sorted(d.glob("*.ppm")), est, **(pose or {}))
+        else:
+            subprocess.run([hp_sim, "--db", str(db), *flags, "--csv", str(est), str(d)], check=True,
+                           capture_output=True)
         res[motion] = evaluate.score(d / "truth.csv", est)
     return res
 
@@ -178,15 +208,15 @@ def validation_dirs(suite_dir):
     return dirs
 
 
-def main_accuracy(db, suite_dir, hp_sim, blend, out_json=None, validation=False, extra=()):
+def main_accuracy(db, suite_dir, hp_sim="build/hp_sim", pose=None, out_json=None, validation=False, via="hp_sim"):
     if validation:
         dirs = validation_dirs(suite_dir)
         for d in dirs:
-            run(db, d, hp_sim, blend, extra=extra)
+            run(db, d, hp_sim, pose, via=via)
         res = pool_suites(dirs, Path(suite_dir) / "pooled")
     else:
         render_suite(suite_dir)
-        res = run(db, suite_dir, hp_sim, blend, extra=extra)
+        res = run(db, suite_dir, hp_sim, pose, via=via)
     p = pooled(res)
     text = table(res, p)
     if out_json:
@@ -441,7 +471,7 @@ def _view_span(task):
     return float(v.max() - v.min()) if len(v) else 0.0  # none on the grid: pinned finer than it
 
 
-def pinned(db, suite_dir, hp_sim="build/hp_sim", blend=256, extra=("--parts",), tol=4.0, jobs=2,
+def pinned(db, suite_dir, hp_sim="build/hp_sim", pose=None, tol=4.0, jobs=2,
            seed=REPORTED["seed"], shape_seed=REPORTED["shape_seed"], frames=90):
     """The product's index PIP error split by what the camera shows of it:
     frames whose full-resolution view pins index PIP down (every value
@@ -451,7 +481,7 @@ def pinned(db, suite_dir, hp_sim="build/hp_sim", blend=256, extra=("--parts",), 
     SD), "rest": (...)}."""
     import multiprocessing as mp
     render_suite(suite_dir, frames, seed, shape_seed)
-    res = run(db, suite_dir, hp_sim, blend, extra=extra)
+    res = run(db, suite_dir, hp_sim, pose)
     tasks = [(seed, shape_seed, k, i, frames) for k in range(len(SUITE)) for i in range(frames)]
     with mp.get_context("fork").Pool(jobs) as pool:
         span = np.array(pool.map(_view_span, tasks, chunksize=6)).reshape(len(SUITE), frames)
@@ -481,7 +511,7 @@ def pinned(db, suite_dir, hp_sim="build/hp_sim", blend=256, extra=("--parts",), 
                               for n, e in (("pinned", p), ("rest", r))}
 
 
-def confidence(db, suite_dir, hp_sim="build/hp_sim", blend=256, extra=("--parts",), thresholds=(5, 10, 20)):
+def confidence(db, suite_dir, hp_sim="build/hp_sim", pose=None, thresholds=(5, 10, 20)):
     """How well hp_sim's per-joint spread (how far the blended entries'
     angles lie from the answer, JSON "spread") tells a seen joint from a
     guessed one: MAE of the joint-frames at or below each spread threshold
@@ -492,7 +522,7 @@ def confidence(db, suite_dir, hp_sim="build/hp_sim", blend=256, extra=("--parts"
     spread, err = [], []
     for motion, *_ in SUITE:
         d = Path(suite_dir) / motion
-        out = subprocess.run([hp_sim, "--db", str(db), "--track", "--blend", str(blend), *extra, "--json", str(d)],
+        out = subprocess.run([hp_sim, "--db", str(db), *sim_flags(pose), "--json", str(d)],
                              check=True, capture_output=True).stdout.decode().splitlines()
         _, _, truth = evaluate.read_csv(d / "truth.csv")
         for row in map(json.loads, out):

@@ -1,13 +1,12 @@
 """ctypes binding of libhandpose (build/libhandpose.so), numpy in and out.
 
-The library is found at $HP_LIB, else build/libhandpose.so next to this
-package. Images are numpy arrays: uint8 frames (H x W grey, H x W x 3 RGB,
-H x W x 2 YUYV bytes) and bool masks; 64x64 bitmaps are (64, 64) bool.
+The library is found at $HP_LIB, else in the build directory
+(db_tools.paths: $HP_BUILD, or the source tree's build/). Images are numpy
+arrays: uint8 frames (H x W grey, H x W x 3 RGB, H x W x 2 YUYV bytes) and
+bool masks; 64x64 bitmaps are (64, 64) bool.
 Every call checks the status and raises HandposeError on a negative one.
 """
 import ctypes as C
-import os
-from pathlib import Path
 
 import numpy as np
 
@@ -77,7 +76,7 @@ class DbHeader(C.Structure):
 class Db(C.Structure):
     _fields_ = [("header", DbHeader), ("count", C.c_uint32)] + [
         (n, C.c_void_p) for n in ("area", "th2", "sil_blocks", "ridge_blocks", "sil_cells", "ridge_cells",
-                                  "block_sums", "silhouettes", "ridges", "hlac", "joints", "weights")]
+                                  "block_sums", "silhouettes", "ridges", "hlac", "joints", "weights", "kernels")]
 
 
 class DbSource(C.Structure):
@@ -108,8 +107,8 @@ _LIB = None
 def _lib():
     global _LIB
     if _LIB is None:
-        path = os.environ.get("HP_LIB") or str(Path(__file__).resolve().parent.parent / "build" / "libhandpose.so")
-        lib = C.CDLL(path)
+        from .paths import library
+        lib = C.CDLL(str(library()))
         P = C.POINTER
         sig = {
             "hp_strerror": (C.c_char_p, [C.c_int]),

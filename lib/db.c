@@ -7,7 +7,7 @@
  */
 #include <string.h>
 
-#include "hp_internal.h"
+#include "search_kernels.h"
 
 const char *const hp_joint_names[HP_JOINTS] = {
     "thumb_cmc_flex", "thumb_cmc_abd", "thumb_mcp_flex", "thumb_ip_flex",
@@ -316,6 +316,7 @@ int hp_db_open(hp_db *db, const void *data, size_t size, unsigned flags)
     db->hlac = p + off[SEC_HLAC];
     db->joints = (const int16_t *)(const void *)(p + off[SEC_JOINTS]);
     db->weights = (const uint16_t *)(const void *)(p + off[SEC_WEIGHTS]);
+    db->kernels = hp_search_kernels_select(); /* once, here: not on every search */
     if (!(flags & HP_DB_TRUSTED) && !derived_ok(db))
         return HP_ERR_DB_CORRUPT;
     return HP_OK;

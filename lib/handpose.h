@@ -413,6 +413,8 @@ typedef struct hp_db {
     const uint8_t *hlac;         /* count x 1600 */
     const int16_t *joints;       /* count x 20, 0.01 degree */
     const uint16_t *weights;     /* poses behind each entry (>= 1): its joints are their mean, count */
+    const struct hp_search_kernels *kernels; /* the search's SIMD kernels for this CPU, chosen by
+                                                hp_db_open (NULL in a hand-filled hp_db: the scalar ones) */
 } hp_db;
 
 #define HP_DB_TRUSTED 1u  /* skip the CRC and the derived-section checks (a verified flash image) */

@@ -70,13 +70,18 @@ static inline void hp_put_le64(uint8_t *p, uint64_t v)
     hp_put_le32(p + 4, (uint32_t)(v >> 32));
 }
 
-/* x86-64 Linux with GCC: copies of a hot function per instruction set,
- * chosen at load time (ifunc). Elsewhere (the aarch64 board: NEON and its
- * popcount are baseline) one portable build. */
+/* The one platform guard: on x86-64 Linux with GCC (ifunc and
+ * __builtin_cpu_supports), unless HP_CONFIG_NO_TARGET_CLONES, hot
+ * functions get copies per instruction set chosen at load time
+ * (HP_TARGET_CLONES) and the search's kernel table has AVX2 and AVX-512
+ * entries (search_x86.c). Elsewhere (the aarch64 board: its popcount is
+ * baseline) one portable build. */
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__) && \
     !defined(HP_CONFIG_NO_TARGET_CLONES)
+#define HP_X86_DISPATCH 1
 #define HP_TARGET_CLONES __attribute__((target_clones("arch=x86-64-v3", "arch=x86-64-v2", "default")))
 #else
+#define HP_X86_DISPATCH 0
 #define HP_TARGET_CLONES
 #endif
 

@@ -18,7 +18,7 @@
  * allocated: the lists are built in the caller's best and score; 3.3 KiB
  * of stack (gcc -fstack-usage).
  */
-#include "hp_internal.h"
+#include "search_kernels.h"
 
 /* Row y's pixel mask of the blocks in m (bit by*8+bx). */
 static uint64_t row_mask(uint64_t m, int y)
@@ -51,13 +51,14 @@ HP_INLINE void keep_best(uint64_t *score, int32_t *who, int *len, int k, uint64_
     who[i] = id;
 }
 
-/* The ranking itself, on checked arguments. Cloned per ISA for its
- * popcounts (2 x 6 x 64 per candidate): the baseline x86-64 build would
- * call libgcc's software popcount for each. */
+/* The ranking itself, on checked arguments. The popcounts (2 x 6 x 64
+ * per candidate) are the database's kernel (search_kernels.h); the HLAC
+ * differences are cloned per ISA for their vector instructions. */
 HP_TARGET_CLONES
 static void rank(const hp_db *db, const hp_features *q, const int32_t *cand, int n, int k, uint32_t others_q8,
                  int32_t *best, uint64_t *score)
 {
+    const hp_search_kernels *kt = hp_db_kernels(db);
     uint64_t rows[HP_PARTS][HP_SIL_SIZE];
     int len[HP_PARTS] = {0}, p, i, j, y;
 
@@ -69,7 +70,7 @@ static void rank(const hp_db *db, const hp_features *q, const int32_t *cand, int
         size_t e = (size_t)cand[i];
         const uint8_t *h = db->hlac + e * HP_HLAC_SIZE;
         const uint64_t *sil = db->silhouettes + e * HP_SIL_SIZE, *rid = db->ridges + e * HP_SIL_SIZE;
-        uint64_t d_block[HP_HLAC_BLOCKS * HP_HLAC_BLOCKS], d_all = 0, p1_all = 0, p2_all = 0, e_all;
+        uint64_t d_block[HP_HLAC_BLOCKS * HP_HLAC_BLOCKS], d_all = 0, p1[HP_PARTS + 1], p2[HP_PARTS + 1], e_all;
         int b;
         for (b = 0; b < HP_HLAC_BLOCKS * HP_HLAC_BLOCKS; b++) {
             uint64_t d = 0;
@@ -80,21 +81,14 @@ static void rank(const hp_db *db, const hp_features *q, const int32_t *cand, int
             d_block[b] = d;
             d_all += d;
         }
-        for (y = 0; y < HP_SIL_SIZE; y++) {
-            p1_all += (uint64_t)hp_popcount64(q->ridge.row[y] & ~sil[y]);
-            p2_all += (uint64_t)hp_popcount64(rid[y] & ~q->silhouette.row[y]);
-        }
-        e_all = 256 * d_all + (uint64_t)db->header.c3_q8 * p1_all + (uint64_t)db->header.c4_q8 * p2_all;
+        kt->part_counts(q->ridge.row, q->silhouette.row, sil, rid, (const uint64_t(*)[HP_SIL_SIZE])rows, p1, p2);
+        e_all = 256 * d_all + (uint64_t)db->header.c3_q8 * p1[HP_PARTS] + (uint64_t)db->header.c4_q8 * p2[HP_PARTS];
         for (p = 0; p < HP_PARTS; p++) {
-            uint64_t m = db->header.part_blocks[p], d = 0, p1 = 0, p2 = 0, e_p;
+            uint64_t m = db->header.part_blocks[p], d = 0, e_p;
             for (b = 0; b < HP_HLAC_BLOCKS * HP_HLAC_BLOCKS; b++)
                 if (m >> b & 1u)
                     d += d_block[b];
-            for (y = 0; y < HP_SIL_SIZE; y++) {
-                p1 += (uint64_t)hp_popcount64(q->ridge.row[y] & ~sil[y] & rows[p][y]);
-                p2 += (uint64_t)hp_popcount64(rid[y] & ~q->silhouette.row[y] & rows[p][y]);
-            }
-            e_p = 256 * d + (uint64_t)db->header.c3_q8 * p1 + (uint64_t)db->header.c4_q8 * p2;
+            e_p = 256 * d + (uint64_t)db->header.c3_q8 * p1[p] + (uint64_t)db->header.c4_q8 * p2[p];
             keep_best(score + p * k, best + p * k, &len[p], k, (256 - others_q8) * e_p + others_q8 * e_all,
                       cand[i]);
         }

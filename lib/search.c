@@ -26,10 +26,14 @@
  *
  * A seed (the previous frame's match) is evaluated first, so the bounds
  * bite from the first entry on. See docs/search.md.
+ *
+ * The loops that have SIMD versions (the batch pass, the probes, the
+ * exact popcounts) go through db->kernels (search_kernels.h); this file
+ * holds the scalar table, the reference every other is tested against.
  */
 #include <string.h>
 
-#include "hp_internal.h"
+#include "search_kernels.h"
 
 typedef struct {
     const uint64_t *ridge, *sil;
@@ -196,11 +200,7 @@ static int prepare(const hp_db *db, const hp_features *q, query_t *qq)
 
 HP_INLINE uint32_t outside(const uint64_t *a, const uint64_t *notb) /* |a & ~b| */
 {
-    uint32_t n = 0;
-    int y;
-    for (y = 0; y < HP_SIL_SIZE; y++)
-        n += (uint32_t)hp_popcount64(a[y] & ~notb[y]);
-    return n;
+    return hp_outside_body(a, notb);
 }
 
 HP_INLINE uint32_t sqdiff(const uint8_t *a, const uint8_t *b, int n)
@@ -282,92 +282,45 @@ int hp_search_exhaustive(const hp_db *db, const hp_features *q, hp_match *m)
     return hp_search_exhaustive_k(db, q, 2, m, NULL, NULL);
 }
 
-/* Instruction sets the scan can use, chosen once per search. */
-enum { ISA_SCALAR, ISA_AVX2, ISA_AVX512 };
-
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__) && defined(__linux__) && \
-    !defined(HP_CONFIG_NO_TARGET_CLONES)
-#include <immintrin.h>
-#define HAVE_X86_SIMD 1
-
-/* The C3 = C4 batch pass for 4 entries at a time (entries cnt4 = a multiple
- * of 4): per-lane popcounts by nibble lookup (VPSHUFB), summed per entry by
- * VPSADBW. The same counts as the scalar loop, so the same keep mask. */
-__attribute__((target("avx2"))) static uint64_t pass_avx2(const hp_db *db, const query_t *qq, uint32_t base,
-                                                          uint32_t cnt4, uint32_t most)
+/* The scalar table: the reference for every other (search_x86.c). */
+static uint64_t blocks_pass_scalar(const uint64_t *sil_blocks, const uint64_t *ridge_blocks, uint32_t cnt,
+                                   uint64_t ridge1, uint64_t ridge2, uint64_t sil_empty, uint32_t most)
 {
-    const __m256i lut = _mm256_setr_epi8(0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4,
-                                         0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4);
-    const __m256i low = _mm256_set1_epi8(0x0f), zero = _mm256_setzero_si256();
-    const __m256i rb1 = _mm256_set1_epi64x((long long)qq->ridge_blocks);
-    const __m256i rb2 = _mm256_set1_epi64x((long long)qq->ridge_blocks2);
-    const __m256i se = _mm256_set1_epi64x((long long)qq->sil_empty);
-    const __m256i lim = _mm256_set1_epi64x((long long)most + 1);
-    uint64_t keep = 0;
-    uint32_t k;
-    for (k = 0; k < cnt4; k += 4) {
-        __m256i sb = _mm256_loadu_si256((const __m256i *)(const void *)(db->sil_blocks + base + k));
-        __m256i rb = _mm256_loadu_si256((const __m256i *)(const void *)(db->ridge_blocks + base + k));
-        __m256i a = _mm256_andnot_si256(sb, rb1), b = _mm256_andnot_si256(sb, rb2), c = _mm256_and_si256(rb, se);
-        __m256i ca = _mm256_add_epi8(_mm256_shuffle_epi8(lut, _mm256_and_si256(a, low)),
-                                     _mm256_shuffle_epi8(lut, _mm256_and_si256(_mm256_srli_epi16(a, 4), low)));
-        __m256i cb = _mm256_add_epi8(_mm256_shuffle_epi8(lut, _mm256_and_si256(b, low)),
-                                     _mm256_shuffle_epi8(lut, _mm256_and_si256(_mm256_srli_epi16(b, 4), low)));
-        __m256i cc = _mm256_add_epi8(_mm256_shuffle_epi8(lut, _mm256_and_si256(c, low)),
-                                     _mm256_shuffle_epi8(lut, _mm256_and_si256(_mm256_srli_epi16(c, 4), low)));
-        __m256i n = _mm256_sad_epu8(_mm256_add_epi8(_mm256_add_epi8(ca, cb), cc), zero); /* bytes <= 24 */
-        int m = _mm256_movemask_pd(_mm256_castsi256_pd(_mm256_cmpgt_epi64(lim, n)));
-        keep |= (uint64_t)(unsigned)m << k;
-    }
-    return keep;
+    return hp_blocks_pass_body(sil_blocks, ridge_blocks, 0, cnt, ridge1, ridge2, sil_empty, most);
 }
 
-#if HP_CONFIG_SEARCH_AVX512
-#define AVX512 __attribute__((target("avx512f,avx512vpopcntdq")))
-
-/* The same pass on 8 entries at a time with VPOPCNTQ; masked loads take the
- * batch's tail. */
-AVX512 static uint64_t pass_avx512(const hp_db *db, const query_t *qq, uint32_t base, uint32_t cnt, uint32_t most)
+static uint32_t outside_scalar(const uint64_t *a, const uint64_t *notb)
 {
-    const __m512i rb1 = _mm512_set1_epi64((long long)qq->ridge_blocks);
-    const __m512i rb2 = _mm512_set1_epi64((long long)qq->ridge_blocks2);
-    const __m512i se = _mm512_set1_epi64((long long)qq->sil_empty);
-    const __m512i lim = _mm512_set1_epi64((long long)most);
-    uint64_t keep = 0;
-    uint32_t k;
-    for (k = 0; k < cnt; k += 8) {
-        __mmask8 live = (__mmask8)(cnt - k >= 8 ? 0xffu : (1u << (cnt - k)) - 1);
-        __m512i sb = _mm512_maskz_loadu_epi64(live, db->sil_blocks + base + k);
-        __m512i rb = _mm512_maskz_loadu_epi64(live, db->ridge_blocks + base + k);
-        __m512i c = _mm512_add_epi64(_mm512_popcnt_epi64(_mm512_andnot_si512(sb, rb1)),
-                                     _mm512_popcnt_epi64(_mm512_andnot_si512(sb, rb2)));
-        c = _mm512_add_epi64(c, _mm512_popcnt_epi64(_mm512_and_si512(rb, se)));
-        keep |= (uint64_t)_mm512_mask_cmple_epu64_mask(live, c, lim) << k;
-    }
-    return keep;
+    return hp_outside_body(a, notb);
 }
 
-/* |a & ~b| over 64 rows. */
-AVX512 static uint32_t outside_avx512(const uint64_t *a, const uint64_t *notb)
+static void probes_scalar(const uint64_t *sil_blocks, uint32_t count, uint64_t qsil, hp_probes *p)
 {
-    __m512i s = _mm512_setzero_si512();
-    int y;
-    for (y = 0; y < HP_SIL_SIZE; y += 8)
-        s = _mm512_add_epi64(s, _mm512_popcnt_epi64(_mm512_andnot_si512(_mm512_loadu_si512(notb + y),
-                                                                        _mm512_loadu_si512(a + y))));
-    return (uint32_t)_mm512_reduce_add_epi64(s);
+    hp_probes_body(sil_blocks, count, qsil, p);
 }
-#endif
-#endif
 
-HP_INLINE uint32_t outside_isa(const uint64_t *a, const uint64_t *notb, int isa)
+static void part_counts_scalar(const uint64_t *q_ridge, const uint64_t *q_sil, const uint64_t *sil,
+                               const uint64_t *rid, const uint64_t rows[HP_PARTS][HP_SIL_SIZE],
+                               uint64_t p1[HP_PARTS + 1], uint64_t p2[HP_PARTS + 1])
 {
-#if defined(HAVE_X86_SIMD) && HP_CONFIG_SEARCH_AVX512
-    if (isa == ISA_AVX512)
-        return outside_avx512(a, notb);
+    hp_part_counts_body(q_ridge, q_sil, sil, rid, rows, p1, p2);
+}
+
+const hp_search_kernels hp_search_kernels_scalar = {"scalar", blocks_pass_scalar, outside_scalar, probes_scalar,
+                                                    part_counts_scalar};
+
+const hp_search_kernels *hp_search_kernels_select(void)
+{
+#if HP_X86_DISPATCH
+    return hp_search_kernels_x86_best();
+#else
+    return &hp_search_kernels_scalar;
 #endif
-    (void)isa;
-    return outside(a, notb);
+}
+
+const char *hp_search_simd(void)
+{
+    return hp_search_kernels_select()->name;
 }
 
 enum { STAGE_DROP_P1, STAGE_DROP_P2, STAGE_PRUNED, STAGE_EVALUATED };
@@ -403,7 +356,8 @@ HP_INLINE int stage_blocks(const hp_db *db, const query_t *qq, uint32_t i, const
 }
 
 /* 1b..4 for an entry that passed stage 1; returns which stage decided it. */
-HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, topk_t *t, uint32_t reached[5], int isa)
+HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, topk_t *t, uint32_t reached[5],
+                         const hp_search_kernels *kt)
 {
     const cand_t *lim = t->lim;
     uint64_t pen, lb;
@@ -464,10 +418,10 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, topk_t 
 
     /* 3: exact P1, P2 */
     reached[3]++;
-    p1 = outside_isa(qq->ridge, db->silhouettes + (size_t)i * HP_SIL_SIZE, isa);
+    p1 = kt->outside(qq->ridge, db->silhouettes + (size_t)i * HP_SIL_SIZE);
     if (p1 > qq->th1)
         return STAGE_DROP_P1;
-    p2 = outside_isa(db->ridges + (size_t)i * HP_SIL_SIZE, qq->sil, isa);
+    p2 = kt->outside(db->ridges + (size_t)i * HP_SIL_SIZE, qq->sil);
     if (p2 > th2)
         return STAGE_DROP_P2;
     pen = qq->c3 * p1 + qq->c4 * p2;
@@ -491,13 +445,14 @@ typedef struct {
 } tally_t;
 
 /* One entry; prunings are not counted here (they are what is left over). */
-HP_INLINE void visit(const hp_db *db, const query_t *qq, uint32_t i, topk_t *t, tally_t *n, int isa)
+HP_INLINE void visit(const hp_db *db, const query_t *qq, uint32_t i, topk_t *t, tally_t *n,
+                     const hp_search_kernels *kt)
 {
     int st;
     n->reached[0]++;
     st = stage_blocks(db, qq, i, t->lim);
     if (st == STAGE_PASS)
-        st = visit_rest(db, qq, i, t, n->reached, isa);
+        st = visit_rest(db, qq, i, t, n->reached, kt);
     if (st == STAGE_DROP_P1)
         n->dropped_p1++;
     else if (st == STAGE_DROP_P2)
@@ -513,7 +468,7 @@ HP_INLINE void visit(const hp_db *db, const query_t *qq, uint32_t i, topk_t *t, 
  * started (it only ever decreases, so that is looser, never wrong); the
  * survivors, a few in each batch, go through all the stages. */
 HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint32_t hi, topk_t *t, tally_t *n,
-                          int isa, const uint32_t *skip, int nskip)
+                          const hp_search_kernels *kt, const uint32_t *skip, int nskip)
 {
     uint32_t base;
     int s = 0;
@@ -524,26 +479,8 @@ HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint3
             /* C3 = C4 (the paper's): pen <= lim is a pixel count against lim / C */
             uint64_t q = lim / qq->c3;
             uint32_t most = q > 0xffffffffu ? 0xffffffffu : (uint32_t)q;
-            k = 0;
-#ifdef HAVE_X86_SIMD
-#if HP_CONFIG_SEARCH_AVX512
-            if (isa == ISA_AVX512) {
-                keep = pass_avx512(db, qq, base, cnt, most);
-                k = cnt;
-            }
-#endif
-            if (isa == ISA_AVX2) {
-                keep = pass_avx2(db, qq, base, cnt & ~3u, most);
-                k = cnt & ~3u;
-            }
-#endif
-            for (; k < cnt; k++) {
-                uint32_t i = base + k;
-                uint64_t out = ~db->sil_blocks[i];
-                uint32_t c = (uint32_t)(hp_popcount64(qq->ridge_blocks & out) + hp_popcount64(qq->ridge_blocks2 & out) +
-                                        hp_popcount64(db->ridge_blocks[i] & qq->sil_empty));
-                keep |= (uint64_t)(c <= most) << k;
-            }
+            keep = kt->blocks_pass(db->sil_blocks + base, db->ridge_blocks + base, cnt, qq->ridge_blocks,
+                                   qq->ridge_blocks2, qq->sil_empty, most);
         } else {
             for (k = 0; k < cnt; k++) {
                 uint32_t i = base + k;
@@ -559,123 +496,43 @@ HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint3
         while (keep) {
             k = (uint32_t)hp_ctz64(keep);
             keep &= keep - 1;
-            visit(db, qq, base + k, t, n, isa);
+            visit(db, qq, base + k, t, n, kt);
         }
     }
 }
 
 #if HP_CONFIG_SEARCH_PROBES > 0
-/* The probes: the entries whose 8x8-block silhouette occupancy differs
- * from the input's in the fewest blocks, best first, ties to the lowest
- * index. pr_add() keeps them in v (the differences) and out (the indices). */
-typedef struct {
-    uint32_t v[HP_CONFIG_SEARCH_PROBES], *out;
-    int n;
-} probes_t;
-
-HP_INLINE void pr_add(probes_t *p, uint32_t d, uint32_t i)
-{
-    int j;
-    if (p->n == HP_CONFIG_SEARCH_PROBES && d >= p->v[p->n - 1])
-        return;
-    j = p->n < HP_CONFIG_SEARCH_PROBES ? p->n++ : p->n - 1;
-    for (; j > 0 && p->v[j - 1] > d; j--) {
-        p->v[j] = p->v[j - 1];
-        p->out[j] = p->out[j - 1];
-    }
-    p->v[j] = d;
-    p->out[j] = i;
-}
-
-#if defined(HAVE_X86_SIMD) && HP_CONFIG_SEARCH_AVX512
-/* 8 differences at a time; only those that would enter go to pr_add(). */
-AVX512 static void probes_avx512(const hp_db *db, uint64_t qsil, probes_t *p)
-{
-    const __m512i q = _mm512_set1_epi64((long long)qsil);
-    uint64_t d[8];
-    uint32_t i;
-    for (i = 0; i < db->count; i += 8) {
-        __mmask8 live = (__mmask8)(db->count - i >= 8 ? 0xffu : (1u << (db->count - i)) - 1), in;
-        __m512i c = _mm512_popcnt_epi64(_mm512_xor_si512(_mm512_maskz_loadu_epi64(live, db->sil_blocks + i), q));
-        in = p->n < HP_CONFIG_SEARCH_PROBES
-                 ? live
-                 : _mm512_mask_cmplt_epu64_mask(live, c, _mm512_set1_epi64((long long)p->v[p->n - 1]));
-        if (!in)
-            continue;
-        _mm512_storeu_si512(d, c);
-        for (; in; in = (__mmask8)(in & (in - 1))) {
-            int b = __builtin_ctz(in);
-            pr_add(p, (uint32_t)d[b], i + (uint32_t)b);
-        }
-    }
-}
-#endif
-
-HP_INLINE int probes(const hp_db *db, const query_t *qq, uint32_t *out, int isa)
-{
-    probes_t p;
-    uint32_t i;
-    p.out = out;
-    p.n = 0;
-#if defined(HAVE_X86_SIMD) && HP_CONFIG_SEARCH_AVX512
-    if (isa == ISA_AVX512) {
-        probes_avx512(db, ~qq->sil_empty, &p);
-        return p.n;
-    }
-#endif
-    (void)isa;
-    for (i = 0; i < db->count; i++)
-        pr_add(&p, (uint32_t)hp_popcount64(db->sil_blocks[i] ^ ~qq->sil_empty), i);
-    return p.n;
-}
 #define NVISIT (HP_CONFIG_SEARCH_PROBES + 1)
 #else
 #define NVISIT 1
 #endif
-
-/* The best instruction set the CPU has and the build allows. */
-static int best_isa(void)
-{
-#ifdef HAVE_X86_SIMD
-#if HP_CONFIG_SEARCH_AVX512
-    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vpopcntdq"))
-        return ISA_AVX512;
-#endif
-    if (__builtin_cpu_supports("avx2"))
-        return ISA_AVX2;
-#endif
-    return ISA_SCALAR;
-}
-
-const char *hp_search_simd(void)
-{
-    static const char *const name[] = {"scalar", "avx2", "avx512"};
-    return name[best_isa()];
-}
 
 /* The seed (or, without one, the probes) first, then every other entry in
  * index order. */
 HP_TARGET_CLONES
 static void scan(const hp_db *db, const query_t *qq, int32_t seed, topk_t *t, tally_t *n)
 {
+    const hp_search_kernels *kt = hp_db_kernels(db);
     uint32_t first[NVISIT];
     int nfirst = 0, j, m;
-    int isa = best_isa();
-    if (seed >= 0)
+    if (seed >= 0) {
         first[nfirst++] = (uint32_t)seed;
-#if HP_CONFIG_SEARCH_PROBES > 0
-    else
-        nfirst = probes(db, qq, first, isa);
-#endif
+    } else if (HP_CONFIG_SEARCH_PROBES > 0) {
+        hp_probes p;
+        p.out = first;
+        p.n = 0;
+        kt->probes(db->sil_blocks, db->count, ~qq->sil_empty, &p);
+        nfirst = p.n;
+    }
     for (j = 0; j < nfirst; j++)
-        visit(db, qq, first[j], t, n, isa);
+        visit(db, qq, first[j], t, n, kt);
     for (j = 1; j < nfirst; j++) /* index order, for the scan to skip them */
         for (m = j; m > 0 && first[m - 1] > first[m]; m--) {
             uint32_t x = first[m];
             first[m] = first[m - 1];
             first[m - 1] = x;
         }
-    scan_range(db, qq, 0, db->count, t, n, isa, first, nfirst);
+    scan_range(db, qq, 0, db->count, t, n, kt, first, nfirst);
 }
 
 int hp_search_k(const hp_db *db, const hp_features *q, int32_t seed, int k, hp_match *m, int32_t *index,

@@ -1,9 +1,150 @@
 /* test_search.c - the pruned search equals the exhaustive reference: on
  * random databases, crafted ties, every entry queried with its own
- * features, seeded or not, and through the tracker. */
+ * features, seeded or not, and through the tracker; every kernel table
+ * this CPU runs gives the scalar table's results, kernel by kernel and
+ * as whole searches and part rankings. */
 #include "db_util.h"
 
 #include "search_check.h"
+#include "search_kernels.h"
+
+#include <stdio.h>
+
+/* The tables this build has that this CPU runs, the scalar one first. */
+static int tables(const hp_search_kernels *out[4])
+{
+    int n = 0;
+    out[n++] = &hp_search_kernels_scalar;
+#if HP_X86_DISPATCH
+    if (__builtin_cpu_supports("avx2") && __builtin_cpu_supports("popcnt"))
+        out[n++] = &hp_search_kernels_avx2;
+#if HP_CONFIG_SEARCH_AVX512
+    if (__builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512vpopcntdq"))
+        out[n++] = &hp_search_kernels_avx512;
+#endif
+#endif
+    return n;
+}
+
+static uint64_t sparse64(void) /* random words of every density */
+{
+    uint64_t v = (uint64_t)tu_rand() << 32 | tu_rand();
+    switch (tu_rand() % 4) {
+    case 0: return v & ((uint64_t)tu_rand() << 32 | tu_rand());
+    case 1: return v | ((uint64_t)tu_rand() << 32 | tu_rand());
+    case 2: return tu_rand() % 2 ? 0 : ~0ull;
+    default: return v;
+    }
+}
+
+static void kernels_equal_the_scalar_table(void **state)
+{
+    const hp_search_kernels *kt[4];
+    int n = tables(kt), t, it;
+    uint64_t a[64 + 8], b[64 + 8], rows[HP_PARTS][HP_SIL_SIZE], c[64], d[64];
+    (void)state;
+    tu_seed(77);
+    /* the database's table is the one hp_db_open chose, and it is the best this CPU runs */
+    assert_string_equal(hp_search_simd(), kt[n - 1]->name);
+    for (it = 0; it < 4000; it++) {
+        uint32_t cnt = 1 + tu_rand() % 64, most = tu_rand() % 40, y;
+        uint64_t r1 = sparse64(), r2 = r1 & sparse64(), se = sparse64(), qsil = sparse64();
+        uint64_t p1[HP_PARTS + 1], p2[HP_PARTS + 1], w1[HP_PARTS + 1], w2[HP_PARTS + 1];
+        uint32_t got_out[HP_PROBES_MAX], want_out[HP_PROBES_MAX];
+        hp_probes pw, pg;
+        int p;
+        for (y = 0; y < 64 + 8; y++) {
+            a[y] = sparse64();
+            b[y] = sparse64();
+        }
+        for (y = 0; y < 64; y++) {
+            c[y] = sparse64();
+            d[y] = sparse64();
+            for (p = 0; p < HP_PARTS; p++)
+                rows[p][y] = sparse64();
+        }
+        pw.out = want_out;
+        pw.n = 0;
+        hp_search_kernels_scalar.probes(a, cnt + 8, qsil, &pw);
+        hp_search_kernels_scalar.part_counts(a, b, c, d, (const uint64_t(*)[HP_SIL_SIZE])rows, w1, w2);
+        for (t = 1; t < n; t++) {
+            assert_true(kt[t]->blocks_pass(a, b, cnt, r1, r2, se, most) ==
+                        hp_search_kernels_scalar.blocks_pass(a, b, cnt, r1, r2, se, most));
+            assert_int_equal(kt[t]->outside(a, b), hp_search_kernels_scalar.outside(a, b));
+            pg.out = got_out;
+            pg.n = 0;
+            kt[t]->probes(a, cnt + 8, qsil, &pg);
+            assert_int_equal(pg.n, pw.n);
+            assert_memory_equal(got_out, want_out, sizeof(uint32_t) * (size_t)pw.n);
+            kt[t]->part_counts(a, b, c, d, (const uint64_t(*)[HP_SIL_SIZE])rows, p1, p2);
+            assert_memory_equal(p1, w1, sizeof p1);
+            assert_memory_equal(p2, w2, sizeof p2);
+        }
+    }
+    /* the scalar kernels against their definitions */
+    {
+        uint32_t k, want = 0;
+        uint64_t keep = hp_search_kernels_scalar.blocks_pass(a, b, 64, a[70], b[70], c[5], 20);
+        for (k = 0; k < 64; k++) {
+            int bits = hp_popcount64(a[70] & ~a[k]) + hp_popcount64(b[70] & ~a[k]) + hp_popcount64(b[k] & c[5]);
+            assert_int_equal((int)(keep >> k & 1u), bits <= 20);
+            want += (uint32_t)hp_popcount64(a[k] & ~b[k]);
+        }
+        assert_int_equal(hp_search_kernels_scalar.outside(a, b), want);
+    }
+    printf("kernel tables checked against the scalar one:");
+    for (t = 0; t < n; t++)
+        printf(" %s", kt[t]->name);
+    printf("\n");
+}
+
+/* Whole searches and part rankings through each table give the same answers. */
+static void searches_equal_through_every_table(void **state)
+{
+    static const uint64_t parts[HP_PARTS] = {0x0303030303030303ull, 0x0c0c0c0c0c0c0c0cull, 0x1818181818181818ull,
+                                             0x3030303030303030ull, 0xc0c0c0c0c0c0c0c0ull};
+    const hp_search_kernels *kt[4];
+    int n = tables(kt), t, it;
+    tdb db = tdb_make_parts(700, 8, 0, parts);
+    h64_rng r;
+    (void)state;
+    r.s = 41;
+    for (it = 0; it < 60; it++) {
+        hp_bitmap64 sil;
+        hp_features q;
+        hp_match mw, mg;
+        int32_t iw[64], ig[64], bw[HP_PARTS * 8], bg[HP_PARTS * 8];
+        uint64_t ew[64], eg[64], sw[HP_PARTS * 8], sg[HP_PARTS * 8];
+        hp_db one = db.db;
+        int k = tu_range(1, 64), sw_st;
+        h64_hand(&sil, &r);
+        h64_features(&sil, &q);
+        one.kernels = &hp_search_kernels_scalar;
+        sw_st = hp_search_k(&one, &q, it % 2 ? -1 : (int32_t)(tu_rand() % db.n), k, &mw, iw, ew);
+        if (sw_st == HP_OK)
+            assert_int_equal(hp_parts_rank(&one, &q, iw, k, 8, 20, bw, sw), HP_OK);
+        for (t = 1; t < n; t++) {
+            one.kernels = kt[t];
+            assert_int_equal(hp_search_k(&one, &q, it % 2 ? -1 : iw[0], k, &mg, ig, eg), sw_st);
+            assert_memory_equal(ig, iw, sizeof(int32_t) * (size_t)k);
+            assert_memory_equal(eg, ew, sizeof(uint64_t) * (size_t)k);
+            if (sw_st != HP_OK)
+                continue;
+            assert_int_equal(hp_parts_rank(&one, &q, iw, k, 8, 20, bg, sg), HP_OK);
+            assert_memory_equal(bg, bw, sizeof bw);
+            assert_memory_equal(sg, sw, sizeof sw);
+        }
+    }
+    /* a hand-filled hp_db (no table) searches with the scalar kernels */
+    {
+        hp_db bare = db.db;
+        hp_features q;
+        bare.kernels = NULL;
+        h64_features(&db.sil[3], &q);
+        check_search_equal(&bare, &q, -1);
+    }
+    tdb_free(&db);
+}
 
 static void random_queries_equal_reference(void **state)
 {
@@ -267,6 +408,8 @@ static void bad_arguments_are_refused(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
+        cmocka_unit_test(kernels_equal_the_scalar_table),
+        cmocka_unit_test(searches_equal_through_every_table),
         cmocka_unit_test(random_queries_equal_reference),
         cmocka_unit_test(small_databases_equal_reference),
         cmocka_unit_test(every_entry_finds_itself),

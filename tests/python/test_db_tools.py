@@ -361,7 +361,7 @@ def test_pinned_splits_every_frame_by_its_view(small_db, tmp_path):
     # straight index shows its PIP at every frame, and the two sides'
     # errors are those of hp_sim's answer
     sim = os.path.join(os.environ.get("HP_BUILD", "build"), "hp_sim")
-    text, figs = accuracy.pinned(small_db, tmp_path / "suite", sim, 32, jobs=2, frames=4)
+    text, figs = accuracy.pinned(small_db, tmp_path / "suite", sim, {"k": 32}, jobs=2, frames=4)
     assert figs["pinned"][0] + figs["rest"][0] == 24
     assert "| spread | 4 |" in text
     est = evaluate.score(tmp_path / "suite" / "spread" / "truth.csv", tmp_path / "suite" / "spread" / "est.csv")
