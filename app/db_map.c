@@ -42,6 +42,30 @@ int db_map_open(db_map *d, const char *path, unsigned flags, char *err, size_t c
     return 0;
 }
 
+int db_map_default_path(char *out, size_t cap)
+{
+    static const char *const rel[] = {"/../share/handpose/hand.hpdb", "/hand.hpdb"};
+    char exe[4096];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    size_t k;
+    char *slash;
+    if (n <= 0) {
+        snprintf(out, cap, "share/handpose/hand.hpdb");
+        return -1;
+    }
+    exe[n] = '\0';
+    if ((slash = strrchr(exe, '/')) != NULL)
+        *slash = '\0';
+    for (k = 0; k < sizeof rel / sizeof rel[0]; k++) {
+        struct stat sb;
+        snprintf(out, cap, "%s%s", exe, rel[k]);
+        if (stat(out, &sb) == 0 && S_ISREG(sb.st_mode))
+            return 0;
+    }
+    snprintf(out, cap, "%s%s", exe, rel[0]);
+    return -1;
+}
+
 void db_map_close(db_map *d)
 {
     if (d->map)

@@ -18,6 +18,12 @@ typedef struct {
  * left mapped then. */
 int db_map_open(db_map *d, const char *path, unsigned flags, char *err, size_t cap);
 
+/* The default database of a program installed at or built into the
+ * directory of /proc/self/exe: DIR/../share/handpose/hand.hpdb (make
+ * install's place), else DIR/hand.hpdb (the build tree's). Into out (cap
+ * bytes); 0, or -1 with out naming the first place looked at. */
+int db_map_default_path(char *out, size_t cap);
+
 /* Unmap (a db_map that never opened, or already closed, is fine). */
 void db_map_close(db_map *d);
 

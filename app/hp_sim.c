@@ -2,7 +2,7 @@
  * the same library calls the board makes (hp_features_extract, then
  * hp_pose_estimate), the 20 joint angles per frame.
  *
- *   hp_sim --db FILE [options] INPUT...
+ *   hp_sim [--db FILE] [options] INPUT...
  *
  * With no options the answer is the product's (hp_pose_params_default:
  * tracked search, the 256 best, per part, kernel-weighted median);
@@ -58,9 +58,10 @@ static double now_ms(void)
 
 static void usage(FILE *to)
 {
-    fprintf(to, "usage: hp_sim --db FILE [options] INPUT...\n"
+    fprintf(to, "usage: hp_sim [--db FILE] [options] INPUT...\n"
                 "INPUT: PGM/PPM file, Y4M file, raw YUYV (with --size), a directory of PGM/PPM, or -\n"
-                "  --db FILE        the database (hp_db_open: checked in full)\n"
+                "  --db FILE        the database (checked in full; default: ../share/handpose/hand.hpdb from\n"
+                "                   the program's directory, as installed, else hand.hpdb beside it)\n"
                 "  --csv FILE|-     where the CSV goes (default stdout)\n"
                 "  --json           JSON lines instead of CSV, with each joint's spread\n"
                 "  --binarize SPEC  " BINARIZE_SPEC_HELP " (default auto: skin for colour, Otsu for grey)\n"
@@ -399,8 +400,8 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
             return -1;
         }
     }
-    if (!*db_path || optind >= argc) {
-        fprintf(stderr, "hp_sim: %s\n", !*db_path ? "--db FILE is needed" : "no INPUT given");
+    if (optind >= argc) {
+        fprintf(stderr, "hp_sim: no INPUT given\n");
         return -1;
     }
     return 0;
@@ -434,7 +435,7 @@ int main(int argc, char **argv)
 {
     static sim_t s;
     const char *db_path = NULL, *csv = "-";
-    char err[600];
+    char err[600], default_db[4200];
     int rc = 1, st;
 
     hp_params_default(&s.params);
@@ -442,6 +443,14 @@ int main(int argc, char **argv)
     if ((st = parse_args(&s, argc, argv, &db_path, &csv)) != 0) {
         usage(st > 0 ? stdout : stderr);
         return st > 0 ? 0 : EXIT_USAGE;
+    }
+    if (!db_path) { /* the installed database, or the build tree's */
+        if (db_map_default_path(default_db, sizeof default_db)) {
+            fprintf(stderr, "hp_sim: no --db given, and no default database at %s (make db; make install)\n",
+                    default_db);
+            return 1;
+        }
+        db_path = default_db;
     }
     if (db_map_open(&s.dbm, db_path, 0, err, sizeof err)) {
         fprintf(stderr, "hp_sim: %s\n", err);

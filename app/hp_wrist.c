@@ -214,14 +214,85 @@ static void print_summary(const wr_app *app, int mono_src)
     fputc('\n', stderr);
 }
 
-/* Open everything, run until the source ends, a signal or --frames, ramp
- * to the safe pose, close everything opened. The exit status. */
+/* The outputs the configuration and the options ask for, each set in
+ * r->app only once open. 0, or -1 (reported; close_outputs closes what
+ * did open). */
+static int open_outputs(run_t *r, const args_t *o, const wr_config *cfg)
+{
+    char err[600];
+    if (cfg->can.enabled || o->can_log) {
+        if (wr_can_open(&r->can, cfg->can.enabled ? cfg->can.iface : NULL, o->can_log, r->src.now(&r->src)) < 0) {
+            fprintf(stderr, "hp_wrist: %s: %s\n", o->can_log ? o->can_log : cfg->can.iface, strerror(errno));
+            return -1;
+        }
+        r->app.can = &r->can;
+    }
+    if (cfg->maestro.enabled) {
+        if (wr_maestro_open(&r->maestro, cfg->maestro.serial_timeout_ms, r->src.now(&r->src)) < 0) {
+            fprintf(stderr, "hp_wrist: libusb could not start\n");
+            return -1;
+        }
+        r->app.maestro = &r->maestro;
+    }
+    if (cfg->json.enabled || o->json) {
+        if (wr_json_open(&r->json, o->json ? o->json : cfg->json.target) < 0)
+            return -1;
+        r->app.json = &r->json;
+    }
+    if (o->record) {
+        if (wr_recorder_open(&r->rec, o->record, err, sizeof err) < 0) {
+            fprintf(stderr, "hp_wrist: %s\n", err);
+            return -1;
+        }
+        r->app.rec = &r->rec;
+    }
+    if (cfg->gpio.enabled && !o->no_gpio) {
+        if (wr_gpio_open(&r->gpio, cfg->gpio.chip, cfg->gpio.deadman, cfg->gpio.deadman_active_low,
+                         cfg->gpio.debounce_ms / 1e3, cfg->gpio.led, cfg->gpio.led_active_low, r->src.now(&r->src)) < 0)
+            return -1;
+        r->app.gpio = &r->gpio;
+    }
+    return 0;
+}
+
+static void close_outputs(run_t *r)
+{
+    if (r->app.gpio)
+        wr_gpio_close(&r->gpio);
+    if (r->app.rec)
+        wr_recorder_close(&r->rec);
+    if (r->app.json)
+        wr_json_close(&r->json);
+    if (r->app.maestro)
+        wr_maestro_close(&r->maestro);
+    if (r->app.can)
+        wr_can_close(&r->can);
+}
+
+/* The loop, until the source ends, a signal or --frames; then the safe pose. */
+static void run_loop(run_t *r, long max_frames)
+{
+    struct sigaction sa;
+    memset(&sa, 0, sizeof sa);
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    sigaction(SIGINT, &sa, NULL);
+    sigaction(SIGTERM, &sa, NULL);
+    signal(SIGPIPE, SIG_IGN);
+    while (!stop_requested && (max_frames < 0 || (long)r->app.frames < max_frames))
+        if (wr_app_step(&r->app))
+            break;
+    wr_app_shutdown(&r->app, r->mono_src);
+    print_summary(&r->app, r->mono_src);
+}
+
+/* Open everything in order, run, close in reverse what was opened. The
+ * exit status. */
 static int run(const args_t *o, const wr_config *cfg)
 {
     static run_t r;
     char db_path[512], err[600];
     const hp_pose_params *pp = &cfg->pose.params;
-    struct sigaction sa;
     size_t ws_size;
     int rc = 1;
 
@@ -251,64 +322,11 @@ static int run(const args_t *o, const wr_config *cfg)
     else
         fprintf(stderr, "hp_wrist: %s: %u entries, %s answers (%s of %d)\n", db_path, r.dbm.db.count,
                 r.app.parts ? "per-part" : "whole-hand", pp->blend == HP_POSE_MEAN ? "mean" : "median", pp->k);
-    if ((cfg->can.enabled || o->can_log) &&
-        wr_can_open(&r.can, cfg->can.enabled ? cfg->can.iface : NULL, o->can_log, r.src.now(&r.src)) < 0) {
-        fprintf(stderr, "hp_wrist: %s: %s\n", o->can_log ? o->can_log : cfg->can.iface, strerror(errno));
-        goto free_app;
+    if (open_outputs(&r, o, cfg) == 0) {
+        run_loop(&r, o->max_frames);
+        rc = 0;
     }
-    if (cfg->can.enabled || o->can_log)
-        r.app.can = &r.can;
-    if (cfg->maestro.enabled) {
-        if (wr_maestro_open(&r.maestro, cfg->maestro.serial_timeout_ms, r.src.now(&r.src)) < 0) {
-            fprintf(stderr, "hp_wrist: libusb could not start\n");
-            goto close_outputs;
-        }
-        r.app.maestro = &r.maestro;
-    }
-    if (cfg->json.enabled || o->json) {
-        if (wr_json_open(&r.json, o->json ? o->json : cfg->json.target) < 0)
-            goto close_outputs;
-        r.app.json = &r.json;
-    }
-    if (o->record) {
-        if (wr_recorder_open(&r.rec, o->record, err, sizeof err) < 0) {
-            fprintf(stderr, "hp_wrist: %s\n", err);
-            goto close_outputs;
-        }
-        r.app.rec = &r.rec;
-    }
-    if (cfg->gpio.enabled && !o->no_gpio) {
-        if (wr_gpio_open(&r.gpio, cfg->gpio.chip, cfg->gpio.deadman, cfg->gpio.deadman_active_low,
-                         cfg->gpio.debounce_ms / 1e3, cfg->gpio.led, cfg->gpio.led_active_low, r.src.now(&r.src)) < 0)
-            goto close_outputs;
-        r.app.gpio = &r.gpio;
-    }
-
-    memset(&sa, 0, sizeof sa);
-    sa.sa_handler = on_signal;
-    sigemptyset(&sa.sa_mask);
-    sigaction(SIGINT, &sa, NULL);
-    sigaction(SIGTERM, &sa, NULL);
-    signal(SIGPIPE, SIG_IGN);
-    while (!stop_requested && (o->max_frames < 0 || (long)r.app.frames < o->max_frames))
-        if (wr_app_step(&r.app))
-            break;
-    wr_app_shutdown(&r.app, r.mono_src);
-    print_summary(&r.app, r.mono_src);
-    rc = 0;
-
-close_outputs:
-    if (r.app.gpio)
-        wr_gpio_close(&r.gpio);
-    if (r.app.rec)
-        wr_recorder_close(&r.rec);
-    if (r.app.json)
-        wr_json_close(&r.json);
-    if (r.app.maestro)
-        wr_maestro_close(&r.maestro);
-    if (r.app.can)
-        wr_can_close(&r.can);
-free_app:
+    close_outputs(&r);
     wr_app_free(&r.app);
 free_ws:
     free(r.ws);

@@ -13,8 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-from db_tools import hpdb  # noqa: E402
+from db_tools import hpdb
 
 TARGET_FAISS, TARGET_EXHAUSTIVE, TARGET_1M_US = 40.0, 10.0, 33000.0
 
@@ -99,8 +98,9 @@ def main():
     for r in rows:
         if "parts" in r:
             pt, seq = r["parts"]["median_us"], r["sequence"]["median_us"]
-            print(f"per-part answer at {r['entries']:,} entries (tracked search of the 256 best + hp_parts_rank of them per part, "
-                  f"same frames): median {pt:.1f} us, {pt / seq:.1f}x the tracked search of the best")
+            print(f"the product's answer at {r['entries']:,} entries (hp_pose_estimate: tracked search of the 256 best, "
+                  f"hp_parts_rank of them per part, the blend; same frames): median {pt:.1f} us, "
+                  f"{pt / seq:.1f}x the tracked search of the best")
     print("search targets: " + ("all met" if not misses else "MISSED: " + "; ".join(misses)))
     Path(args.json).write_text(json.dumps({"rows": rows, "misses": misses}, indent=2))
     return 0

@@ -10,9 +10,10 @@
  *     <set> median_us <v> reached <s0> .. <s4> evaluated <e> n <count>
  * where s0..s4 are the mean shares of entries reaching each bound, after a
  * line "simd <instruction set the search used>". With a part table in the
- * database, also "parts": the same sequence through hp_tracker_search_k of
- * HP_CONFIG_PARTS_CANDIDATES entries plus hp_parts_rank of all of them per
- * part (the programs' per-part answer), in the same loop.
+ * database, also "parts": the same sequence through hp_pose_estimate with
+ * its defaults (the product's answer: the tracked search of
+ * HP_CONFIG_PARTS_CANDIDATES entries, hp_parts_rank of all of them per
+ * part, the blend), in the same loop.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <fcntl.h>
@@ -68,7 +69,9 @@ int main(int argc, char **argv)
     stats_t s_ind, s_ex, s_seq, s_parts;
     hp_features *qs;
     h64_rng r;
-    hp_tracker tr, tr_parts;
+    hp_tracker tr;
+    void *pose_ws = NULL;
+    size_t pose_ws_size = hp_pose_workspace_size();
     FILE *qf = NULL;
     double t0;
 
@@ -157,7 +160,10 @@ int main(int argc, char **argv)
     }
 
     hp_tracker_init(&tr);
-    hp_tracker_init(&tr_parts);
+    if (!(pose_ws = malloc(pose_ws_size)) || hp_pose_workspace_init(pose_ws, pose_ws_size) != HP_OK) {
+        fprintf(stderr, "hp_search_bench: no pose workspace\n");
+        return 1;
+    }
     {
         h64_pose from, to, p;
         h64_random_pose(&from, &r);
@@ -181,17 +187,13 @@ int main(int argc, char **argv)
                 die("hp_tracker_search", st);
             add(&s_seq, t, &m, db.count);
             if (db.header.flags & HP_DB_FLAG_PARTS) {
-                static int32_t cand[HP_CONFIG_PARTS_CANDIDATES], best[HP_PARTS * HP_CONFIG_PARTS_CANDIDATES];
-                static uint64_t score[HP_PARTS * HP_CONFIG_PARTS_CANDIDATES];
+                hp_pose pose;
                 t = now_us();
-                st = hp_tracker_search_k(&tr_parts, &db, &q, HP_CONFIG_PARTS_CANDIDATES, &m, cand, NULL);
-                if (st == HP_OK)
-                    st = hp_parts_rank(&db, &q, cand, HP_CONFIG_PARTS_CANDIDATES, HP_CONFIG_PARTS_CANDIDATES,
-                                       HP_CONFIG_PARTS_OTHERS_Q8, best, score);
+                st = hp_pose_estimate(&db, NULL, &q, pose_ws, pose_ws_size, &pose);
                 t = now_us() - t;
                 if (st < 0)
-                    die("per-part answer", st);
-                add(&s_parts, t, &m, db.count);
+                    die("hp_pose_estimate", st);
+                add(&s_parts, t, &pose.match, db.count);
             }
         }
     }
@@ -202,6 +204,7 @@ int main(int argc, char **argv)
     report("sequence", &s_seq, db.count);
     if (s_parts.n)
         report("parts", &s_parts, db.count);
+    free(pose_ws);
     munmap(map, (size_t)sb.st_size);
     close(fd);
     return 0;

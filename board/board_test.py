@@ -21,9 +21,9 @@ from pathlib import Path
 
 import numpy as np
 
+from db_tools import build, hand_model as hm, poses, render
+
 ROOT = Path(__file__).resolve().parents[1]
-sys.path.insert(0, str(ROOT))
-from db_tools import build, hand_model as hm, poses, render  # noqa: E402
 
 MODULES = ["vcan", "can", "can-raw", "vivid", "configfs", "dummy_hcd", "libcomposite", "usb_f_fs"]
 

@@ -150,6 +150,34 @@ def cmd_bound(a):
     print(accuracy.bound_per_frame(suites, jobs=a.jobs, features_db=a.db if a.features else None)[0])
 
 
+def cmd_picture(a):
+    from . import accuracy, picture
+    suite = Path(a.suite or paths.build_dir() / "accuracy")
+    motions = [m for m, *_ in accuracy.SUITE]
+    if a.motion:
+        pick = [a.motion]
+    else:  # the hardest motion, by the accuracy table's MAE (its --json), else by the estimates themselves
+        maes = {}
+        if a.json and Path(a.json).exists():
+            maes = {m: r["mae_all"] for m, r in json.loads(Path(a.json).read_text())["by_motion"].items()}
+        for m in motions:
+            if m not in maes and (suite / m / "est.csv").exists():
+                maes[m] = evaluate_mae(suite / m)
+        if not maes:
+            sys.exit(f"db_tools picture: no estimates under {suite} (db_tools accuracy makes them)")
+        pick = [max(maes, key=maes.get)]
+    for m in pick:
+        k = motions.index(m)
+        shape = accuracy.suite_sequence(k, frames=1)[0]  # the sequence's own held-out hand
+        for f, mae, path in picture.sequence_pictures(suite / m, a.out, shape=shape, count=a.count):
+            print(f"{path}: {m} frame {f}, mean error {mae:.1f} deg (true hand left, estimate right; from the side and from above)")
+
+
+def evaluate_mae(d):
+    from . import evaluate
+    return evaluate.score(d / "truth.csv", d / "est.csv")["mae_all"]
+
+
 def cmd_commands(a):
     from . import accuracy, commands
     if a.validation:
@@ -274,6 +302,14 @@ def main(argv=None):
     v.add_argument("--json")
     v.set_defaults(fn=cmd_eval)
     add_accuracy(sub)
+    g = sub.add_parser("picture", help="the estimated hand beside the true one, from the side, for a few frames "
+                                       "of an estimated suite motion (PNG)")
+    g.add_argument("--suite", help="an estimated accuracy suite (default BUILD/accuracy)")
+    g.add_argument("--motion", help="which motion (default: the hardest, by --json or by its estimates)")
+    g.add_argument("--json", help="db_tools accuracy --json output, to pick the hardest motion")
+    g.add_argument("--count", type=int, default=3, help="frames: least, median and largest error (default 3)")
+    g.add_argument("--out", required=True)
+    g.set_defaults(fn=cmd_picture)
     m = sub.add_parser("commands", help="hp_wrist's channel commands on the held-out suite against the truth")
     m.add_argument("--config", default="board/joints-json.ini", help="an hp_wrist configuration ([channel] sections)")
     m.add_argument("--db", default=str(paths.default_db()))

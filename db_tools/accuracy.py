@@ -157,6 +157,10 @@ def table(res, p):
     lines.append(f"| **all** | {sum(r['frames'] for r in res.values())} | {100 * p['with_pose']:.1f} % | "
                  f"**{p['mae']:.2f}** | {p['index_pip_bias']:+.2f} +- {p['index_pip_sd']:.2f} | "
                  f"{p['thumb_cmc_bias']:+.2f} +- {p['thumb_cmc_sd']:.2f} |")
+    hardest = max(res, key=lambda m: res[m]["mae_all"])
+    lines.append("")
+    lines.append(f"hardest: {hardest} (MAE {res[hardest]['mae_all']:.2f} deg); easiest: "
+                 f"{min(res, key=lambda m: res[m]['mae_all'])}")
     misses = []
     if p["mae"] > TARGETS["mae"]:
         misses.append(f"MAE {p['mae']:.2f} > {TARGETS['mae']}")

@@ -19,7 +19,7 @@ const char *const hp_joint_names[HP_JOINTS] = {
 
 static const uint8_t MAGIC[8] = {'H', 'P', 'D', 'B', '\r', '\n', 0x1a, '\n'};
 
-/* Header field offsets (format version 1). */
+/* Header field offsets (format version HP_DB_VERSION, docs/db-format.md). */
 enum {
     OFF_MAGIC = 0, OFF_VERSION = 8, OFF_HEADER_SIZE = 12, OFF_HEADER_CRC = 16,
     OFF_DATA_CRC = 20, OFF_FILE_SIZE = 24, OFF_COUNT = 32, OFF_JOINTS = 36,

@@ -214,6 +214,45 @@ static const char *channel_start(wr_config *c, const char *s, int line, int *ch_
     return NULL;
 }
 
+/* A [pose] key: 1, 0 (reported), or -1 for a key [pose] does not have. */
+static int pose_key(parse_t *p, wr_pose_cfg *c, const char *n, const char *v)
+{
+    if (!strcmp(n, "db")) return get_str(p, n, v, c->db, sizeof c->db);
+    if (!strcmp(n, "blend")) return get_int(p, n, v, 1, HP_SEARCH_MAX_K, &c->params.k);
+    if (!strcmp(n, "paper")) return get_bool(p, n, v, &c->params.paper);
+    if (!strcmp(n, "parts")) {
+        if (!strcmp(v, "auto")) {
+            c->params.parts = -1;
+            return 1;
+        }
+        return get_bool(p, n, v, &c->params.parts);
+    }
+    if (!strcmp(n, "estimate")) {
+        if (!strcmp(v, "median"))
+            c->params.blend = HP_POSE_MEDIAN;
+        else if (!strcmp(v, "mean"))
+            c->params.blend = HP_POSE_MEAN;
+        else
+            return bad(p, "estimate wants median or mean, not '%s'%s", v, "");
+        return 1;
+    }
+    if (!strcmp(n, "parts_mix")) {
+        int mix;
+        if (!get_int(p, n, v, 0, 256, &mix))
+            return 0;
+        c->params.parts_mix_q8 = (uint32_t)mix;
+        return 1;
+    }
+    if (!strcmp(n, "min_margin")) return get_num(p, n, v, 0, 10, &c->min_margin);
+    if (!strcmp(n, "binarize")) {
+        hp_binarize_params b;
+        if (binarize_spec_parse(v, &b))
+            return bad(p, "binarize wants " BINARIZE_SPEC_HELP ", not '%s'%s", v, "");
+        return get_str(p, n, v, c->binarize, sizeof c->binarize);
+    }
+    return -1;
+}
+
 static int handler(void *user, const char *s, const char *n, const char *v)
 {
     parse_t *p = (parse_t *)user;
@@ -246,39 +285,9 @@ static int handler(void *user, const char *s, const char *n, const char *v)
             return 1;
         }
     } else if (!strcmp(s, "pose")) {
-        if (!strcmp(n, "db")) return get_str(p, n, v, c->pose.db, sizeof c->pose.db);
-        if (!strcmp(n, "blend")) return get_int(p, n, v, 1, HP_SEARCH_MAX_K, &c->pose.params.k);
-        if (!strcmp(n, "paper")) return get_bool(p, n, v, &c->pose.params.paper);
-        if (!strcmp(n, "parts")) {
-            if (!strcmp(v, "auto")) {
-                c->pose.params.parts = -1;
-                return 1;
-            }
-            return get_bool(p, n, v, &c->pose.params.parts);
-        }
-        if (!strcmp(n, "estimate")) {
-            if (!strcmp(v, "median"))
-                c->pose.params.blend = HP_POSE_MEDIAN;
-            else if (!strcmp(v, "mean"))
-                c->pose.params.blend = HP_POSE_MEAN;
-            else
-                return bad(p, "estimate wants median or mean, not '%s'%s", v, "");
-            return 1;
-        }
-        if (!strcmp(n, "parts_mix")) {
-            int mix;
-            if (!get_int(p, n, v, 0, 256, &mix))
-                return 0;
-            c->pose.params.parts_mix_q8 = (uint32_t)mix;
-            return 1;
-        }
-        if (!strcmp(n, "min_margin")) return get_num(p, n, v, 0, 10, &c->pose.min_margin);
-        if (!strcmp(n, "binarize")) {
-            hp_binarize_params b;
-            if (binarize_spec_parse(v, &b))
-                return bad(p, "binarize wants " BINARIZE_SPEC_HELP ", not '%s'%s", v, "");
-            return get_str(p, n, v, c->pose.binarize, sizeof c->pose.binarize);
-        }
+        int r = pose_key(p, &c->pose, n, v);
+        if (r >= 0)
+            return r;
     } else if (!strcmp(s, "safety")) {
         if (!strcmp(n, "watchdog_ms")) return get_int(p, n, v, 20, 10000, &c->safety.watchdog_ms);
         if (!strcmp(n, "exit_ramp_ms")) return get_int(p, n, v, 0, 10000, &c->safety.exit_ramp_ms);

@@ -13,7 +13,7 @@
 #include "handpose.h"
 
 #define MAGIC 0x52534848u
-static const uint8_t header[WR_REC_HEADER_SIZE] = {'H', 'P', 'S', 'E', 'S', 'S', '1', '\n', 1, 0, 0, 0, 20, 0, 0, 0};
+static const uint8_t header[WR_REC_HEADER_SIZE] = {'H', 'P', 'S', 'E', 'S', 'S', '1', '\n', 1, 0, 0, 0, HP_JOINTS, 0, 0, 0};
 
 static void p16(uint8_t *p, uint32_t v) { p[0] = (uint8_t)v; p[1] = (uint8_t)(v >> 8); }
 static void p32(uint8_t *p, uint32_t v) { p16(p, v); p16(p + 2, v >> 16); }
@@ -22,7 +22,7 @@ static uint32_t g16(const uint8_t *p) { return (uint32_t)p[0] | (uint32_t)p[1] <
 static uint32_t g32(const uint8_t *p) { return g16(p) | g16(p + 2) << 16; }
 static uint64_t g64(const uint8_t *p) { return (uint64_t)g32(p) | (uint64_t)g32(p + 4) << 32; }
 
-enum { FIXED = 8 + 8 + 4 + 4 + 4 + 4 + 4 + 40 }; /* payload bytes before the commands */
+enum { FIXED = 8 + 8 + 4 + 4 + 4 + 4 + 4 + 2 * HP_JOINTS }; /* payload bytes before the commands */
 
 size_t wr_record_encode(const wr_record *rec, uint8_t *buf, size_t cap)
 {
@@ -39,12 +39,12 @@ size_t wr_record_encode(const wr_record *rec, uint8_t *buf, size_t cap)
     p32(p + 16, rec->frame);
     p[20] = rec->status;
     p[21] = rec->flags;
-    p[22] = 20;
+    p[22] = HP_JOINTS;
     p[23] = (uint8_t)nch;
     p32(p + 24, (uint32_t)rec->db_index);
     p32(p + 28, rec->e);
     p32(p + 32, rec->e_runner_up);
-    for (k = 0; k < 20; k++)
+    for (k = 0; k < HP_JOINTS; k++)
         p16(p + 36 + 2 * k, (uint16_t)rec->pose[k]);
     for (k = 0; k < nch; k++)
         p16(p + FIXED + 2 * k, (uint16_t)rec->cmd[k]);
@@ -62,7 +62,7 @@ long wr_record_decode(const uint8_t *buf, size_t len, wr_record *rec)
     if (len < 8 || g32(buf) != MAGIC)
         return -1;
     plen = g16(buf + 4);
-    if (plen < FIXED || len < 8 + plen + 4 || g32(p + plen) != hp_crc32(0, p, plen) || p[22] != 20 ||
+    if (plen < FIXED || len < 8 + plen + 4 || g32(p + plen) != hp_crc32(0, p, plen) || p[22] != HP_JOINTS ||
         plen != FIXED + 2u * p[23] || p[23] > WR_REC_MAX_CHANNELS)
         return -1;
     rec->t_capture_ns = (int64_t)g64(p);
@@ -74,7 +74,7 @@ long wr_record_decode(const uint8_t *buf, size_t len, wr_record *rec)
     rec->db_index = (int32_t)g32(p + 24);
     rec->e = g32(p + 28);
     rec->e_runner_up = g32(p + 32);
-    for (k = 0; k < 20; k++)
+    for (k = 0; k < HP_JOINTS; k++)
         rec->pose[k] = (int16_t)g16(p + 36 + 2 * k);
     for (k = 0; k < rec->nch; k++)
         rec->cmd[k] = (int16_t)g16(p + FIXED + 2 * k);
@@ -240,7 +240,7 @@ long wr_record_replay(const char *path, FILE *out, const char *const *channel_na
         if (nch_header < 0) {
             nch_header = rec.nch;
             fprintf(out, "t_capture_s,t_command_s,latency_ms,frame,status,flags,db_index,score,runner_up_score");
-            for (k = 0; k < 20; k++)
+            for (k = 0; k < HP_JOINTS; k++)
                 fprintf(out, ",%s", hp_joint_names[k]);
             for (k = 0; k < rec.nch; k++)
                 if (channel_names && channel_names[k])
@@ -252,7 +252,7 @@ long wr_record_replay(const char *path, FILE *out, const char *const *channel_na
         fprintf(out, "%.6f,%.6f,%.3f,%u,%s,%u,%d,%u,%u", (double)rec.t_capture_ns / 1e9,
                 (double)rec.t_command_ns / 1e9, (double)(rec.t_command_ns - rec.t_capture_ns) / 1e6, rec.frame,
                 rec.status < 4 ? status_name[rec.status] : "?", rec.flags, rec.db_index, rec.e, rec.e_runner_up);
-        for (k = 0; k < 20; k++)
+        for (k = 0; k < HP_JOINTS; k++)
             if (rec.status == 0 || rec.status == 2)
                 fprintf(out, ",%.2f", rec.pose[k] / 100.0);
             else

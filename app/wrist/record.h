@@ -23,6 +23,8 @@
 #include <stdint.h>
 #include <stdio.h>
 
+#include "handpose.h"
+
 #define WR_REC_MAX_CHANNELS 32
 
 typedef struct {
@@ -31,7 +33,7 @@ typedef struct {
     uint8_t status, flags;
     int32_t db_index;
     uint32_t e, e_runner_up;
-    int16_t pose[20];
+    int16_t pose[HP_JOINTS];
     int nch;
     int16_t cmd[WR_REC_MAX_CHANNELS];
 } wr_record;

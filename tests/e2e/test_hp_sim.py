@@ -219,7 +219,7 @@ def test_bad_inputs(data, tmp_path):
     assert one_error_line(r := run("--db", tmp_path / "db_short.hpdb", frames)) and b"truncated" in r.stderr
     assert one_error_line(run("--db", tmp_path / "nothere.hpdb", frames))
     # bad usage is status 2, with a line saying what is wrong
-    for args in (("--db", db), ("--db", db, "--size", "7x", frames), ("--bogus", frames), (frames,),
+    for args in (("--db", db), ("--db", db, "--size", "7x", frames), ("--bogus", frames),
                  ("--db", db, "--blend", "0", frames), ("--db", db, "--blend", "5x", frames),
                  ("--db", db, "--candidates", "257", frames)):
         r = run(*args)

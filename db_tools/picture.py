@@ -1,0 +1,99 @@
+"""Pictures of poses for people: the estimated hand beside the true one,
+both drawn from the side (the hand frame's x-z plane: fingers pointing
+right, the back of the hand up, where the camera sits, a black triangle)
+and from above, so that a figure in degrees becomes a hand one can look at.
+"""
+from pathlib import Path
+
+import numpy as np
+
+from . import evaluate, hand_model as hm
+
+
+FINGER_SHADES = {"index": 1.0, "middle": 0.8, "ring": 0.62, "little": 0.46, "thumb": 1.0}
+
+
+def _draw(ax, pose, shape, colour, title, plane, box):
+    """The hand's spheres projected on plane (0, 2): from the side, (0, 1):
+    from above; each finger a shade of colour so they can be told apart."""
+    import matplotlib.colors as mc
+    caps, palm = hm.capsules(pose, shape)
+    base = np.array(mc.to_rgb(colour))
+    i, j = plane
+    for c, r in palm:
+        ax.add_patch(_circle((c[i], c[j]), r, base * 0.5 + 0.5, 0.5))
+    for k, (a, b, ra, rb) in enumerate(caps):
+        name = (hm.FINGERS + ["thumb"])[k // 3]
+        shade = base * FINGER_SHADES[name] if name != "thumb" else np.array([0.35, 0.35, 0.8])
+        n = max(2, int(np.linalg.norm(b - a) / 2) + 1)
+        for t in np.linspace(0, 1, n):
+            p = a + t * (b - a)
+            ax.add_patch(_circle((p[i], p[j]), ra + t * (rb - ra), np.clip(shade, 0, 1), 0.8))
+    ax.plot([-55], [60 if j == 2 else 0], "k^", ms=7)  # the camera's nominal place
+    ax.set_title(title, fontsize=9)
+    ax.set_aspect("equal")
+    ax.set_xlim(box[0], box[1])
+    ax.set_ylim(box[2], box[3])
+    ax.set_xticks([])
+    ax.set_yticks([])
+
+
+def _box(poses, shape, plane):
+    pts = []
+    for pose in poses:
+        caps, palm = hm.capsules(pose, shape)
+        pts += [a for a, *_ in caps] + [b for _, b, *_ in caps] + [c for c, _ in palm] + [np.array([-55.0, 0, 60])]
+    pts = np.array(pts)[:, plane]
+    lo, hi = pts.min(0) - 20, pts.max(0) + 20
+    return lo[0], hi[0], lo[1], hi[1]
+
+
+def _circle(xy, r, colour, alpha):
+    from matplotlib.patches import Circle
+    return Circle(xy, r, color=colour, alpha=alpha, lw=0)
+
+
+def side_by_side(truth, estimate, path, title, shape=None):
+    """One PNG: the true pose (degrees, the spec's joint order) on the
+    left, the estimate on the right, the same hand shape; from the side
+    (top row) and from above (bottom row). The thumb is blue, the fingers
+    shades of the hand's colour, darkest the little finger."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    t, e = np.asarray(truth, float), np.asarray(estimate, float)
+    fig, axes = plt.subplots(2, 2, figsize=(8, 6))
+    for row, (plane, view) in enumerate((((0, 2), "from the side"), ((0, 1), "from above"))):
+        box = _box((t, e), shape, plane)
+        _draw(axes[row, 0], t, shape, "#3f8f3f", f"true hand, {view}", plane, box)
+        _draw(axes[row, 1], e, shape, "#d0641e", f"estimate, {view}", plane, box)
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return path
+
+
+def sequence_pictures(seq_dir, out_dir, estimate="est.csv", shape=None, count=3):
+    """For a rendered and estimated sequence (truth.csv, estimate): the
+    frames of least, median and largest mean error over the 20 joints
+    (count of them, spread over that order), one picture each. Returns
+    [(frame, MAE, path)]."""
+    seq_dir, out_dir = Path(seq_dir), Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    tf, _, truth = evaluate.read_csv(seq_dir / "truth.csv")
+    ef, ok, est = evaluate.read_csv(seq_dir / estimate)
+    row = {f: i for i, f in enumerate(tf)}
+    frames = [(f, float(np.mean(np.abs(e - truth[row[f]]))), truth[row[f]], e)
+              for f, good, e in zip(ef, ok, est) if good and f in row]
+    if not frames:
+        return []
+    frames.sort(key=lambda x: x[1])
+    picks = sorted({int(round(k * (len(frames) - 1) / max(count - 1, 1))) for k in range(count)})
+    done = []
+    for k in picks:
+        f, mae, t, e = frames[k]
+        path = out_dir / f"{seq_dir.name}-frame{f:05d}.png"
+        side_by_side(t, e, path, f"{seq_dir.name}, frame {f}: mean error {mae:.1f} deg over the 20 joints", shape)
+        done.append((int(f), mae, path))
+    return done

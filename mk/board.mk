@@ -1,0 +1,26 @@
+# mk/board.mk - the board's firmware image and the emulated board.
+
+CROSS_BUILD := build/aarch64-linux-gnu
+IMAGE_DB ?= build/hand.hpdb
+IMAGE_CONFIG ?= board/can-hand-16.ini
+
+.PHONY: image board-test
+
+# build/image/: initramfs.cpio.gz and rootfs.squashfs, reproducible
+image: deps
+	$(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- all
+	@[ -f $(IMAGE_DB) ] || $(MAKE) --no-print-directory db
+	sh board/mkimage.sh build/image $(CROSS_BUILD) $(IMAGE_DB) $(IMAGE_CONFIG)
+
+# Boots the image with its test in qemu-system-aarch64 (board/board_test.py).
+board-test: deps lib
+	$(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- all $(CROSS_BUILD)/board/can_sniff \
+	  $(CROSS_BUILD)/board/v4l2_feed $(CROSS_BUILD)/board/maestro_gadget \
+	  $(patsubst build/%,$(CROSS_BUILD)/%,$(TEST_BIN) $(WRIST_TEST_BIN))
+	HP_LIB=$(abspath $(BUILD))/libhandpose.so $(PY) board/board_test.py --cross $(CROSS_BUILD)
+
+# The emulated board's test helpers (board/test/), built for the target.
+$(BUILD)/board/%: board/test/%.c
+	@mkdir -p $(@D)
+	$(call say,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) $< -o $@

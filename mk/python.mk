@@ -1,0 +1,41 @@
+# mk/python.mk - db_tools' jobs: the default database, the demo, the
+# benchmarks against other libraries.
+
+DB := build/hand.hpdb
+# what the database's bytes depend on: the renderer, poses, builder and
+# format, and the library's feature stages (not its search or pose code)
+DB_SRC := $(addprefix db_tools/,hand_model.py render.py poses.py build.py hpdb.py libhandpose.py) \
+  $(addprefix $(BUILD)/obj/lib/,frame.o binarize.o otsu.o mask.o label.o downscale.o contour.o hlac.o \
+    hilditch_table.o thin.o features.o)
+
+.PHONY: db demo bench
+
+db: $(DB)
+
+$(DB): $(DB_SRC) | $(VENV)/.demo-installed $(BUILD)/libhandpose.so
+	@echo "db: building the default database ($@: 20,448 entries, 3 hand shapes x 3 mounts; about 2 minutes on 2 cores)"
+	HP_BUILD=$(BUILD) $(PY) -m db_tools build --out $@
+
+# The main job: the held-out suite (six motions of hands not in the
+# database) through hp_sim's default answer, the product's; its table; a
+# side view of the estimated hand beside the true one for a few frames of
+# the hardest motion.
+DEMO := build/demo
+demo: deps-demo lib $(BUILD)/hp_sim
+	@$(MAKE) --no-print-directory db
+	@echo "demo: rendering six held-out motions (90 frames each: hands not in the database, every skin tone,"
+	@echo "      textured backgrounds, the mount a few mm and degrees off) and running build/hp_sim on every frame"
+	@echo "      (its default: the product's answer, hp_pose_estimate)"
+	@mkdir -p $(DEMO)
+	@HP_BUILD=$(BUILD) $(PY) -m db_tools accuracy --db $(DB) --json $(DEMO)/accuracy.json | tee $(DEMO)/accuracy.md
+	@HP_BUILD=$(BUILD) $(PY) -m db_tools picture --suite build/accuracy --json $(DEMO)/accuracy.json --out $(DEMO)/pictures
+	@echo "demo: the table is in $(DEMO)/accuracy.md; the paper's rule for comparison:"
+	@echo "      build/venv/bin/python -m db_tools accuracy --paper (docs/accuracy.md)"
+
+bench: deps $(VENV)/.bench-installed all
+	$(PY) bench/bench.py --hp-bench $(BUILD)/hp_bench --json $(BUILD)/bench.json
+	$(PY) bench/bench_search.py --build $(BUILD) --json $(BUILD)/bench-search.json
+
+$(VENV)/.bench-installed: bench/requirements.txt $(VENV)/.installed
+	$(VENV)/bin/pip install -q --disable-pip-version-check -r bench/requirements.txt
+	@touch $@
