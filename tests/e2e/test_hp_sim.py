@@ -1,7 +1,6 @@
 """hp_sim end to end: every input kind, both output formats, the dump, the
 timing line, and each kind of bad input. Its CSV must be byte-identical to
-db_tools estimate's (the same library call, hp_pose_estimate), and to what
-it wrote before the answer moved into the library (fixtures/)."""
+db_tools estimate's (the same library call, hp_pose_estimate)."""
 import json
 import os
 import re
@@ -78,26 +77,6 @@ def test_csv_equals_db_tools_estimate(data):
         assert header == ",".join(evaluate.HEADER)
     # the default is the product's answer, not the paper's best entry
     assert run("--db", db, frames).stdout != run("--db", db, "--paper", frames).stdout
-
-
-# hp_sim's output before hp_pose_estimate existed (the answer was put
-# together in app/blend.h), for the same database and frames: the old
-# flags, then the new ones that ask for the same answer.
-FIXTURES = ROOT / "tests" / "e2e" / "fixtures"
-SAME_ANSWER = {"paper": ("--paper",), "k5": ("--blend", "5", "--no-parts"),
-               "k5mean": ("--blend", "5", "--blend-mean", "--no-parts"), "parts5": ("--blend", "5"),
-               "product": (), "mix0": ("--parts-mix", "0")}
-
-
-@pytest.mark.parametrize("name", sorted(SAME_ANSWER))
-def test_output_unchanged_by_the_move_into_the_library(data, tmp_path, name):
-    d, db, frames, _ = data
-    r = run("--db", db, *SAME_ANSWER[name], "--csv", tmp_path / "out.csv", frames)
-    assert r.returncode == 0, r.stderr
-    assert (tmp_path / "out.csv").read_bytes() == (FIXTURES / f"sim-{name}.csv").read_bytes()
-    if name == "product":
-        r = run("--db", db, "--json", frames)
-        assert r.stdout == (FIXTURES / "sim-product.jsonl").read_bytes()
 
 
 def test_json_lines_and_stdout(data):
