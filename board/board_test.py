@@ -124,7 +124,8 @@ def test_files(work, cross, extra):
     t = extra / "test"
     (t / "bin").mkdir(parents=True)
     for b in sorted((cross / "tests").glob("test_*")) + sorted((cross / "tests" / "wrist").glob("test_*")):
-        sh("aarch64-linux-gnu-strip", "-o", t / "bin" / b.name, b)
+        if b.is_file() and b.suffix != ".d":  # the test programs, not the compiler's dependency files
+            sh("aarch64-linux-gnu-strip", "-o", t / "bin" / b.name, b)
     for tool in ("can_sniff", "v4l2_feed", "maestro_gadget"):
         sh("aarch64-linux-gnu-strip", "-o", t / "bin" / tool, cross / "board" / tool)
     shutil.copy2(ROOT / "board" / "test" / "run", t / "run")
