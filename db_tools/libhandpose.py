@@ -91,6 +91,14 @@ class Match(C.Structure):
                 ("reached", C.c_uint32 * 5)]
 
 
+class Camera(C.Structure):
+    _fields_ = [("model", C.c_int), ("width", C.c_int), ("height", C.c_int), ("fx", C.c_double),
+                ("fy", C.c_double), ("cx", C.c_double), ("cy", C.c_double), ("k", C.c_double * 5)]
+
+
+CAMERA_MODELS = {"pinhole": 0, "fisheye": 1}
+
+
 class PoseParams(C.Structure):
     _fields_ = [("k", C.c_int), ("parts", C.c_int), ("candidates", C.c_int), ("parts_mix_q8", C.c_uint32),
                 ("blend", C.c_int), ("track", C.c_int), ("paper", C.c_int)]
@@ -141,6 +149,10 @@ def _lib():
                                       P(C.c_uint64)]),
             "hp_parts_rank": (C.c_int, [P(Db), P(Features), P(C.c_int32), C.c_int, C.c_int, C.c_uint32,
                                         P(C.c_int32), P(C.c_uint64)]),
+            "hp_camera_default": (None, [P(Camera)]),
+            "hp_camera_check": (C.c_int, [P(Camera)]),
+            "hp_camera_project": (C.c_int, [P(Camera), P(C.c_double), P(C.c_double)]),
+            "hp_camera_unproject": (C.c_int, [P(Camera), P(C.c_double), P(C.c_double)]),
             "hp_pose_params_default": (None, [P(PoseParams)]),
             "hp_pose_params_check": (C.c_int, [P(PoseParams), P(Db), P(C.c_int)]),
             "hp_pose_workspace_size": (C.c_size_t, []),
@@ -402,6 +414,48 @@ def parts_rank(database, features, cand, k, others_q8, scores=False):
            "hp_parts_rank")
     best = np.array(list(out), dtype=np.int32).reshape(5, k)
     return (best, np.array(list(sc), dtype=np.uint64).reshape(5, k)) if scores else best
+
+
+def camera(model="pinhole", width=None, height=None, fx=None, fy=None, cx=None, cy=None, k=()):
+    """hp_camera: the spec's camera (hp_camera_default) but for what is given;
+    k: the distortion coefficients in OpenCV's order (pinhole up to 5,
+    fisheye 4)."""
+    c = Camera()
+    _lib().hp_camera_default(C.byref(c))
+    c.model = CAMERA_MODELS[model]
+    for name, v in (("width", width), ("height", height), ("fx", fx), ("fy", fy), ("cx", cx), ("cy", cy)):
+        if v is not None:
+            setattr(c, name, v)
+    if len(k) > 5:
+        raise ValueError("at most 5 distortion coefficients")
+    for i in range(5):
+        c.k[i] = float(k[i]) if i < len(k) else 0.0
+    _check(_lib().hp_camera_check(C.byref(c)), "hp_camera_check")
+    return c
+
+
+def camera_project(cam, points):
+    """(N, 3) camera-frame points -> (N, 2) pixels by hp_camera_project;
+    NaN where the library refuses the point."""
+    pts = np.ascontiguousarray(points, dtype=np.float64).reshape(-1, 3)
+    out = np.full((len(pts), 2), np.nan)
+    uv = (C.c_double * 2)()
+    for i, p in enumerate(pts):
+        if _lib().hp_camera_project(C.byref(cam), (C.c_double * 3)(*p), uv) == HP_OK:
+            out[i] = uv[0], uv[1]
+    return out
+
+
+def camera_unproject(cam, pixels):
+    """(N, 2) pixels -> (N, 3) unit rays by hp_camera_unproject; NaN where
+    the model has no inverse."""
+    px = np.ascontiguousarray(pixels, dtype=np.float64).reshape(-1, 2)
+    out = np.full((len(px), 3), np.nan)
+    ray = (C.c_double * 3)()
+    for i, p in enumerate(px):
+        if _lib().hp_camera_unproject(C.byref(cam), (C.c_double * 2)(*p), ray) == HP_OK:
+            out[i] = ray[0], ray[1], ray[2]
+    return out
 
 
 def pose_params(paper=False, k=None, parts=None, candidates=None, parts_mix=None, mean=False, track=True):

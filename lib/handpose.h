@@ -20,6 +20,7 @@
  *   hp_hlac()              hlac.c       25 HLAC patterns x 8x8 blocks
  *   hp_thin()              thin.c       Hilditch thinning -> ridge line
  *   hp_features_extract()  features.c   the whole chain in one call
+ *   hp_camera_project()    camera.c     OpenCV's pinhole and fisheye models
  *
  * Database and search: hp_db_open() (db.c), hp_search*() (search.c),
  * hp_parts_rank() (parts.c: the best entries per part of the hand).
@@ -343,6 +344,45 @@ size_t hp_features_workspace_size(int width, int height);
  * between calls. */
 int hp_features_extract(const hp_frame *f, const hp_params *p, void *workspace,
                         size_t workspace_size, hp_features *out);
+
+/* ---- camera models (camera.c) ----------------------------------------- */
+
+/* shared/spec/hand-model.md, "Other cameras": OpenCV's models, coefficient
+ * order and pixel convention (integer values at pixel centres). Camera
+ * coordinates: x image right, y image down, z along the optical axis. */
+typedef enum hp_camera_model {
+    HP_CAMERA_PINHOLE = 0,   /* ROS plumb_bob, OpenCV calibrateCamera: k1, k2, p1, p2, k3 */
+    HP_CAMERA_FISHEYE = 1    /* ROS equidistant, OpenCV cv2.fisheye (Kannala-Brandt): k1, k2, k3, k4 */
+} hp_camera_model;
+
+#define HP_CAMERA_COEFFS 5
+
+typedef struct hp_camera {
+    hp_camera_model model;
+    int width, height;           /* the frames it gives, pixels */
+    double fx, fy, cx, cy;       /* the camera matrix */
+    double k[HP_CAMERA_COEFFS];  /* distortion in OpenCV's order; fisheye: k[0..3], k[4] = 0 */
+} hp_camera;
+
+/* The spec's camera (the default database's): pinhole, 720 x 480, 90 deg
+ * horizontal field of view (fx = fy = 360), principal point at the image
+ * centre (359.5, 239.5), no distortion. */
+void hp_camera_default(hp_camera *c);
+
+/* HP_OK, or why c is not a usable camera: HP_ERR_FORMAT (model),
+ * HP_ERR_SIZE / HP_ERR_TOO_LARGE (frame size), HP_ERR_PARAM (a focal
+ * length not positive, a value not finite or absurd, a fifth fisheye
+ * coefficient). */
+int hp_camera_check(const hp_camera *c);
+
+/* Pixel uv[2] of camera-frame point p[3] (p[2] > 0, else HP_ERR_PARAM),
+ * exactly as cv2.projectPoints / cv2.fisheye.projectPoints compute it. */
+int hp_camera_project(const hp_camera *c, const double p[3], double uv[2]);
+
+/* The unit ray ray[3] that projects to pixel uv[2] (the inverse of
+ * hp_camera_project). HP_ERR_PARAM where the model has no inverse (its
+ * distortion folds over there, or the ray would leave the front half). */
+int hp_camera_unproject(const hp_camera *c, const double uv[2], double ray[3]);
 
 /* ---- CRC-32 (crc32.c) --------------------------------------------------- */
 

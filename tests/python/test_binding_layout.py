@@ -11,7 +11,8 @@ STRUCTS = {"hp_frame": hp.Frame, "hp_mask": hp.Mask, "hp_region": hp.Region, "hp
            "hp_bitmap64": hp.Bitmap64, "hp_binarize_params": hp.BinarizeParams, "hp_params": hp.Params,
            "hp_features": hp.Features, "hp_db_header": hp.DbHeader, "hp_db": hp.Db,
            "hp_db_source": hp.DbSource, "hp_match": hp.Match,
-           "hp_pose_params": hp.PoseParams, "hp_pose": hp.Pose}
+           "hp_pose_params": hp.PoseParams, "hp_pose": hp.Pose,
+           "hp_camera": hp.Camera}
 
 
 def test_ctypes_structures_match_c(tmp_path):

@@ -130,3 +130,61 @@ def test_downscale_equals_cv2_resize_nearest_random_rects():
         rw, rh = int(RNG.integers(1, w + 30)), int(RNG.integers(1, h + 30))
         rect = (int(RNG.integers(-15, w)), int(RNG.integers(-15, h)), rw, rh)
         assert np.array_equal(hp.downscale(mask, rect), cv_nearest(mask, rect)), rect
+
+
+# ---- camera models: hp_camera_project against OpenCV's -------------------------
+
+UVC = dict(model="pinhole", width=640, height=480, fx=330.5, fy=331.2, cx=322.1, cy=236.7,
+           k=(-0.21, 0.032, 0.0008, -0.0011, -0.0011))
+FISHEYE = dict(model="fisheye", width=1280, height=720, fx=560.0, fy=559.2, cx=641.3, cy=358.9,
+               k=(0.031, -0.012, 0.004, -0.0009))
+
+
+def _rays_over_the_image(cam, step=9):
+    """Unit rays of a grid of pixels over the whole image (through the
+    library's inverse), and random points along them."""
+    u, v = np.meshgrid(np.arange(0, cam.width, step) + 0.3, np.arange(0, cam.height, step) + 0.6)
+    px = np.stack([u.ravel(), v.ravel()], 1)
+    rays = hp.camera_unproject(cam, px)
+    assert not np.isnan(rays).any()
+    depth = np.random.default_rng(4).uniform(0.05, 3.0, len(rays))[:, None]
+    return px, rays * depth
+
+
+@pytest.mark.parametrize("spec", [UVC, dict(UVC, k=(-0.21, 0.032, 0.0008, -0.0011)), dict(model="pinhole")])
+def test_pinhole_projection_equals_cv2_projectpoints(spec):
+    cam = hp.camera(**spec)
+    px, pts = _rays_over_the_image(cam)
+    K = np.array([[cam.fx, 0, cam.cx], [0, cam.fy, cam.cy], [0, 0, 1]])
+    dist = np.array(list(cam.k))
+    ref, _ = cv2.projectPoints(pts.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), K, dist)
+    got = hp.camera_project(cam, pts)
+    assert np.abs(got - ref.reshape(-1, 2)).max() < 0.01
+    # and the inverse of each is the pixel it came from
+    assert np.abs(got - px).max() < 1e-6
+
+
+def test_fisheye_projection_equals_cv2_fisheye_projectpoints():
+    cam = hp.camera(**FISHEYE)
+    px, pts = _rays_over_the_image(cam)
+    K = np.array([[cam.fx, 0, cam.cx], [0, cam.fy, cam.cy], [0, 0, 1]])
+    D = np.array(list(cam.k)[:4])
+    ref, _ = cv2.fisheye.projectPoints(pts.reshape(-1, 1, 3), np.zeros(3), np.zeros(3), K, D)
+    got = hp.camera_project(cam, pts)
+    assert np.abs(got - ref.reshape(-1, 2)).max() < 0.01
+    assert np.abs(got - px).max() < 1e-6
+
+
+def test_unproject_equals_cv2_undistortpoints():
+    # OpenCV's undistortion of the same pixels: the same rays (its iteration
+    # converges to the same inverse where the model is invertible)
+    for spec, undistort in ((UVC, cv2.undistortPoints), (FISHEYE, cv2.fisheye.undistortPoints)):
+        cam = hp.camera(**spec)
+        u, v = np.meshgrid(np.linspace(0, cam.width - 1, 25), np.linspace(0, cam.height - 1, 17))
+        px = np.stack([u.ravel(), v.ravel()], 1)
+        K = np.array([[cam.fx, 0, cam.cx], [0, cam.fy, cam.cy], [0, 0, 1]])
+        D = np.array(list(cam.k)[:5 if spec is UVC else 4])
+        crit = (cv2.TERM_CRITERIA_COUNT | cv2.TERM_CRITERIA_EPS, 100, 1e-12)
+        ref = undistort(px.reshape(-1, 1, 2), K, D, criteria=crit).reshape(-1, 2)
+        rays = hp.camera_unproject(cam, px)
+        assert np.abs(rays[:, :2] / rays[:, 2:] - ref).max() < 1e-5

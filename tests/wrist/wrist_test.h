@@ -16,13 +16,7 @@
 
 #include <cmocka.h>
 
-/* |a - b| <= tol, with both values in the message when not */
-#define assert_near(a, b, tol)                                                                                     \
-    do {                                                                                                           \
-        double a_ = (a), b_ = (b);                                                                                 \
-        if (!(a_ - b_ <= (tol) && b_ - a_ <= (tol)))                                                               \
-            fail_msg("%s = %.9g, %s = %.9g, tolerance %g", #a, a_, #b, b_, (double)(tol));                        \
-    } while (0)
+#include "assert_near.h"
 
 /* a file with the given text, in /tmp; returns its path (static buffer) */
 static inline const char *tmp_file(const char *name, const char *text)
