@@ -178,6 +178,17 @@ def evaluate_mae(d):
     return evaluate.score(d / "truth.csv", d / "est.csv")["mae_all"]
 
 
+def cmd_camera_profile(a):
+    from . import camera
+    try:
+        cam = camera.load(a.camera)
+    except camera.CameraFileError as e:
+        sys.exit(f"db_tools camera-profile: {e}")
+    camera.write_profile(a.out, cam)
+    print(f"{a.out}: {cam.model} camera, {cam.width}x{cam.height}, fx {cam.fx:.2f} fy {cam.fy:.2f}, "
+          f"principal point ({cam.cx:.2f}, {cam.cy:.2f}), {len(cam.k)} distortion coefficients")
+
+
 def cmd_commands(a):
     from . import accuracy, commands
     if a.validation:
@@ -310,6 +321,11 @@ def main(argv=None):
     g.add_argument("--count", type=int, default=3, help="frames: least, median and largest error (default 3)")
     g.add_argument("--out", required=True)
     g.set_defaults(fn=cmd_picture)
+    cp = sub.add_parser("camera-profile", help="an OpenCV or ROS camera YAML file -> the INI profile the C "
+                                              "programs read (docs/calibration.md)")
+    cp.add_argument("camera", help="OpenCV FileStorage YAML (calibrateCamera's) or ROS camera_info YAML")
+    cp.add_argument("--out", required=True, help="the profile to write")
+    cp.set_defaults(fn=cmd_camera_profile)
     m = sub.add_parser("commands", help="hp_wrist's channel commands on the held-out suite against the truth")
     m.add_argument("--config", default="board/joints-json.ini", help="an hp_wrist configuration ([channel] sections)")
     m.add_argument("--db", default=str(paths.default_db()))

@@ -1,7 +1,7 @@
 # mk/programs.mk - hp_sim and hp_wrist (app/), each source compiled once
 # into an object both programs and the wrist tests link; the benchmarks.
 
-APP_SRC := app/frame_io.c app/png.c app/db_map.c app/binarize_spec.c app/json_line.c
+APP_SRC := app/frame_io.c app/png.c app/db_map.c app/binarize_spec.c app/json_line.c app/profile.c
 APP_OBJ := $(patsubst app/%.c,$(BUILD)/obj/app/%.o,$(APP_SRC))
 WRIST_SRC := $(wildcard app/wrist/*.c)
 WRIST_OBJ := $(patsubst app/%.c,$(BUILD)/obj/app/%.o,$(WRIST_SRC))
@@ -21,7 +21,7 @@ $(BUILD)/obj/app/%.o: app/%.c
 
 $(BUILD)/hp_sim: $(BUILD)/obj/app/hp_sim.o $(APP_OBJ) $(BUILD)/libhandpose.a
 	$(call say,LD,$@)
-	$(Q)$(CC) $(ALL_CFLAGS) $^ -o $@ $(LDLIBS_M)
+	$(Q)$(CC) $(ALL_CFLAGS) $^ -o $@ -linih $(LDLIBS_M)
 
 $(BUILD)/hp_wrist: $(BUILD)/obj/app/hp_wrist.o $(WRIST_OBJ) $(APP_OBJ) $(BUILD)/libhandpose.a
 	$(call say,LD,$@)

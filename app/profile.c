@@ -1,0 +1,152 @@
+/* profile.c - see profile.h. inih reads the file; a line-counting reader
+ * gives every error its line. */
+#define _POSIX_C_SOURCE 200809L
+#include "profile.h"
+
+#include <errno.h>
+#include <ini.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { K_MODEL = 1, K_WIDTH = 2, K_HEIGHT = 4, K_FX = 8, K_FY = 16, K_CX = 32, K_CY = 64, K_REQUIRED = 127 };
+
+typedef struct {
+    profile *p;
+    FILE *fp;
+    const char *path;
+    int line;
+    unsigned seen;                   /* K_* bits of the keys read */
+    int ncoeffs;
+} parse_t;
+
+static int fail(parse_t *q, const char *what, const char *name)
+{
+    if (!q->p->err[0]) /* inih goes on after an error: keep the first */
+        snprintf(q->p->err, sizeof q->p->err, "%s:%d: %s%s", q->path, q->line, what, name);
+    return 0;
+}
+
+static int get_double(parse_t *q, const char *name, const char *v, double *out)
+{
+    char *end;
+    double x;
+    errno = 0;
+    x = strtod(v, &end);
+    if (!*v || *end || errno || !isfinite(x))
+        return fail(q, "not a number: ", name);
+    *out = x;
+    return 1;
+}
+
+static int get_size(parse_t *q, const char *name, const char *v, int *out)
+{
+    char *end;
+    long x;
+    errno = 0;
+    x = strtol(v, &end, 10);
+    if (!*v || *end || errno || x < 1 || x > 100000)
+        return fail(q, "not a frame size in pixels: ", name);
+    *out = (int)x;
+    return 1;
+}
+
+/* "k1, k2, ..." into the camera's coefficients */
+static int get_coeffs(parse_t *q, const char *v)
+{
+    hp_camera *c = &q->p->camera;
+    const char *s = v;
+    int n = 0;
+    memset(c->k, 0, sizeof c->k);
+    while (*s) {
+        char *end;
+        double x;
+        errno = 0;
+        x = strtod(s, &end);
+        if (end == s || errno || !isfinite(x))
+            return fail(q, "k wants numbers separated by commas", "");
+        if (n == HP_CAMERA_COEFFS)
+            return fail(q, "k has more than 5 coefficients", "");
+        c->k[n++] = x;
+        while (*end == ' ' || *end == '\t')
+            end++;
+        if (*end == ',')
+            end++;
+        else if (*end)
+            return fail(q, "k wants numbers separated by commas", "");
+        s = end;
+    }
+    q->ncoeffs = n;
+    return 1;
+}
+
+static int handler(void *user, const char *section, const char *n, const char *v)
+{
+    parse_t *q = (parse_t *)user;
+    hp_camera *c = &q->p->camera;
+    if (strcmp(section, "camera"))
+        return fail(q, "unknown section: ", section);
+    if (!strcmp(n, "model")) {
+        q->seen |= K_MODEL;
+        if (!strcmp(v, "pinhole"))
+            c->model = HP_CAMERA_PINHOLE;
+        else if (!strcmp(v, "fisheye"))
+            c->model = HP_CAMERA_FISHEYE;
+        else
+            return fail(q, "model wants pinhole or fisheye, not ", v);
+        return 1;
+    }
+    if (!strcmp(n, "width")) return q->seen |= K_WIDTH, get_size(q, n, v, &c->width);
+    if (!strcmp(n, "height")) return q->seen |= K_HEIGHT, get_size(q, n, v, &c->height);
+    if (!strcmp(n, "fx")) return q->seen |= K_FX, get_double(q, n, v, &c->fx);
+    if (!strcmp(n, "fy")) return q->seen |= K_FY, get_double(q, n, v, &c->fy);
+    if (!strcmp(n, "cx")) return q->seen |= K_CX, get_double(q, n, v, &c->cx);
+    if (!strcmp(n, "cy")) return q->seen |= K_CY, get_double(q, n, v, &c->cy);
+    if (!strcmp(n, "k")) return get_coeffs(q, v);
+    return fail(q, "unknown key in [camera]: ", n);
+}
+
+static char *reader(char *str, int num, void *stream)
+{
+    parse_t *q = (parse_t *)stream;
+    char *r = fgets(str, num, q->fp);
+    if (r)
+        q->line++;
+    return r;
+}
+
+int profile_load(profile *p, const char *path)
+{
+    parse_t q;
+    int r;
+    memset(p, 0, sizeof *p);
+    hp_camera_default(&p->camera);
+    memset(&q, 0, sizeof q);
+    q.p = p;
+    q.path = path;
+    if (!(q.fp = fopen(path, "r"))) {
+        snprintf(p->err, sizeof p->err, "%s: %s", path, strerror(errno));
+        return -1;
+    }
+    r = ini_parse_stream(reader, &q, handler, &q);
+    fclose(q.fp);
+    if (r != 0) {
+        if (!p->err[0])
+            snprintf(p->err, sizeof p->err, "%s:%d: not a 'key = value' line or a [section]", path, r);
+        return -1;
+    }
+    if ((q.seen & K_REQUIRED) != K_REQUIRED) {
+        snprintf(p->err, sizeof p->err, "%s: [camera] needs model, width, height, fx, fy, cx and cy", path);
+        return -1;
+    }
+    if (p->camera.model == HP_CAMERA_FISHEYE && q.ncoeffs != 4) {
+        snprintf(p->err, sizeof p->err, "%s: a fisheye camera has 4 coefficients (k), not %d", path, q.ncoeffs);
+        return -1;
+    }
+    if ((r = hp_camera_check(&p->camera)) != HP_OK) {
+        snprintf(p->err, sizeof p->err, "%s: not a usable camera: %s", path, hp_strerror(r));
+        return -1;
+    }
+    return 0;
+}

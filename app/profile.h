@@ -1,0 +1,24 @@
+/* profile.h - an operator profile (docs/calibration.md): the INI file
+ * `db_tools camera-profile` writes from an OpenCV or ROS camera file, and
+ * the calibration extends. Both programs read it (hp_sim --profile,
+ * hp_wrist [camera] profile). */
+#ifndef APP_PROFILE_H
+#define APP_PROFILE_H
+
+#include <stddef.h>
+
+#include "handpose.h"
+
+typedef struct {
+    hp_camera camera;                /* [camera]: the operator's camera model */
+    char err[320];                   /* "file:line: what" after a failed load */
+} profile;
+
+/* Read path into *p, every key checked (an unknown section or key, a
+ * malformed number, a camera hp_camera_check refuses: an error naming the
+ * file and line). Keys: [camera] model (pinhole | fisheye), width, height,
+ * fx, fy, cx, cy, k (comma-separated, OpenCV's order: pinhole up to 5,
+ * fisheye exactly 4); every one but k is required. 0, or -1 with p->err. */
+int profile_load(profile *p, const char *path);
+
+#endif

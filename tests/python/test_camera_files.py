@@ -1,0 +1,119 @@
+"""Users' camera files (OpenCV FileStorage YAML, ROS camera_info YAML) read
+by db_tools, written into the operator profile, and read back by the C
+programs' reader (app/profile.c) as the very same doubles; the renderer's
+numpy projection equals the library's."""
+import subprocess
+from pathlib import Path
+
+import cv2
+import numpy as np
+import pytest
+
+from db_tools import __main__ as cli, camera, libhandpose as hp
+
+ROOT = Path(__file__).resolve().parents[2]
+UVC = camera.CameraModel("pinhole", 640, 480, 330.5, 331.2, 322.1, 236.7, [-0.21, 0.032, 0.0008, -0.0011, -0.0011])
+FISH = camera.CameraModel("fisheye", 1280, 720, 560.0, 559.2, 641.3, 358.9, [0.031, -0.012, 0.004, -0.0009])
+
+
+def ros_yaml(path, cam, model):
+    path.write_text(f"""image_width: {cam.width}
+image_height: {cam.height}
+camera_name: wrist
+camera_matrix:
+  rows: 3
+  cols: 3
+  data: [{cam.fx}, 0, {cam.cx}, 0, {cam.fy}, {cam.cy}, 0, 0, 1]
+distortion_model: {model}
+distortion_coefficients:
+  rows: 1
+  cols: {len(cam.k)}
+  data: [{", ".join(repr(v) for v in cam.k)}]
+rectification_matrix:
+  rows: 3
+  cols: 3
+  data: [1, 0, 0, 0, 1, 0, 0, 0, 1]
+""")
+    return path
+
+
+def test_opencv_and_ros_files_read_alike(tmp_path):
+    for cam, ros_model in ((UVC, "plumb_bob"), (FISH, "equidistant")):
+        camera.write_opencv_yaml(tmp_path / "cv.yaml", cam)
+        assert (tmp_path / "cv.yaml").read_text().startswith("%YAML")  # 1.0 before OpenCV 5, 1.2 since
+        for f in (tmp_path / "cv.yaml", ros_yaml(tmp_path / "ros.yaml", cam, ros_model)):
+            got = camera.load(f)
+            assert got.model == cam.model and (got.width, got.height) == (cam.width, cam.height)
+            assert (got.fx, got.fy, got.cx, got.cy) == (cam.fx, cam.fy, cam.cx, cam.cy)
+            assert got.coeffs() == cam.coeffs()
+    # OpenCV: four coefficients mean fisheye; ROS: no distortion_model means plumb_bob
+    p = tmp_path / "four.yaml"
+    fs = cv2.FileStorage(str(p), cv2.FILE_STORAGE_WRITE)
+    fs.write("image_width", 640)
+    fs.write("image_height", 480)
+    fs.write("camera_matrix", FISH.matrix())
+    fs.write("distortion_coefficients", np.array(FISH.k).reshape(-1, 1))
+    fs.release()
+    assert camera.load(p).model == "fisheye"
+    text = ros_yaml(tmp_path / "r.yaml", UVC, "plumb_bob").read_text().replace("distortion_model: plumb_bob\n", "")
+    (tmp_path / "r.yaml").write_text(text)
+    assert camera.load(tmp_path / "r.yaml").model == "pinhole"
+
+
+def test_bad_camera_files_are_refused_with_one_sentence(tmp_path):
+    (tmp_path / "junk.yaml").write_text("this: [is, not\n")
+    (tmp_path / "nosize.yaml").write_text(ros_yaml(tmp_path / "x.yaml", UVC, "plumb_bob").read_text()
+                                          .replace("image_width: 640\n", ""))
+    (tmp_path / "model.yaml").write_text(ros_yaml(tmp_path / "x.yaml", UVC, "rational_polynomial").read_text())
+    (tmp_path / "fish5.yaml").write_text(ros_yaml(tmp_path / "x.yaml", UVC, "equidistant").read_text())
+    for name, says in (("junk.yaml", "not an OpenCV or ROS YAML"), ("nosize.yaml", "no image_width"),
+                       ("model.yaml", "neither plumb_bob nor equidistant"), ("fish5.yaml", "4 distortion coefficients"),
+                       ("missing.yaml", "no such file")):
+        with pytest.raises(camera.CameraFileError, match=says):
+            camera.load(tmp_path / name)
+    with pytest.raises(SystemExit, match="db_tools camera-profile: .*no such file"):
+        cli.main(["camera-profile", str(tmp_path / "missing.yaml"), "--out", str(tmp_path / "p.ini")])
+    assert not (tmp_path / "p.ini").exists()
+
+
+def test_numpy_projection_equals_the_library():
+    for cam in (UVC, FISH, camera.spec_camera()):
+        rng = np.random.default_rng(2)
+        pts = np.stack([rng.uniform(-1, 1, 2000), rng.uniform(-0.7, 0.7, 2000), rng.uniform(0.6, 3, 2000)], 1)
+        assert np.abs(cam.project(pts) - hp.camera_project(cam.to_hp(), pts)).max() < 1e-9
+
+
+READER = r"""
+#include <stdio.h>
+#include "profile.h"
+int main(int argc, char **argv) {
+    profile p;
+    int k;
+    if (argc < 2 || profile_load(&p, argv[1])) { fprintf(stderr, "%s\n", p.err); return 1; }
+    printf("%d %d %d %.17g %.17g %.17g %.17g", (int)p.camera.model, p.camera.width, p.camera.height,
+           p.camera.fx, p.camera.fy, p.camera.cx, p.camera.cy);
+    for (k = 0; k < HP_CAMERA_COEFFS; k++) printf(" %.17g", p.camera.k[k]);
+    printf("\n");
+    return 0;
+}
+"""
+
+
+def test_profile_reads_back_in_c_as_the_same_doubles(tmp_path):
+    src = tmp_path / "reader.c"
+    src.write_text(READER)
+    exe = tmp_path / "reader"
+    build = ROOT / "build"
+    subprocess.run(["gcc", "-std=c99", "-I", str(ROOT / "lib"), "-I", str(ROOT / "app"), str(src),
+                    str(ROOT / "app" / "profile.c"), str(build / "libhandpose.a"), "-linih", "-lm", "-o", str(exe)],
+                   check=True)
+    for cam in (UVC, FISH):
+        camera.write_opencv_yaml(tmp_path / "cam.yaml", cam)
+        cli.main(["camera-profile", str(tmp_path / "cam.yaml"), "--out", str(tmp_path / "op.ini")])
+        assert camera.read_profile(tmp_path / "op.ini") == camera.CameraModel(cam.model, cam.width, cam.height, cam.fx,
+                                                                               cam.fy, cam.cx, cam.cy, cam.coeffs())
+        out = subprocess.run([str(exe), str(tmp_path / "op.ini")], capture_output=True, text=True, check=True)
+        v = out.stdout.split()
+        assert int(v[0]) == hp.CAMERA_MODELS[cam.model] and (int(v[1]), int(v[2])) == (cam.width, cam.height)
+        assert [float(x) for x in v[3:7]] == [cam.fx, cam.fy, cam.cx, cam.cy]
+        assert [float(x) for x in v[7:7 + len(cam.coeffs())]] == cam.coeffs()
