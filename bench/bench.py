@@ -157,6 +157,10 @@ def main():
             row += f" {c[fmt][s]:9.2f} {py[fmt][s]:9.1f} {py[fmt][s] / c[fmt][s]:6.1f}x |"
         print(row.rstrip("|"))
     for fmt in ("rgb24", "yuyv"):
+        print(f"sampler, {fmt}: downscale {c[fmt]['downscale']:.2f} us, the identity table {c[fmt]['sample']:.2f} us "
+              f"({c[fmt]['sample'] / c[fmt]['downscale']:.2f}x); whole chain {c[fmt]['chain']:.1f} us, through the "
+              f"table {c[fmt]['chain_sampled']:.1f} us ({c[fmt]['chain_sampled'] / c[fmt]['chain']:.3f}x)")
+    for fmt in ("rgb24", "yuyv"):
         if ir[fmt]:
             print(f"callgrind: one {fmt} frame, hp_features_extract: {ir[fmt]:,} instructions")
 

@@ -51,7 +51,8 @@ static void bench_format(const hp_frame *f, const char *fmt_name, int runs, void
     hp_rect src;
     hp_bitmap64 sil, cont, ridge;
     uint8_t hlac[HP_HLAC_SIZE];
-    hp_params p;
+    hp_params p, ps;
+    static hp_sampler smp;
     void *mbuf = NULL, *cbuf = NULL;
     int st;
 
@@ -66,10 +67,18 @@ static void bench_format(const hp_frame *f, const char *fmt_name, int runs, void
     if ((st = hp_norm_rect(p.norm, &region, &p.fixed_rect, W, H, &src)))
         die("hp_norm_rect", st);
     TIME_STAGE("downscale", hp_downscale(&comp, &src, &sil));
+    /* the same silhouette through the identity sampler (another camera's
+     * table costs the same: one bit test per point) */
+    if ((st = hp_sampler_identity(&smp, &src, W, H)))
+        die("hp_sampler_identity", st);
+    TIME_STAGE("sample", hp_sample(&comp, &smp, &sil));
     TIME_STAGE("contour", hp_contour(&sil, &cont));
     TIME_STAGE("hlac", hp_hlac(&cont, hlac));
     TIME_STAGE("thin", hp_thin(&sil, &ridge, NULL, NULL));
     TIME_STAGE("chain", hp_features_extract(f, &p, ws, ws_size, &out));
+    ps = p;
+    ps.sampler = &smp;
+    TIME_STAGE("chain_sampled", hp_features_extract(f, &ps, ws, ws_size, &out));
     free(t);
     free(mbuf);
     free(cbuf);

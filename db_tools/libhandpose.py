@@ -54,7 +54,7 @@ class BinarizeParams(C.Structure):
 
 class Params(C.Structure):
     _fields_ = [("binarize", BinarizeParams), ("norm", C.c_int), ("fixed_rect", Rect),
-                ("min_area", C.c_int), ("edge_min_area", C.c_int)]
+                ("min_area", C.c_int), ("edge_min_area", C.c_int), ("sampler", C.c_void_p)]
 
 
 class Features(C.Structure):
@@ -97,6 +97,10 @@ class Camera(C.Structure):
 
 
 CAMERA_MODELS = {"pinhole": 0, "fisheye": 1}
+
+
+class MountCorrection(C.Structure):
+    _fields_ = [("yaw", C.c_double), ("pitch", C.c_double), ("roll", C.c_double)]
 
 
 class PoseParams(C.Structure):
@@ -153,6 +157,7 @@ def _lib():
             "hp_camera_check": (C.c_int, [P(Camera)]),
             "hp_camera_project": (C.c_int, [P(Camera), P(C.c_double), P(C.c_double)]),
             "hp_camera_unproject": (C.c_int, [P(Camera), P(C.c_double), P(C.c_double)]),
+            "hp_mount_rotation": (C.c_int, [P(MountCorrection), P(C.c_double)]),
             "hp_pose_params_default": (None, [P(PoseParams)]),
             "hp_pose_params_check": (C.c_int, [P(PoseParams), P(Db), P(C.c_int)]),
             "hp_pose_workspace_size": (C.c_size_t, []),
@@ -456,6 +461,14 @@ def camera_unproject(cam, pixels):
         if _lib().hp_camera_unproject(C.byref(cam), (C.c_double * 2)(*p), ray) == HP_OK:
             out[i] = ray[0], ray[1], ray[2]
     return out
+
+
+def mount_rotation(yaw=0.0, pitch=0.0, roll=0.0):
+    """hp_mount_rotation: 3x3, row a the worn camera's axis a in the nominal
+    camera's coordinates (x right, y down, z optical)."""
+    r = (C.c_double * 9)()
+    _check(_lib().hp_mount_rotation(C.byref(MountCorrection(yaw, pitch, roll)), r), "hp_mount_rotation")
+    return np.array(list(r)).reshape(3, 3)
 
 
 def pose_params(paper=False, k=None, parts=None, candidates=None, parts_mix=None, mean=False, track=True):

@@ -1,5 +1,6 @@
 /* features.c - the whole chain: frame -> mask -> hand regions ->
- * 64x64 silhouette -> contour + HLAC, ridge line. */
+ * 64x64 silhouette (downscaled, or read through a sampler) -> contour +
+ * HLAC, ridge line. */
 #include <string.h>
 
 #include "hp_internal.h"
@@ -14,6 +15,7 @@ void hp_params_default(hp_params *p)
     p->fixed_rect.width = p->fixed_rect.height = 0;
     p->min_area = HP_CONFIG_MIN_HAND_AREA;
     p->edge_min_area = HP_CONFIG_EDGE_REGION_AREA;
+    p->sampler = NULL;
 }
 
 /* Workspace: the frame's mask, then the labeling workspace. */
@@ -59,11 +61,18 @@ int hp_features_extract(const hp_frame *f, const hp_params *p, void *workspace,
         return st;
     if (out->hand.area < p->min_area)
         return HP_NO_HAND;
-    if ((st = hp_norm_rect(p->norm, &out->hand, &p->fixed_rect, f->width, f->height,
-                           &out->source)) != HP_OK)
-        return st;
-    if ((st = hp_downscale(&mask, &out->source, &out->silhouette)) != HP_OK)
-        return st;
+    if (p->sampler) { /* another camera, or this one worn turned: the table's points */
+        out->source.x = out->source.y = 0;
+        out->source.width = f->width;
+        out->source.height = f->height;
+        if ((st = hp_sample(&mask, p->sampler, &out->silhouette)) != HP_OK)
+            return st;
+    } else {
+        if ((st = hp_norm_rect(p->norm, &out->hand, &p->fixed_rect, f->width, f->height, &out->source)) != HP_OK)
+            return st;
+        if ((st = hp_downscale(&mask, &out->source, &out->silhouette)) != HP_OK)
+            return st;
+    }
     if ((st = hp_contour(&out->silhouette, &out->contour)) != HP_OK)
         return st;
     if ((st = hp_hlac(&out->contour, out->hlac)) != HP_OK)

@@ -275,6 +275,92 @@ int hp_norm_rect(hp_norm_mode mode, const hp_region *r, const hp_rect *fixed,
  * m; its width and height must be in 1..4 * HP_CONFIG_MAX_WIDTH/HEIGHT. */
 int hp_downscale(const hp_mask *m, const hp_rect *src, hp_bitmap64 *out);
 
+/* ---- camera models (camera.c) ----------------------------------------- */
+
+/* shared/spec/hand-model.md, "Other cameras": OpenCV's models, coefficient
+ * order and pixel convention (integer values at pixel centres). Camera
+ * coordinates: x image right, y image down, z along the optical axis. */
+typedef enum hp_camera_model {
+    HP_CAMERA_PINHOLE = 0,   /* ROS plumb_bob, OpenCV calibrateCamera: k1, k2, p1, p2, k3 */
+    HP_CAMERA_FISHEYE = 1    /* ROS equidistant, OpenCV cv2.fisheye (Kannala-Brandt): k1, k2, k3, k4 */
+} hp_camera_model;
+
+#define HP_CAMERA_COEFFS 5
+
+typedef struct hp_camera {
+    hp_camera_model model;
+    int width, height;           /* the frames it gives, pixels */
+    double fx, fy, cx, cy;       /* the camera matrix */
+    double k[HP_CAMERA_COEFFS];  /* distortion in OpenCV's order; fisheye: k[0..3], k[4] = 0 */
+} hp_camera;
+
+/* The spec's camera (the default database's): pinhole, 720 x 480, 90 deg
+ * horizontal field of view (fx = fy = 360), principal point at the image
+ * centre (359.5, 239.5), no distortion. */
+void hp_camera_default(hp_camera *c);
+
+/* HP_OK, or why c is not a usable camera: HP_ERR_FORMAT (model),
+ * HP_ERR_SIZE / HP_ERR_TOO_LARGE (frame size), HP_ERR_PARAM (a focal
+ * length not positive, a value not finite or absurd, a fifth fisheye
+ * coefficient). */
+int hp_camera_check(const hp_camera *c);
+
+/* Pixel uv[2] of camera-frame point p[3] (p[2] > 0, else HP_ERR_PARAM),
+ * exactly as cv2.projectPoints / cv2.fisheye.projectPoints compute it. */
+int hp_camera_project(const hp_camera *c, const double p[3], double uv[2]);
+
+/* The unit ray ray[3] that projects to pixel uv[2] (the inverse of
+ * hp_camera_project). HP_ERR_PARAM where the model has no inverse (its
+ * distortion folds over there, or the ray would leave the front half). */
+int hp_camera_unproject(const hp_camera *c, const double uv[2], double ray[3]);
+
+/* ---- the sampler (sampler.c) ------------------------------------------- */
+
+/* The 64x64 silhouette as fixed points of the camera's frame: silhouette
+ * pixel (i, j), k = 64 j + i, reads frame pixel (x[k], y[k]); -1, -1 reads
+ * background (the point is outside the camera's frame). With it
+ * hp_features_extract reads another camera, or a camera worn turned, as
+ * the database's camera would have seen the hand (docs/calibration.md). */
+#define HP_SAMPLER_POINTS (HP_SIL_SIZE * HP_SIL_SIZE)
+
+typedef struct hp_sampler {
+    int width, height;               /* the frames it reads */
+    int16_t x[HP_SAMPLER_POINTS];
+    int16_t y[HP_SAMPLER_POINTS];
+} hp_sampler;
+
+/* How a worn camera sits against the spec's nominal mount, degrees, in the
+ * spec's order ("Mount correction"): yaw about the hand's +z (positive
+ * towards the thumb side), then pitch about the resulting image right
+ * (positive looks further down), then roll about the resulting optical
+ * axis. */
+typedef struct hp_mount_correction {
+    double yaw, pitch, roll;
+} hp_mount_correction;
+
+/* r[9], row-major: row a is the worn camera's axis a (x right, y down,
+ * z optical) in the nominal camera's coordinates, so a ray v of the
+ * nominal camera is r v in the worn one's. |yaw|, |pitch| <= 90 and
+ * |roll| <= 180, else HP_ERR_PARAM. */
+int hp_mount_rotation(const hp_mount_correction *c, double r[9]);
+
+/* The table of what hp_downscale reads of rectangle src on width x height
+ * frames: sampling through it gives hp_downscale's silhouette bit for bit. */
+int hp_sampler_identity(hp_sampler *s, const hp_rect *src, int width, int height);
+
+/* The table for frames of camera cam worn with correction c (NULL: none)
+ * to look like the frames of camera db, whose silhouette is rectangle
+ * db_rect of its frame (the database's fixed rectangle; the whole frame:
+ * 0, 0, width, height). Points whose ray misses cam's frame read
+ * background. 4,096 model evaluations: make it once per camera and
+ * correction, not per frame. */
+int hp_sampler_make(hp_sampler *s, const hp_camera *db, const hp_rect *db_rect, const hp_camera *cam,
+                    const hp_mount_correction *c);
+
+/* out = mask m read through s. HP_ERR_SIZE when s was made for another
+ * frame size, HP_ERR_PARAM for a table point outside m. */
+int hp_sample(const hp_mask *m, const hp_sampler *s, hp_bitmap64 *out);
+
 /* ---- contour (contour.c) ----------------------------------------------- */
 
 /* Boundary pixels: foreground pixels with a background 4-neighbour (the
@@ -315,11 +401,13 @@ typedef struct hp_params {
     hp_rect fixed_rect;      /* HP_NORM_FIXED; zero size = whole frame */
     int min_area;            /* smallest hand region, pixels */
     int edge_min_area;       /* hp_label_hand: keep edge regions of this many pixels too; 0 = largest only */
+    const struct hp_sampler *sampler; /* not NULL: the silhouette read through this table (hp_sample)
+                                         instead of norm and fixed_rect; the caller keeps it alive */
 } hp_params;
 
 /* Defaults: hp_binarize_params_default(), HP_NORM_FIXED over the whole
  * frame, min_area HP_CONFIG_MIN_HAND_AREA, edge_min_area
- * HP_CONFIG_EDGE_REGION_AREA. */
+ * HP_CONFIG_EDGE_REGION_AREA, no sampler. */
 void hp_params_default(hp_params *p);
 
 typedef struct hp_features {
@@ -344,45 +432,6 @@ size_t hp_features_workspace_size(int width, int height);
  * between calls. */
 int hp_features_extract(const hp_frame *f, const hp_params *p, void *workspace,
                         size_t workspace_size, hp_features *out);
-
-/* ---- camera models (camera.c) ----------------------------------------- */
-
-/* shared/spec/hand-model.md, "Other cameras": OpenCV's models, coefficient
- * order and pixel convention (integer values at pixel centres). Camera
- * coordinates: x image right, y image down, z along the optical axis. */
-typedef enum hp_camera_model {
-    HP_CAMERA_PINHOLE = 0,   /* ROS plumb_bob, OpenCV calibrateCamera: k1, k2, p1, p2, k3 */
-    HP_CAMERA_FISHEYE = 1    /* ROS equidistant, OpenCV cv2.fisheye (Kannala-Brandt): k1, k2, k3, k4 */
-} hp_camera_model;
-
-#define HP_CAMERA_COEFFS 5
-
-typedef struct hp_camera {
-    hp_camera_model model;
-    int width, height;           /* the frames it gives, pixels */
-    double fx, fy, cx, cy;       /* the camera matrix */
-    double k[HP_CAMERA_COEFFS];  /* distortion in OpenCV's order; fisheye: k[0..3], k[4] = 0 */
-} hp_camera;
-
-/* The spec's camera (the default database's): pinhole, 720 x 480, 90 deg
- * horizontal field of view (fx = fy = 360), principal point at the image
- * centre (359.5, 239.5), no distortion. */
-void hp_camera_default(hp_camera *c);
-
-/* HP_OK, or why c is not a usable camera: HP_ERR_FORMAT (model),
- * HP_ERR_SIZE / HP_ERR_TOO_LARGE (frame size), HP_ERR_PARAM (a focal
- * length not positive, a value not finite or absurd, a fifth fisheye
- * coefficient). */
-int hp_camera_check(const hp_camera *c);
-
-/* Pixel uv[2] of camera-frame point p[3] (p[2] > 0, else HP_ERR_PARAM),
- * exactly as cv2.projectPoints / cv2.fisheye.projectPoints compute it. */
-int hp_camera_project(const hp_camera *c, const double p[3], double uv[2]);
-
-/* The unit ray ray[3] that projects to pixel uv[2] (the inverse of
- * hp_camera_project). HP_ERR_PARAM where the model has no inverse (its
- * distortion folds over there, or the ray would leave the front half). */
-int hp_camera_unproject(const hp_camera *c, const double uv[2], double ray[3]);
 
 /* ---- CRC-32 (crc32.c) --------------------------------------------------- */
 

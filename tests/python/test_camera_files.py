@@ -117,3 +117,16 @@ def test_profile_reads_back_in_c_as_the_same_doubles(tmp_path):
         assert int(v[0]) == hp.CAMERA_MODELS[cam.model] and (int(v[1]), int(v[2])) == (cam.width, cam.height)
         assert [float(x) for x in v[3:7]] == [cam.fx, cam.fy, cam.cx, cam.cy]
         assert [float(x) for x in v[7:7 + len(cam.coeffs())]] == cam.coeffs()
+
+
+def test_mount_rotation_equals_the_renderers_mount():
+    # the library's mount correction turns the camera as db_tools' renderer
+    # turns it for a Mount of the same yaw, pitch and roll (the spec's order)
+    from db_tools import render
+    nominal = render.Camera()
+    axes = lambda c: np.array([c.right, c.down, c.fwd])  # noqa: E731
+    rng = np.random.default_rng(6)
+    for yaw, pitch, roll in [(0, 6, 0), (7, 0, 0), (0, 0, 5), (-6, -6, 0)] + [tuple(rng.uniform(-9, 9, 3)) for _ in range(20)]:
+        worn = render.Camera(render.Mount("t", 0, 0, 0, pitch, yaw, roll))
+        want = axes(worn) @ axes(nominal).T
+        assert np.abs(hp.mount_rotation(yaw, pitch, roll) - want).max() < 1e-12, (yaw, pitch, roll)

@@ -1,0 +1,260 @@
+/* test_sampler.c - the sampler: the identity table reads exactly what the
+ * downscale reads (random masks and rectangles, partly outside the frame
+ * too), and so does a table made from two equal cameras without a
+ * correction; hp_features_extract through the identity table equals it
+ * without; a turned camera's table against the ray of each point worked
+ * out here; the mount rotation is a rotation, with the spec's signs; bad
+ * tables and arguments are refused. (tests/python checks the rotation
+ * against the renderer's camera.) */
+#include "test_util.h"
+
+#include <math.h>
+
+static void sample_equals_downscale(const tu_img *im, int extra, hp_rect src)
+{
+    tu_mask m = tu_mask_from(im, extra);
+    hp_sampler s;
+    hp_bitmap64 a, b;
+    assert_int_equal(hp_sampler_identity(&s, &src, im->w, im->h), HP_OK);
+    assert_int_equal(hp_downscale(&m.m, &src, &a), HP_OK);
+    memset(&b, 0x55, sizeof b);
+    assert_int_equal(hp_sample(&m.m, &s, &b), HP_OK);
+    if (memcmp(&a, &b, sizeof a))
+        fail_msg("rect %d,%d %dx%d on %dx%d: the sampler differs from the downscale", src.x, src.y, src.width,
+                 src.height, im->w, im->h);
+    free(m.buf);
+}
+
+static void identity_is_the_downscale(void **state)
+{
+    int i;
+    (void)state;
+    tu_seed(11);
+    for (i = 0; i < 600; i++) {
+        tu_img im = tu_img_new(tu_range(1, 800), tu_range(1, 500));
+        hp_rect r;
+        tu_img_random(&im, tu_range(1, 99));
+        if (i % 3 == 0) { /* the whole frame: what the database's fixed normalization reads */
+            r.x = r.y = 0;
+            r.width = im.w;
+            r.height = im.h;
+        } else {
+            r.width = tu_range(1, im.w + 60);
+            r.height = tu_range(1, im.h + 60);
+            r.x = tu_range(-30, im.w);
+            r.y = tu_range(-30, im.h);
+        }
+        sample_equals_downscale(&im, tu_range(0, 2), r);
+        free(im.px);
+    }
+}
+
+static hp_camera uvc(void)
+{
+    hp_camera c;
+    hp_camera_default(&c);
+    c.width = 640;
+    c.height = 480;
+    c.fx = 330.5;
+    c.fy = 331.2;
+    c.cx = 322.1;
+    c.cy = 236.7;
+    c.k[0] = -0.21;
+    c.k[1] = 0.032;
+    return c;
+}
+
+static void equal_cameras_give_the_identity(void **state)
+{
+    hp_camera spec, u = uvc();
+    hp_sampler a, b;
+    hp_rect whole = {0, 0, 720, 480}, uwhole = {0, 0, 640, 480};
+    hp_mount_correction none = {0, 0, 0};
+    (void)state;
+    hp_camera_default(&spec);
+    assert_int_equal(hp_sampler_identity(&a, &whole, 720, 480), HP_OK);
+    assert_int_equal(hp_sampler_make(&b, &spec, &whole, &spec, NULL), HP_OK);
+    assert_memory_equal(&a, &b, sizeof a);
+    assert_int_equal(hp_sampler_make(&b, &spec, &whole, &spec, &none), HP_OK);
+    assert_memory_equal(&a, &b, sizeof a);
+    assert_int_equal(hp_sampler_identity(&a, &uwhole, 640, 480), HP_OK);
+    assert_int_equal(hp_sampler_make(&b, &u, &uwhole, &u, NULL), HP_OK);
+    assert_memory_equal(&a, &b, sizeof a);
+}
+
+static void features_through_the_identity(void **state)
+{
+    hp_params p, q;
+    hp_sampler s;
+    hp_rect whole = {0, 0, 320, 240};
+    size_t n = hp_features_workspace_size(320, 240);
+    void *ws = tu_alloc(n);
+    int i;
+    (void)state;
+    hp_params_default(&p);
+    p.binarize.method = HP_BINARIZE_FIXED;
+    q = p;
+    assert_int_equal(hp_sampler_identity(&s, &whole, 320, 240), HP_OK);
+    q.sampler = &s;
+    tu_seed(4);
+    for (i = 0; i < 40; i++) {
+        tu_img im = tu_img_new(320, 240);
+        hp_frame f;
+        hp_features a, b;
+        int k, sa, sb;
+        tu_img_random(&im, tu_range(20, 80));
+        for (k = 0; k < 320 * 240; k++)
+            im.px[k] = (uint8_t)(im.px[k] ? 200 : 20);
+        assert_int_equal(hp_frame_init(&f, HP_FORMAT_GREY, im.px, 320 * 240, 320, 240, 320), HP_OK);
+        sa = hp_features_extract(&f, &p, ws, n, &a);
+        sb = hp_features_extract(&f, &q, ws, n, &b);
+        assert_int_equal(sa, sb);
+        assert_memory_equal(&a, &b, sizeof a);
+        free(im.px);
+    }
+    /* a table for another frame size is refused */
+    whole.width = 321;
+    assert_int_equal(hp_sampler_identity(&s, &whole, 321, 240), HP_OK);
+    {
+        tu_img im = tu_img_new(320, 240);
+        hp_frame f;
+        hp_features a;
+        memset(im.px, 200, 320 * 240);
+        assert_int_equal(hp_frame_init(&f, HP_FORMAT_GREY, im.px, 320 * 240, 320, 240, 320), HP_OK);
+        assert_int_equal(hp_features_extract(&f, &q, ws, n, &a), HP_ERR_SIZE);
+        free(im.px);
+    }
+    free(ws);
+}
+
+static double det3(const double r[9])
+{
+    return r[0] * (r[4] * r[8] - r[5] * r[7]) - r[1] * (r[3] * r[8] - r[5] * r[6]) + r[2] * (r[3] * r[7] - r[4] * r[6]);
+}
+
+static void mount_rotation_has_the_spec_signs(void **state)
+{
+    hp_mount_correction c = {0, 0, 0};
+    double r[9];
+    int a, b;
+    (void)state;
+    assert_int_equal(hp_mount_rotation(&c, r), HP_OK);
+    for (a = 0; a < 3; a++)
+        for (b = 0; b < 3; b++)
+            assert_near(r[3 * a + b], a == b, 1e-12);
+    /* a rotation: orthonormal rows, determinant 1 */
+    c.yaw = 7;
+    c.pitch = -4;
+    c.roll = 3;
+    assert_int_equal(hp_mount_rotation(&c, r), HP_OK);
+    for (a = 0; a < 3; a++)
+        for (b = 0; b < 3; b++)
+            assert_near(r[3 * a] * r[3 * b] + r[3 * a + 1] * r[3 * b + 1] + r[3 * a + 2] * r[3 * b + 2], a == b, 1e-12);
+    assert_near(det3(r), 1.0, 1e-12);
+    /* pitch +6: the camera looks further down, so what was at the image
+     * centre moves up the image (its ray has a negative y in the worn camera) */
+    c.yaw = c.roll = 0;
+    c.pitch = 6;
+    assert_int_equal(hp_mount_rotation(&c, r), HP_OK);
+    assert_near(r[5], -sin(6 * 3.14159265358979323846 / 180), 1e-12); /* y of the nominal axis (0, 0, 1) */
+    /* roll alone turns about the optical axis: the axis stays put */
+    c.pitch = 0;
+    c.roll = 10;
+    assert_int_equal(hp_mount_rotation(&c, r), HP_OK);
+    assert_near(r[8], 1.0, 1e-12);
+    assert_near(r[2], 0.0, 1e-12);
+    assert_near(r[5], 0.0, 1e-12);
+    c.roll = 181;
+    assert_int_equal(hp_mount_rotation(&c, r), HP_ERR_PARAM);
+    c.roll = 0;
+    c.yaw = NAN;
+    assert_int_equal(hp_mount_rotation(&c, r), HP_ERR_PARAM);
+}
+
+/* Each point of a turned camera's table is the nearest pixel to where the
+ * worn camera sees the ray of the database camera's pixel. */
+static void turned_camera_table(void **state)
+{
+    hp_camera spec, u = uvc();
+    hp_sampler s;
+    hp_rect whole = {0, 0, 720, 480};
+    hp_mount_correction c = {3, 6, -2};
+    double r[9];
+    int i, j, outside = 0;
+    (void)state;
+    hp_camera_default(&spec);
+    assert_int_equal(hp_sampler_make(&s, &spec, &whole, &u, &c), HP_OK);
+    assert_int_equal(hp_mount_rotation(&c, r), HP_OK);
+    assert_int_equal(s.width, 640);
+    assert_int_equal(s.height, 480);
+    for (j = 0; j < 64; j++)
+        for (i = 0; i < 64; i++) {
+            int k = 64 * j + i, sx = (int)floor(i * (1.0 / (64.0 / 720.0))), sy = (int)floor(j * (1.0 / (64.0 / 480.0)));
+            /* the spec camera's ray of (sx, sy), by its formula */
+            double v[3] = {(sx - 359.5) / 360.0, (sy - 239.5) / 360.0, 1.0}, w[3], uv[2];
+            int a, x, y;
+            for (a = 0; a < 3; a++)
+                w[a] = r[3 * a] * v[0] + r[3 * a + 1] * v[1] + r[3 * a + 2] * v[2];
+            assert_int_equal(hp_camera_project(&u, w, uv), HP_OK);
+            x = (int)floor(uv[0] + 0.5);
+            y = (int)floor(uv[1] + 0.5);
+            if (x < 0 || x >= 640 || y < 0 || y >= 480) {
+                x = y = -1;
+                outside++;
+            }
+            if (s.x[k] != x || s.y[k] != y)
+                fail_msg("point %d,%d: table (%d, %d), expected (%d, %d)", i, j, s.x[k], s.y[k], x, y);
+        }
+    assert_true(outside > 0 && outside < 4096); /* the 90 deg view is wider than this camera's */
+}
+
+static void bad_arguments_are_refused(void **state)
+{
+    hp_sampler s;
+    hp_camera spec, bad;
+    hp_rect whole = {0, 0, 720, 480}, empty = {0, 0, 0, 480};
+    tu_img im = tu_img_new(720, 480);
+    tu_mask m;
+    hp_bitmap64 out;
+    (void)state;
+    hp_camera_default(&spec);
+    assert_int_equal(hp_sampler_identity(NULL, &whole, 720, 480), HP_ERR_NULL);
+    assert_int_equal(hp_sampler_identity(&s, NULL, 720, 480), HP_ERR_NULL);
+    assert_int_equal(hp_sampler_identity(&s, &whole, 0, 480), HP_ERR_SIZE);
+    assert_int_equal(hp_sampler_identity(&s, &whole, HP_CONFIG_MAX_WIDTH + 1, 480), HP_ERR_TOO_LARGE);
+    assert_int_equal(hp_sampler_identity(&s, &empty, 720, 480), HP_ERR_PARAM);
+    assert_int_equal(hp_sampler_make(&s, NULL, &whole, &spec, NULL), HP_ERR_NULL);
+    bad = spec;
+    bad.fx = -1;
+    assert_int_equal(hp_sampler_make(&s, &spec, &whole, &bad, NULL), HP_ERR_PARAM);
+    m = tu_mask_from(&im, 0);
+    assert_int_equal(hp_sampler_identity(&s, &whole, 720, 480), HP_OK);
+    assert_int_equal(hp_sample(NULL, &s, &out), HP_ERR_NULL);
+    assert_int_equal(hp_sample(&m.m, NULL, &out), HP_ERR_NULL);
+    assert_int_equal(hp_sample(&m.m, &s, NULL), HP_ERR_NULL);
+    s.x[100] = 720; /* a damaged table never reads outside the mask */
+    assert_int_equal(hp_sample(&m.m, &s, &out), HP_ERR_PARAM);
+    s.x[100] = -1; /* half outside */
+    assert_int_equal(hp_sample(&m.m, &s, &out), HP_ERR_PARAM);
+    s.x[100] = 5;
+    s.y[100] = 480;
+    assert_int_equal(hp_sample(&m.m, &s, &out), HP_ERR_PARAM);
+    s.y[100] = 5;
+    s.width = 640;
+    assert_int_equal(hp_sample(&m.m, &s, &out), HP_ERR_SIZE);
+    free(m.buf);
+    free(im.px);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(identity_is_the_downscale),
+        cmocka_unit_test(equal_cameras_give_the_identity),
+        cmocka_unit_test(features_through_the_identity),
+        cmocka_unit_test(mount_rotation_has_the_spec_signs),
+        cmocka_unit_test(turned_camera_table),
+        cmocka_unit_test(bad_arguments_are_refused),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
