@@ -30,6 +30,7 @@
 #include "handpose.h"
 #include "json_line.h"
 #include "png.h"
+#include "profile.h"
 
 enum { EXIT_USAGE = 2, EXIT_SKIPPED = 3 };
 
@@ -38,6 +39,9 @@ typedef struct {
     const hp_db *db;
     hp_params params;
     hp_pose_params pose;
+    const char *profile_path;
+    profile prof;
+    hp_sampler sampler;              /* with --profile: the database's view read through the profile's camera */
     int json;
     FILE *out;
     const char *dump_dir;
@@ -75,6 +79,8 @@ static void usage(FILE *to)
                 "  --no-track       search every frame from scratch (same answers, slower)\n"
                 "  --dump DIR       a PNG per frame: input, mask, silhouette and ridge, matched entry\n"
                 "  --size WxH       the frame size of raw YUYV input\n"
+                "  --profile FILE   an operator profile (docs/calibration.md): frames from its camera, worn\n"
+                "                   with its mount correction, read as the database's camera would see them\n"
                 "  --help           this text\n",
             HP_SEARCH_MAX_K, HP_CONFIG_POSE_K, HP_CONFIG_PARTS_OTHERS_Q8, HP_SEARCH_MAX_K,
             HP_CONFIG_PARTS_CANDIDATES);
@@ -237,7 +243,12 @@ static int process(sim_t *s, const hp_frame *f)
         s->ws_w = f->width;
         s->ws_h = f->height;
     }
-    if (!s->warned_size && ((uint32_t)f->width != s->db->header.frame_width ||
+    if (s->params.sampler && (f->width != s->sampler.width || f->height != s->sampler.height)) {
+        fprintf(stderr, "hp_sim: frame %d: %dx%d, but the profile's camera gives %dx%d\n", s->frame, f->width,
+                f->height, s->sampler.width, s->sampler.height);
+        return -1;
+    }
+    if (!s->params.sampler && !s->warned_size && ((uint32_t)f->width != s->db->header.frame_width ||
                             (uint32_t)f->height != s->db->header.frame_height)) {
         fprintf(stderr, "hp_sim: warning: frames are %dx%d, the database was rendered at %ux%u\n", f->width,
                 f->height, s->db->header.frame_width, s->db->header.frame_height);
@@ -338,7 +349,7 @@ static int int_arg(const char *opt, const char *v, long lo, long hi, int *out)
     return 0;
 }
 
-enum { OPT_PAPER = 256, OPT_BLEND_MEAN, OPT_NO_PARTS, OPT_PARTS_MIX, OPT_CANDIDATES, OPT_NO_TRACK };
+enum { OPT_PAPER = 256, OPT_BLEND_MEAN, OPT_NO_PARTS, OPT_PARTS_MIX, OPT_CANDIDATES, OPT_NO_TRACK, OPT_PROFILE };
 
 /* The command line into s and the paths; 0, 1 for --help, or -1 (bad usage, reported). */
 static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, const char **csv)
@@ -352,6 +363,7 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
         {"no-parts", no_argument, NULL, OPT_NO_PARTS}, {"parts-mix", required_argument, NULL, OPT_PARTS_MIX},
         {"candidates", required_argument, NULL, OPT_CANDIDATES}, {"dump", required_argument, NULL, 'D'},
         {"size", required_argument, NULL, 's'},    {"help", no_argument, NULL, 'h'},
+        {"profile", required_argument, NULL, OPT_PROFILE},
         {NULL, 0, NULL, 0}};
     int c, mix;
     opterr = 0;
@@ -386,6 +398,7 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
                 return -1;
             break;
         case 'D': s->dump_dir = optarg; break;
+        case OPT_PROFILE: s->profile_path = optarg; break;
         case 's': {
             char tail;
             if (sscanf(optarg, "%dx%d%c", &s->yuyv_w, &s->yuyv_h, &tail) != 2 || s->yuyv_w <= 0 || s->yuyv_h <= 0) {
@@ -404,6 +417,36 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
         fprintf(stderr, "hp_sim: no INPUT given\n");
         return -1;
     }
+    return 0;
+}
+
+/* --profile: the sampler from the database's camera (format 2: the
+ * spec's) and fixed rectangle to the profile's camera and correction. */
+static int use_profile(sim_t *s)
+{
+    hp_camera db_cam;
+    hp_rect rect = s->db->header.fixed_rect;
+    int st;
+    if (profile_load(&s->prof, s->profile_path)) {
+        fprintf(stderr, "hp_sim: %s\n", s->prof.err);
+        return -1;
+    }
+    if (s->db->header.norm_mode != HP_NORM_FIXED) {
+        fprintf(stderr, "hp_sim: --profile needs a database of the fixed normalization (this one's is %s)\n",
+                s->db->header.norm_mode == HP_NORM_STRETCH ? "stretch" : "square");
+        return -1;
+    }
+    hp_camera_default(&db_cam);
+    if (rect.width == 0 || rect.height == 0) {
+        rect.x = rect.y = 0;
+        rect.width = (int)s->db->header.frame_width;
+        rect.height = (int)s->db->header.frame_height;
+    }
+    if ((st = hp_sampler_make(&s->sampler, &db_cam, &rect, &s->prof.camera, &s->prof.mount)) != HP_OK) {
+        fprintf(stderr, "hp_sim: %s: %s\n", s->profile_path, hp_strerror(st));
+        return -1;
+    }
+    s->params.sampler = &s->sampler;
     return 0;
 }
 
@@ -464,6 +507,8 @@ int main(int argc, char **argv)
     }
     s.params.norm = (hp_norm_mode)s.db->header.norm_mode;
     s.params.fixed_rect = s.db->header.fixed_rect;
+    if (s.profile_path && use_profile(&s))
+        goto out;
     s.pose_ws_size = hp_pose_workspace_size();
     if (posix_memalign(&s.pose_ws, 64, s.pose_ws_size)) {
         s.pose_ws = NULL;

@@ -85,6 +85,18 @@ static int handler(void *user, const char *section, const char *n, const char *v
 {
     parse_t *q = (parse_t *)user;
     hp_camera *c = &q->p->camera;
+    if (!strcmp(section, "mount")) {
+        hp_mount_correction *m = &q->p->mount;
+        double r[9];
+        int ok;
+        if (!strcmp(n, "yaw")) ok = get_double(q, n, v, &m->yaw);
+        else if (!strcmp(n, "pitch")) ok = get_double(q, n, v, &m->pitch);
+        else if (!strcmp(n, "roll")) ok = get_double(q, n, v, &m->roll);
+        else return fail(q, "unknown key in [mount]: ", n);
+        if (ok && hp_mount_rotation(m, r) != HP_OK)
+            return fail(q, "out of range (yaw, pitch within 90 deg, roll within 180): ", n);
+        return ok;
+    }
     if (strcmp(section, "camera"))
         return fail(q, "unknown section: ", section);
     if (!strcmp(n, "model")) {

@@ -11,6 +11,7 @@
 
 typedef struct {
     hp_camera camera;                /* [camera]: the operator's camera model */
+    hp_mount_correction mount;       /* [mount]: how it sits against the nominal mount (0 when absent) */
     char err[320];                   /* "file:line: what" after a failed load */
 } profile;
 
@@ -18,7 +19,9 @@ typedef struct {
  * malformed number, a camera hp_camera_check refuses: an error naming the
  * file and line). Keys: [camera] model (pinhole | fisheye), width, height,
  * fx, fy, cx, cy, k (comma-separated, OpenCV's order: pinhole up to 5,
- * fisheye exactly 4); every one but k is required. 0, or -1 with p->err. */
+ * fisheye exactly 4); every one but k is required. [mount] (optional)
+ * yaw, pitch, roll in degrees, the spec's order and signs. 0, or -1 with
+ * p->err. */
 int profile_load(profile *p, const char *path);
 
 #endif

@@ -143,6 +143,16 @@ def cmd_ambiguity(a):
     print(accuracy.ambiguity(a.db, dirs)[0])
 
 
+def cmd_offspec(a):
+    from . import accuracy
+    names = a.names.split(",") if a.names else None
+    unknown = set(names or ()) - set(accuracy.OFFSPEC)
+    if unknown:
+        sys.exit(f"db_tools accuracy offspec: unknown suites {sorted(unknown)}; there are {list(accuracy.OFFSPEC)}")
+    out = a.suite or str(paths.build_dir() / "accuracy-offspec")
+    print(accuracy.offspec(a.db, out, names, a.hp_sim)[0])
+
+
 def cmd_bound(a):
     from . import accuracy
     suites = ([(v["seed"], v["shape_seed"]) for v in accuracy.VALIDATION] if a.validation
@@ -262,6 +272,12 @@ def add_accuracy(sub):
                    help="views told apart by the database's features, not the silhouette")
     s.add_argument("--jobs", type=int, default=2, help="worker processes")
     s.set_defaults(fn=cmd_bound)
+    s = what.add_parser("offspec", help="the suite through other cameras and turned mounts: as seen, and with "
+                                        "hp_sim --profile of the camera and rotation (renders)")
+    suite_options(s, answer=False)
+    s.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
+    s.add_argument("--names", help="comma-separated suites of accuracy.OFFSPEC (default: all)")
+    s.set_defaults(fn=cmd_offspec)
 
 
 def main(argv=None):

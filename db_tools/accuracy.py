@@ -16,7 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import build, evaluate, hand_model as hm, hpdb, poses, render
+from . import build, camera, evaluate, hand_model as hm, hpdb, poses, render
 
 # motion, skin tone, background, size of the held-out hand
 SUITE = [("grasp", "light", "stripes", 0.92), ("spread", "dark", "checks", 1.00),
@@ -29,19 +29,26 @@ VALIDATION = [{"seed": 121 + 100 * k, "shape_seed": 1991 + 1000 * k} for k in ra
 TARGETS = {"mae": 6.0, "index_pip_bias": 1.7, "index_pip_sd": 6.0, "thumb_cmc_sd": 6.0, "with_pose": 0.98}
 
 
-def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["shape_seed"]):
+def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["shape_seed"], offspec=None):
     """Render the suite into out/<motion>/ (once per MOTION_VERSION; kept for later runs).
     The default seeds give the suite the figures are reported on; a
     validation suite (other seeds: other hands, mounts and noise) is where
-    choices are tuned, so the reported figures are not fitted to it."""
+    choices are tuned, so the reported figures are not fitted to it.
+    offspec (a name of OFFSPEC): the same hands and motions seen through
+    another camera or a mount turned further; each sequence then also gets
+    truth-profile.ini, its camera and the whole of its mount's rotation."""
     out = Path(out)
     for k, (motion, tone, bg, scale) in enumerate(SUITE):
         d = out / motion
-        stamp = f"motion version {poses.MOTION_VERSION}\n"
+        stamp = f"motion version {poses.MOTION_VERSION}\n" + (f"offspec {offspec}\n" if offspec else "")
         if (d / "truth.csv").exists() and (d / "rendered").exists() and (d / "rendered").read_text() == stamp:
             continue
         d.mkdir(parents=True, exist_ok=True)
-        shape, cam, rng, seq = suite_sequence(k, frames, seed, shape_seed)
+        shape, cam, rng, seq = suite_sequence(k, frames, seed, shape_seed, offspec)
+        if offspec:
+            m = cam.mount
+            camera.write_profile(d / "truth-profile.ini", cam.model or camera.spec_camera(),
+                                 {"mount": {"yaw": float(m.yaw), "pitch": float(m.pitch), "roll": float(m.roll)}})
         rows = []
         for i, p in enumerate(seq):
             rgb, _ = render.render_frame(p, shape, cam, tone, bg, 4.0, rng)
@@ -52,17 +59,42 @@ def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["sha
     return out
 
 
-def suite_sequence(k, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["shape_seed"]):
+# Off-spec suites: the suite's hands and motions through another camera,
+# or with the mount turned further than the spec's +-3 deg: name ->
+# (camera.CameraModel or None for the spec's, extra (pitch, yaw, roll) deg)
+OFFSPEC = {
+    "on-spec": (None, (0, 0, 0)),
+    "pitch+6": (None, (6, 0, 0)),
+    "pitch-6": (None, (-6, 0, 0)),
+    "yaw+6": (None, (0, 6, 0)),
+    "roll+6": (None, (0, 0, 6)),
+    "pinhole-640-100deg": (camera.CameraModel("pinhole", 640, 480, 320 / np.tan(np.radians(50)),
+                                              320 / np.tan(np.radians(50)), 319.5, 239.5, []), (0, 0, 0)),
+    "fisheye-90deg": (camera.CameraModel("fisheye", 720, 480, 360 / (np.pi / 4), 360 / (np.pi / 4), 359.5, 239.5,
+                                         [0.0, 0.0, 0.0, 0.0]), (0, 0, 0)),
+}
+
+
+def suite_sequence(k, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["shape_seed"], offspec=None):
     """The held-out hand, camera and poses of the suite's k-th motion, and
     the random generator that then renders its frames (as render_suite
-    draws them)."""
+    draws them); offspec: through OFFSPEC's camera and extra rotation (the
+    same draws: the same hands, poses and mount jitter)."""
     motion, _, _, scale = SUITE[k]
     rng = np.random.default_rng(seed + k)
     shape = build.shapes(1, seed=shape_seed + k)[0]  # never one of the database's shapes (seed 11)
     shape.length *= scale
     shape.radius *= scale
     mount = render.Mount("heldout", *rng.uniform(-3, 3, 3), *rng.uniform(-3, 3, 3))
-    return shape, render.Camera(mount), rng, poses.motion(motion, frames, rng)
+    model = None
+    if offspec:
+        model, (pitch, yaw, roll) = OFFSPEC[offspec]
+        mount.pitch += pitch
+        mount.yaw += yaw
+        mount.roll += roll
+    cam = render.Camera(mount, model=model)
+    cam.mount = mount
+    return shape, cam, rng, poses.motion(motion, frames, rng)
 
 
 def sim_flags(pose=None):
@@ -83,10 +115,11 @@ def sim_flags(pose=None):
     return flags
 
 
-def run(db, suite_dir, hp_sim="build/hp_sim", pose=None, tag="est", via="hp_sim"):
+def run(db, suite_dir, hp_sim="build/hp_sim", pose=None, tag="est", via="hp_sim", profile=None):
     """The answer over each sequence: hp_sim with sim_flags(pose), or
     (via="library") db_tools estimate's hp_pose_estimate through ctypes
-    with the same settings; returns {motion: score}."""
+    with the same settings; profile: hp_sim --profile with that file, or
+    "truth" for each sequence's truth-profile.ini. Returns {motion: score}."""
     res = {}
     flags = sim_flags(pose)
     for motion, *_ in SUITE:
@@ -95,7 +128,8 @@ def run(db, suite_dir, hp_sim="build/hp_sim", pose=None, tag="est", via="hp_sim"
         if via == "library":
             evaluate.estimate(db, sorted(d.glob("*.ppm")), est, **(pose or {}))
         else:
-            subprocess.run([hp_sim, "--db", str(db), *flags, "--csv", str(est), str(d)], check=True,
+            prof = [] if not profile else ["--profile", str(d / "truth-profile.ini" if profile == "truth" else profile)]
+            subprocess.run([hp_sim, "--db", str(db), *flags, *prof, "--csv", str(est), str(d)], check=True,
                            capture_output=True)
         res[motion] = evaluate.score(d / "truth.csv", est)
     return res
@@ -550,3 +584,36 @@ def confidence(db, suite_dir, hp_sim="build/hp_sim", pose=None, thresholds=(5, 1
                      f"({q50:.1f} deg), {e_[s_[:, k] > q80, k].mean():.2f} in its top fifth (> {q80:.1f} deg); "
                      f"rank correlation of spread and error {np.corrcoef(ranks(s_[:, k]), ranks(e_[:, k]))[0, 1]:.2f}")
     return "\n".join(lines)
+
+
+def offspec(db, out_dir, names=None, hp_sim="build/hp_sim", frames=90, seed=REPORTED["seed"],
+            shape_seed=REPORTED["shape_seed"]):
+    """The reported suite's hands and motions through each OFFSPEC camera
+    or mount (rendered once under out_dir/<name>/), the product's answer
+    three ways: as the frames are (hp_sim alone), with the profile of the
+    suite's camera and its systematic rotation (what one calibration per
+    camera and strap can know), and with each sequence's true camera and
+    whole rotation, the hand's own +-3 deg jitter too (the most a mount
+    correction can do with this database). Returns the markdown table and
+    {name: {"seen": MAE, "nominal": MAE, "truth": MAE}}."""
+    names = names or list(OFFSPEC)
+    rows, figs = [], {}
+    for name in names:
+        d = Path(out_dir) / name
+        render_suite(d, frames, seed, shape_seed, offspec=name)
+        model, (pitch, yaw, roll) = OFFSPEC[name]
+        nominal = camera.write_profile(d / "nominal-profile.ini", model or camera.spec_camera(),
+                                       {"mount": {"yaw": float(yaw), "pitch": float(pitch), "roll": float(roll)}})
+        f = {}
+        for how, prof in (("seen", None), ("nominal", nominal), ("truth", "truth")):
+            res = run(db, d, hp_sim, tag=f"est-{how}", profile=prof)
+            p = pooled(res)
+            f[how] = p["mae"]
+            f[how + "_index_pip"] = (p["index_pip_bias"], p["index_pip_sd"])
+        figs[name] = f
+        rows.append(f"| {name} | {f['seen']:.2f} | {f['nominal']:.2f} | {f['truth']:.2f} | "
+                    f"{f['truth_index_pip'][0]:+.2f} +- {f['truth_index_pip'][1]:.2f} |")
+    head = ["| held-out suite (540 frames) | as seen | --profile: camera + systematic rotation | "
+            "--profile: each sequence's true rotation | index PIP bias +- SD, true rotation |",
+            "|---|---:|---:|---:|---:|"]
+    return "\n".join(head + rows), figs

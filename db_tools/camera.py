@@ -73,6 +73,49 @@ class CameraModel:
             xd, yd = s * a, s * b
         return np.stack([self.fx * xd + self.cx, self.fy * yd + self.cy], axis=1)
 
+    def unproject(self, pixels):
+        """(N, 2) pixels -> (N, 3) unit rays, the library's inverse in numpy
+        (Newton's method as lib/camera.c does it, vectorized: a whole
+        image's rays at once); NaN where the model has no inverse."""
+        px = np.atleast_2d(np.asarray(pixels, float))
+        xd, yd = (px[:, 0] - self.cx) / self.fx, (px[:, 1] - self.cy) / self.fy
+        k = self.coeffs()
+        if self.model == "pinhole":
+            k1, k2, p1, p2, k3 = k
+            x, y = xd.copy(), yd.copy()
+            for _ in range(50):
+                r2 = x * x + y * y
+                rad = 1 + r2 * (k1 + r2 * (k2 + r2 * k3))
+                drad = k1 + r2 * (2 * k2 + 3 * k3 * r2)
+                gx = x * rad + 2 * p1 * x * y + p2 * (r2 + 2 * x * x) - xd
+                gy = y * rad + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y - yd
+                j00 = rad + 2 * x * x * drad + 2 * p1 * y + 6 * p2 * x
+                j01 = 2 * x * y * drad + 2 * p1 * x + 2 * p2 * y
+                j11 = rad + 2 * y * y * drad + 6 * p1 * y + 2 * p2 * x
+                det = j00 * j11 - j01 * j01
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    x, y = x - (j11 * gx - j01 * gy) / det, y - (j00 * gy - j01 * gx) / det
+            back = self.project(np.stack([x, y, np.ones_like(x)], 1))
+            ok = (np.abs(back - px).max(axis=1) < 1e-6) & (det > 1e-9)
+            ray = np.stack([x, y, np.ones_like(x)], 1)
+        else:
+            rd = np.sqrt(xd * xd + yd * yd)
+            th = np.minimum(rd, 1.5)
+            for _ in range(50):
+                t2 = th * th
+                f = th * (1 + t2 * (k[0] + t2 * (k[1] + t2 * (k[2] + t2 * k[3])))) - rd
+                d = 1 + t2 * (3 * k[0] + t2 * (5 * k[1] + t2 * (7 * k[2] + t2 * 9 * k[3])))
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    th = np.clip(th - f / d, 0, 1.5707963)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                s = np.where(rd > 1e-12, np.sin(th) / np.maximum(rd, 1e-12), 0.0)
+            ray = np.stack([s * xd, s * yd, np.cos(th)], 1)
+            back = self.project(np.where(ray[:, 2:] > 0, ray, 1.0))
+            ok = (np.abs(back - px).max(axis=1) < 1e-6) & (th < 1.5707963)
+        ray = ray / np.linalg.norm(ray, axis=1, keepdims=True)
+        ray[~ok] = np.nan
+        return ray
+
 
 def spec_camera():
     """The spec's camera: the default database's."""
@@ -179,6 +222,14 @@ def write_profile(path, cam, sections=None):
     tmp.write_text(profile_text(cam, sections))
     tmp.replace(path)
     return path
+
+
+def read_mount(path):
+    """The [mount] correction of a profile: (yaw, pitch, roll) degrees, zeros when absent."""
+    cp = configparser.ConfigParser()
+    cp.read(path)
+    m = cp["mount"] if "mount" in cp else {}
+    return tuple(float(m.get(k, 0.0)) for k in ("yaw", "pitch", "roll"))
 
 
 def read_profile(path):

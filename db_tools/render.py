@@ -39,8 +39,15 @@ class Mount:
 
 
 class Camera:
-    def __init__(self, mount=None, width=WIDTH, height=HEIGHT, hfov=HFOV):
+    """The back-of-hand camera at a mount. model (a camera.CameraModel):
+    another camera than the spec's pinhole (its own size, matrix and
+    distortion, OpenCV's conventions), rendered through its model."""
+
+    def __init__(self, mount=None, width=WIDTH, height=HEIGHT, hfov=HFOV, model=None):
         m = mount or Mount()
+        self.model = model
+        if model is not None:
+            width, height = model.width, model.height
         self.width, self.height = width, height
         self.f = (width / 2) / np.tan(np.radians(hfov / 2))
         self.cx, self.cy = width / 2, height / 2
@@ -88,10 +95,61 @@ def hand_spheres(pose, shape=None, part=None):
     return np.concatenate(cs), np.concatenate(rs)
 
 
+class _Pinhole:
+    """A distortion-free pinhole at a camera's place and orientation, of any
+    focal length and size: what a modelled camera is rendered through."""
+
+    def __init__(self, cam, f, width, height):
+        self.centre, self.fwd, self.right, self.down = cam.centre, cam.fwd, cam.right, cam.down
+        self.f, self.width, self.height = f, width, height
+        self.cx, self.cy = width / 2, height / 2
+        self.model = None
+
+    project = Camera.project
+
+
+def _model_rays(cam):
+    """The unit ray of every pixel of a modelled camera, (height, width, 3),
+    NaN where its model has none; computed once per camera."""
+    if getattr(cam, "_rays", None) is None:
+        v, u = np.mgrid[0:cam.height, 0:cam.width]
+        cam._rays = cam.model.unproject(np.stack([u.ravel(), v.ravel()], 1).astype(float)).reshape(
+            cam.height, cam.width, 3)
+    return cam._rays
+
+
+MAX_OFF_AXIS_TAN = np.tan(np.radians(75))  # rays further off the axis render as background
+
+
+def _render_through_model(pose, shape, cam, part):
+    """A modelled camera's silhouette: each pixel's ray (the model's
+    inverse) looked up in a pinhole rendering at the same place, as fine as
+    the model's focal length and as wide as its rays, up to 75 deg off the
+    optical axis (a fisheye's corners beyond that render as background;
+    the spec camera's view reaches 51 deg at its corners)."""
+    rays = _model_rays(cam)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        a, b = rays[..., 0] / rays[..., 2], rays[..., 1] / rays[..., 2]
+        ok = (rays[..., 2] > 0) & (np.hypot(a, b) <= MAX_OFF_AXIS_TAN)
+    f = max(cam.model.fx, cam.model.fy)
+    half_w = int(np.ceil(f * np.nanmax(np.abs(np.where(ok, a, 0))))) + 2
+    half_h = int(np.ceil(f * np.nanmax(np.abs(np.where(ok, b, 0))))) + 2
+    pin = _Pinhole(cam, f, 2 * half_w, 2 * half_h)
+    big = render_silhouette(pose, shape, pin, part)
+    img = np.zeros((cam.height, cam.width), dtype=bool)
+    u = np.floor(pin.cx + f * np.where(ok, a, 0)).astype(int)
+    v = np.floor(pin.cy + f * np.where(ok, b, 0)).astype(int)
+    inside = ok & (u >= 0) & (u < pin.width) & (v >= 0) & (v < pin.height)
+    img[inside] = big[v[inside], u[inside]]
+    return img
+
+
 def render_silhouette(pose, shape=None, camera=None, part=None):
     """Bool (height, width) image of the hand as the camera sees it (or of
     one part alone, unoccluded: where that part can be in the image)."""
     cam = camera or Camera()
+    if cam.model is not None:
+        return _render_through_model(pose, shape, cam, part)
     centres, radii = hand_spheres(pose, shape, part)
     uv, z = cam.project(centres)
     img = np.zeros((cam.height, cam.width), dtype=bool)

@@ -130,3 +130,12 @@ def test_mount_rotation_equals_the_renderers_mount():
         worn = render.Camera(render.Mount("t", 0, 0, 0, pitch, yaw, roll))
         want = axes(worn) @ axes(nominal).T
         assert np.abs(hp.mount_rotation(yaw, pitch, roll) - want).max() < 1e-12, (yaw, pitch, roll)
+
+
+def test_numpy_inverse_equals_the_library():
+    for cam in (UVC, FISH, camera.spec_camera()):
+        u, v = np.meshgrid(np.arange(0, cam.width, 13) + 0.4, np.arange(0, cam.height, 11) + 0.2)
+        px = np.stack([u.ravel(), v.ravel()], 1)
+        got, want = cam.unproject(px), hp.camera_unproject(cam.to_hp(), px)
+        assert not np.isnan(want).any()
+        assert np.abs(got - want).max() < 1e-9
