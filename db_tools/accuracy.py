@@ -70,8 +70,12 @@ OFFSPEC = {
     "roll+6": (None, (0, 0, 6)),
     "pinhole-640-100deg": (camera.CameraModel("pinhole", 640, 480, 320 / np.tan(np.radians(50)),
                                               320 / np.tan(np.radians(50)), 319.5, 239.5, []), (0, 0, 0)),
+    # equidistant: f = 360 px / (half the field of view in radians); the
+    # 90-deg one sees 30 deg below the axis, less than the spec's 33.7
     "fisheye-90deg": (camera.CameraModel("fisheye", 720, 480, 360 / (np.pi / 4), 360 / (np.pi / 4), 359.5, 239.5,
                                          [0.0, 0.0, 0.0, 0.0]), (0, 0, 0)),
+    "fisheye-110deg": (camera.CameraModel("fisheye", 720, 480, 360 / np.radians(55), 360 / np.radians(55), 359.5,
+                                          239.5, [0.0, 0.0, 0.0, 0.0]), (0, 0, 0)),
 }
 
 
@@ -610,10 +614,14 @@ def offspec(db, out_dir, names=None, hp_sim="build/hp_sim", frames=90, seed=REPO
             p = pooled(res)
             f[how] = p["mae"]
             f[how + "_index_pip"] = (p["index_pip_bias"], p["index_pip_sd"])
+        from . import libhandpose as hp
+        smp = hp.sampler((model or camera.spec_camera()).to_hp(), (float(yaw), float(pitch), float(roll)))
+        f["covered"] = float(np.mean(np.array(list(smp.x)) >= 0))
         figs[name] = f
-        rows.append(f"| {name} | {f['seen']:.2f} | {f['nominal']:.2f} | {f['truth']:.2f} | "
+        rows.append(f"| {name} | {100 * f['covered']:.1f} % | {f['seen']:.2f} | {f['nominal']:.2f} | {f['truth']:.2f} | "
                     f"{f['truth_index_pip'][0]:+.2f} +- {f['truth_index_pip'][1]:.2f} |")
-    head = ["| held-out suite (540 frames) | as seen | --profile: camera + systematic rotation | "
-            "--profile: each sequence's true rotation | index PIP bias +- SD, true rotation |",
-            "|---|---:|---:|---:|---:|"]
+    head = ["| held-out suite (540 frames) | database view the camera covers | MAE as seen | "
+            "--profile: camera + systematic rotation | --profile: each sequence's true rotation | "
+            "index PIP bias +- SD, true rotation |",
+            "|---|---:|---:|---:|---:|---:|"]
     return "\n".join(head + rows), figs

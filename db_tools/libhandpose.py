@@ -103,6 +103,10 @@ class MountCorrection(C.Structure):
     _fields_ = [("yaw", C.c_double), ("pitch", C.c_double), ("roll", C.c_double)]
 
 
+class Sampler(C.Structure):
+    _fields_ = [("width", C.c_int), ("height", C.c_int), ("x", C.c_int16 * 4096), ("y", C.c_int16 * 4096)]
+
+
 class PoseParams(C.Structure):
     _fields_ = [("k", C.c_int), ("parts", C.c_int), ("candidates", C.c_int), ("parts_mix_q8", C.c_uint32),
                 ("blend", C.c_int), ("track", C.c_int), ("paper", C.c_int)]
@@ -158,6 +162,8 @@ def _lib():
             "hp_camera_project": (C.c_int, [P(Camera), P(C.c_double), P(C.c_double)]),
             "hp_camera_unproject": (C.c_int, [P(Camera), P(C.c_double), P(C.c_double)]),
             "hp_mount_rotation": (C.c_int, [P(MountCorrection), P(C.c_double)]),
+            "hp_sampler_identity": (C.c_int, [P(Sampler), P(Rect), C.c_int, C.c_int]),
+            "hp_sampler_make": (C.c_int, [P(Sampler), P(Camera), P(Rect), P(Camera), P(MountCorrection)]),
             "hp_pose_params_default": (None, [P(PoseParams)]),
             "hp_pose_params_check": (C.c_int, [P(PoseParams), P(Db), P(C.c_int)]),
             "hp_pose_workspace_size": (C.c_size_t, []),
@@ -323,13 +329,16 @@ def params(norm="fixed", fixed_rect=(0, 0, 0, 0), min_area=None, edge_min_area=N
 class Extractor:
     """Feature extraction with a workspace reused across frames of one size."""
 
-    def __init__(self, width, height, **params_kw):
+    def __init__(self, width, height, sampler=None, **params_kw):
         self.width, self.height = width, height
         n = _lib().hp_features_workspace_size(width, height)
         if n == 0:
             raise HandposeError(-2, "hp_features_workspace_size")
         self._ws = np.zeros(n // 8 + 1, dtype=np.uint64)
         self.params = params(**params_kw)
+        self._sampler = sampler  # kept alive while the params point at it
+        if sampler is not None:
+            self.params.sampler = C.cast(C.pointer(sampler), C.c_void_p)
 
     def __call__(self, pixels, fmt=None):
         f, keep = make_frame(pixels, fmt)
@@ -469,6 +478,19 @@ def mount_rotation(yaw=0.0, pitch=0.0, roll=0.0):
     r = (C.c_double * 9)()
     _check(_lib().hp_mount_rotation(C.byref(MountCorrection(yaw, pitch, roll)), r), "hp_mount_rotation")
     return np.array(list(r)).reshape(3, 3)
+
+
+def sampler(cam, mount=(0.0, 0.0, 0.0), db_cam=None, db_rect=None):
+    """hp_sampler_make: the table that reads frames of camera cam (an
+    hp_camera) worn turned by mount (yaw, pitch, roll) as the database
+    camera db_cam (default the spec's) sees its rectangle db_rect (default
+    its whole frame)."""
+    dbc = db_cam or camera()
+    rect = Rect(*(db_rect or (0, 0, dbc.width, dbc.height)))
+    s = Sampler()
+    _check(_lib().hp_sampler_make(C.byref(s), C.byref(dbc), C.byref(rect), C.byref(cam),
+                                  C.byref(MountCorrection(*mount))), "hp_sampler_make")
+    return s
 
 
 def pose_params(paper=False, k=None, parts=None, candidates=None, parts_mix=None, mean=False, track=True):

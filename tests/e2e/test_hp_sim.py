@@ -251,3 +251,27 @@ def test_parts_equal_the_library_calls(data, tmp_path):
     r3 = run("--db", tmp_path / "noparts.hpdb", "--parts", "--csv", tmp_path / "x.csv", frames)
     assert r3.returncode != 0 and b"no part table" in r3.stderr
     assert run("--db", db, "--parts-mix", "300", frames).returncode != 0
+
+
+def test_profile(data, tmp_path):
+    # --profile: the spec's camera without a correction reads exactly what
+    # the downscale reads (the same bytes); a turned mount changes the
+    # answer; frames of another size than the profile's camera, a bad
+    # profile and a profile with a non-fixed database are refused
+    from db_tools import camera
+    d, db, frames, _ = data
+    spec = camera.write_profile(tmp_path / "spec.ini", camera.spec_camera())
+    turned = camera.write_profile(tmp_path / "turned.ini", camera.spec_camera(), {"mount": {"pitch": 6.0}})
+    small = camera.write_profile(tmp_path / "small.ini", camera.CameraModel("pinhole", 640, 480, 268.5, 268.5,
+                                                                              319.5, 239.5, []))
+    plain = run("--db", db, frames)
+    assert plain.returncode == 0
+    r = run("--db", db, "--profile", spec, frames)
+    assert r.returncode == 0, r.stderr
+    assert r.stdout == plain.stdout
+    r = run("--db", db, "--profile", turned, frames)
+    assert r.returncode == 0 and r.stdout != plain.stdout
+    assert one_error_line(r := run("--db", db, "--profile", small, frames)) and b"640x480" in r.stderr
+    (tmp_path / "bad.ini").write_text("[camera]\nmodel = lens\n")
+    assert one_error_line(r := run("--db", db, "--profile", tmp_path / "bad.ini", frames)) and b"bad.ini:2" in r.stderr
+    assert one_error_line(run("--db", db, "--profile", tmp_path / "none.ini", frames))

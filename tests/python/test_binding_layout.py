@@ -12,7 +12,7 @@ STRUCTS = {"hp_frame": hp.Frame, "hp_mask": hp.Mask, "hp_region": hp.Region, "hp
            "hp_features": hp.Features, "hp_db_header": hp.DbHeader, "hp_db": hp.Db,
            "hp_db_source": hp.DbSource, "hp_match": hp.Match,
            "hp_pose_params": hp.PoseParams, "hp_pose": hp.Pose,
-           "hp_camera": hp.Camera}
+           "hp_camera": hp.Camera, "hp_sampler": hp.Sampler, "hp_mount_correction": hp.MountCorrection}
 
 
 def test_ctypes_structures_match_c(tmp_path):

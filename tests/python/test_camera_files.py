@@ -139,3 +139,55 @@ def test_numpy_inverse_equals_the_library():
         got, want = cam.unproject(px), hp.camera_unproject(cam.to_hp(), px)
         assert not np.isnan(want).any()
         assert np.abs(got - want).max() < 1e-9
+
+
+def test_the_spec_camera_through_its_model_renders_the_same_pixels():
+    from db_tools import poses, render
+    rng = np.random.default_rng(3)
+    for p in poses.motion("random", 6, rng):
+        a = render.render_silhouette(p)
+        b = render.render_silhouette(p, camera=render.Camera(model=camera.spec_camera()))
+        assert (a == b).all()
+
+
+def _silhouette(ext, sil):
+    rgb = np.where(sil[..., None], np.array([200, 140, 110], np.uint8), np.array([40, 90, 140], np.uint8))
+    st, f = ext(rgb.astype(np.uint8), "rgb24")
+    assert st == hp.HP_OK
+    return hp.from_bitmap(f.silhouette)
+
+
+def test_a_turned_or_other_camera_read_through_its_sampler_sees_the_databases_view():
+    # the same poses rendered by the spec camera at the nominal mount and by
+    # (1) the spec camera pitched 6 deg further down and yawed 4, (2) a
+    # 640x480 100-deg pinhole, (3) a 110-deg fisheye: through the sampler of
+    # the true camera and correction, the 64x64 silhouette is the nominal
+    # one within a few pixels' rounding; uncorrected it is far from it. A
+    # 90-deg fisheye of 720x480 does not see the bottom of the database's
+    # view (30 deg below the axis against 33.7): those points read
+    # background, the rest is the nominal view
+    from db_tools import accuracy, poses, render
+    rng = np.random.default_rng(8)
+    seq = poses.motion("grasp", 8, rng)
+    nominal = hp.Extractor(720, 480, norm="fixed")
+    wide, fish = accuracy.OFFSPEC["pinhole-640-100deg"][0], accuracy.OFFSPEC["fisheye-110deg"][0]
+    fish90 = accuracy.OFFSPEC["fisheye-90deg"][0]
+    cases = [("turned", render.Camera(render.Mount("t", 0, 0, 0, 6, 4, 0)), camera.spec_camera(), (4.0, 6.0, 0.0)),
+             ("wide", render.Camera(model=wide), wide, (0.0, 0.0, 0.0)),
+             ("fisheye", render.Camera(model=fish), fish, (0.0, 0.0, 0.0)),
+             ("fisheye90", render.Camera(model=fish90), fish90, (0.0, 0.0, 0.0))]
+    for name, cam, model, mount in cases:
+        smp = hp.sampler(model.to_hp(), mount)
+        covered = (np.array(list(smp.x)) >= 0).reshape(64, 64)
+        # a turned camera loses an edge of the view, the 90-deg fisheye the bottom; the others see all of it
+        assert covered.mean() > {"turned": 0.8, "fisheye90": 0.9}.get(name, 0.999), (name, covered.mean())
+        corrected = hp.Extractor(model.width, model.height, sampler=smp)
+        plain = hp.Extractor(model.width, model.height, norm="fixed")
+        for p in seq:
+            want = _silhouette(nominal, render.render_silhouette(p)) & covered
+            frame = render.render_silhouette(p, camera=cam)
+            got, raw = _silhouette(corrected, frame), _silhouette(plain, frame)
+            assert not (got & ~covered).any()  # what the camera does not see is background
+            diff, raw_diff = (got != want).sum(), (raw != want).sum()
+            assert diff <= 0.03 * want.sum() + 20, (name, diff, want.sum())
+            assert raw_diff > 2 * diff + 20, (name, raw_diff, diff)
