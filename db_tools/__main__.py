@@ -199,6 +199,24 @@ def cmd_camera_profile(a):
           f"principal point ({cam.cx:.2f}, {cam.cy:.2f}), {len(cam.k)} distortion coefficients")
 
 
+def cmd_camera_calibrate(a):
+    from . import camera, checkerboard
+    try:
+        cols, rows = (int(v) for v in a.board.lower().split("x"))
+    except ValueError:
+        sys.exit("db_tools camera-calibrate: --board wants the inner corners as COLSxROWS, e.g. 9x6")
+    try:
+        cam, rms, used = checkerboard.calibrate(a.images, cols, rows, a.square, a.fisheye)
+    except checkerboard.CalibrationError as e:
+        sys.exit(f"db_tools camera-calibrate: {e}")
+    camera.write_opencv_yaml(a.out, cam)
+    if a.profile:
+        camera.write_profile(a.profile, cam)
+    print(f"{a.out}: {cam.model}, {cam.width}x{cam.height}, fx {cam.fx:.2f} fy {cam.fy:.2f}, principal point "
+          f"({cam.cx:.2f}, {cam.cy:.2f}); reprojection error {rms:.3f} px RMS over {len(used)} of "
+          f"{len(a.images)} photos" + (f"; profile {a.profile}" if a.profile else ""))
+
+
 def cmd_commands(a):
     from . import accuracy, commands
     if a.validation:
@@ -342,6 +360,15 @@ def main(argv=None):
     cp.add_argument("camera", help="OpenCV FileStorage YAML (calibrateCamera's) or ROS camera_info YAML")
     cp.add_argument("--out", required=True, help="the profile to write")
     cp.set_defaults(fn=cmd_camera_profile)
+    cc = sub.add_parser("camera-calibrate", help="checkerboard photos -> the camera's OpenCV YAML (and profile), "
+                                                "by OpenCV's calibration")
+    cc.add_argument("images", nargs="+", help="photos of the board, whole, sharp, at several angles")
+    cc.add_argument("--board", required=True, help="inner corners, COLSxROWS (a 10x7-square board is 9x6)")
+    cc.add_argument("--square", type=float, required=True, help="a square's side, mm")
+    cc.add_argument("--fisheye", action="store_true", help="OpenCV's fisheye model (cv2.fisheye.calibrate)")
+    cc.add_argument("--out", required=True, help="the OpenCV FileStorage YAML to write")
+    cc.add_argument("--profile", help="also the operator profile of this camera")
+    cc.set_defaults(fn=cmd_camera_calibrate)
     m = sub.add_parser("commands", help="hp_wrist's channel commands on the held-out suite against the truth")
     m.add_argument("--config", default="board/joints-json.ini", help="an hp_wrist configuration ([channel] sections)")
     m.add_argument("--db", default=str(paths.default_db()))

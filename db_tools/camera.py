@@ -83,7 +83,7 @@ class CameraModel:
         if self.model == "pinhole":
             k1, k2, p1, p2, k3 = k
             x, y = xd.copy(), yd.copy()
-            for _ in range(50):
+            for it in range(50):
                 r2 = x * x + y * y
                 rad = 1 + r2 * (k1 + r2 * (k2 + r2 * k3))
                 drad = k1 + r2 * (2 * k2 + 3 * k3 * r2)
@@ -95,6 +95,8 @@ class CameraModel:
                 det = j00 * j11 - j01 * j01
                 with np.errstate(divide="ignore", invalid="ignore"):
                     x, y = x - (j11 * gx - j01 * gy) / det, y - (j00 * gy - j01 * gx) / det
+                if it > 3 and np.nanmax(np.abs(np.concatenate([gx, gy]))) < 1e-15:
+                    break  # every point has converged
             back = self.project(np.stack([x, y, np.ones_like(x)], 1))
             ok = (np.abs(back - px).max(axis=1) < 1e-6) & (det > 1e-9)
             ray = np.stack([x, y, np.ones_like(x)], 1)

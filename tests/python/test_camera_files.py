@@ -191,3 +191,28 @@ def test_a_turned_or_other_camera_read_through_its_sampler_sees_the_databases_vi
             diff, raw_diff = (got != want).sum(), (raw != want).sum()
             assert diff <= 0.03 * want.sum() + 20, (name, diff, want.sum())
             assert raw_diff > 2 * diff + 20, (name, raw_diff, diff)
+
+
+@pytest.mark.parametrize("cam", [UVC, camera.CameraModel("fisheye", 640, 480, 280.0, 279.4, 321.3, 238.9,
+                                                         [0.031, -0.012, 0.004, -0.0009])], ids=["pinhole", "fisheye"])
+def test_camera_calibrate_recovers_rendered_intrinsics(cam, tmp_path):
+    # OpenCV's calibration through db_tools camera-calibrate, on photos of a
+    # 9x6 board rendered through a known camera: focal length within 1 %,
+    # principal point within 1 px; a profile comes out that the C side reads
+    from db_tools import checkerboard
+    paths = checkerboard.write_boards(tmp_path / "b", cam, 9, 6, 25.0, 12, seed=3)
+    fish = ["--fisheye"] if cam.model == "fisheye" else []
+    cli.main(["camera-calibrate", "--board", "9x6", "--square", "25", *fish, "--out", str(tmp_path / "cam.yaml"),
+              "--profile", str(tmp_path / "p.ini"), *map(str, paths)])
+    got = camera.load(tmp_path / "cam.yaml")
+    assert got.model == cam.model and (got.width, got.height) == (cam.width, cam.height)
+    assert abs(got.fx / cam.fx - 1) < 0.01 and abs(got.fy / cam.fy - 1) < 0.01, (got.fx, got.fy)
+    assert abs(got.cx - cam.cx) < 1 and abs(got.cy - cam.cy) < 1, (got.cx, got.cy)
+    assert camera.read_profile(tmp_path / "p.ini") == got
+    # too few boards found: one sentence, nothing written
+    blank = tmp_path / "blank.png"
+    cv2.imwrite(str(blank), np.full((cam.height, cam.width), 128, np.uint8))
+    with pytest.raises(SystemExit, match="found in 3 of 5 photos; 5 are needed"):
+        cli.main(["camera-calibrate", "--board", "9x6", "--square", "25", *fish, "--out", str(tmp_path / "no.yaml"),
+                  *map(str, paths[:3]), str(blank), str(blank)])
+    assert not (tmp_path / "no.yaml").exists()
