@@ -26,6 +26,7 @@
 #include <unistd.h>
 
 #include "db_map.h"
+#include "profile.h"
 #include "wrist/capture_v4l2.h"
 #include "wrist/source_file.h"
 #include "wrist/wrist.h"
@@ -182,6 +183,8 @@ typedef struct {
     wr_gpio gpio;
     void *ws;
     int mono_src;
+    profile prof;
+    hp_sampler sampler;              /* with [camera] profile */
 } run_t;
 
 static int open_source(run_t *r, const args_t *o, const wr_config *cfg)
@@ -212,6 +215,44 @@ static void print_summary(const wr_app *app, int mono_src)
     if (n && mono_src && el.median == el.median)
         fprintf(stderr, "; capture to command median %.3f ms, p99 %.3f ms, max %.3f ms", el.median, el.p99, el.max);
     fputc('\n', stderr);
+}
+
+/* [camera] profile: the sampler from the database's camera (format 2:
+ * the spec's) and fixed rectangle to the profile's camera and mount. */
+static int use_profile(run_t *r, const wr_config *cfg, const char *config_path)
+{
+    char path[512];
+    hp_camera db_cam;
+    hp_rect rect = r->dbm.db.header.fixed_rect;
+    int st;
+    resolve(path, sizeof path, config_path, cfg->camera.profile);
+    if (profile_load(&r->prof, path)) {
+        fprintf(stderr, "hp_wrist: %s\n", r->prof.err);
+        return -1;
+    }
+    if (r->prof.camera.width != cfg->camera.width || r->prof.camera.height != cfg->camera.height) {
+        fprintf(stderr, "hp_wrist: %s: the profile's camera gives %dx%d frames, [camera] asks for %dx%d\n", path,
+                r->prof.camera.width, r->prof.camera.height, cfg->camera.width, cfg->camera.height);
+        return -1;
+    }
+    if (r->dbm.db.header.norm_mode != HP_NORM_FIXED) {
+        fprintf(stderr, "hp_wrist: [camera] profile needs a database of the fixed normalization\n");
+        return -1;
+    }
+    hp_camera_default(&db_cam);
+    if (rect.width == 0 || rect.height == 0) {
+        rect.x = rect.y = 0;
+        rect.width = (int)r->dbm.db.header.frame_width;
+        rect.height = (int)r->dbm.db.header.frame_height;
+    }
+    if ((st = hp_sampler_make(&r->sampler, &db_cam, &rect, &r->prof.camera, &r->prof.mount)) != HP_OK) {
+        fprintf(stderr, "hp_wrist: %s: %s\n", path, hp_strerror(st));
+        return -1;
+    }
+    fprintf(stderr, "hp_wrist: %s: %s camera %dx%d, mount correction yaw %+.2f pitch %+.2f roll %+.2f deg\n", path,
+            r->prof.camera.model == HP_CAMERA_FISHEYE ? "fisheye" : "pinhole", r->prof.camera.width,
+            r->prof.camera.height, r->prof.mount.yaw, r->prof.mount.pitch, r->prof.mount.roll);
+    return 0;
 }
 
 /* The outputs the configuration and the options ask for, each set in
@@ -308,6 +349,8 @@ static int run(const args_t *o, const wr_config *cfg)
         fprintf(stderr, "hp_wrist: %s: [pose] parts = on, but the database has no part table\n", db_path);
         goto close_db;
     }
+    if (cfg->camera.profile[0] && use_profile(&r, cfg, o->config_path))
+        goto close_db;
     if (open_source(&r, o, cfg) < 0)
         goto close_db;
     ws_size = hp_features_workspace_size(cfg->camera.width, cfg->camera.height);
@@ -317,6 +360,8 @@ static int run(const args_t *o, const wr_config *cfg)
     }
     if (wr_app_init(&r.app, cfg, &r.src, r.mono_src, &r.dbm.db, r.ws, ws_size) < 0)
         goto free_ws;
+    if (cfg->camera.profile[0])
+        r.app.params.sampler = &r.sampler;
     if (pp->paper)
         fprintf(stderr, "hp_wrist: %s: %u entries, the best entry's angles (paper)\n", db_path, r.dbm.db.count);
     else

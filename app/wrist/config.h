@@ -13,6 +13,7 @@ typedef struct {
     char device[128];
     int width, height, fps, buffers, timeout_ms;
     hp_format format;                /* HP_FORMAT_YUYV or HP_FORMAT_GREY */
+    char profile[256];               /* an operator profile (docs/calibration.md); "" = none */
 } wr_camera_cfg;
 
 typedef struct {

@@ -254,3 +254,29 @@ def test_commands_scorer_maps_channels_as_hp_wrist_does(data, tmp_path):
     assert abs(figs["cmd_mae"] - figs["pose_mae"]) < 0.01 and abs(figs["cmd_moves"] - figs["pose_moves"]) < 0.01
     _, figs = commands.score(ROOT / "board" / "joints-json.ini", db, [tmp_path / "suite"], HP_WRIST)
     assert figs["cmd_moves"] < figs["pose_moves"]
+
+
+def test_camera_profile(data, tmp_path):
+    # [camera] profile: the spec camera's profile gives the very poses of no
+    # profile; a pitched one other poses; a profile of another frame size
+    # than [camera]'s is refused at start, with its sizes named
+    import json
+    from db_tools import camera
+    d, db, frames, _ = data
+    base = (ROOT / "board" / "joints-json.ini").read_text()
+    assert "[camera]" in base
+    camera.write_profile(tmp_path / "spec.ini", camera.spec_camera())
+    camera.write_profile(tmp_path / "pitched.ini", camera.spec_camera(), {"mount": {"pitch": 6.0}})
+    camera.write_profile(tmp_path / "small.ini", camera.CameraModel("pinhole", 640, 480, 268.5, 268.5, 319.5, 239.5, []))
+    poses_of = {}
+    for name in ("none", "spec", "pitched", "small"):
+        cfg = tmp_path / f"{name}.cfg"
+        cfg.write_text(base if name == "none" else base.replace("[camera]", f"[camera]\nprofile = {name}.ini", 1))
+        r = run("--config", cfg, "--db", db, "--source", f"file:{frames}", "--no-gpio", "--json", "-", "--frames", 20)
+        if name == "small":
+            assert r.returncode == 1 and "640x480" in r.stderr and "720x480" in r.stderr
+            continue
+        assert r.returncode == 0, r.stderr
+        poses_of[name] = [json.loads(line).get("pose") for line in r.stdout.splitlines()]
+    assert poses_of["spec"] == poses_of["none"]
+    assert poses_of["pitched"] != poses_of["none"]
