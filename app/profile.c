@@ -97,6 +97,15 @@ static int handler(void *user, const char *section, const char *n, const char *v
             return fail(q, "out of range (yaw, pitch within 90 deg, roll within 180): ", n);
         return ok;
     }
+    if (!strcmp(section, "fit")) { /* hp_calibrate's record of the fit: for people, not used */
+        static const char *const keys[] = {"residual", "residual_uncorrected", "first_frame", "frames",
+                                           "references", "date"};
+        size_t k;
+        for (k = 0; k < sizeof keys / sizeof keys[0]; k++)
+            if (!strcmp(n, keys[k]))
+                return 1;
+        return fail(q, "unknown key in [fit]: ", n);
+    }
     if (strcmp(section, "camera"))
         return fail(q, "unknown section: ", section);
     if (!strcmp(n, "model")) {

@@ -55,7 +55,22 @@ def cmd_render(a):
     shape.left = a.left
     mount = build.mounts(max(a.mount + 1, 1))[a.mount] if a.mount >= 0 else render.Mount(
         "random", *rng.uniform(-3, 3, 3), *rng.uniform(-3, 3, 3))
-    cam = render.Camera(mount)
+    if a.turn:
+        try:
+            yaw, pitch, roll = (float(v) for v in a.turn.split(","))
+        except ValueError:
+            sys.exit("db_tools render: --turn wants yaw,pitch,roll in degrees")
+        mount.yaw += yaw
+        mount.pitch += pitch
+        mount.roll += roll
+    model = None
+    if a.camera:
+        from . import camera
+        try:
+            model = camera.read_profile(a.camera)
+        except camera.CameraFileError as e:
+            sys.exit(f"db_tools render: {e}")
+    cam = render.Camera(mount, model=model)
     seq = poses.motion(a.motion, a.frames, rng)
     y4m = render.Y4MWriter(out / "frames.y4m", cam.width, cam.height) if a.format == "y4m" else None
     with open(out / "truth.csv", "w", newline="") as f:
@@ -323,12 +338,14 @@ def main(argv=None):
     r.add_argument("--shapes", type=int, default=3)
     r.add_argument("--scale", type=float, default=1.0, help="extra scale of the held-out hand")
     r.add_argument("--left", action="store_true")
-    r.add_argument("--motion", default="random", choices=["grasp", "spread", "single", "pinch", "thumb", "random"])
+    r.add_argument("--motion", default="random", choices=["grasp", "spread", "single", "pinch", "thumb", "random", "calibration"])
     r.add_argument("--frames", type=int, default=90)
     r.add_argument("--tone", default="medium", choices=sorted(__import__("db_tools.render").render.SKIN_TONES))
     r.add_argument("--background", default="stripes", choices=["stripes", "checks", "noise", "lab"])
     r.add_argument("--noise", type=float, default=4.0)
     r.add_argument("--mount", type=int, default=-1, help="index of build mounts, -1 a random offset")
+    r.add_argument("--turn", help="yaw,pitch,roll degrees added to the mount (the spec's mount correction)")
+    r.add_argument("--camera", help="an operator profile: render through its camera instead of the spec's")
     r.add_argument("--format", default="ppm", choices=["ppm", "pgm", "y4m"],
                    help="PPM (RGB) or PGM (luma) per frame, or one Y4M 4:2:0 file")
     r.add_argument("--seed", type=int, default=5)

@@ -40,7 +40,7 @@ def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["sha
     out = Path(out)
     for k, (motion, tone, bg, scale) in enumerate(SUITE):
         d = out / motion
-        stamp = f"motion version {poses.MOTION_VERSION}\n" + (f"offspec {offspec}\n" if offspec else "")
+        stamp = f"motion version {poses.MOTION_VERSION}\n" + (f"offspec {offspec}, with its calibration recording\n" if offspec else "")
         if (d / "truth.csv").exists() and (d / "rendered").exists() and (d / "rendered").read_text() == stamp:
             continue
         d.mkdir(parents=True, exist_ok=True)
@@ -49,6 +49,14 @@ def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["sha
             m = cam.mount
             camera.write_profile(d / "truth-profile.ini", cam.model or camera.spec_camera(),
                                  {"mount": {"yaw": float(m.yaw), "pitch": float(m.pitch), "roll": float(m.roll)}})
+            camera.write_profile(d / "camera.ini", cam.model or camera.spec_camera())
+            # the operator's calibration recording: the same hand, camera and strap
+            cal = d / "calibration"
+            cal.mkdir(exist_ok=True)
+            crng = np.random.default_rng(seed + 1000 + k)
+            for i, p in enumerate(poses.calibration_recording(90)):
+                rgb, _ = render.render_frame(p, shape, cam, tone, bg, 4.0, crng)
+                render.write_ppm(cal / f"frame{i:05d}.ppm", rgb)
         rows = []
         for i, p in enumerate(seq):
             rgb, _ = render.render_frame(p, shape, cam, tone, bg, 4.0, rng)
@@ -132,7 +140,8 @@ def run(db, suite_dir, hp_sim="build/hp_sim", pose=None, tag="est", via="hp_sim"
         if via == "library":
             evaluate.estimate(db, sorted(d.glob("*.ppm")), est, **(pose or {}))
         else:
-            prof = [] if not profile else ["--profile", str(d / "truth-profile.ini" if profile == "truth" else profile)]
+            prof = [] if not profile else ["--profile", str(d / f"{profile}-profile.ini" if profile in ("truth", "calibrated")
+                                                             else profile)]
             subprocess.run([hp_sim, "--db", str(db), *flags, *prof, "--csv", str(est), str(d)], check=True,
                            capture_output=True)
         res[motion] = evaluate.score(d / "truth.csv", est)
@@ -609,7 +618,19 @@ def offspec(db, out_dir, names=None, hp_sim="build/hp_sim", frames=90, seed=REPO
         nominal = camera.write_profile(d / "nominal-profile.ini", model or camera.spec_camera(),
                                        {"mount": {"yaw": float(yaw), "pitch": float(pitch), "roll": float(roll)}})
         f = {}
-        for how, prof in (("seen", None), ("nominal", nominal), ("truth", "truth")):
+        fits = []
+        for motion, *_ in SUITE:  # each sequence's hand calibrated from its own recording
+            seq = d / motion
+            r = subprocess.run([str(Path(hp_sim).with_name("hp_calibrate")), "--db", str(db), "--camera",
+                                str(seq / "camera.ini"), "--out", str(seq / "calibrated-profile.ini"),
+                                str(seq / "calibration")], capture_output=True, text=True)
+            if r.returncode:
+                raise RuntimeError(f"hp_calibrate on {seq}: {r.stderr.strip()}")
+            got, true = camera.read_mount(seq / "calibrated-profile.ini"), camera.read_mount(seq / "truth-profile.ini")
+            fits.append(np.array(got) - np.array(true))
+        fits = np.array(fits)
+        f["fit_error"] = np.abs(fits).max(axis=0).tolist()  # largest error over the six hands, yaw, pitch, roll
+        for how, prof in (("seen", None), ("nominal", nominal), ("truth", "truth"), ("calibrated", "calibrated")):
             res = run(db, d, hp_sim, tag=f"est-{how}", profile=prof)
             p = pooled(res)
             f[how] = p["mae"]
@@ -618,10 +639,13 @@ def offspec(db, out_dir, names=None, hp_sim="build/hp_sim", frames=90, seed=REPO
         smp = hp.sampler((model or camera.spec_camera()).to_hp(), (float(yaw), float(pitch), float(roll)))
         f["covered"] = float(np.mean(np.array(list(smp.x)) >= 0))
         figs[name] = f
-        rows.append(f"| {name} | {100 * f['covered']:.1f} % | {f['seen']:.2f} | {f['nominal']:.2f} | {f['truth']:.2f} | "
-                    f"{f['truth_index_pip'][0]:+.2f} +- {f['truth_index_pip'][1]:.2f} |")
+        e = f["fit_error"]
+        rows.append(f"| {name} | {100 * f['covered']:.1f} % | {f['seen']:.2f} | {f['calibrated']:.2f} | "
+                    f"{e[0]:.2f} / {e[1]:.2f} / {e[2]:.2f} | {f['nominal']:.2f} | {f['truth']:.2f} | "
+                    f"{f['calibrated_index_pip'][0]:+.2f} +- {f['calibrated_index_pip'][1]:.2f} |")
     head = ["| held-out suite (540 frames) | database view the camera covers | MAE as seen | "
+            "calibrated (hp_calibrate, each hand's recording) | its largest error, yaw / pitch / roll deg | "
             "--profile: camera + systematic rotation | --profile: each sequence's true rotation | "
-            "index PIP bias +- SD, true rotation |",
-            "|---|---:|---:|---:|---:|---:|"]
+            "index PIP bias +- SD, calibrated |",
+            "|---|---:|---:|---:|---:|---:|---:|---:|"]
     return "\n".join(head + rows), figs

@@ -151,9 +151,17 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
     # entry. Rendering the repeats on every combination instead was
     # measured worse (docs/accuracy.md), so the order stays.
     views, no_hand, tried = Views(entries), 0, 0
+    # First, the spec's calibration flat hand of every shape at the nominal
+    # mount: the views hp_calibrate fits a worn camera's mount correction
+    # against (docs/calibration.md); then the poses.
+    for s in shp[:max(entries, 0)]:
+        r = _work((ps.FLAT_HAND, s, mnt[0], norm, rect))
+        if r is not None and views.n < entries:
+            views.add(r[0], r[1], r[2], ps.FLAT_HAND)
+    n_cal = views.n  # not counted in the batch sizes: the poses drawn stay those of a build without them
     with Pool(jobs or os.cpu_count() or 1) as pool:
         while views.n < entries:
-            cand = ps.candidates(int((entries - views.n) * 1.5) + 16, rng)
+            cand = ps.candidates(int((entries - (views.n - n_cal)) * 1.5) + 16, rng)
             tasks = [(p, *combos[(tried + k) % len(combos)], norm, rect) for k, p in enumerate(cand)]
             tried += len(cand)
             for (p, *_), r in zip(tasks, pool.imap(_work, tasks, chunksize=32)):

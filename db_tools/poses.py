@@ -124,7 +124,10 @@ MOTION_VERSION = 2  # 2: "single" no longer jumps from one finger to the next in
 
 def motion(kind, n_frames, rng):
     """A test motion of n_frames poses at 30 fps: 'grasp', 'spread',
-    'single', 'pinch', 'thumb', 'random' (smooth between random key poses)."""
+    'single', 'pinch', 'thumb', 'random' (smooth between random key poses),
+    or 'calibration' (the spec's calibration recording)."""
+    if kind == "calibration":
+        return calibration_recording(n_frames)
     t = np.linspace(0, 1, n_frames)
     wave = 0.5 - 0.5 * np.cos(2 * np.pi * t * max(1, n_frames // 60))
     out = []
@@ -163,6 +166,38 @@ def motion(kind, n_frames, rng):
             p = a + s * (b - a)
         out.append(hm.clamp_pose(p))
     return out
+
+
+FLAT_HAND = np.zeros(20)
+FLAT_HAND[1] = 15.0  # the spec's calibration flat hand: every joint 0 but thumb_cmc_abd 15
+FIST_SPREAD = {"index": 18.0, "middle": 4.0, "ring": -11.0, "little": -18.0}  # the spec's full spread, MCP abduction
+
+
+def calibration_recording(n_frames=90, hold=None):
+    """The spec's calibration recording at 30 fps: the flat hand held still
+    (hold frames, default 40% of them: at least 1 s of 90), a fist closed
+    and opened again, the fingers spread and closed again (the rest split
+    between the two). Exactly the spec's poses: MCP 80, PIP 95, DIP 60 and
+    thumb CMC flexion 35, MCP 35, IP 40 at the fist; index +18, middle +4,
+    ring -11, little -18 MCP abduction at full spread."""
+    hold = int(round(0.4 * n_frames)) if hold is None else hold
+    rest = n_frames - hold
+    n_fist = rest // 2
+    out = [FLAT_HAND.copy() for _ in range(hold)]
+    for i in range(n_fist):
+        w = 0.5 - 0.5 * np.cos(2 * np.pi * (i + 1) / (n_fist + 1))
+        p = FLAT_HAND.copy()
+        for name in hm.FINGERS:
+            finger(p, name, 80 * w, 95 * w, 0.0, 60 * w)
+        p[0], p[2], p[3] = 35 * w, 35 * w, 40 * w
+        out.append(p)
+    for i in range(rest - n_fist):
+        w = 0.5 - 0.5 * np.cos(2 * np.pi * (i + 1) / (rest - n_fist + 1))
+        p = FLAT_HAND.copy()
+        for name in hm.FINGERS:
+            finger(p, name, 0, 0, FIST_SPREAD[name] * w)
+        out.append(p)
+    return [hm.clamp_pose(p) for p in out]
 
 
 def random_motion_blend(i):

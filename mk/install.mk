@@ -15,7 +15,7 @@ install: lib programs
 	ln -sf libhandpose.so.0 $(DESTDIR)$(PREFIX)/lib/libhandpose.so
 	install -m 644 $(HEADERS) $(DESTDIR)$(PREFIX)/include/
 	$(call pc_lines,$(PREFIX)) > $(DESTDIR)$(PREFIX)/lib/pkgconfig/libhandpose.pc
-	install -m 755 $(BUILD)/hp_sim $(BUILD)/hp_wrist $(DESTDIR)$(PREFIX)/bin/
+	install -m 755 $(BUILD)/hp_sim $(BUILD)/hp_wrist $(BUILD)/hp_calibrate $(DESTDIR)$(PREFIX)/bin/
 	@if [ -f $(DB) ]; then install -m 644 $(DB) $(DESTDIR)$(DATADIR)/hand.hpdb; \
 	else echo "install: no $(DB) (make db builds it): $(DATADIR)/hand.hpdb not installed"; fi
 	install -m 644 README.md LICENSE $(wildcard docs/*.md) docs/handpose.dbc $(DESTDIR)$(DOCDIR)/

@@ -1,18 +1,18 @@
 # mk/programs.mk - hp_sim and hp_wrist (app/), each source compiled once
 # into an object both programs and the wrist tests link; the benchmarks.
 
-APP_SRC := app/frame_io.c app/png.c app/db_map.c app/binarize_spec.c app/json_line.c app/profile.c
+APP_SRC := app/frame_io.c app/png.c app/db_map.c app/binarize_spec.c app/json_line.c app/profile.c app/calibrate.c
 APP_OBJ := $(patsubst app/%.c,$(BUILD)/obj/app/%.o,$(APP_SRC))
 WRIST_SRC := $(wildcard app/wrist/*.c)
 WRIST_OBJ := $(patsubst app/%.c,$(BUILD)/obj/app/%.o,$(WRIST_SRC))
 WRIST_LIBS := -linih -lgpiod -lusb-1.0 -lpthread $(LDLIBS_M)
 WRIST_CFLAGS := -I/usr/include/libusb-1.0
 BENCH_BIN := $(patsubst bench/%.c,$(BUILD)/%,$(wildcard bench/*.c))
-DEPFILES += $(APP_OBJ:.o=.d) $(WRIST_OBJ:.o=.d) $(BUILD)/obj/app/hp_sim.d $(BUILD)/obj/app/hp_wrist.d \
+DEPFILES += $(APP_OBJ:.o=.d) $(WRIST_OBJ:.o=.d) $(BUILD)/obj/app/hp_sim.d $(BUILD)/obj/app/hp_wrist.d $(BUILD)/obj/app/hp_calibrate.d \
   $(BENCH_BIN:=.d)
 
 .PHONY: programs
-programs: $(BUILD)/hp_sim $(BUILD)/hp_wrist
+programs: $(BUILD)/hp_sim $(BUILD)/hp_wrist $(BUILD)/hp_calibrate
 
 $(BUILD)/obj/app/%.o: app/%.c
 	@mkdir -p $(@D)
@@ -20,6 +20,10 @@ $(BUILD)/obj/app/%.o: app/%.c
 	$(Q)$(CC) $(ALL_CFLAGS) $(WRIST_CFLAGS) -Iapp -c $< -o $@
 
 $(BUILD)/hp_sim: $(BUILD)/obj/app/hp_sim.o $(APP_OBJ) $(BUILD)/libhandpose.a
+	$(call say,LD,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) $^ -o $@ -linih $(LDLIBS_M)
+
+$(BUILD)/hp_calibrate: $(BUILD)/obj/app/hp_calibrate.o $(APP_OBJ) $(BUILD)/libhandpose.a
 	$(call say,LD,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) $^ -o $@ -linih $(LDLIBS_M)
 

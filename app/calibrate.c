@@ -1,0 +1,326 @@
+/* calibrate.c - see calibrate.h.
+ *
+ * 1. Every frame's hand read through the camera's sampler without a
+ *    correction; the longest stretch of frames that barely change (each
+ *    within 2 % of its hand's pixels of the stretch's first) is the flat
+ *    hand held still, the only pose the recording holds.
+ * 2. The database's flat hand: its entries within 10 deg of the spec's
+ *    flat pose on every joint, the nearest CAL_MAX_REFERENCES.
+ * 3. For a correction c, the still frames read through the sampler of c;
+ *    each frame's cost is its silhouette's distance (pixels differing) to
+ *    the nearest reference; the fit minimizes their mean: a coarse grid
+ *    (yaw and pitch -12..12 in steps of 3, roll -9..9), then a descent in
+ *    steps of 1, 0.5 and 0.25 deg on each axis. The rays of the database
+ *    camera's pixels are computed once; a correction costs a rotation and
+ *    a projection per point.
+ */
+#include "calibrate.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define MAX_USED 9                   /* still frames the fit reads: spread over the stretch */
+
+typedef struct {
+    const hp_db *db;
+    const hp_camera *cam;
+    double (*rays)[3];               /* the database camera's ray of each silhouette point */
+    const hp_mask *used[MAX_USED];
+    int nused;
+    int32_t ref[CAL_MAX_REFERENCES];
+    int nref;
+} fit_t;
+
+static int popcount64(uint64_t v)
+{
+    int n = 0;
+    while (v) {
+        v &= v - 1;
+        n++;
+    }
+    return n;
+}
+
+static int distance(const hp_bitmap64 *a, const uint64_t *b)
+{
+    int y, d = 0;
+    for (y = 0; y < HP_SIL_SIZE; y++)
+        d += popcount64(a->row[y] ^ b[y]);
+    return d;
+}
+
+/* Pixels differing where the camera sees (cov), and the reference's pixels there. */
+static void covered_distance(const hp_bitmap64 *a, const uint64_t *b, const hp_bitmap64 *cov, int *d, int *ref)
+{
+    int y;
+    *d = *ref = 0;
+    for (y = 0; y < HP_SIL_SIZE; y++) {
+        *d += popcount64((a->row[y] ^ b[y]) & cov->row[y]);
+        *ref += popcount64(b[y] & cov->row[y]);
+    }
+}
+
+static int area(const hp_bitmap64 *a)
+{
+    int y, n = 0;
+    for (y = 0; y < HP_SIL_SIZE; y++)
+        n += popcount64(a->row[y]);
+    return n;
+}
+
+/* The sampler of correction c from the precomputed rays. */
+static int sampler_of(const fit_t *f, const hp_mount_correction *c, hp_sampler *s)
+{
+    double r[9];
+    int k;
+    if (hp_mount_rotation(c, r) != HP_OK)
+        return -1;
+    s->width = f->cam->width;
+    s->height = f->cam->height;
+    for (k = 0; k < HP_SAMPLER_POINTS; k++) {
+        const double *v = f->rays[k];
+        double w[3], uv[2];
+        int x, y;
+        s->x[k] = s->y[k] = -1;
+        if (v[2] == 0 && v[0] == 0 && v[1] == 0)
+            continue; /* no ray */
+        w[0] = r[0] * v[0] + r[1] * v[1] + r[2] * v[2];
+        w[1] = r[3] * v[0] + r[4] * v[1] + r[5] * v[2];
+        w[2] = r[6] * v[0] + r[7] * v[1] + r[8] * v[2];
+        if (hp_camera_project(f->cam, w, uv) != HP_OK)
+            continue;
+        x = (int)floor(uv[0] + 0.5);
+        y = (int)floor(uv[1] + 0.5);
+        if (x >= 0 && x < s->width && y >= 0 && y < s->height) {
+            s->x[k] = (int16_t)x;
+            s->y[k] = (int16_t)y;
+        }
+    }
+    return 0;
+}
+
+/* The mean over the used frames of the share of the nearest reference's
+ * pixels that differ, counted where the worn camera sees (a turned camera
+ * loses an edge of the view: what it cannot see is not held against it);
+ * a large cost for a correction out of range or one that loses more than
+ * a third of a reference. */
+static double cost(const fit_t *f, const hp_mount_correction *c)
+{
+    static hp_sampler s;
+    hp_bitmap64 cov;
+    double total = 0;
+    int i, e, k;
+    if (sampler_of(f, c, &s))
+        return 1e30;
+    memset(&cov, 0, sizeof cov);
+    for (k = 0; k < HP_SAMPLER_POINTS; k++)
+        if (s.x[k] >= 0)
+            cov.row[k / HP_SIL_SIZE] |= 1ull << (k % HP_SIL_SIZE);
+    for (i = 0; i < f->nused; i++) {
+        hp_bitmap64 sil;
+        double best = 1e30;
+        if (hp_sample(f->used[i], &s, &sil) != HP_OK)
+            return 1e30;
+        for (e = 0; e < f->nref; e++) {
+            const uint64_t *r = f->db->silhouettes + (size_t)f->ref[e] * HP_SIL_SIZE;
+            int d, seen, whole = 0, y;
+            covered_distance(&sil, r, &cov, &d, &seen);
+            for (y = 0; y < HP_SIL_SIZE; y++)
+                whole += popcount64(r[y]);
+            if (seen * 3 < whole * 2 || seen == 0)
+                continue;
+            if ((double)d / seen < best)
+                best = (double)d / seen;
+        }
+        total += best;
+    }
+    return total / f->nused;
+}
+
+/* The longest stretch of still frames - each within 2 % of its hand's
+ * pixels of the stretch's first, so that a slow motion is not still -
+ * *first and its length. */
+static int still_stretch(const hp_mask *masks, int n, const hp_sampler *s, int *first)
+{
+    hp_bitmap64 head, cur;
+    int i, run = 0, best = 0, start = 0;
+    *first = 0;
+    for (i = 0; i < n; i++) {
+        int a;
+        if (hp_sample(&masks[i], s, &cur) != HP_OK) {
+            run = 0;
+            continue;
+        }
+        a = area(&cur);
+        if (run > 0 && a >= 100 && distance(&cur, head.row) * 50 <= a) {
+            run++;
+        } else {
+            run = a >= 100 ? 1 : 0;
+            start = i;
+            head = cur;
+        }
+        if (run > best) {
+            best = run;
+            *first = start;
+        }
+    }
+    return best;
+}
+
+/* The database's entries nearest the spec's flat hand (every joint 0 but
+ * thumb_cmc_abd 15), within CAL_FLAT_TOLERANCE_CDEG on every joint; when
+ * it holds the flat hand itself (db_tools renders it for every hand shape
+ * at the nominal mount), those alone: a near pose would pull the fit
+ * towards the rotation that makes it look flat. */
+static int flat_references(const hp_db *db, int32_t *ref)
+{
+    static int32_t dist[CAL_MAX_REFERENCES];
+    uint32_t e;
+    int n = 0, j;
+    for (e = 0; e < db->count; e++) {
+        int32_t d = 0;
+        int at;
+        for (j = 0; j < HP_JOINTS; j++) {
+            int32_t v = db->joints[(size_t)e * HP_JOINTS + (size_t)j] - (j == 1 ? 1500 : 0);
+            if (v < 0)
+                v = -v;
+            if (v > d)
+                d = v;
+        }
+        if (d > CAL_FLAT_TOLERANCE_CDEG || (n == CAL_MAX_REFERENCES && d >= dist[n - 1]))
+            continue;
+        at = n < CAL_MAX_REFERENCES ? n++ : n - 1; /* insertion into the sorted list */
+        for (; at > 0 && dist[at - 1] > d; at--) {
+            dist[at] = dist[at - 1];
+            ref[at] = ref[at - 1];
+        }
+        dist[at] = d;
+        ref[at] = (int32_t)e;
+    }
+    if (n && dist[0] <= CAL_EXACT_CDEG) {
+        int exact = 0;
+        while (exact < n && dist[exact] <= CAL_EXACT_CDEG)
+            exact++;
+        return exact;
+    }
+    return n;
+}
+
+static void refine(const fit_t *f, hp_mount_correction *c, double *best)
+{
+    static const double steps[] = {1.0, 0.5, 0.25};
+    size_t s;
+    for (s = 0; s < sizeof steps / sizeof steps[0]; s++) {
+        int moved = 1, guard = 0;
+        while (moved && guard++ < 40) {
+            int axis, sign;
+            moved = 0;
+            for (axis = 0; axis < 3; axis++)
+                for (sign = -1; sign <= 1; sign += 2) {
+                    hp_mount_correction t = *c;
+                    double *v = axis == 0 ? &t.yaw : axis == 1 ? &t.pitch : &t.roll, x;
+                    *v += sign * steps[s];
+                    if ((x = cost(f, &t)) < *best) {
+                        *best = x;
+                        *c = t;
+                        moved = 1;
+                    }
+                }
+        }
+    }
+}
+
+int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const hp_region *hands, int n,
+            cal_result *out, char *err, size_t cap)
+{
+    static hp_sampler plain;
+    static const hp_mount_correction none = {0, 0, 0};
+    hp_camera spec;
+    hp_rect rect;
+    fit_t f;
+    int i, st, run, first, j;
+    double best = 1e30, yaw, pitch, roll;
+
+    memset(out, 0, sizeof *out);
+    memset(&f, 0, sizeof f);
+    if (db->header.norm_mode != HP_NORM_FIXED) {
+        snprintf(err, cap, "the database is not of the fixed normalization: calibration reads its whole-frame view");
+        return -1;
+    }
+    hp_camera_default(&spec);
+    rect = db->header.fixed_rect;
+    if (rect.width == 0 || rect.height == 0) {
+        rect.x = rect.y = 0;
+        rect.width = (int)db->header.frame_width;
+        rect.height = (int)db->header.frame_height;
+    }
+    if ((st = hp_sampler_make(&plain, &spec, &rect, cam, &none)) != HP_OK) {
+        snprintf(err, cap, "no sampler for this camera: %s", hp_strerror(st));
+        return -1;
+    }
+    run = still_stretch(masks, n, &plain, &first);
+    if (run < CAL_MIN_STILL) {
+        snprintf(err, cap, "no still flat hand: the longest still stretch is %d frames, %d are needed; hold the flat "
+                 "hand still for 1 s at the start of the recording", run, CAL_MIN_STILL);
+        return -1;
+    }
+    for (i = first; i < first + run; i++) {
+        const hp_region *h = &hands[i];
+        if (h->x == 0 || h->y == 0 || h->x + h->width >= masks[i].width) {
+            snprintf(err, cap, "the flat hand is cut off at the frame's %s edge (frame %d): strap the camera so "
+                     "that the whole flat hand is in view", h->y == 0 ? "top" : h->x == 0 ? "left" : "right", i);
+            return -1;
+        }
+    }
+    f.db = db;
+    f.cam = cam;
+    if ((f.nref = flat_references(db, f.ref)) == 0) {
+        snprintf(err, cap, "the database has no flat hand (no entry within %d deg of it): build it with db_tools",
+                 CAL_FLAT_TOLERANCE_CDEG / 100);
+        return -1;
+    }
+    for (i = 0; i < MAX_USED && i < run; i++)
+        f.used[f.nused++] = &masks[first + (int)((long)i * (run - 1) / (MAX_USED - 1 > 0 ? MAX_USED - 1 : 1))];
+    if (!(f.rays = (double(*)[3])calloc(HP_SAMPLER_POINTS, sizeof *f.rays))) {
+        snprintf(err, cap, "no memory");
+        return -1;
+    }
+    for (j = 0; j < HP_SIL_SIZE; j++)
+        for (i = 0; i < HP_SIL_SIZE; i++) { /* the pixel the downscale reads, as hp_sampler_make does */
+            double uv[2];
+            int k = j * HP_SIL_SIZE + i;
+            uv[0] = rect.x + fmin(floor(i * (1.0 / ((double)HP_SIL_SIZE / rect.width))), rect.width - 1);
+            uv[1] = rect.y + fmin(floor(j * (1.0 / ((double)HP_SIL_SIZE / rect.height))), rect.height - 1);
+            if (hp_camera_unproject(&spec, uv, f.rays[k]) != HP_OK)
+                f.rays[k][0] = f.rays[k][1] = f.rays[k][2] = 0;
+        }
+    out->residual_uncorrected = cost(&f, &none);
+    for (yaw = -12; yaw <= 12; yaw += 3)
+        for (pitch = -12; pitch <= 12; pitch += 3)
+            for (roll = -9; roll <= 9; roll += 3) {
+                hp_mount_correction c;
+                double x;
+                c.yaw = yaw;
+                c.pitch = pitch;
+                c.roll = roll;
+                if ((x = cost(&f, &c)) < best) {
+                    best = x;
+                    out->mount = c;
+                }
+            }
+    refine(&f, &out->mount, &best);
+    out->residual = best;
+    out->first = first;
+    out->frames = run;
+    out->references = f.nref;
+    free(f.rays);
+    if (out->residual > CAL_MAX_RESIDUAL) {
+        snprintf(err, cap, "the fit is poor: the flat hand still differs from the database's by %.0f %% of its pixels "
+                 "(at most %.0f %%): hold the flat hand - fingers straight and together, thumb beside the palm - "
+                 "still and whole in view", 100 * out->residual, 100 * CAL_MAX_RESIDUAL);
+        return -1;
+    }
+    return 0;
+}

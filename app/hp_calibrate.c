@@ -1,0 +1,245 @@
+/* hp_calibrate - the operator's mount correction from a calibration
+ * recording, written into a profile (docs/calibration.md).
+ *
+ *   hp_calibrate --db FILE [--camera PROFILE] --out PROFILE [--binarize SPEC] [--size WxH] INPUT...
+ *
+ * INPUT as hp_sim reads it (PGM/PPM files, a directory of them, Y4M, raw
+ * YUYV with --size). --camera: a profile whose [camera] is the camera the
+ * recording comes from (db_tools camera-profile makes one from an OpenCV
+ * or ROS file; default the spec's camera). The profile written holds that
+ * camera, the fitted [mount] and a [fit] section; it is written next to
+ * its name and renamed, and not at all when the recording is refused.
+ * Exit status: 0; 1 a file that failed, or a recording refused (one line
+ * says what to redo); 2 bad usage.
+ */
+#define _GNU_SOURCE /* getopt_long */
+#include <errno.h>
+#include <getopt.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+
+#include "binarize_spec.h"
+#include "calibrate.h"
+#include "db_map.h"
+#include "frame_io.h"
+#include "profile.h"
+
+#define MAX_FRAMES 1800              /* a minute at 30 fps: a calibration takes a few seconds */
+
+typedef struct {
+    hp_params params;
+    hp_camera cam;
+    hp_mask masks[MAX_FRAMES];
+    hp_region hands[MAX_FRAMES];
+    void *bufs[MAX_FRAMES];
+    int n;
+    void *lws;
+    size_t lws_size;
+} rec_t;
+
+static void usage(FILE *to)
+{
+    fprintf(to, "usage: hp_calibrate --db FILE [--camera PROFILE] --out PROFILE [--binarize SPEC] [--size WxH] INPUT...\n"
+                "  the mount correction from a calibration recording (the flat hand held still for 1 s,\n"
+                "  a fist, a spread; docs/calibration.md), written into an operator profile\n");
+}
+
+/* One frame: its hand mask (binarized, the hand's regions kept). */
+static int add_frame(rec_t *r, const hp_frame *f, const char *path)
+{
+    size_t mbytes = hp_mask_size(f->width, f->height);
+    int st;
+    if (f->width != r->cam.width || f->height != r->cam.height) {
+        fprintf(stderr, "hp_calibrate: %s: %dx%d frames, the camera gives %dx%d\n", path, f->width, f->height,
+                r->cam.width, r->cam.height);
+        return -1;
+    }
+    if (r->n == MAX_FRAMES) {
+        fprintf(stderr, "hp_calibrate: more than %d frames: a calibration recording is a few seconds\n", MAX_FRAMES);
+        return -1;
+    }
+    if (!r->lws) {
+        r->lws_size = hp_label_workspace_size(f->width, f->height);
+        if (posix_memalign(&r->lws, 64, r->lws_size)) {
+            r->lws = NULL;
+            return -1;
+        }
+    }
+    if (posix_memalign(&r->bufs[r->n], 64, mbytes)) {
+        r->bufs[r->n] = NULL;
+        fprintf(stderr, "hp_calibrate: no memory\n");
+        return -1;
+    }
+    if ((st = hp_mask_init(&r->masks[r->n], r->bufs[r->n], mbytes, f->width, f->height)) != HP_OK ||
+        (st = hp_binarize(f, &r->params.binarize, &r->masks[r->n], NULL)) != HP_OK ||
+        (st = hp_label_hand(&r->masks[r->n], &r->masks[r->n], r->lws, r->lws_size, r->params.edge_min_area,
+                            &r->hands[r->n], NULL)) != HP_OK) {
+        fprintf(stderr, "hp_calibrate: %s: frame %d: %s\n", path, r->n, hp_strerror(st));
+        free(r->bufs[r->n]);
+        return -1;
+    }
+    r->n++;
+    return 0;
+}
+
+static int read_input(rec_t *r, const char *path, int yw, int yh)
+{
+    fio_reader fr;
+    hp_frame f;
+    int st, rc = 0;
+    if (fio_open(&fr, path, yw, yh) != FIO_OK) {
+        fprintf(stderr, "hp_calibrate: %s: %s\n", path, fr.err);
+        fio_close(&fr);
+        return -1;
+    }
+    while (!rc && (st = fio_next(&fr, &f)) == FIO_OK)
+        rc = add_frame(r, &f, path);
+    if (!rc && st == FIO_ERR) {
+        fprintf(stderr, "hp_calibrate: %s: %s\n", path, fr.err);
+        rc = -1;
+    }
+    fio_close(&fr);
+    return rc;
+}
+
+static int read_inputs(rec_t *r, int first, int argc, char **argv, int yw, int yh)
+{
+    int a;
+    for (a = first; a < argc; a++) {
+        struct stat sb;
+        if (strcmp(argv[a], "-") && stat(argv[a], &sb) == 0 && S_ISDIR(sb.st_mode)) {
+            char **names;
+            size_t n, i;
+            int rc = 0;
+            if (fio_list_frames(argv[a], &names, &n) < 0) {
+                fprintf(stderr, "hp_calibrate: %s: %s\n", argv[a], strerror(errno));
+                return -1;
+            }
+            for (i = 0; i < n && !rc; i++)
+                rc = read_input(r, names[i], yw, yh);
+            fio_free_list(names, n);
+            if (rc)
+                return -1;
+        } else if (read_input(r, argv[a], yw, yh)) {
+            return -1;
+        }
+    }
+    return 0;
+}
+
+/* The profile, next to its name then renamed. */
+static int write_profile(const char *out, const hp_camera *c, const cal_result *res)
+{
+    char tmp[4200], date[32];
+    time_t now = time(NULL);
+    struct tm tmv;
+    FILE *fp;
+    int k, ncoeffs = c->model == HP_CAMERA_FISHEYE ? 4 : 5;
+    snprintf(tmp, sizeof tmp, "%s.tmp", out);
+    if (!(fp = fopen(tmp, "w"))) {
+        fprintf(stderr, "hp_calibrate: %s: %s\n", tmp, strerror(errno));
+        return -1;
+    }
+    gmtime_r(&now, &tmv);
+    strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &tmv);
+    fprintf(fp, "# libhandpose operator profile (docs/calibration.md), by hp_calibrate\n[camera]\nmodel = %s\n"
+                "width = %d\nheight = %d\nfx = %.17g\nfy = %.17g\ncx = %.17g\ncy = %.17g\nk = ",
+            c->model == HP_CAMERA_FISHEYE ? "fisheye" : "pinhole", c->width, c->height, c->fx, c->fy, c->cx, c->cy);
+    for (k = 0; k < ncoeffs; k++)
+        fprintf(fp, "%s%.17g", k ? ", " : "", c->k[k]);
+    fprintf(fp, "\n\n[mount]\nyaw = %.17g\npitch = %.17g\nroll = %.17g\n\n[fit]\nresidual = %.4f\n"
+                "residual_uncorrected = %.4f\nfirst_frame = %d\nframes = %d\nreferences = %d\ndate = %s\n",
+            res->mount.yaw, res->mount.pitch, res->mount.roll, res->residual, res->residual_uncorrected, res->first,
+            res->frames, res->references, date);
+    if (fclose(fp) || rename(tmp, out)) {
+        fprintf(stderr, "hp_calibrate: %s: %s\n", out, strerror(errno));
+        remove(tmp);
+        return -1;
+    }
+    return 0;
+}
+
+int main(int argc, char **argv)
+{
+    static const struct option opts[] = {
+        {"db", required_argument, NULL, 'd'},     {"camera", required_argument, NULL, 'c'},
+        {"out", required_argument, NULL, 'o'},    {"binarize", required_argument, NULL, 'b'},
+        {"size", required_argument, NULL, 's'},   {"help", no_argument, NULL, 'h'},
+        {NULL, 0, NULL, 0}};
+    static rec_t r;
+    static profile cam_prof;
+    const char *db_path = NULL, *cam_path = NULL, *out = NULL;
+    char err[600];
+    db_map dbm;
+    cal_result res;
+    int c, yw = 0, yh = 0, rc = 1, i;
+    clock_t t0 = clock();
+
+    hp_params_default(&r.params);
+    hp_camera_default(&r.cam);
+    opterr = 0;
+    while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
+        char tail;
+        switch (c) {
+        case 'd': db_path = optarg; break;
+        case 'c': cam_path = optarg; break;
+        case 'o': out = optarg; break;
+        case 'b':
+            if (binarize_spec_parse(optarg, &r.params.binarize)) {
+                fprintf(stderr, "hp_calibrate: --binarize wants " BINARIZE_SPEC_HELP ", not '%s'\n", optarg);
+                return 2;
+            }
+            break;
+        case 's':
+            if (sscanf(optarg, "%dx%d%c", &yw, &yh, &tail) != 2 || yw <= 0 || yh <= 0) {
+                fprintf(stderr, "hp_calibrate: --size wants WxH, e.g. 720x480\n");
+                return 2;
+            }
+            break;
+        case 'h': usage(stdout); return 0;
+        default:
+            fprintf(stderr, "hp_calibrate: unknown or incomplete option '%s'\n", argv[optind - 1]);
+            usage(stderr);
+            return 2;
+        }
+    }
+    if (!db_path || !out || optind >= argc) {
+        fprintf(stderr, "hp_calibrate: %s\n", !db_path ? "--db FILE is needed" : !out ? "--out PROFILE is needed"
+                                                                                      : "no INPUT given");
+        usage(stderr);
+        return 2;
+    }
+    if (cam_path) {
+        if (profile_load(&cam_prof, cam_path)) {
+            fprintf(stderr, "hp_calibrate: %s\n", cam_prof.err);
+            return 1;
+        }
+        r.cam = cam_prof.camera;
+    }
+    if (db_map_open(&dbm, db_path, 0, err, sizeof err)) {
+        fprintf(stderr, "hp_calibrate: %s\n", err);
+        return 1;
+    }
+    if (read_inputs(&r, optind, argc, argv, yw, yh))
+        goto done;
+    if (cal_fit(&dbm.db, &r.cam, r.masks, r.hands, r.n, &res, err, sizeof err)) {
+        fprintf(stderr, "hp_calibrate: refused, nothing written: %s\n", err);
+        goto done;
+    }
+    if (write_profile(out, &r.cam, &res))
+        goto done;
+    fprintf(stderr, "hp_calibrate: %s: yaw %+.2f pitch %+.2f roll %+.2f deg from %d still frames (from frame %d), "
+                    "%d reference entries; residual %.1f %% (uncorrected %.1f %%); %.2f s\n", out, res.mount.yaw,
+            res.mount.pitch, res.mount.roll, res.frames, res.first, res.references, 100 * res.residual,
+            100 * res.residual_uncorrected, (double)(clock() - t0) / CLOCKS_PER_SEC);
+    rc = 0;
+done:
+    for (i = 0; i < r.n; i++)
+        free(r.bufs[i]);
+    free(r.lws);
+    db_map_close(&dbm);
+    return rc;
+}
