@@ -169,6 +169,30 @@ static int still_stretch(const hp_mask *masks, int n, const hp_sampler *s, int *
     return best;
 }
 
+/* Which edge a flat hand is cut off at, or NULL: more than a tenth of the
+ * frame's height along the left or right edge, or a fiftieth of its
+ * width along the top (the hand enters from the bottom; a fingertip
+ * grazing a side is not a cut). */
+static const char *cut_off(const hp_mask *m, const hp_region *h)
+{
+    int y, x, left = 0, right = 0, top = 0;
+    if (h->area == 0)
+        return NULL;
+    for (y = 0; y < m->height; y++) {
+        left += hp_mask_get(m, 0, y);
+        right += hp_mask_get(m, m->width - 1, y);
+    }
+    for (x = 0; x < m->width; x++)
+        top += hp_mask_get(m, x, 0);
+    if (top * 50 > m->width)
+        return "top";
+    if (left * 10 > m->height)
+        return "left";
+    if (right * 10 > m->height)
+        return "right";
+    return NULL;
+}
+
 /* The database's entries nearest the spec's flat hand (every joint 0 but
  * thumb_cmc_abd 15), within CAL_FLAT_TOLERANCE_CDEG on every joint; when
  * it holds the flat hand itself (db_tools renders it for every hand shape
@@ -267,10 +291,10 @@ int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const h
         return -1;
     }
     for (i = first; i < first + run; i++) {
-        const hp_region *h = &hands[i];
-        if (h->x == 0 || h->y == 0 || h->x + h->width >= masks[i].width) {
+        const char *edge = cut_off(&masks[i], &hands[i]);
+        if (edge) {
             snprintf(err, cap, "the flat hand is cut off at the frame's %s edge (frame %d): strap the camera so "
-                     "that the whole flat hand is in view", h->y == 0 ? "top" : h->x == 0 ? "left" : "right", i);
+                     "that the whole flat hand is in view", edge, i);
             return -1;
         }
     }

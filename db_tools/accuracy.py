@@ -610,7 +610,7 @@ def offspec(db, out_dir, names=None, hp_sim="build/hp_sim", frames=90, seed=REPO
     correction can do with this database). Returns the markdown table and
     {name: {"seen": MAE, "nominal": MAE, "truth": MAE}}."""
     names = names or list(OFFSPEC)
-    rows, figs = [], {}
+    rows, figs, notes = [], {}, []
     for name in names:
         d = Path(out_dir) / name
         render_suite(d, frames, seed, shape_seed, offspec=name)
@@ -618,18 +618,21 @@ def offspec(db, out_dir, names=None, hp_sim="build/hp_sim", frames=90, seed=REPO
         nominal = camera.write_profile(d / "nominal-profile.ini", model or camera.spec_camera(),
                                        {"mount": {"yaw": float(yaw), "pitch": float(pitch), "roll": float(roll)}})
         f = {}
-        fits = []
+        fits, refused = [], []
         for motion, *_ in SUITE:  # each sequence's hand calibrated from its own recording
             seq = d / motion
             r = subprocess.run([str(Path(hp_sim).with_name("hp_calibrate")), "--db", str(db), "--camera",
                                 str(seq / "camera.ini"), "--out", str(seq / "calibrated-profile.ini"),
                                 str(seq / "calibration")], capture_output=True, text=True)
-            if r.returncode:
-                raise RuntimeError(f"hp_calibrate on {seq}: {r.stderr.strip()}")
+            if r.returncode:  # refused: the operator keeps no correction (the camera's profile alone)
+                (seq / "calibrated-profile.ini").write_text((seq / "camera.ini").read_text())
+                refused.append(f"{motion}: {r.stderr.strip().split(': ', 2)[-1]}")
+                continue
             got, true = camera.read_mount(seq / "calibrated-profile.ini"), camera.read_mount(seq / "truth-profile.ini")
             fits.append(np.array(got) - np.array(true))
-        fits = np.array(fits)
-        f["fit_error"] = np.abs(fits).max(axis=0).tolist()  # largest error over the six hands, yaw, pitch, roll
+        fits = np.array(fits) if fits else np.full((1, 3), np.nan)
+        f["fit_error"] = np.abs(fits).max(axis=0).tolist()  # largest error over the hands calibrated, yaw, pitch, roll
+        f["refused"] = refused
         for how, prof in (("seen", None), ("nominal", nominal), ("truth", "truth"), ("calibrated", "calibrated")):
             res = run(db, d, hp_sim, tag=f"est-{how}", profile=prof)
             p = pooled(res)
@@ -640,12 +643,16 @@ def offspec(db, out_dir, names=None, hp_sim="build/hp_sim", frames=90, seed=REPO
         f["covered"] = float(np.mean(np.array(list(smp.x)) >= 0))
         figs[name] = f
         e = f["fit_error"]
-        rows.append(f"| {name} | {100 * f['covered']:.1f} % | {f['seen']:.2f} | {f['calibrated']:.2f} | "
+        rows.append(f"| {name} | {100 * f['covered']:.1f} % | {f['seen']:.2f} | {f['calibrated']:.2f}"
+                    f"{' (%d of 6 refused)' % len(refused) if refused else ''} | "
                     f"{e[0]:.2f} / {e[1]:.2f} / {e[2]:.2f} | {f['nominal']:.2f} | {f['truth']:.2f} | "
                     f"{f['calibrated_index_pip'][0]:+.2f} +- {f['calibrated_index_pip'][1]:.2f} |")
+        notes += [f"{name}, {r}" for r in refused]
     head = ["| held-out suite (540 frames) | database view the camera covers | MAE as seen | "
             "calibrated (hp_calibrate, each hand's recording) | its largest error, yaw / pitch / roll deg | "
             "--profile: camera + systematic rotation | --profile: each sequence's true rotation | "
             "index PIP bias +- SD, calibrated |",
             "|---|---:|---:|---:|---:|---:|---:|---:|"]
-    return "\n".join(head + rows), figs
+    tail = ["", "Calibrations refused (the sequence then runs with its camera's profile alone):"] + \
+        [f"- {n}" for n in notes] if notes else []
+    return "\n".join(head + rows + tail), figs
