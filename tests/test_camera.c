@@ -7,27 +7,10 @@
 
 #include <math.h>
 
-/* A 640x480 wide-angle UVC module with barrel distortion (about 88 deg
- * horizontal), and a 1280x720 fisheye of about 146 deg diagonal: the kinds
- * of coefficient users bring, each invertible over its whole image. */
-static hp_camera uvc(void)
-{
-    hp_camera c;
-    hp_camera_default(&c);
-    c.width = 640;
-    c.height = 480;
-    c.fx = 330.5;
-    c.fy = 331.2;
-    c.cx = 322.1;
-    c.cy = 236.7;
-    c.k[0] = -0.21;
-    c.k[1] = 0.032;
-    c.k[2] = 0.0008;
-    c.k[3] = -0.0011;
-    c.k[4] = -0.0011;
-    return c;
-}
+#include "cameras.h"
 
+/* A 1280x720 fisheye of about 146 deg diagonal: the kind of coefficients
+ * users bring, invertible over its whole image. */
 static hp_camera fisheye(void)
 {
     hp_camera c;
@@ -73,7 +56,7 @@ static void spec_camera(void **state)
 /* The undistorted pinhole is u = fx X / Z + cx. */
 static void pinhole_without_distortion(void **state)
 {
-    hp_camera c = uvc();
+    hp_camera c = test_uvc_camera();
     int i;
     (void)state;
     memset(c.k, 0, sizeof c.k);
@@ -109,7 +92,7 @@ static void inverse_pinhole(void **state)
 {
     hp_camera c;
     (void)state;
-    inverse_of_forward(uvc());
+    inverse_of_forward(test_uvc_camera());
     hp_camera_default(&c);
     inverse_of_forward(c);
 }
@@ -127,7 +110,7 @@ static void inverse_fisheye(void **state)
 
 static void refusals(void **state)
 {
-    hp_camera c = uvc(), bad;
+    hp_camera c = test_uvc_camera(), bad;
     double p[3] = {0, 0, 1}, uv[2], ray[3];
     (void)state;
     assert_int_equal(hp_camera_check(NULL), HP_ERR_NULL);

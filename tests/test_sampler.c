@@ -10,6 +10,8 @@
 
 #include <math.h>
 
+#include "cameras.h"
+
 static void sample_equals_downscale(const tu_img *im, int extra, hp_rect src)
 {
     tu_mask m = tu_mask_from(im, extra);
@@ -49,24 +51,9 @@ static void identity_is_the_downscale(void **state)
     }
 }
 
-static hp_camera uvc(void)
-{
-    hp_camera c;
-    hp_camera_default(&c);
-    c.width = 640;
-    c.height = 480;
-    c.fx = 330.5;
-    c.fy = 331.2;
-    c.cx = 322.1;
-    c.cy = 236.7;
-    c.k[0] = -0.21;
-    c.k[1] = 0.032;
-    return c;
-}
-
 static void equal_cameras_give_the_identity(void **state)
 {
-    hp_camera spec, u = uvc();
+    hp_camera spec, u = test_uvc_camera();
     hp_sampler a, b;
     hp_rect whole = {0, 0, 720, 480}, uwhole = {0, 0, 640, 480};
     hp_mount_correction none = {0, 0, 0};
@@ -175,7 +162,7 @@ static void mount_rotation_has_the_spec_signs(void **state)
  * worn camera sees the ray of the database camera's pixel. */
 static void turned_camera_table(void **state)
 {
-    hp_camera spec, u = uvc();
+    hp_camera spec, u = test_uvc_camera();
     hp_sampler s;
     hp_rect whole = {0, 0, 720, 480};
     hp_mount_correction c = {3, 6, -2};
