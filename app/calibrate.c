@@ -256,6 +256,46 @@ static void refine(const fit_t *f, hp_mount_correction *c, double *best)
     }
 }
 
+/* The database camera's ray of each silhouette point: of the pixel the
+ * downscale reads, as hp_sampler_make takes it (zero: none). */
+static double (*db_rays(const hp_camera *spec, const hp_rect *rect))[3]
+{
+    double (*rays)[3] = (double(*)[3])calloc(HP_SAMPLER_POINTS, sizeof *rays);
+    int i, j;
+    if (!rays)
+        return NULL;
+    for (j = 0; j < HP_SIL_SIZE; j++)
+        for (i = 0; i < HP_SIL_SIZE; i++) {
+            double uv[2];
+            int k = j * HP_SIL_SIZE + i;
+            uv[0] = rect->x + fmin(floor(i * (1.0 / ((double)HP_SIL_SIZE / rect->width))), rect->width - 1);
+            uv[1] = rect->y + fmin(floor(j * (1.0 / ((double)HP_SIL_SIZE / rect->height))), rect->height - 1);
+            if (hp_camera_unproject(spec, uv, rays[k]) != HP_OK)
+                rays[k][0] = rays[k][1] = rays[k][2] = 0;
+        }
+    return rays;
+}
+
+/* The coarse grid: the best correction into *c, its cost returned. */
+static double grid_search(const fit_t *f, hp_mount_correction *c)
+{
+    double best = 1e30, yaw, pitch, roll;
+    for (yaw = -12; yaw <= 12; yaw += 3)
+        for (pitch = -12; pitch <= 12; pitch += 3)
+            for (roll = -9; roll <= 9; roll += 3) {
+                hp_mount_correction t;
+                double x;
+                t.yaw = yaw;
+                t.pitch = pitch;
+                t.roll = roll;
+                if ((x = cost(f, &t)) < best) {
+                    best = x;
+                    *c = t;
+                }
+            }
+    return best;
+}
+
 int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const hp_region *hands, int n,
             cal_result *out, char *err, size_t cap)
 {
@@ -264,8 +304,8 @@ int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const h
     hp_camera spec;
     hp_rect rect;
     fit_t f;
-    int i, st, run, first, j;
-    double best = 1e30, yaw, pitch, roll;
+    int i, st, run, first;
+    double best;
 
     memset(out, 0, sizeof *out);
     memset(&f, 0, sizeof f);
@@ -307,33 +347,12 @@ int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const h
     }
     for (i = 0; i < MAX_USED && i < run; i++)
         f.used[f.nused++] = &masks[first + (int)((long)i * (run - 1) / (MAX_USED - 1 > 0 ? MAX_USED - 1 : 1))];
-    if (!(f.rays = (double(*)[3])calloc(HP_SAMPLER_POINTS, sizeof *f.rays))) {
+    if (!(f.rays = db_rays(&spec, &rect))) {
         snprintf(err, cap, "no memory");
         return -1;
     }
-    for (j = 0; j < HP_SIL_SIZE; j++)
-        for (i = 0; i < HP_SIL_SIZE; i++) { /* the pixel the downscale reads, as hp_sampler_make does */
-            double uv[2];
-            int k = j * HP_SIL_SIZE + i;
-            uv[0] = rect.x + fmin(floor(i * (1.0 / ((double)HP_SIL_SIZE / rect.width))), rect.width - 1);
-            uv[1] = rect.y + fmin(floor(j * (1.0 / ((double)HP_SIL_SIZE / rect.height))), rect.height - 1);
-            if (hp_camera_unproject(&spec, uv, f.rays[k]) != HP_OK)
-                f.rays[k][0] = f.rays[k][1] = f.rays[k][2] = 0;
-        }
     out->residual_uncorrected = cost(&f, &none);
-    for (yaw = -12; yaw <= 12; yaw += 3)
-        for (pitch = -12; pitch <= 12; pitch += 3)
-            for (roll = -9; roll <= 9; roll += 3) {
-                hp_mount_correction c;
-                double x;
-                c.yaw = yaw;
-                c.pitch = pitch;
-                c.roll = roll;
-                if ((x = cost(&f, &c)) < best) {
-                    best = x;
-                    out->mount = c;
-                }
-            }
+    best = grid_search(&f, &out->mount);
     refine(&f, &out->mount, &best);
     out->residual = best;
     out->first = first;
