@@ -15,6 +15,7 @@
  *    a projection per point.
  */
 #include "calibrate.h"
+#include "profile.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -313,13 +314,7 @@ int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const h
         snprintf(err, cap, "the database is not of the fixed normalization: calibration reads its whole-frame view");
         return -1;
     }
-    hp_camera_default(&spec);
-    rect = db->header.fixed_rect;
-    if (rect.width == 0 || rect.height == 0) {
-        rect.x = rect.y = 0;
-        rect.width = (int)db->header.frame_width;
-        rect.height = (int)db->header.frame_height;
-    }
+    profile_db_view(db, &spec, &rect);
     if ((st = hp_sampler_make(&plain, &spec, &rect, cam, &none)) != HP_OK) {
         snprintf(err, cap, "no sampler for this camera: %s", hp_strerror(st));
         return -1;

@@ -424,26 +424,13 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
  * spec's) and fixed rectangle to the profile's camera and correction. */
 static int use_profile(sim_t *s)
 {
-    hp_camera db_cam;
-    hp_rect rect = s->db->header.fixed_rect;
-    int st;
+    char err[320];
     if (profile_load(&s->prof, s->profile_path)) {
         fprintf(stderr, "hp_sim: %s\n", s->prof.err);
         return -1;
     }
-    if (s->db->header.norm_mode != HP_NORM_FIXED) {
-        fprintf(stderr, "hp_sim: --profile needs a database of the fixed normalization (this one's is %s)\n",
-                s->db->header.norm_mode == HP_NORM_STRETCH ? "stretch" : "square");
-        return -1;
-    }
-    hp_camera_default(&db_cam);
-    if (rect.width == 0 || rect.height == 0) {
-        rect.x = rect.y = 0;
-        rect.width = (int)s->db->header.frame_width;
-        rect.height = (int)s->db->header.frame_height;
-    }
-    if ((st = hp_sampler_make(&s->sampler, &db_cam, &rect, &s->prof.camera, &s->prof.mount)) != HP_OK) {
-        fprintf(stderr, "hp_sim: %s: %s\n", s->profile_path, hp_strerror(st));
+    if (profile_sampler(&s->prof, s->db, &s->sampler, err, sizeof err)) {
+        fprintf(stderr, "hp_sim: %s: %s\n", s->profile_path, err);
         return -1;
     }
     s->params.sampler = &s->sampler;

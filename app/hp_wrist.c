@@ -221,10 +221,7 @@ static void print_summary(const wr_app *app, int mono_src)
  * the spec's) and fixed rectangle to the profile's camera and mount. */
 static int use_profile(run_t *r, const wr_config *cfg, const char *config_path)
 {
-    char path[512];
-    hp_camera db_cam;
-    hp_rect rect = r->dbm.db.header.fixed_rect;
-    int st;
+    char path[512], err[320];
     resolve(path, sizeof path, config_path, cfg->camera.profile);
     if (profile_load(&r->prof, path)) {
         fprintf(stderr, "hp_wrist: %s\n", r->prof.err);
@@ -235,18 +232,8 @@ static int use_profile(run_t *r, const wr_config *cfg, const char *config_path)
                 r->prof.camera.width, r->prof.camera.height, cfg->camera.width, cfg->camera.height);
         return -1;
     }
-    if (r->dbm.db.header.norm_mode != HP_NORM_FIXED) {
-        fprintf(stderr, "hp_wrist: [camera] profile needs a database of the fixed normalization\n");
-        return -1;
-    }
-    hp_camera_default(&db_cam);
-    if (rect.width == 0 || rect.height == 0) {
-        rect.x = rect.y = 0;
-        rect.width = (int)r->dbm.db.header.frame_width;
-        rect.height = (int)r->dbm.db.header.frame_height;
-    }
-    if ((st = hp_sampler_make(&r->sampler, &db_cam, &rect, &r->prof.camera, &r->prof.mount)) != HP_OK) {
-        fprintf(stderr, "hp_wrist: %s: %s\n", path, hp_strerror(st));
+    if (profile_sampler(&r->prof, &r->dbm.db, &r->sampler, err, sizeof err)) {
+        fprintf(stderr, "hp_wrist: %s: %s\n", path, err);
         return -1;
     }
     fprintf(stderr, "hp_wrist: %s: %s camera %dx%d, mount correction yaw %+.2f pitch %+.2f roll %+.2f deg\n", path,

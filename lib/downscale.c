@@ -58,13 +58,6 @@ int hp_norm_rect(hp_norm_mode mode, const hp_region *r, const hp_rect *fixed,
     }
 }
 
-/* OpenCV's resizeNN source index for destination index d. */
-static int nn_index(int d, double inv_scale, int src_len)
-{
-    int s = (int)floor((double)d * inv_scale);
-    return s < src_len - 1 ? s : src_len - 1;
-}
-
 int hp_downscale(const hp_mask *m, const hp_rect *src, hp_bitmap64 *out)
 {
     int st, x, y;
@@ -85,7 +78,7 @@ int hp_downscale(const hp_mask *m, const hp_rect *src, hp_bitmap64 *out)
     ifx = 1.0 / ((double)HP_SIL_SIZE / (double)src->width);
     ify = 1.0 / ((double)HP_SIL_SIZE / (double)src->height);
     for (x = 0; x < HP_SIL_SIZE; x++) {
-        int sx = src->x + nn_index(x, ifx, src->width);
+        int sx = src->x + hp_nn_index(x, ifx, src->width);
         col_word[x] = 0;
         col_bit[x] = 0;
         if (sx >= 0 && sx < m->width) {
@@ -95,7 +88,7 @@ int hp_downscale(const hp_mask *m, const hp_rect *src, hp_bitmap64 *out)
         }
     }
     for (y = 0; y < HP_SIL_SIZE; y++) {
-        int sy = src->y + nn_index(y, ify, src->height);
+        int sy = src->y + hp_nn_index(y, ify, src->height);
         uint64_t w = 0;
         if (sy >= 0 && sy < m->height) {
             const uint64_t *row = m->words + (size_t)sy * (size_t)m->stride_words;

@@ -2,6 +2,7 @@
 #ifndef HP_INTERNAL_H
 #define HP_INTERNAL_H
 
+#include <math.h>
 #include <stdint.h>
 #include <stddef.h>
 
@@ -49,6 +50,15 @@ static inline int hp_dims_ok(int width, int height)
 static inline int hp_dims_in_range(int width, int height)
 {
     return width <= HP_CONFIG_MAX_WIDTH && height <= HP_CONFIG_MAX_HEIGHT;
+}
+
+/* OpenCV's INTER_NEAREST source index for destination index d (the
+ * downscale's and the sampler's): floor(d * inv_scale) in double, at most
+ * src_len - 1 (downscale.c says why in double). */
+static inline int hp_nn_index(int d, double inv_scale, int src_len)
+{
+    int s = (int)floor((double)d * inv_scale);
+    return s < src_len - 1 ? s : src_len - 1;
 }
 
 extern const uint32_t hp_crc32_table[8][256];

@@ -22,13 +22,6 @@
 
 #define PI 3.14159265358979323846
 
-/* The same source index as hp_downscale's (OpenCV's INTER_NEAREST). */
-static int nn_index(int d, double inv_scale, int src_len)
-{
-    int s = (int)floor((double)d * inv_scale);
-    return s < src_len - 1 ? s : src_len - 1;
-}
-
 static int rect_ok(const hp_rect *r)
 {
     return r->width > 0 && r->height > 0 && r->width <= 4 * HP_CONFIG_MAX_WIDTH &&
@@ -41,8 +34,8 @@ static void src_pixel(const hp_rect *src, int i, int j, int *x, int *y)
 {
     double ifx = 1.0 / ((double)HP_SIL_SIZE / (double)src->width);
     double ify = 1.0 / ((double)HP_SIL_SIZE / (double)src->height);
-    *x = src->x + nn_index(i, ifx, src->width);
-    *y = src->y + nn_index(j, ify, src->height);
+    *x = src->x + hp_nn_index(i, ifx, src->width);
+    *y = src->y + hp_nn_index(j, ify, src->height);
 }
 
 int hp_sampler_identity(hp_sampler *s, const hp_rect *src, int width, int height)
