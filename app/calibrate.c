@@ -14,13 +14,16 @@
  *    camera's pixels are computed once; a correction costs a rotation and
  *    a projection per point.
  */
+#define _POSIX_C_SOURCE 200809L /* gmtime_r, posix_memalign */
 #include "calibrate.h"
 #include "profile.h"
 
+#include <errno.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #define MAX_USED 9                   /* still frames the fit reads: spread over the stretch */
 
@@ -257,22 +260,31 @@ static void refine(const fit_t *f, hp_mount_correction *c, double *best)
     }
 }
 
-/* The database camera's ray of each silhouette point: of the pixel the
- * downscale reads, as hp_sampler_make takes it (zero: none). */
-static double (*db_rays(const hp_camera *spec, const hp_rect *rect))[3]
+/* The database camera's ray of each silhouette point, in the nominal
+ * camera's axes (a personal database's camera is turned by its mount):
+ * of the pixel the downscale reads, as hp_sampler_make takes it (zero:
+ * none). */
+static double (*db_rays(const hp_camera *spec, const hp_rect *rect, const hp_mount_correction *mount))[3]
 {
     double (*rays)[3] = (double(*)[3])calloc(HP_SAMPLER_POINTS, sizeof *rays);
+    double rd[9];
     int i, j;
     if (!rays)
         return NULL;
+    if (hp_mount_rotation(mount, rd) != HP_OK) { /* hp_db_open checked it */
+        free(rays);
+        return NULL;
+    }
     for (j = 0; j < HP_SIL_SIZE; j++)
         for (i = 0; i < HP_SIL_SIZE; i++) {
-            double uv[2];
-            int k = j * HP_SIL_SIZE + i;
+            double uv[2], v[3];
+            int k = j * HP_SIL_SIZE + i, a;
             uv[0] = rect->x + fmin(floor(i * (1.0 / ((double)HP_SIL_SIZE / rect->width))), rect->width - 1);
             uv[1] = rect->y + fmin(floor(j * (1.0 / ((double)HP_SIL_SIZE / rect->height))), rect->height - 1);
-            if (hp_camera_unproject(spec, uv, rays[k]) != HP_OK)
-                rays[k][0] = rays[k][1] = rays[k][2] = 0;
+            if (hp_camera_unproject(spec, uv, v) != HP_OK)
+                continue;
+            for (a = 0; a < 3; a++) /* rd transposed: rd's rows are the database camera's axes */
+                rays[k][a] = rd[a] * v[0] + rd[3 + a] * v[1] + rd[6 + a] * v[2];
         }
     return rays;
 }
@@ -315,7 +327,7 @@ int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const h
         return -1;
     }
     profile_db_view(db, &spec, &rect);
-    if ((st = hp_sampler_make(&plain, &spec, &rect, cam, &none)) != HP_OK) {
+    if ((st = hp_sampler_for_db(&plain, &db->header, cam, NULL)) != HP_OK) {
         snprintf(err, cap, "no sampler for this camera: %s", hp_strerror(st));
         return -1;
     }
@@ -342,7 +354,7 @@ int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const h
     }
     for (i = 0; i < MAX_USED && i < run; i++)
         f.used[f.nused++] = &masks[first + (int)((long)i * (run - 1) / (MAX_USED - 1 > 0 ? MAX_USED - 1 : 1))];
-    if (!(f.rays = db_rays(&spec, &rect))) {
+    if (!(f.rays = db_rays(&spec, &rect, &db->header.mount))) {
         snprintf(err, cap, "no memory");
         return -1;
     }
@@ -358,6 +370,92 @@ int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const h
         snprintf(err, cap, "the fit is poor: the flat hand still differs from the database's by %.0f %% of its pixels "
                  "(at most %.0f %%): hold the flat hand - fingers straight and together, thumb beside the palm - "
                  "still and whole in view", 100 * out->residual, 100 * CAL_MAX_RESIDUAL);
+        return -1;
+    }
+    return 0;
+}
+
+int cal_recording_add(cal_recording *r, const hp_camera *cam, const hp_params *p, const hp_frame *f, char *err,
+                      size_t cap)
+{
+    size_t mbytes;
+    int st;
+    if (f->width != cam->width || f->height != cam->height) {
+        snprintf(err, cap, "%dx%d frames, the camera gives %dx%d", f->width, f->height, cam->width, cam->height);
+        return -1;
+    }
+    if (r->n == CAL_MAX_FRAMES) {
+        snprintf(err, cap, "more than %d frames: a calibration recording is a few seconds", CAL_MAX_FRAMES);
+        return -1;
+    }
+    if (!r->lws) {
+        r->lws_size = hp_label_workspace_size(f->width, f->height);
+        if (posix_memalign(&r->lws, 64, r->lws_size)) {
+            r->lws = NULL;
+            snprintf(err, cap, "no memory");
+            return -1;
+        }
+    }
+    mbytes = hp_mask_size(f->width, f->height);
+    if (posix_memalign(&r->bufs[r->n], 64, mbytes)) {
+        r->bufs[r->n] = NULL;
+        snprintf(err, cap, "no memory");
+        return -1;
+    }
+    if ((st = hp_mask_init(&r->masks[r->n], r->bufs[r->n], mbytes, f->width, f->height)) != HP_OK ||
+        (st = hp_binarize(f, &p->binarize, &r->masks[r->n], NULL)) != HP_OK ||
+        (st = hp_label_hand(&r->masks[r->n], &r->masks[r->n], r->lws, r->lws_size, p->edge_min_area,
+                            &r->hands[r->n], NULL)) != HP_OK) {
+        snprintf(err, cap, "frame %d: %s", r->n, hp_strerror(st));
+        free(r->bufs[r->n]);
+        r->bufs[r->n] = NULL;
+        return -1;
+    }
+    r->n++;
+    return 0;
+}
+
+void cal_recording_free(cal_recording *r)
+{
+    int i;
+    for (i = 0; i < r->n; i++)
+        free(r->bufs[i]);
+    free(r->lws);
+    r->lws = NULL;
+    r->lws_size = 0;
+    r->n = 0;
+}
+
+int cal_write_profile(const char *path, const hp_camera *c, const cal_result *res, char *err, size_t cap)
+{
+    char tmp[4200], date[32];
+    time_t now = time(NULL);
+    struct tm tmv;
+    FILE *fp;
+    int k, ncoeffs = c->model == HP_CAMERA_FISHEYE ? 4 : 5, bad;
+    if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp) {
+        snprintf(err, cap, "%.100s...: the profile's path is too long", path);
+        return -1;
+    }
+    if (!(fp = fopen(tmp, "w"))) {
+        snprintf(err, cap, "%s: %s", tmp, strerror(errno));
+        return -1;
+    }
+    gmtime_r(&now, &tmv);
+    strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &tmv);
+    fprintf(fp, "# libhandpose operator profile (docs/calibration.md), by hp_calibrate\n[camera]\nmodel = %s\n"
+                "width = %d\nheight = %d\nfx = %.17g\nfy = %.17g\ncx = %.17g\ncy = %.17g\nk = ",
+            c->model == HP_CAMERA_FISHEYE ? "fisheye" : "pinhole", c->width, c->height, c->fx, c->fy, c->cx, c->cy);
+    for (k = 0; k < ncoeffs; k++)
+        fprintf(fp, "%s%.17g", k ? ", " : "", c->k[k]);
+    fprintf(fp, "\n\n[mount]\nyaw = %.17g\npitch = %.17g\nroll = %.17g\n\n[fit]\nresidual = %.4f\n"
+                "residual_uncorrected = %.4f\nfirst_frame = %d\nframes = %d\nreferences = %d\ndate = %s\n",
+            res->mount.yaw, res->mount.pitch, res->mount.roll, res->residual, res->residual_uncorrected, res->first,
+            res->frames, res->references, date);
+    bad = ferror(fp);
+    if (fclose(fp) || bad || rename(tmp, path)) {
+        snprintf(err, cap, "%s: %s", path, strerror(errno ? errno : EIO));
+        remove(tmp);
         return -1;
     }
     return 0;

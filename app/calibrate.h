@@ -32,4 +32,33 @@ typedef struct {
 int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const hp_region *hands, int n,
             cal_result *out, char *err, size_t cap);
 
+#define CAL_MAX_FRAMES 1800          /* a minute at 30 fps: a calibration takes a few seconds */
+
+/* A calibration recording as cal_fit reads it: each frame's hand mask.
+ * Zero it to start; the masks are allocated as frames come (a
+ * calibration, not the per-frame path) and freed by cal_recording_free. */
+typedef struct {
+    hp_mask masks[CAL_MAX_FRAMES];
+    hp_region hands[CAL_MAX_FRAMES];
+    void *bufs[CAL_MAX_FRAMES];
+    int n;
+    void *lws;                       /* the labeling's workspace */
+    size_t lws_size;
+} cal_recording;
+
+/* Binarize frame f with p's binarization, keep the hand's regions
+ * (hp_label_hand with p's edge_min_area) and append the mask. f must be
+ * of cam's size. 0, or -1 with one sentence in err (another frame size,
+ * too many frames, no memory, a frame the library refuses). */
+int cal_recording_add(cal_recording *r, const hp_camera *cam, const hp_params *p, const hp_frame *f, char *err,
+                      size_t cap);
+
+/* Free every mask; r is empty again (and may be reused). */
+void cal_recording_free(cal_recording *r);
+
+/* Write the profile (camera, the fit's [mount], its [fit] record) next to
+ * path and rename it into place, so an existing profile is never left
+ * half written. 0, or -1 with err (nothing is left behind). */
+int cal_write_profile(const char *path, const hp_camera *cam, const cal_result *res, char *err, size_t cap);
+
 #endif

@@ -27,17 +27,10 @@
 #include "frame_io.h"
 #include "profile.h"
 
-#define MAX_FRAMES 1800              /* a minute at 30 fps: a calibration takes a few seconds */
-
 typedef struct {
     hp_params params;
     hp_camera cam;
-    hp_mask masks[MAX_FRAMES];
-    hp_region hands[MAX_FRAMES];
-    void *bufs[MAX_FRAMES];
-    int n;
-    void *lws;
-    size_t lws_size;
+    cal_recording rec;
 } rec_t;
 
 static void usage(FILE *to)
@@ -45,44 +38,6 @@ static void usage(FILE *to)
     fprintf(to, "usage: hp_calibrate --db FILE [--camera PROFILE] --out PROFILE [--binarize SPEC] [--size WxH] INPUT...\n"
                 "  the mount correction from a calibration recording (the flat hand held still for 1 s,\n"
                 "  a fist, a spread; docs/calibration.md), written into an operator profile\n");
-}
-
-/* One frame: its hand mask (binarized, the hand's regions kept). */
-static int add_frame(rec_t *r, const hp_frame *f, const char *path)
-{
-    size_t mbytes = hp_mask_size(f->width, f->height);
-    int st;
-    if (f->width != r->cam.width || f->height != r->cam.height) {
-        fprintf(stderr, "hp_calibrate: %s: %dx%d frames, the camera gives %dx%d\n", path, f->width, f->height,
-                r->cam.width, r->cam.height);
-        return -1;
-    }
-    if (r->n == MAX_FRAMES) {
-        fprintf(stderr, "hp_calibrate: more than %d frames: a calibration recording is a few seconds\n", MAX_FRAMES);
-        return -1;
-    }
-    if (!r->lws) {
-        r->lws_size = hp_label_workspace_size(f->width, f->height);
-        if (posix_memalign(&r->lws, 64, r->lws_size)) {
-            r->lws = NULL;
-            return -1;
-        }
-    }
-    if (posix_memalign(&r->bufs[r->n], 64, mbytes)) {
-        r->bufs[r->n] = NULL;
-        fprintf(stderr, "hp_calibrate: no memory\n");
-        return -1;
-    }
-    if ((st = hp_mask_init(&r->masks[r->n], r->bufs[r->n], mbytes, f->width, f->height)) != HP_OK ||
-        (st = hp_binarize(f, &r->params.binarize, &r->masks[r->n], NULL)) != HP_OK ||
-        (st = hp_label_hand(&r->masks[r->n], &r->masks[r->n], r->lws, r->lws_size, r->params.edge_min_area,
-                            &r->hands[r->n], NULL)) != HP_OK) {
-        fprintf(stderr, "hp_calibrate: %s: frame %d: %s\n", path, r->n, hp_strerror(st));
-        free(r->bufs[r->n]);
-        return -1;
-    }
-    r->n++;
-    return 0;
 }
 
 static int read_input(rec_t *r, const char *path, int yw, int yh)
@@ -95,8 +50,11 @@ static int read_input(rec_t *r, const char *path, int yw, int yh)
         fio_close(&fr);
         return -1;
     }
-    while (!rc && (st = fio_next(&fr, &f)) == FIO_OK)
-        rc = add_frame(r, &f, path);
+    while (!rc && (st = fio_next(&fr, &f)) == FIO_OK) {
+        char err[300];
+        if ((rc = cal_recording_add(&r->rec, &r->cam, &r->params, &f, err, sizeof err)) != 0)
+            fprintf(stderr, "hp_calibrate: %s: %s\n", path, err);
+    }
     if (!rc && st == FIO_ERR) {
         fprintf(stderr, "hp_calibrate: %s: %s\n", path, fr.err);
         rc = -1;
@@ -130,38 +88,6 @@ static int read_inputs(rec_t *r, int first, int argc, char **argv, int yw, int y
     return 0;
 }
 
-/* The profile, next to its name then renamed. */
-static int write_profile(const char *out, const hp_camera *c, const cal_result *res)
-{
-    char tmp[4200], date[32];
-    time_t now = time(NULL);
-    struct tm tmv;
-    FILE *fp;
-    int k, ncoeffs = c->model == HP_CAMERA_FISHEYE ? 4 : 5;
-    snprintf(tmp, sizeof tmp, "%s.tmp", out);
-    if (!(fp = fopen(tmp, "w"))) {
-        fprintf(stderr, "hp_calibrate: %s: %s\n", tmp, strerror(errno));
-        return -1;
-    }
-    gmtime_r(&now, &tmv);
-    strftime(date, sizeof date, "%Y-%m-%dT%H:%M:%SZ", &tmv);
-    fprintf(fp, "# libhandpose operator profile (docs/calibration.md), by hp_calibrate\n[camera]\nmodel = %s\n"
-                "width = %d\nheight = %d\nfx = %.17g\nfy = %.17g\ncx = %.17g\ncy = %.17g\nk = ",
-            c->model == HP_CAMERA_FISHEYE ? "fisheye" : "pinhole", c->width, c->height, c->fx, c->fy, c->cx, c->cy);
-    for (k = 0; k < ncoeffs; k++)
-        fprintf(fp, "%s%.17g", k ? ", " : "", c->k[k]);
-    fprintf(fp, "\n\n[mount]\nyaw = %.17g\npitch = %.17g\nroll = %.17g\n\n[fit]\nresidual = %.4f\n"
-                "residual_uncorrected = %.4f\nfirst_frame = %d\nframes = %d\nreferences = %d\ndate = %s\n",
-            res->mount.yaw, res->mount.pitch, res->mount.roll, res->residual, res->residual_uncorrected, res->first,
-            res->frames, res->references, date);
-    if (fclose(fp) || rename(tmp, out)) {
-        fprintf(stderr, "hp_calibrate: %s: %s\n", out, strerror(errno));
-        remove(tmp);
-        return -1;
-    }
-    return 0;
-}
-
 int main(int argc, char **argv)
 {
     static const struct option opts[] = {
@@ -175,7 +101,7 @@ int main(int argc, char **argv)
     char err[600];
     db_map dbm;
     cal_result res;
-    int c, yw = 0, yh = 0, rc = 1, i;
+    int c, yw = 0, yh = 0, rc = 1;
     clock_t t0 = clock();
 
     hp_params_default(&r.params);
@@ -225,21 +151,21 @@ int main(int argc, char **argv)
     }
     if (read_inputs(&r, optind, argc, argv, yw, yh))
         goto done;
-    if (cal_fit(&dbm.db, &r.cam, r.masks, r.hands, r.n, &res, err, sizeof err)) {
+    if (cal_fit(&dbm.db, &r.cam, r.rec.masks, r.rec.hands, r.rec.n, &res, err, sizeof err)) {
         fprintf(stderr, "hp_calibrate: refused, nothing written: %s\n", err);
         goto done;
     }
-    if (write_profile(out, &r.cam, &res))
+    if (cal_write_profile(out, &r.cam, &res, err, sizeof err)) {
+        fprintf(stderr, "hp_calibrate: %s\n", err);
         goto done;
+    }
     fprintf(stderr, "hp_calibrate: %s: yaw %+.2f pitch %+.2f roll %+.2f deg from %d still frames (from frame %d), "
                     "%d reference entries; residual %.1f %% (uncorrected %.1f %%); %.2f s\n", out, res.mount.yaw,
             res.mount.pitch, res.mount.roll, res.frames, res.first, res.references, 100 * res.residual,
             100 * res.residual_uncorrected, (double)(clock() - t0) / CLOCKS_PER_SEC);
     rc = 0;
 done:
-    for (i = 0; i < r.n; i++)
-        free(r.bufs[i]);
-    free(r.lws);
+    cal_recording_free(&r.rec);
     db_map_close(&dbm);
     return rc;
 }

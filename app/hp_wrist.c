@@ -2,7 +2,7 @@
  *
  *   hp_wrist --config FILE [--source v4l2[:DEVICE]|file:PATH] [--realtime]
  *            [--db FILE] [--record FILE] [--can-log FILE] [--json TARGET]
- *            [--no-gpio] [--frames N]
+ *            [--no-gpio] [--frames N] [--calibrate SECONDS]
  *   hp_wrist [--config FILE] --dbc        the DBC of this configuration (or the generic one)
  *   hp_wrist [--config FILE] --replay LOG  a session log as CSV on stdout
  *
@@ -57,6 +57,8 @@ static void usage(FILE *out)
             "  --json TARGET      JSON lines to - (stdout) or host:port (UDP), whatever [json] says\n"
             "  --no-gpio          ignore [gpio]: deadman always held, no LED\n"
             "  --frames N         stop after N frames\n"
+            "  --calibrate SECONDS  first record SECONDS of the strap-on calibration (outputs held\n"
+            "                     safe), fit the mount and write it into [camera] profile\n"
             "  --dbc              print the DBC for this configuration's CAN frames and exit\n"
             "                     (without --config: base id 0x300, slots ch0..ch31)\n"
             "  --replay LOG       print a session log as CSV and exit\n"
@@ -79,6 +81,7 @@ typedef struct {
     const char *config_path, *source, *db, *record, *can_log, *json, *replay;
     int realtime, no_gpio, dbc;
     long max_frames;
+    double calibrate;                /* --calibrate SECONDS, 0 without */
 } args_t;
 
 /* 0, 1 for --help, or -1 (bad usage, reported). */
@@ -91,6 +94,7 @@ static int parse_args(args_t *o, int argc, char **argv)
         {"replay", required_argument, NULL, 'R'}, {"frames", required_argument, NULL, 'n'},
         {"realtime", no_argument, NULL, 't'},     {"no-gpio", no_argument, NULL, 'g'},
         {"dbc", no_argument, NULL, 'b'},          {"help", no_argument, NULL, 'h'},
+        {"calibrate", required_argument, NULL, 'C'},
         {NULL, 0, NULL, 0}};
     int c;
     char *end;
@@ -112,6 +116,15 @@ static int parse_args(args_t *o, int argc, char **argv)
             o->max_frames = strtol(optarg, &end, 10);
             if (!*optarg || *end || errno || o->max_frames < 1) {
                 fprintf(stderr, "hp_wrist: --frames wants a positive number\n");
+                return -1;
+            }
+            break;
+        case 'C':
+            errno = 0;
+            o->calibrate = strtod(optarg, &end);
+            if (!*optarg || *end || errno || !(o->calibrate >= 2 && o->calibrate <= 60)) {
+                fprintf(stderr, "hp_wrist: --calibrate wants seconds, 2 to 60 (the recording: 1 s of still flat "
+                                "hand, a fist, a spread)\n");
                 return -1;
             }
             break;
@@ -185,6 +198,9 @@ typedef struct {
     int mono_src;
     profile prof;
     hp_sampler sampler;              /* with [camera] profile */
+    hp_sampler cal_sampler;          /* --calibrate: the fitted one */
+    char profile_path[512];          /* [camera] profile, resolved */
+    int have_profile;                /* it is there to use (without --calibrate: it must be) */
 } run_t;
 
 static int open_source(run_t *r, const args_t *o, const wr_config *cfg)
@@ -219,10 +235,10 @@ static void print_summary(const wr_app *app, int mono_src)
 
 /* [camera] profile: the sampler from the database's camera (format 2:
  * the spec's) and fixed rectangle to the profile's camera and mount. */
-static int use_profile(run_t *r, const wr_config *cfg, const char *config_path)
+static int use_profile(run_t *r, const wr_config *cfg)
 {
-    char path[512], err[320];
-    resolve(path, sizeof path, config_path, cfg->camera.profile);
+    char err[320];
+    const char *path = r->profile_path;
     if (profile_load(&r->prof, path)) {
         fprintf(stderr, "hp_wrist: %s\n", r->prof.err);
         return -1;
@@ -239,6 +255,31 @@ static int use_profile(run_t *r, const wr_config *cfg, const char *config_path)
     fprintf(stderr, "hp_wrist: %s: %s camera %dx%d, mount correction yaw %+.2f pitch %+.2f roll %+.2f deg\n", path,
             r->prof.camera.model == HP_CAMERA_FISHEYE ? "fisheye" : "pinhole", r->prof.camera.width,
             r->prof.camera.height, r->prof.mount.yaw, r->prof.mount.pitch, r->prof.mount.roll);
+    return 0;
+}
+
+/* --calibrate: the camera the recording comes from is the profile's (the
+ * one calibration writes into); before there is one, the spec's camera
+ * at the configured size, said so. 0, or -1 (reported). */
+static int calibration_camera(run_t *r, const wr_config *cfg)
+{
+    if (!r->profile_path[0]) {
+        fprintf(stderr, "hp_wrist: --calibrate writes [camera] profile, and the configuration has none\n");
+        return -1;
+    }
+    if (access(r->profile_path, F_OK) == 0) {
+        if (profile_load(&r->prof, r->profile_path)) {
+            fprintf(stderr, "hp_wrist: %s\n", r->prof.err);
+            return -1;
+        }
+        return 0;
+    }
+    r->have_profile = 0;
+    memset(&r->prof, 0, sizeof r->prof);
+    hp_db_spec_camera(&r->prof.camera, (uint32_t)cfg->camera.width, (uint32_t)cfg->camera.height);
+    fprintf(stderr, "hp_wrist: %s does not exist yet: calibrating the spec's camera model at %dx%d (db_tools "
+                    "camera-profile makes a profile of your camera's)\n", r->profile_path, cfg->camera.width,
+            cfg->camera.height);
     return 0;
 }
 
@@ -336,7 +377,13 @@ static int run(const args_t *o, const wr_config *cfg)
         fprintf(stderr, "hp_wrist: %s: [pose] parts = on, but the database has no part table\n", db_path);
         goto close_db;
     }
-    if (cfg->camera.profile[0] && use_profile(&r, cfg, o->config_path))
+    if (cfg->camera.profile[0]) {
+        resolve(r.profile_path, sizeof r.profile_path, o->config_path, cfg->camera.profile);
+        r.have_profile = 1;
+    }
+    if (o->calibrate > 0 && calibration_camera(&r, cfg))
+        goto close_db;
+    if (r.have_profile && use_profile(&r, cfg))
         goto close_db;
     if (open_source(&r, o, cfg) < 0)
         goto close_db;
@@ -347,8 +394,10 @@ static int run(const args_t *o, const wr_config *cfg)
     }
     if (wr_app_init(&r.app, cfg, &r.src, r.mono_src, &r.dbm.db, r.ws, ws_size) < 0)
         goto free_ws;
-    if (cfg->camera.profile[0])
+    if (r.have_profile)
         r.app.params.sampler = &r.sampler;
+    if (o->calibrate > 0 && wr_app_calibrate(&r.app, o->calibrate, &r.prof.camera, r.profile_path, &r.cal_sampler))
+        goto free_app;
     if (pp->paper)
         fprintf(stderr, "hp_wrist: %s: %u entries, the best entry's angles (paper)\n", db_path, r.dbm.db.count);
     else
@@ -359,6 +408,7 @@ static int run(const args_t *o, const wr_config *cfg)
         rc = 0;
     }
     close_outputs(&r);
+free_app:
     wr_app_free(&r.app);
 free_ws:
     free(r.ws);

@@ -139,27 +139,19 @@ static char *reader(char *str, int num, void *stream)
 
 void profile_db_view(const hp_db *db, hp_camera *cam, hp_rect *rect)
 {
-    hp_camera_default(cam);
-    *rect = db->header.fixed_rect;
-    if (rect->width == 0 || rect->height == 0) {
-        rect->x = rect->y = 0;
-        rect->width = (int)db->header.frame_width;
-        rect->height = (int)db->header.frame_height;
-    }
+    *cam = db->header.camera;
+    hp_sampler_db_view(&db->header, rect);
 }
 
 int profile_sampler(const profile *p, const hp_db *db, hp_sampler *s, char *err, size_t cap)
 {
-    hp_camera db_cam;
-    hp_rect rect;
     int st;
     if (db->header.norm_mode != HP_NORM_FIXED) {
         snprintf(err, cap, "a profile needs a database of the fixed normalization (this one's is %s)",
                  db->header.norm_mode == HP_NORM_STRETCH ? "stretch" : "square");
         return -1;
     }
-    profile_db_view(db, &db_cam, &rect);
-    if ((st = hp_sampler_make(s, &db_cam, &rect, &p->camera, &p->mount)) != HP_OK) {
+    if ((st = hp_sampler_for_db(s, &db->header, &p->camera, &p->mount)) != HP_OK) {
         snprintf(err, cap, "no sampler for this camera: %s", hp_strerror(st));
         return -1;
     }

@@ -24,13 +24,13 @@ typedef struct {
  * p->err. */
 int profile_load(profile *p, const char *path);
 
-/* The database's view: its camera (format 2: the spec's) and the
- * rectangle of its frame the silhouette reads (its fixed rectangle, or
- * the whole frame). */
+/* The database's view: the camera it was rendered for (format 2: the
+ * spec's) and the rectangle of its frame the silhouette reads (its fixed
+ * rectangle, or the whole frame). */
 void profile_db_view(const hp_db *db, hp_camera *cam, hp_rect *rect);
 
 /* The sampler that reads p's camera, worn with p's correction, as db's
- * camera sees its view. 0, or -1 with one sentence in err (a database
+ * camera at db's mount sees its view (hp_sampler_for_db). 0, or -1 with one sentence in err (a database
  * not of the fixed normalization, a camera the sampler refuses). */
 int profile_sampler(const profile *p, const hp_db *db, hp_sampler *s, char *err, size_t cap);
 

@@ -16,7 +16,13 @@ def cmd_build(a):
     rect = tuple(int(v) for v in a.rect.split(",")) if a.rect else (0, 0, 0, 0)
     if len(rect) != 4:
         sys.exit("db_tools build: --rect wants x,y,width,height")
-    r = build.build(a.out, a.entries, a.shapes, a.mounts, a.seed, a.jobs, quiet=a.quiet, norm=a.norm, rect=rect)
+    if a.profile and a.norm != "fixed":
+        sys.exit("db_tools build: --profile makes a database of the fixed normalization (the one a profile reads)")
+    try:
+        r = build.build(a.out, a.entries, a.shapes, a.mounts, a.seed, a.jobs, quiet=a.quiet, norm=a.norm, rect=rect,
+                        profile=a.profile)
+    except ValueError as e:
+        sys.exit(f"db_tools build: {e}")
     print(f"{r['path']}: {r['entries']} entries from {r['rendered']} rendered poses (identical views merged, "
           f"at most {r['largest_merge']} into one) in {r['seconds']:.1f} s ({r['no_hand']} without a hand)")
 
@@ -24,7 +30,11 @@ def cmd_build(a):
 def cmd_info(a):
     from . import hpdb
     h, sec = hpdb.read(a.db, verify=not a.no_verify)
-    print(f"{a.db}: format {hpdb.VERSION}, {h.entry_count} entries, {h.file_size} bytes")
+    print(f"{a.db}: format {h.version}, {h.entry_count} entries, {h.file_size} bytes")
+    cam = h.camera_or_spec()
+    print(f"camera {cam[0]} fx {cam[1]:.2f} fy {cam[2]:.2f} cx {cam[3]:.2f} cy {cam[4]:.2f} k "
+          f"{', '.join(f'{v:g}' for v in cam[5])}{'' if h.camera else ' (format 2: the spec camera)'}; mount "
+          f"yaw {h.mount[0]:+.2f} pitch {h.mount[1]:+.2f} roll {h.mount[2]:+.2f} deg")
     print(f"normalization {['stretch', 'square', 'fixed'][h.norm_mode]} rect {h.fixed_rect}, frame "
           f"{h.frame_width}x{h.frame_height}")
     print(f"C {h.c_q16 / 65536:g}  C1 {h.c1_q24 / 2 ** 24:.6f}  C2 {h.c2_q24 / 2 ** 24:.6f}  "
@@ -166,6 +176,19 @@ def cmd_offspec(a):
         sys.exit(f"db_tools accuracy offspec: unknown suites {sorted(unknown)}; there are {list(accuracy.OFFSPEC)}")
     out = a.suite or str(paths.build_dir() / "accuracy-offspec")
     print(accuracy.offspec(a.db, out, names, a.hp_sim)[0])
+
+
+def cmd_personal(a):
+    from . import accuracy
+    names = a.names.split(",")
+    unknown = set(names) - set(accuracy.OFFSPEC)
+    if unknown:
+        sys.exit(f"db_tools accuracy personal: unknown suites {sorted(unknown)}; there are {list(accuracy.OFFSPEC)}")
+    out = a.suite or str(paths.build_dir() / "accuracy-offspec")
+    try:
+        print(accuracy.personal(a.db, out, names, a.hp_sim, a.entries)[0])
+    except FileNotFoundError as e:
+        sys.exit(f"db_tools accuracy personal: {e}")
 
 
 def cmd_bound(a):
@@ -311,6 +334,13 @@ def add_accuracy(sub):
     s.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
     s.add_argument("--names", help="comma-separated suites of accuracy.OFFSPEC (default: all)")
     s.set_defaults(fn=cmd_offspec)
+    s = what.add_parser("personal", help="off-spec suites already calibrated (offspec): each hand's personal "
+                                         "database against the default one with the same correction (builds)")
+    suite_options(s, answer=False)
+    s.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
+    s.add_argument("--names", required=True, help="comma-separated suites of accuracy.OFFSPEC")
+    s.add_argument("--entries", type=int, default=20448, help="entries of each personal database")
+    s.set_defaults(fn=cmd_personal)
 
 
 def main(argv=None):
@@ -326,6 +356,8 @@ def main(argv=None):
     b.add_argument("--norm", default="fixed", choices=["stretch", "square", "fixed"],
                    help="how the hand's region becomes the 64x64 silhouette (recorded in the header)")
     b.add_argument("--rect", help="fixed normalization: x,y,width,height of the frame (default: all of it)")
+    b.add_argument("--profile", help="an operator profile (hp_calibrate): a personal database, rendered through its "
+                                      "camera at its mount correction")
     b.add_argument("--quiet", action="store_true")
     b.set_defaults(fn=cmd_build)
     i = sub.add_parser("info", help="print a database's header and statistics")

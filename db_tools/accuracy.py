@@ -10,6 +10,7 @@ pose dict says otherwise: {"paper": True} for the best entry alone, or any
 of k, parts (True/False), parts_mix, mean - libhandpose.pose_params' keys,
 sim_flags() gives hp_sim's options for the same.
 """
+import hashlib
 import json
 import subprocess
 from pathlib import Path
@@ -287,7 +288,6 @@ def header_extractor(header, width, height):
 def features_key(f):
     """A digest of everything the search sees of features f (HLAC,
     silhouette, ridge): equal keys, views no search tells apart."""
-    import hashlib
     from . import libhandpose as hp
     return hashlib.sha256(bytes(f.hlac) + hp.bitmap_words(f.silhouette).tobytes()
                           + hp.bitmap_words(f.ridge).tobytes()).digest()
@@ -656,3 +656,42 @@ def offspec(db, out_dir, names=None, hp_sim="build/hp_sim", frames=90, seed=REPO
     tail = ["", "Calibrations refused (the sequence then runs with its camera's profile alone):"] + \
         [f"- {n}" for n in notes] if notes else []
     return "\n".join(head + rows + tail), figs
+
+
+def personal(db, out_dir, names, hp_sim="build/hp_sim", entries=20448, jobs=None):
+    """Personal databases against the correction alone, on off-spec suites
+    already calibrated by offspec(): for each sequence, a database built
+    (db_tools build --profile) from its hand's calibrated profile, kept in
+    the sequence's directory while the profile is unchanged, read through
+    the same profile (for it, up to rounding, the identity sampler).
+    Returns the markdown table and {name: {"calibrated": MAE, "personal": MAE}}."""
+    rows, figs = [], {}
+    for name in names:
+        d = Path(out_dir) / name
+        missing = [m for m, *_ in SUITE if not (d / m / "calibrated-profile.ini").exists()]
+        if missing:
+            raise FileNotFoundError(f"{d}: no calibrated profile for {missing}: run accuracy offspec --suites {name}")
+        res_p, res_c = {}, {}
+        for motion, *_ in SUITE:
+            seq = d / motion
+            prof = seq / "calibrated-profile.ini"
+            pdb, stamp = seq / "personal.hpdb", seq / "personal.stamp"
+            key = hashlib.sha256(prof.read_bytes() + f"{entries} {build.__file__}".encode()).hexdigest()
+            if not (pdb.exists() and stamp.exists() and stamp.read_text() == key):
+                build.build(pdb, entries, jobs=jobs, quiet=True, profile=prof)
+                stamp.write_text(key)
+            for tag, use, res in (("est-personal", pdb, res_p), ("est-calibrated", db, res_c)):
+                est = seq / f"{tag}.csv"
+                subprocess.run([hp_sim, "--db", str(use), "--profile", str(prof), "--csv", str(est), str(seq)],
+                               check=True, capture_output=True)
+                res[motion] = evaluate.score(seq / "truth.csv", est)
+        p, c = pooled(res_p), pooled(res_c)
+        figs[name] = {"calibrated": c["mae"], "personal": p["mae"],
+                      "calibrated_index_pip": (c["index_pip_bias"], c["index_pip_sd"]),
+                      "personal_index_pip": (p["index_pip_bias"], p["index_pip_sd"])}
+        rows.append(f"| {name} | {c['mae']:.2f} | {p['mae']:.2f} | {c['index_pip_bias']:+.2f} +- "
+                    f"{c['index_pip_sd']:.2f} | {p['index_pip_bias']:+.2f} +- {p['index_pip_sd']:.2f} |")
+    head = ["| held-out suite (540 frames, each hand calibrated from its recording) | MAE, default database + "
+            "correction | MAE, personal database | index PIP, correction | index PIP, personal |",
+            "|---|---:|---:|---:|---:|"]
+    return "\n".join(head + rows), figs

@@ -55,17 +55,25 @@ def features_of_silhouette_frame(sil, norm="fixed", rect=(0, 0, 0, 0)):
     return _EXTRACTOR[key](sil.astype(np.uint8) * 255, "grey")
 
 
+def turned(mount, correction):
+    """mount with a profile's correction (yaw, pitch, roll deg) added, as
+    the renderer composes a mount's angles (render.Mount)."""
+    yaw, pitch, roll = correction
+    return rd.Mount(mount.name, mount.dx, mount.dy, mount.dz, mount.pitch + pitch, mount.yaw + yaw,
+                    mount.roll + roll)
+
+
 def _work(task):
-    pose, shape, mount, norm, rect = task
+    pose, shape, mount, norm, rect, model = task
     if hm.fingers_intersect(pose, shape):
         return None
-    sil = rd.render_silhouette(pose, shape, rd.Camera(mount))
+    sil = rd.render_silhouette(pose, shape, rd.Camera(mount, model=model))
     st, f = features_of_silhouette_frame(sil, norm, rect)
     return (hp.bitmap_words(f.silhouette), hp.bitmap_words(f.ridge),
             np.frombuffer(bytes(f.hlac), dtype=np.uint8).copy(), st)
 
 
-def part_regions(poses, shp, mnt, norm="fixed", rect=(0, 0, 0, 0), samples=600, share=0.02):
+def part_regions(poses, shp, mnt, norm="fixed", rect=(0, 0, 0, 0), samples=600, share=0.02, model=None):
     """The database's part table: for each part (thumb, index..little), the
     8x8 blocks of the 64x64 silhouette where that part, rendered alone, is
     seen in at least `share` of `samples` of the database's poses (spread
@@ -77,7 +85,7 @@ def part_regions(poses, shp, mnt, norm="fixed", rect=(0, 0, 0, 0), samples=600, 
     pick = np.linspace(0, len(poses) - 1, min(samples, len(poses))).astype(int)
     hits = np.zeros((len(rd.PARTS), 64, 64))
     for n, i in enumerate(pick):
-        cam = rd.Camera(mnt[(n // len(shp)) % len(mnt)])
+        cam = rd.Camera(mnt[(n // len(shp)) % len(mnt)], model=model)
         for p, part in enumerate(rd.PARTS):
             sil = rd.render_silhouette(poses[i], shp[n % len(shp)], cam, part)
             st, f = features_of_silhouette_frame(sil, norm, rect)
@@ -129,11 +137,34 @@ def progress(done, total, t0, what="build"):
     sys.stderr.flush()
 
 
+def read_profile(path):
+    """(CameraModel, (yaw, pitch, roll)) of an operator profile, for a
+    personal database; ValueError with the reason when it is not one."""
+    from . import camera
+    try:
+        model = camera.read_profile(path)
+        corr = camera.read_mount(path)
+    except (camera.CameraFileError, ValueError, KeyError) as e:
+        raise ValueError(f"{path}: not an operator profile: {e}") from e
+    if abs(corr[0]) > 90 or abs(corr[1]) > 90 or abs(corr[2]) > 180:
+        raise ValueError(f"{path}: [mount] out of range (yaw, pitch within 90 deg, roll within 180)")
+    return model, corr
+
+
 def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=False, norm="fixed",
-          rect=(0, 0, 0, 0)):
+          rect=(0, 0, 0, 0), profile=None):
+    """profile: an operator profile (hp_calibrate's): the personal database,
+    rendered through its camera at its mount correction (every mount of
+    the build turned by it), both recorded in the header."""
     t0 = time.time()
     rng = np.random.default_rng(seed)
     shp, mnt = shapes(n_shapes), mounts(n_mounts)
+    model, corr, stamp = None, (0.0, 0.0, 0.0), ""
+    if profile is not None:
+        model, corr = read_profile(profile)
+        mnt = [turned(m, corr) for m in mnt]
+        stamp = f" profile {model.model} {model.width}x{model.height} {model.fx!r} {model.fy!r} {model.cx!r} " \
+                f"{model.cy!r} {model.coeffs()!r} {tuple(corr)!r}"
     combos = [(s, m) for s in shp for m in mnt]
     # Candidates in a fixed order; workers drop those whose fingers
     # intersect (for the shape they are rendered with). A candidate whose
@@ -155,14 +186,14 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
     # mount: the views hp_calibrate fits a worn camera's mount correction
     # against (docs/calibration.md); then the poses.
     for s in shp[:max(entries, 0)]:
-        r = _work((ps.FLAT_HAND, s, mnt[0], norm, rect))
+        r = _work((ps.FLAT_HAND, s, mnt[0], norm, rect, model))
         if r is not None and views.n < entries:
             views.add(r[0], r[1], r[2], ps.FLAT_HAND)
     n_cal = views.n  # not counted in the batch sizes: the poses drawn stay those of a build without them
     with Pool(jobs or os.cpu_count() or 1) as pool:
         while views.n < entries:
             cand = ps.candidates(int((entries - (views.n - n_cal)) * 1.5) + 16, rng)
-            tasks = [(p, *combos[(tried + k) % len(combos)], norm, rect) for k, p in enumerate(cand)]
+            tasks = [(p, *combos[(tried + k) % len(combos)], norm, rect, model) for k, p in enumerate(cand)]
             tried += len(cand)
             for (p, *_), r in zip(tasks, pool.imap(_work, tasks, chunksize=32)):
                 if views.n == entries:
@@ -176,16 +207,21 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
     sil, rid, hl, poses, rendered = views.sil, views.rid, views.hlac, views.poses(), views.added
     weights = np.minimum(views.count[:views.n], 65535)
     joints = np.rint(poses * 100).astype(np.int16)
-    region = "whole 720x480 frame" if not any(rect[2:]) else f"rectangle {tuple(rect)}"
-    desc = (f"db_tools build: {entries} distinct entries from {rendered} rendered poses (identical views "
+    width, height = (model.width, model.height) if model else (rd.WIDTH, rd.HEIGHT)
+    region = f"whole {width}x{height} frame" if not any(rect[2:]) else f"rectangle {tuple(rect)}"
+    personal = (f"personal: {model.model} camera {width}x{height} fx {model.fx:.1f}, turned yaw {corr[0]:+.2f}, "
+                f"pitch {corr[1]:+.2f}, roll {corr[2]:+.2f} deg; " if model else "")
+    desc = (f"{personal}db_tools build: {entries} distinct entries from {rendered} rendered poses (identical views "
             f"merged, joints their mean), seed {seed}; normalization {norm}"
             f"{', ' + region if norm == 'fixed' else ''}; "
             f"shapes: " + "; ".join(s.describe() for s in shp) + ". mounts: " +
             "; ".join(m.describe() for m in mnt))
+    cam = None if model is None else (model.model, model.fx, model.fy, model.cx, model.cy, tuple(model.coeffs()))
     h = hpdb.Header(norm_mode=hpdb.NORM[norm], fixed_rect=tuple(rect), description=desc[:hpdb.TEXT_LEN - 1],
-                    part_blocks=part_regions(poses, shp, mnt, norm, rect),
+                    frame_width=width, frame_height=height, camera=cam, mount=tuple(float(v) for v in corr),
+                    part_blocks=part_regions(poses, shp, mnt, norm, rect, model=model),
                     build_id=hashlib.sha256(f"db_tools v2 {entries} {n_shapes} {n_mounts} {seed} {norm} {tuple(rect)}"
-                                             .encode()).digest()[:16])
+                                             f"{stamp}".encode()).digest()[:16])
     hpdb.write(out, h, sil, rid, hl, joints, weights)
     return {"entries": entries, "seconds": time.time() - t0, "no_hand": no_hand, "path": str(out),
             "rendered": rendered, "largest_merge": int(views.count.max()) if entries else 0}

@@ -14,7 +14,7 @@ import numpy as np
 from .hand_model import JOINTS  # the spec's order, as the C side's hp_joint_names
 
 MAGIC = b"HPDB\r\n\x1a\n"
-VERSION = 2
+VERSION = 3  # 2 still reads: rendered for the spec's camera
 HEADER_SIZE = 2048
 ALIGN = 64
 NAME_LEN = 24
@@ -46,7 +46,9 @@ SECTIONS = [
 OFF = dict(version=8, header_size=12, header_crc=16, data_crc=20, file_size=24, count=32,
            joints=36, flags=40, norm=44, rect=48, frame_w=64, frame_h=68, sil=72, blocks=76,
            patterns=80, layout=84, c=88, c1=92, c2=96, c3=100, c4=104, nsections=108,
-           build_id=112, sections=128, parts=320, names=384, text=864, end=1888)
+           build_id=112, sections=128, parts=320, names=384, text=864, camera=1888, cam_doubles=1896,
+           mount=1968, end_v2=1888, end=1992)
+CAMERA_MODELS = ("pinhole", "fisheye")
 
 
 class DatabaseError(ValueError):
@@ -75,6 +77,21 @@ class Header:
     data_crc32: int = 0
     file_size: int = 0
     joint_names: list = field(default_factory=lambda: list(JOINTS))
+    # the camera the entries were rendered through: (model, fx, fy, cx, cy,
+    # (k1..k5)), OpenCV's conventions, its size the frame size; None: the
+    # spec's pinhole at the frame size (spec_camera)
+    camera: tuple = None
+    mount: tuple = (0.0, 0.0, 0.0)  # yaw, pitch, roll deg against the spec's nominal mount
+    version: int = VERSION  # what read_header found; write() always writes VERSION
+
+    def camera_or_spec(self):
+        return self.camera if self.camera is not None else spec_camera(self.frame_width, self.frame_height)
+
+
+def spec_camera(width, height):
+    """The spec's pinhole (90 deg across the width, centred, no
+    distortion) at width x height, as hp_db_spec_camera gives it."""
+    return ("pinhole", width / 2.0, width / 2.0, (width - 1) / 2.0, (height - 1) / 2.0, (0.0,) * 5)
 
 
 def _align(v):
@@ -212,9 +229,26 @@ def to_bytes(header, silhouettes, ridges, hlac, joints, weights=None):
         o = OFF["names"] + NAME_LEN * j
         buf[o:o + NAME_LEN] = _text(name, NAME_LEN)
     buf[OFF["text"]:OFF["text"] + TEXT_LEN] = _text(header.description, TEXT_LEN)
+    model, fx, fy, cx, cy, k = header.camera_or_spec()
+    k = tuple(float(v) for v in k) + (0.0,) * (5 - len(k))
+    if model not in CAMERA_MODELS or len(k) != 5 or len(header.mount) != 3:
+        raise ValueError("camera: (pinhole | fisheye, fx, fy, cx, cy, up to 5 coefficients); mount: 3 angles")
+    put("camera", "<u4", CAMERA_MODELS.index(model))
+    put("cam_doubles", "<f8", [fx, fy, cx, cy, *k])
+    put("mount", "<f8", [float(v) for v in header.mount])
     put("data_crc", "<u4", zlib.crc32(memoryview(buf)[HEADER_SIZE:]))
     put("header_crc", "<u4", _header_crc(buf[:HEADER_SIZE]))
     return bytes(buf)
+
+
+def _camera_ok(model, width, height, fxy, k, mount, max_size=2048):
+    """What hp_camera_check and hp_mount_rotation accept (HP_CONFIG_MAX_WIDTH
+    and _HEIGHT at their defaults)."""
+    fx, fy, cx, cy = fxy
+    return (model < len(CAMERA_MODELS) and 0 < width <= max_size and 0 < height <= max_size
+            and 0 < fx < 1e6 and 0 < fy < 1e6 and abs(cx) <= 1e6 and abs(cy) <= 1e6
+            and all(abs(v) <= 1e3 for v in k) and (model != 1 or k[4] == 0)
+            and all(np.isfinite(mount)) and abs(mount[0]) <= 90 and abs(mount[1]) <= 90 and abs(mount[2]) <= 180)
 
 
 def _u32(b, name, i=0):
@@ -228,7 +262,8 @@ def read_header(data):
         raise DatabaseError("HP_ERR_DB_MAGIC", "not a libhandpose database")
     if len(b) < 12:
         raise DatabaseError("HP_ERR_DB_TRUNCATED", "shorter than the header")
-    if _u32(b, "version") != VERSION:
+    version = _u32(b, "version")
+    if version not in (2, VERSION):
         raise DatabaseError("HP_ERR_DB_VERSION", f"format version {_u32(b, 'version')}")
     if len(b) < HEADER_SIZE:
         raise DatabaseError("HP_ERR_DB_TRUNCATED", "shorter than the header")
@@ -246,6 +281,7 @@ def read_header(data):
     if flags & ~FLAG_PARTS or any((v != 0) != bool(flags & FLAG_PARTS) for v in parts):
         raise DatabaseError("HP_ERR_DB_CORRUPT", "flags or part table")
     h.part_blocks = parts if flags & FLAG_PARTS else ()
+    h.version = version
     fixed = dict(joints=20, sil=64, blocks=8, patterns=25, layout=FEATURE_LAYOUT,
                  nsections=len(SECTIONS))
     if (any(_u32(b, k) != v for k, v in fixed.items()) or h.entry_count > MAX_ENTRIES or h.norm_mode > 2
@@ -255,6 +291,19 @@ def read_header(data):
     if (any(b[128 + 16 * len(SECTIONS):OFF["parts"]]) or any(b[OFF["parts"] + 8 * PARTS:OFF["names"]])
             or any(b[OFF["end"]:HEADER_SIZE])):
         raise DatabaseError("HP_ERR_DB_CORRUPT", "reserved header bytes are not zero")
+    if version == 2:  # before the camera was recorded: rendered for the spec's
+        if any(b[OFF["end_v2"]:OFF["end"]]) or not _camera_ok(0, h.frame_width, h.frame_height,
+                                                              spec_camera(h.frame_width, h.frame_height)[1:5],
+                                                              [0.0] * 5, [0.0] * 3):
+            raise DatabaseError("HP_ERR_DB_CORRUPT", "reserved header bytes are not zero, or frame size")
+    else:
+        model = _u32(b, "camera")
+        d = np.frombuffer(b[OFF["cam_doubles"]:OFF["mount"]], "<f8").tolist()
+        m = np.frombuffer(b[OFF["mount"]:OFF["end"]], "<f8").tolist()
+        if _u32(b, "camera", 1) or not _camera_ok(model, h.frame_width, h.frame_height, d[:4], d[4:], m):
+            raise DatabaseError("HP_ERR_DB_CORRUPT", "camera or mount")
+        h.camera = (CAMERA_MODELS[model], *d[:4], tuple(d[4:]))
+        h.mount = tuple(m)
 
     def text(raw):  # NUL-terminated, NUL-padded
         t = raw.split(b"\0", 1)
@@ -266,7 +315,7 @@ def read_header(data):
     if names != JOINTS:
         raise DatabaseError("HP_ERR_DB_CORRUPT", "joint names differ from the spec")
     h.joint_names = names
-    h.description = text(b[OFF["text"]:OFF["end"]])
+    h.description = text(b[OFF["text"]:OFF["text"] + TEXT_LEN])
     return h
 
 

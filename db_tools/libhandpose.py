@@ -63,6 +63,18 @@ class Features(C.Structure):
                 ("source", Rect), ("threshold", C.c_int)]
 
 
+class Camera(C.Structure):
+    _fields_ = [("model", C.c_int), ("width", C.c_int), ("height", C.c_int), ("fx", C.c_double),
+                ("fy", C.c_double), ("cx", C.c_double), ("cy", C.c_double), ("k", C.c_double * 5)]
+
+
+CAMERA_MODELS = {"pinhole": 0, "fisheye": 1}
+
+
+class MountCorrection(C.Structure):
+    _fields_ = [("yaw", C.c_double), ("pitch", C.c_double), ("roll", C.c_double)]
+
+
 class DbHeader(C.Structure):
     _fields_ = [("version", C.c_uint32), ("entry_count", C.c_uint32), ("joint_count", C.c_uint32),
                 ("norm_mode", C.c_uint32), ("fixed_rect", Rect), ("frame_width", C.c_uint32),
@@ -70,7 +82,8 @@ class DbHeader(C.Structure):
                 ("c2_q24", C.c_uint32), ("c3_q8", C.c_uint32), ("c4_q8", C.c_uint32),
                 ("build_id", C.c_uint8 * 16), ("flags", C.c_uint32), ("part_blocks", C.c_uint64 * 5),
                 ("joint_names", (C.c_char * 24) * 20),
-                ("description", C.c_char * 1024), ("data_crc32", C.c_uint32), ("file_size", C.c_uint64)]
+                ("description", C.c_char * 1024), ("camera", Camera), ("mount", MountCorrection),
+                ("data_crc32", C.c_uint32), ("file_size", C.c_uint64)]
 
 
 class Db(C.Structure):
@@ -91,16 +104,8 @@ class Match(C.Structure):
                 ("reached", C.c_uint32 * 5)]
 
 
-class Camera(C.Structure):
-    _fields_ = [("model", C.c_int), ("width", C.c_int), ("height", C.c_int), ("fx", C.c_double),
-                ("fy", C.c_double), ("cx", C.c_double), ("cy", C.c_double), ("k", C.c_double * 5)]
 
 
-CAMERA_MODELS = {"pinhole": 0, "fisheye": 1}
-
-
-class MountCorrection(C.Structure):
-    _fields_ = [("yaw", C.c_double), ("pitch", C.c_double), ("roll", C.c_double)]
 
 
 class Sampler(C.Structure):
@@ -371,8 +376,16 @@ def db_write_c(header_fields, silhouettes, ridges, hlac, joints, weights=None):
         elif k == "part_blocks":
             h.part_blocks = (C.c_uint64 * 5)(*v)
             h.flags = 1 if any(v) else 0
+        elif k == "camera":  # hpdb.Header's (model, fx, fy, cx, cy, k)
+            model, fx, fy, cx, cy, kk = v
+            h.camera = Camera(CAMERA_MODELS[model], 0, 0, fx, fy, cx, cy, (C.c_double * 5)(*kk))
+        elif k == "mount":
+            h.mount = MountCorrection(*v)
         else:
             setattr(h, k, v)
+    if "camera" not in header_fields:
+        _lib().hp_db_spec_camera(C.byref(h.camera), h.frame_width, h.frame_height)
+    h.camera.width, h.camera.height = h.frame_width, h.frame_height
     size = _lib().hp_db_size(n)
     out = np.zeros(size // 8 + 1, dtype=np.uint64)
     wt = None if weights is None else np.ascontiguousarray(weights, dtype=np.uint16)

@@ -27,8 +27,11 @@ enum {
     OFF_SIL = 72, OFF_BLOCKS = 76, OFF_PATTERNS = 80, OFF_LAYOUT = 84,
     OFF_C = 88, OFF_C1 = 92, OFF_C2 = 96, OFF_C3 = 100, OFF_C4 = 104,
     OFF_NSECTIONS = 108, OFF_BUILD_ID = 112, OFF_SECTIONS = 128, OFF_PARTS = 320,
-    OFF_NAMES = 384, OFF_TEXT = 864, OFF_END = 1888
+    OFF_NAMES = 384, OFF_TEXT = 864, OFF_CAMERA = 1888, OFF_CAM_DOUBLES = 1896, OFF_MOUNT = 1968,
+    OFF_END_V2 = 1888, OFF_END = 1992
 };
+
+#define CAM_DOUBLES (4 + HP_CAMERA_COEFFS) /* fx, fy, cx, cy, k[5] */
 
 enum { SEC_AREA, SEC_TH2, SEC_SIL_BLOCKS, SEC_RIDGE_BLOCKS, SEC_SIL_CELLS, SEC_RIDGE_CELLS, SEC_BLOCK_SUMS,
        SEC_SILHOUETTES, SEC_RIDGES, SEC_HLAC, SEC_JOINTS, SEC_WEIGHTS, NSECTIONS };
@@ -42,7 +45,9 @@ static const uint32_t SEC_ELEM[NSECTIONS] = {
 typedef char hp_db_header_fits[(OFF_SECTIONS + 16 * NSECTIONS <= OFF_PARTS &&
                                 OFF_PARTS + 8 * HP_PARTS <= OFF_NAMES &&
                                 OFF_NAMES + HP_JOINTS * HP_DB_NAME_LEN == OFF_TEXT &&
-                                OFF_TEXT + HP_DB_TEXT_LEN == OFF_END &&
+                                OFF_TEXT + HP_DB_TEXT_LEN == OFF_CAMERA &&
+                                OFF_CAM_DOUBLES + 8 * CAM_DOUBLES == OFF_MOUNT &&
+                                OFF_MOUNT + 3 * 8 == OFF_END &&
                                 OFF_END <= HP_DB_HEADER_SIZE) ? 1 : -1];
 
 static uint64_t align64(uint64_t v) { return (v + HP_DB_ALIGN - 1) & ~(uint64_t)(HP_DB_ALIGN - 1); }
@@ -66,6 +71,64 @@ void hp_db_header_default(hp_db_header *h, uint32_t entry_count)
     h->c4_q8 = 204800;   /* 800 */
     for (j = 0; j < HP_JOINTS; j++)
         strncpy(h->joint_names[j], hp_joint_names[j], HP_DB_NAME_LEN - 1);
+    hp_camera_default(&h->camera);
+}
+
+void hp_db_spec_camera(hp_camera *c, uint32_t width, uint32_t height)
+{
+    if (!c)
+        return;
+    hp_camera_default(c);
+    c->width = (int)(width > 100000u ? 0 : width); /* hp_camera_check refuses it */
+    c->height = (int)(height > 100000u ? 0 : height);
+    c->fx = c->fy = c->width / 2.0; /* 90 deg across the width */
+    c->cx = (c->width - 1) / 2.0;
+    c->cy = (c->height - 1) / 2.0;
+}
+
+/* IEEE 754 doubles, little-endian, as the header stores them. */
+static double get_f64(const uint8_t *p)
+{
+    uint64_t u = hp_le64(p);
+    double d;
+    memcpy(&d, &u, sizeof d);
+    return d;
+}
+
+static void put_f64(uint8_t *p, double d)
+{
+    uint64_t u;
+    memcpy(&u, &d, sizeof u);
+    hp_put_le64(p, u);
+}
+
+static double *camera_double(hp_camera *c, int i)
+{
+    double *const f[4] = {&c->fx, &c->fy, &c->cx, &c->cy};
+    return i < 4 ? f[i] : &c->k[i - 4];
+}
+
+/* The camera and mount a format-3 header records: a camera
+ * hp_camera_check accepts, of the frame size the header gives, and a
+ * correction hp_mount_rotation accepts. */
+static int camera_ok(const hp_db_header *h)
+{
+    double r[9];
+    return hp_camera_check(&h->camera) == HP_OK && (uint32_t)h->camera.width == h->frame_width &&
+           (uint32_t)h->camera.height == h->frame_height && hp_mount_rotation(&h->mount, r) == HP_OK;
+}
+
+static void read_camera(const uint8_t *p, hp_db_header *h)
+{
+    int i;
+    h->camera.model = (hp_camera_model)hp_le32(p + OFF_CAMERA);
+    h->camera.width = (int)h->frame_width;
+    h->camera.height = (int)h->frame_height;
+    for (i = 0; i < CAM_DOUBLES; i++)
+        *camera_double(&h->camera, i) = get_f64(p + OFF_CAM_DOUBLES + 8 * i);
+    h->mount.yaw = get_f64(p + OFF_MOUNT);
+    h->mount.pitch = get_f64(p + OFF_MOUNT + 8);
+    h->mount.roll = get_f64(p + OFF_MOUNT + 16);
 }
 
 /* th2 = floor(C1 A^2 + C2 A), saturated to 16 bits. */
@@ -125,6 +188,7 @@ static uint32_t header_crc(const uint8_t *hdr)
 int hp_db_read_header(const void *data, size_t size, hp_db_header *h)
 {
     const uint8_t *p = (const uint8_t *)data;
+    uint32_t version;
     int j;
 
     if (!p || !h)
@@ -133,7 +197,8 @@ int hp_db_read_header(const void *data, size_t size, hp_db_header *h)
         return HP_ERR_DB_MAGIC;
     if (size < 12)
         return HP_ERR_DB_TRUNCATED;
-    if (hp_le32(p + OFF_VERSION) != HP_DB_VERSION)
+    version = hp_le32(p + OFF_VERSION);
+    if (version != HP_DB_VERSION && version != 2)
         return HP_ERR_DB_VERSION;
     if (size < HP_DB_HEADER_SIZE)
         return HP_ERR_DB_TRUNCATED;
@@ -141,7 +206,7 @@ int hp_db_read_header(const void *data, size_t size, hp_db_header *h)
         return HP_ERR_DB_CORRUPT;
 
     memset(h, 0, sizeof *h);
-    h->version = HP_DB_VERSION;
+    h->version = version;
     h->data_crc32 = hp_le32(p + OFF_DATA_CRC);
     h->file_size = hp_le64(p + OFF_FILE_SIZE);
     h->entry_count = hp_le32(p + OFF_COUNT);
@@ -180,6 +245,19 @@ int hp_db_read_header(const void *data, size_t size, hp_db_header *h)
         !all_zero(p + OFF_PARTS + 8 * HP_PARTS, OFF_NAMES - OFF_PARTS - 8 * HP_PARTS) ||
         !all_zero(p + OFF_END, HP_DB_HEADER_SIZE - OFF_END))
         return HP_ERR_DB_CORRUPT;
+    if (version == 2) { /* before the camera was recorded: rendered for the spec's */
+        if (!all_zero(p + OFF_END_V2, OFF_END - OFF_END_V2))
+            return HP_ERR_DB_CORRUPT;
+        hp_db_spec_camera(&h->camera, h->frame_width, h->frame_height);
+        if (hp_camera_check(&h->camera) != HP_OK)
+            return HP_ERR_DB_CORRUPT;
+    } else {
+        if (hp_le32(p + OFF_CAMERA + 4) != 0)
+            return HP_ERR_DB_CORRUPT;
+        read_camera(p, h);
+        if (!camera_ok(h))
+            return HP_ERR_DB_CORRUPT;
+    }
     for (j = 0; j < HP_JOINTS; j++) {
         const uint8_t *name = p + OFF_NAMES + j * HP_DB_NAME_LEN;
         if (!text_field_ok(name, HP_DB_NAME_LEN) || strcmp((const char *)name, hp_joint_names[j]) != 0)
@@ -347,7 +425,8 @@ int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_sourc
         return HP_ERR_NULL;
     if (h->norm_mode > HP_NORM_FIXED || h->fixed_rect.width < 0 || h->fixed_rect.height < 0 ||
         h->c_q16 > (1u << 24) || h->c1_q24 > (1u << 28) || h->c2_q24 > (1u << 28) ||
-        h->c3_q8 > (1u << 24) || h->c4_q8 > (1u << 24) || (h->flags & ~(uint32_t)HP_DB_FLAG_PARTS))
+        h->c3_q8 > (1u << 24) || h->c4_q8 > (1u << 24) || (h->flags & ~(uint32_t)HP_DB_FLAG_PARTS) ||
+        !camera_ok(h))
         return HP_ERR_PARAM;
     for (j = 0; j < HP_PARTS; j++)
         if (!(h->flags & HP_DB_FLAG_PARTS) != !h->part_blocks[j])
@@ -399,6 +478,12 @@ int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_sourc
     for (j = 0; j < HP_JOINTS; j++)
         put_text(p + OFF_NAMES + j * HP_DB_NAME_LEN, hp_joint_names[j], HP_DB_NAME_LEN);
     put_text(p + OFF_TEXT, h->description, HP_DB_TEXT_LEN);
+    hp_put_le32(p + OFF_CAMERA, (uint32_t)h->camera.model);
+    for (j = 0; j < CAM_DOUBLES; j++)
+        put_f64(p + OFF_CAM_DOUBLES + 8 * j, *camera_double((hp_camera *)&h->camera, j));
+    put_f64(p + OFF_MOUNT, h->mount.yaw);
+    put_f64(p + OFF_MOUNT + 8, h->mount.pitch);
+    put_f64(p + OFF_MOUNT + 16, h->mount.roll);
 
     for (i = 0; i < n; i++) {
         const uint64_t *sil = src->silhouettes[i].row, *ridge = src->ridges[i].row;

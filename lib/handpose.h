@@ -442,7 +442,7 @@ uint32_t hp_crc32(uint32_t crc, const void *data, size_t size);
 /* ---- the hand database (db.c, docs/db-format.md) ----------------------- */
 
 #define HP_JOINTS 20
-#define HP_DB_VERSION 2
+#define HP_DB_VERSION 3               /* 2 still opens: rendered for the spec's camera */
 #define HP_DB_HEADER_SIZE 2048
 #define HP_DB_ALIGN 64                /* every section starts at a multiple */
 #define HP_DB_NAME_LEN 24             /* joint name field, NUL-padded */
@@ -476,13 +476,22 @@ typedef struct hp_db_header {
     uint64_t part_blocks[HP_PARTS]; /* HP_DB_FLAG_PARTS: bit b = 8x8 block b is in the part's region */
     char joint_names[HP_JOINTS][HP_DB_NAME_LEN];
     char description[HP_DB_TEXT_LEN]; /* hand shapes and camera mounts, text */
+    hp_camera camera;            /* the camera the entries were rendered through (its size is
+                                    frame_width x frame_height); format 2: hp_db_spec_camera */
+    hp_mount_correction mount;   /* the mount, against the spec's nominal, they were rendered at
+                                    (a personal database's; format 2 and the default: none) */
     uint32_t data_crc32;         /* of every byte after the header */
     uint64_t file_size;
 } hp_db_header;
 
 /* A header with the paper's constants, the spec's joint names, HP_NORM_FIXED
- * over a 720x480 frame and the given entry count. */
+ * over a 720x480 frame, the spec's camera at the nominal mount and the
+ * given entry count. */
 void hp_db_header_default(hp_db_header *h, uint32_t entry_count);
+
+/* The spec's pinhole (90 deg across the width, no distortion, centred)
+ * at width x height: what a format-2 database was rendered for. */
+void hp_db_spec_camera(hp_camera *c, uint32_t width, uint32_t height);
 
 /* A validated database: pointers into the caller's memory (the mapped file
  * or a const array), which must stay valid and unchanged while it is used.
@@ -520,6 +529,19 @@ int hp_db_open(hp_db *db, const void *data, size_t size, unsigned flags);
 
 /* Decode and check only the header (the first HP_DB_HEADER_SIZE bytes). */
 int hp_db_read_header(const void *data, size_t size, hp_db_header *h);
+
+/* The rectangle of the database's frame its silhouettes are of: its fixed
+ * rectangle, or the whole frame. */
+void hp_sampler_db_view(const hp_db_header *h, hp_rect *rect);
+
+/* The sampler (sampler.c) for frames of camera cam worn at mount c (NULL:
+ * the nominal one; against the spec's nominal mount, as a profile records
+ * it) to look like database h's frames: its camera (h->camera) at its
+ * mount (h->mount), over its view. A personal database rendered for cam
+ * at c gets (up to rounding) the identity. HP_ERR_FORMAT for a database
+ * not of the fixed normalization (its silhouettes are not fixed points of
+ * the frame); otherwise as hp_sampler_make. Reads h only while it runs. */
+int hp_sampler_for_db(hp_sampler *s, const hp_db_header *h, const hp_camera *cam, const hp_mount_correction *c);
 
 /* Primary data of a database to write. */
 typedef struct hp_db_source {

@@ -140,20 +140,12 @@ int hp_mount_rotation(const hp_mount_correction *c, double r[9])
     return HP_OK;
 }
 
-int hp_sampler_make(hp_sampler *s, const hp_camera *db, const hp_rect *db_rect, const hp_camera *cam,
-                    const hp_mount_correction *c)
+/* The table of database camera db over db_rect, read by cam whose axes
+ * are r's rows in db's coordinates. */
+static void make_table(hp_sampler *s, const hp_camera *db, const hp_rect *db_rect, const hp_camera *cam,
+                       const double r[9])
 {
-    static const hp_mount_correction none = {0, 0, 0};
-    double r[9];
-    int i, j, st;
-    if (!s || !db || !db_rect || !cam)
-        return HP_ERR_NULL;
-    if ((st = hp_camera_check(db)) != HP_OK || (st = hp_camera_check(cam)) != HP_OK)
-        return st;
-    if (!rect_ok(db_rect))
-        return HP_ERR_PARAM;
-    if ((st = hp_mount_rotation(c ? c : &none, r)) != HP_OK)
-        return st;
+    int i, j;
     s->width = cam->width;
     s->height = cam->height;
     for (j = 0; j < HP_SIL_SIZE; j++)
@@ -176,6 +168,61 @@ int hp_sampler_make(hp_sampler *s, const hp_camera *db, const hp_rect *db_rect, 
                 s->y[k] = (int16_t)y;
             }
         }
+}
+
+int hp_sampler_make(hp_sampler *s, const hp_camera *db, const hp_rect *db_rect, const hp_camera *cam,
+                    const hp_mount_correction *c)
+{
+    static const hp_mount_correction none = {0, 0, 0};
+    double r[9];
+    int st;
+    if (!s || !db || !db_rect || !cam)
+        return HP_ERR_NULL;
+    if ((st = hp_camera_check(db)) != HP_OK || (st = hp_camera_check(cam)) != HP_OK)
+        return st;
+    if (!rect_ok(db_rect))
+        return HP_ERR_PARAM;
+    if ((st = hp_mount_rotation(c ? c : &none, r)) != HP_OK)
+        return st;
+    make_table(s, db, db_rect, cam, r);
+    return HP_OK;
+}
+
+void hp_sampler_db_view(const hp_db_header *h, hp_rect *rect)
+{
+    if (!h || !rect)
+        return;
+    *rect = h->fixed_rect;
+    if (rect->width == 0 || rect->height == 0) {
+        rect->x = rect->y = 0;
+        rect->width = (int)h->frame_width;
+        rect->height = (int)h->frame_height;
+    }
+}
+
+int hp_sampler_for_db(hp_sampler *s, const hp_db_header *h, const hp_camera *cam, const hp_mount_correction *c)
+{
+    static const hp_mount_correction none = {0, 0, 0};
+    double rc[9], rd[9], r[9];
+    hp_rect rect;
+    int st, a, b;
+    if (!s || !h || !cam)
+        return HP_ERR_NULL;
+    if (h->norm_mode != HP_NORM_FIXED)
+        return HP_ERR_FORMAT;
+    if ((st = hp_camera_check(&h->camera)) != HP_OK || (st = hp_camera_check(cam)) != HP_OK)
+        return st;
+    hp_sampler_db_view(h, &rect);
+    if (!rect_ok(&rect))
+        return HP_ERR_PARAM;
+    if ((st = hp_mount_rotation(c ? c : &none, rc)) != HP_OK || (st = hp_mount_rotation(&h->mount, rd)) != HP_OK)
+        return st;
+    /* a ray in the database camera's axes, into the nominal camera's
+     * (rd transposed), then into the worn camera's (rc) */
+    for (a = 0; a < 3; a++)
+        for (b = 0; b < 3; b++)
+            r[3 * a + b] = rc[3 * a] * rd[3 * b] + rc[3 * a + 1] * rd[3 * b + 1] + rc[3 * a + 2] * rd[3 * b + 2];
+    make_table(s, &h->camera, &rect, cam, r);
     return HP_OK;
 }
 

@@ -10,7 +10,18 @@ DB_SRC := $(addprefix db_tools/,hand_model.py render.py poses.py build.py hpdb.p
 
 .PHONY: db demo bench
 
+# make db PROFILE=op.ini: the operator's personal database instead,
+# build/hand-op.hpdb, rendered through the profile's camera at its mount
+# correction (docs/calibration.md); the default database is not touched.
+ifeq ($(PROFILE),)
 db: $(DB)
+else
+PERSONAL_DB := build/hand-$(basename $(notdir $(PROFILE))).hpdb
+db: $(PERSONAL_DB)
+$(PERSONAL_DB): $(PROFILE) $(DB_SRC) db_tools/camera.py | $(VENV)/.demo-installed $(BUILD)/libhandpose.so
+	@echo "db: building the personal database of $(PROFILE) ($@: 20,448 entries; about 2 minutes on 2 cores)"
+	HP_BUILD=$(BUILD) $(PY) -m db_tools build --profile $(PROFILE) --out $@
+endif
 
 $(DB): $(DB_SRC) | $(VENV)/.demo-installed $(BUILD)/libhandpose.so
 	@echo "db: building the default database ($@: 20,448 entries, 3 hand shapes x 3 mounts; about 2 minutes on 2 cores)"

@@ -64,6 +64,95 @@ static void empty_database_opens(void **state)
     tdb_free(&t);
 }
 
+static void fix_header_crc(uint8_t *p);
+
+static void camera_and_mount_round_trip(void **state)
+{
+    tdb t = tdb_make(3, 4, 0);
+    hp_db_source src = tdb_source(&t);
+    hp_db_header h;
+    hp_db db;
+    void *buf = tu_alloc(t.size);
+    hp_camera spec;
+    (void)state;
+    hp_camera_default(&spec);
+    assert_int_equal(t.db.header.version, HP_DB_VERSION);
+    assert_memory_equal(&t.db.header.camera, &spec, sizeof spec); /* the default: the spec's */
+    h = t.db.header;
+    h.camera.model = HP_CAMERA_FISHEYE;
+    h.camera.fx = 458.4;
+    h.camera.fy = 458.9;
+    h.camera.cx = 361.25;
+    h.camera.cy = 238.5;
+    h.camera.k[0] = 0.012;
+    h.camera.k[3] = -0.0004;
+    h.mount.yaw = 1.5;
+    h.mount.pitch = -6.25;
+    h.mount.roll = 0.75;
+    assert_int_equal(hp_db_write(buf, t.size, &h, &src), HP_OK);
+    assert_int_equal(hp_db_open(&db, buf, t.size, 0), HP_OK);
+    assert_memory_equal(&db.header.camera, &h.camera, sizeof h.camera);
+    assert_true(db.header.mount.yaw == 1.5 && db.header.mount.pitch == -6.25 && db.header.mount.roll == 0.75);
+    /* a camera of another size than the frames, or one hp_camera_check refuses, is not written */
+    h.camera.width = 640;
+    assert_int_equal(hp_db_write(buf, t.size, &h, &src), HP_ERR_PARAM);
+    h.camera.width = 720;
+    h.camera.k[4] = 0.1; /* a fifth fisheye coefficient */
+    assert_int_equal(hp_db_write(buf, t.size, &h, &src), HP_ERR_PARAM);
+    h.camera.k[4] = 0;
+    h.mount.pitch = 95;
+    assert_int_equal(hp_db_write(buf, t.size, &h, &src), HP_ERR_PARAM);
+    free(buf);
+    tdb_free(&t);
+}
+
+/* The camera fields of a written file: 1888 model, 1896 nine doubles, 1968 the mount. */
+static void format_2_is_the_spec_camera(void **state)
+{
+    tdb t = tdb_make(5, 6, 0);
+    uint8_t *copy = (uint8_t *)tu_alloc(t.size);
+    hp_camera spec;
+    hp_db db;
+    hp_match a, b;
+    if (!copy) {
+        fail();
+        return;
+    }
+    hp_features q;
+    (void)state;
+    hp_camera_default(&spec);
+    memcpy(copy, t.buf, t.size);
+    memset(copy + 1888, 0, 1992 - 1888);
+    copy[8] = 2;
+    fix_header_crc(copy);
+    assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_OK);
+    assert_int_equal(db.header.version, 2);
+    assert_memory_equal(&db.header.camera, &spec, sizeof spec);
+    assert_true(db.header.mount.yaw == 0 && db.header.mount.pitch == 0 && db.header.mount.roll == 0);
+    h64_features(&t.sil[2], &q);
+    assert_int_equal(hp_search(&db, &q, -1, &a), HP_OK);
+    assert_int_equal(hp_search(&t.db, &q, -1, &b), HP_OK);
+    assert_int_equal(a.index, b.index);
+    /* a format-2 file with anything in the bytes format 3 gave the camera */
+    copy[1900] = 1;
+    fix_header_crc(copy);
+    assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_CORRUPT);
+    /* format 3 with a camera that is no camera */
+    memcpy(copy, t.buf, t.size);
+    memset(copy + 1896, 0, 8); /* fx = 0 */
+    fix_header_crc(copy);
+    assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_CORRUPT);
+    memcpy(copy, t.buf, t.size);
+    copy[1888] = 2; /* no such model */
+    fix_header_crc(copy);
+    assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_CORRUPT);
+    copy[8] = 4; /* a version from the future */
+    fix_header_crc(copy);
+    assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_VERSION);
+    free(copy);
+    tdb_free(&t);
+}
+
 static void bad_arguments_and_headers(void **state)
 {
     tdb t = tdb_make(4, 9, 0);
@@ -264,6 +353,8 @@ int main(void)
         cmocka_unit_test(crc32_is_zlibs),
         cmocka_unit_test(write_then_open_round_trips),
         cmocka_unit_test(empty_database_opens),
+        cmocka_unit_test(camera_and_mount_round_trip),
+        cmocka_unit_test(format_2_is_the_spec_camera),
         cmocka_unit_test(bad_arguments_and_headers),
         cmocka_unit_test(writer_refuses_bad_input),
         cmocka_unit_test(every_truncation_is_refused),

@@ -3,7 +3,9 @@
  * too), and so does a table made from two equal cameras without a
  * correction; hp_features_extract through the identity table equals it
  * without; a turned camera's table against the ray of each point worked
- * out here; the mount rotation is a rotation, with the spec's signs; bad
+ * out here; the mount rotation is a rotation, with the spec's signs; a
+ * database's sampler composes its mount with the worn one (a personal
+ * database read by its own camera at its own mount is the identity); bad
  * tables and arguments are refused. (tests/python checks the rotation
  * against the renderer's camera.) */
 #include "test_util.h"
@@ -195,6 +197,60 @@ static void turned_camera_table(void **state)
     assert_true(outside > 0 && outside < 4096); /* the 90 deg view is wider than this camera's */
 }
 
+/* A database header rendered for camera cam at mount m (a personal
+ * database's) over the whole frame. */
+static hp_db_header personal_header(const hp_camera *cam, const hp_mount_correction *m)
+{
+    hp_db_header h;
+    hp_db_header_default(&h, 0);
+    h.camera = *cam;
+    h.frame_width = (uint32_t)cam->width;
+    h.frame_height = (uint32_t)cam->height;
+    h.mount = *m;
+    return h;
+}
+
+static void database_sampler_composes_the_mounts(void **state)
+{
+    hp_camera spec, u = test_uvc_camera();
+    hp_mount_correction none = {0, 0, 0}, c = {3, 6, -2}, near = {3.5, 5, -1};
+    hp_db_header h;
+    hp_rect whole = {0, 0, 720, 480}, uwhole = {0, 0, 640, 480};
+    hp_sampler a, b;
+    int k, moved = 0;
+    (void)state;
+    hp_camera_default(&spec);
+    /* the spec's database: what hp_sampler_make gives from the spec's camera */
+    hp_db_header_default(&h, 0);
+    assert_int_equal(hp_sampler_for_db(&a, &h, &u, &c), HP_OK);
+    assert_int_equal(hp_sampler_make(&b, &spec, &whole, &u, &c), HP_OK);
+    assert_memory_equal(&a, &b, sizeof a);
+    /* a personal database rendered for the worn camera at its mount: the identity */
+    h = personal_header(&u, &c);
+    assert_int_equal(hp_sampler_for_db(&a, &h, &u, &c), HP_OK);
+    assert_int_equal(hp_sampler_identity(&b, &uwhole, 640, 480), HP_OK);
+    for (k = 0; k < HP_SAMPLER_POINTS; k++)
+        if (a.x[k] != b.x[k] || a.y[k] != b.y[k])
+            fail_msg("point %d: (%d, %d), the identity reads (%d, %d)", k, a.x[k], a.y[k], b.x[k], b.y[k]);
+    /* and worn 1 deg from it, a table that moves points, but little */
+    assert_int_equal(hp_sampler_for_db(&a, &h, &u, &near), HP_OK);
+    for (k = 0; k < HP_SAMPLER_POINTS; k++) {
+        if (a.x[k] < 0 || b.x[k] < 0)
+            continue;
+        moved += a.x[k] != b.x[k] || a.y[k] != b.y[k];
+        assert_true(abs(a.x[k] - b.x[k]) <= 12 && abs(a.y[k] - b.y[k]) <= 12);
+    }
+    assert_true(moved > 1000);
+    /* only the fixed normalization's silhouettes are fixed points */
+    h.norm_mode = HP_NORM_SQUARE;
+    assert_int_equal(hp_sampler_for_db(&a, &h, &u, &none), HP_ERR_FORMAT);
+    h.norm_mode = HP_NORM_FIXED;
+    assert_int_equal(hp_sampler_for_db(NULL, &h, &u, &none), HP_ERR_NULL);
+    assert_int_equal(hp_sampler_for_db(&a, NULL, &u, &none), HP_ERR_NULL);
+    h.mount.roll = 200;
+    assert_int_equal(hp_sampler_for_db(&a, &h, &u, &none), HP_ERR_PARAM);
+}
+
 static void bad_arguments_are_refused(void **state)
 {
     hp_sampler s;
@@ -241,6 +297,7 @@ int main(void)
         cmocka_unit_test(features_through_the_identity),
         cmocka_unit_test(mount_rotation_has_the_spec_signs),
         cmocka_unit_test(turned_camera_table),
+        cmocka_unit_test(database_sampler_composes_the_mounts),
         cmocka_unit_test(bad_arguments_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

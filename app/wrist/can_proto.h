@@ -31,10 +31,19 @@ typedef struct {
     uint8_t data[8];
 } wr_can_frame;
 
+/* Byte 5 of the status frame: the strap-on calibration (hp_wrist --calibrate). */
+typedef enum {
+    WR_CAL_NONE = 0,                 /* none this session */
+    WR_CAL_RUNNING = 1,              /* recording: outputs held in the safe pose */
+    WR_CAL_DONE = 2,                 /* fitted; its profile is in use */
+    WR_CAL_FAILED = 3                /* refused: the previous profile is still in use */
+} wr_cal_state;
+
 typedef struct {
     uint8_t seq, flags, channels;
     uint32_t latency_us;             /* capture to this frame; saturates at 6553.5 ms */
     uint16_t frame;                  /* camera frame counter, wraps */
+    uint8_t calibration;             /* wr_cal_state */
 } wr_can_status;
 
 /* Frames for one loop: out[0] the status, then ceil(nslots / 4) target

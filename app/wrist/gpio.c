@@ -48,6 +48,9 @@ int wr_led_level(wr_led_state s, double t)
     case WR_LED_CAMERA_LOST:
         ph = fmod(t, 0.25);
         return ph < 0.125;
+    case WR_LED_CALIBRATING:
+        ph = fmod(t, 1.0);
+        return ph < 0.1 || (ph >= 0.2 && ph < 0.3);
     default:
         return 0;
     }

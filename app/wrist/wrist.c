@@ -54,6 +54,66 @@ void wr_app_free(wr_app *a)
 {
     free(a->pose_ws);
     a->pose_ws = NULL;
+    if (a->cal.rec) {
+        cal_recording_free(a->cal.rec);
+        free(a->cal.rec);
+        a->cal.rec = NULL;
+    }
+}
+
+int wr_app_calibrate(wr_app *a, double seconds, const hp_camera *cam, const char *path, hp_sampler *sampler)
+{
+    if (!(a->cal.rec = (cal_recording *)calloc(1, sizeof *a->cal.rec))) {
+        fprintf(stderr, "hp_wrist: no memory for the calibration recording\n");
+        return -1;
+    }
+    a->cal.state = WR_CAL_RUNNING;
+    a->cal.until = a->src->now(a->src) + seconds;
+    a->cal.path = path;
+    a->cal.cam = *cam;
+    a->cal.sampler = sampler;
+    a->cal.dropped = 0;
+    fprintf(stderr, "hp_wrist: calibrating for %.1f s: hold the flat hand still for 1 s, then make a fist and "
+                    "spread the fingers; outputs held in the safe pose\n", seconds);
+    return 0;
+}
+
+/* A frame of the recording: its hand mask kept (nothing else is done with it). */
+static void calibration_frame(wr_app *a, const hp_frame *f)
+{
+    char err[300];
+    if (cal_recording_add(a->cal.rec, &a->cal.cam, &a->params, f, err, sizeof err) && !a->cal.dropped++)
+        fprintf(stderr, "hp_wrist: calibration: %s\n", err);
+}
+
+/* The recording is over: fit, write, use; or keep what was in use. */
+static void calibration_end(wr_app *a)
+{
+    char err[600];
+    cal_result res;
+    hp_sampler s;
+    int st;
+    if (cal_fit(a->db, &a->cal.cam, a->cal.rec->masks, a->cal.rec->hands, a->cal.rec->n, &res, err, sizeof err)) {
+        fprintf(stderr, "hp_wrist: calibration refused, the previous profile stays in use: %s\n", err);
+        a->cal.state = WR_CAL_FAILED;
+    } else if ((st = hp_sampler_for_db(&s, &a->db->header, &a->cal.cam, &res.mount)) != HP_OK) {
+        fprintf(stderr, "hp_wrist: calibration: no sampler (%s), the previous profile stays in use\n", hp_strerror(st));
+        a->cal.state = WR_CAL_FAILED;
+    } else if (cal_write_profile(a->cal.path, &a->cal.cam, &res, err, sizeof err)) {
+        fprintf(stderr, "hp_wrist: calibration not saved (%s), the previous profile stays in use\n", err);
+        a->cal.state = WR_CAL_FAILED;
+    } else {
+        *a->cal.sampler = s;
+        a->params.sampler = a->cal.sampler;
+        a->cal.state = WR_CAL_DONE;
+        fprintf(stderr, "hp_wrist: calibrated from %d of %d frames: yaw %+.2f pitch %+.2f roll %+.2f deg, residual "
+                        "%.1f %%; %s written and in use\n", res.frames, a->cal.rec->n, res.mount.yaw, res.mount.pitch,
+                res.mount.roll, 100 * res.residual, a->cal.path);
+    }
+    cal_recording_free(a->cal.rec);
+    free(a->cal.rec);
+    a->cal.rec = NULL;
+    hp_pose_workspace_init(a->pose_ws, a->pose_ws_size); /* the tracker starts again on the new view */
 }
 
 /* the pose of a frame: the library's answer (hp_pose_estimate) */
@@ -123,6 +183,7 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
         st.seq = a->seq++;
         st.flags = a->flags;
         st.channels = (uint8_t)c->nch;
+        st.calibration = (uint8_t)a->cal.state;
         st.latency_us = (uint32_t)(lat_s * 1e6);
         st.frame = (uint16_t)a->frame;
         wr_can_poll(a->can);
@@ -145,7 +206,8 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
         jl_begin(&jl, line, sizeof line);
         jl_printf(&jl, "{\"t\":%.6f,\"frame\":%u,\"status\":\"%s\",\"flags\":%u,\"db_index\":%d", t_capture,
                   a->frame - 1,
-                  a->last_status == ST_OK ? "ok" : a->last_status == ST_NO_HAND ? "no_hand" : "low_confidence",
+                  a->cal.state == WR_CAL_RUNNING ? "calibrating" : a->last_status == ST_OK ? "ok"
+                  : a->last_status == ST_NO_HAND ? "no_hand" : "low_confidence",
                   a->flags, a->have_pose ? a->match.index : -1);
         if (a->have_pose) {
             jl_joints_array(&jl, "pose", a->est.joint_cdeg);
@@ -155,6 +217,9 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
         for (k = 0; k < c->nch; k++)
             jl_printf(&jl, "%s\"%s\":%.2f", k ? "," : "", c->ch[k].name, wr_retarget_out(&a->rt, k));
         jl_printf(&jl, "},\"latency_ms\":%.3f", lat_s * 1e3);
+        if (a->cal.state != WR_CAL_NONE)
+            jl_printf(&jl, ",\"calibration\":\"%s\"",
+                      a->cal.state == WR_CAL_RUNNING ? "recording" : a->cal.state == WR_CAL_DONE ? "in_use" : "refused");
         if ((n = jl_end(&jl)) > 0)
             wr_json_send(a->json, line, (size_t)n);
     }
@@ -181,10 +246,12 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
     }
 }
 
-static wr_led_state led_state(uint8_t flags)
+static wr_led_state led_state(uint8_t flags, wr_cal_state cal)
 {
     if (flags & WR_FLAG_CAMERA_LOST)
         return WR_LED_CAMERA_LOST;
+    if (cal == WR_CAL_RUNNING)
+        return WR_LED_CALIBRATING;
     if (!(flags & WR_FLAG_ENABLED))
         return WR_LED_DISABLED;
     if (flags & (WR_FLAG_NO_HAND | WR_FLAG_WATCHDOG))
@@ -212,11 +279,23 @@ int wr_app_step(wr_app *a)
         }
     }
     now = a->src->now(a->src);
+    if (a->cal.state == WR_CAL_RUNNING && (r == WR_SRC_END || now >= a->cal.until))
+        calibration_end(a);
     if (r == WR_SRC_END) {
         a->ended = 1;
         return 1;
     }
-    if (r == WR_SRC_FRAME) {
+    if (r == WR_SRC_FRAME && a->cal.state == WR_CAL_RUNNING) {
+        have_frame = 1;
+        t_proc0 = clock_mono_s();
+        a->frame++;
+        a->frames++;
+        a->last_frame = now;
+        a->camera_lost = 0;
+        a->last_status = ST_NO_HAND;
+        a->have_pose = 0;
+        calibration_frame(a, &f);
+    } else if (r == WR_SRC_FRAME) {
         t_proc0 = clock_mono_s();
         have_frame = 1;
         a->frame++;
@@ -274,11 +353,17 @@ int wr_app_step(wr_app *a)
         a->flags |= WR_FLAG_WATCHDOG;
         a->watchdog_holds += have_frame;
     }
-    /* only a fresh valid pose moves the outputs; anything else holds */
-    wr_retarget_step(&a->rt, now, valid ? a->pose : NULL, enabled);
+    /* only a fresh valid pose moves the outputs; anything else holds;
+     * while calibrating they go to the safe pose at their speed limit */
+    if (a->cal.state == WR_CAL_RUNNING) {
+        a->flags = (uint8_t)((a->flags & ~(WR_FLAG_TRACKING | WR_FLAG_NO_HAND)) | WR_FLAG_SAFE);
+        wr_retarget_to_safe(&a->rt, now);
+    } else {
+        wr_retarget_step(&a->rt, now, valid ? a->pose : NULL, enabled);
+    }
     send_all(a, now, t_capture, have_frame, t_proc0);
     if (a->gpio)
-        wr_gpio_led(a->gpio, led_state(a->flags), now);
+        wr_gpio_led(a->gpio, led_state(a->flags, a->cal.state), now);
     return 0;
 }
 

@@ -10,6 +10,7 @@
 
 #include <stdint.h>
 
+#include "../calibrate.h"
 #include "can_out.h"
 #include "config.h"
 #include "gpio.h"
@@ -51,6 +52,17 @@ typedef struct {
     hp_match match;
     int last_status;                 /* record.h's status codes */
 
+    /* the strap-on calibration (wr_app_calibrate): the recording and where its profile goes */
+    struct {
+        wr_cal_state state;
+        double until;                /* the source's clock: the recording ends */
+        const char *path;            /* the profile written */
+        hp_camera cam;
+        cal_recording *rec;          /* while recording */
+        hp_sampler *sampler;         /* the caller's: filled and used once fitted */
+        unsigned long dropped;       /* frames the recording could not take */
+    } cal;
+
     /* figures */
     unsigned long frames, posed, no_hand, low_conf, watchdog_holds, camera_losses;
     double proc_ms[WR_LAT_RING], e2e_ms[WR_LAT_RING];
@@ -65,6 +77,17 @@ int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, c
 
 /* Free what wr_app_init allocated (after wr_app_shutdown). */
 void wr_app_free(wr_app *a);
+
+/* Start the strap-on calibration: for the next `seconds` of the source's
+ * clock the outputs ramp to and hold the safe pose, the LED shows
+ * WR_LED_CALIBRATING and the frames are recorded; then cal_fit fits the
+ * mount correction of camera cam, the profile is written to path (temp
+ * file and rename) and *sampler, made from it, is used from the next
+ * frame. A refused recording keeps the sampler in use (the previous
+ * profile) and leaves path untouched; the status frame's calibration byte
+ * says which (wr_cal_state). path and sampler are the caller's and must
+ * outlive the calibration. 0, or -1 (no memory; reported). */
+int wr_app_calibrate(wr_app *a, double seconds, const hp_camera *cam, const char *path, hp_sampler *sampler);
 
 /* One iteration. 0 to go on, 1 when the source has ended. */
 int wr_app_step(wr_app *a);

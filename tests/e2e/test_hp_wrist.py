@@ -280,3 +280,61 @@ def test_camera_profile(data, tmp_path):
         poses_of[name] = [json.loads(line).get("pose") for line in r.stdout.splitlines()]
     assert poses_of["spec"] == poses_of["none"]
     assert poses_of["pitched"] != poses_of["none"]
+
+
+def test_calibrate_at_strap_on(data, tmp_path):
+    # --calibrate 3: the first 3 s (the spec's calibration recording, worn
+    # pitched 6 deg) hold the outputs at the safe pose with the status
+    # saying so; the fitted mount is written into [camera] profile and used
+    # from the next frame. A recording without a still flat hand is refused:
+    # the previous profile stays, byte for byte, and the status says so.
+    d, db, _, _ = data
+    shape = build.shapes(2)[0]  # one of the database's hands: its flat hand is in it
+    cam = render.Camera(render.Mount("worn", 0, 0, 0, 6.0, 0, 0))
+    rng = np.random.default_rng(21)
+
+    def frames_of(out, ps):
+        out.mkdir()
+        for i, p in enumerate(ps):
+            rgb, _ = render.render_frame(p, shape, cam, "medium", "checks", 3.0, rng)
+            render.write_ppm(out / f"f{i:03d}.ppm", rgb)
+        return out
+
+    good = frames_of(tmp_path / "good", list(poses.calibration_recording(90)) + list(poses.motion("grasp", 30, rng)))
+    moving = frames_of(tmp_path / "moving", list(poses.motion("random", 120, rng)))
+    base = (ROOT / "board" / "can-hand-16.ini").read_text()
+    cfg = tmp_path / "hand.ini"
+    cfg.write_text(base.replace("[camera]", "[camera]\nprofile = me.ini", 1))
+    cfg_chans = config_channels(cfg)
+    dbc = cantools.database.load_file(str(DBC))
+    for name, frames in (("good", good), ("moving", moving)):
+        before = (tmp_path / "me.ini").read_bytes() if name == "moving" else None
+        log = tmp_path / f"{name}.log"
+        r = run("--config", cfg, "--db", db, "--source", f"file:{frames}", "--no-gpio", "--can-log", log,
+                "--calibrate", 3)
+        assert r.returncode == 0, r.stderr
+        rows = [x for x in decoded(log, dbc) if x["status"]["frame"] or x["status"]["calibration"]]
+        cal = [x["status"]["calibration"] for x in rows]
+        assert cal[0] == 1 and cal.count(1) >= 85, cal
+        during = [x for x in rows if x["status"]["calibration"] == 1]
+        assert all(x["status"]["safe_pose"] and not x["status"]["tracking"] for x in during)
+        for k, ch in enumerate(cfg_chans):  # towards the safe pose, never faster than allowed
+            v = np.array([x["targets"][f"ch{k}"] for x in during])
+            assert np.all(np.abs(np.diff(v)) <= float(ch["max_speed"]) / 30 + 0.011)
+            safe = min(max(float(ch.get("safe", 0)), float(ch["min"])), float(ch["max"]))
+            assert abs(v[-1] - safe) < 0.011, (ch["name"], v[-1], safe)
+        after = [x["status"]["calibration"] for x in rows if x["status"]["calibration"] != 1]
+        if name == "good":
+            assert "calibrated from" in r.stderr and set(after) == {2}, r.stderr
+            got = np.array(camera_mount(tmp_path / "me.ini"))
+            assert np.abs(got - [0.0, 6.0, 0.0]).max() <= 1.0, got
+            assert sum(x["status"]["tracking"] for x in rows if x["status"]["calibration"] == 2) >= 20
+        else:
+            assert "calibration refused, the previous profile stays in use" in r.stderr and set(after) == {3}
+            assert (tmp_path / "me.ini").read_bytes() == before
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def camera_mount(path):
+    from db_tools import camera
+    return camera.read_mount(path)

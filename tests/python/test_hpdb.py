@@ -196,3 +196,56 @@ def test_embedded_database_links_and_opens(content, tmp_path):
                     "-lm", "-o", str(exe)], check=True)
     out = subprocess.run([str(exe)], capture_output=True, text=True, check=True).stdout.split()
     assert out == ["0", "0", "25", "embedded"]
+
+
+FISHEYE = ("fisheye", 458.4, 458.9, 361.25, 238.5, (0.012, -0.003, 0.0007, -0.0004, 0.0))
+
+
+def test_camera_and_mount_round_trip_both_ways(content):
+    """Format 3 records the camera and mount a database was rendered for:
+    the same bytes from both writers, read back by both readers."""
+    fields = {"camera": FISHEYE, "mount": (1.5, -6.25, 0.75)}
+    py = hpdb.to_bytes(hpdb.Header(**fields), *content)
+    assert py == hp.db_write_c(fields, *content)
+    h, _ = hpdb.read(py)
+    assert h.camera == FISHEYE and h.mount == (1.5, -6.25, 0.75)
+    c = hp.Database(py).db.header
+    assert (c.camera.model, c.camera.width, c.camera.fx, c.camera.cy, c.camera.k[1]) == (1, 720, 458.4, 238.5, -0.003)
+    assert (c.mount.yaw, c.mount.pitch, c.mount.roll) == (1.5, -6.25, 0.75)
+    # without one: the spec's pinhole at the frame size
+    assert hpdb.read(hpdb.to_bytes(hpdb.Header(), *content))[0].camera == \
+        ("pinhole", 360.0, 360.0, 359.5, 239.5, (0.0,) * 5)
+
+
+def test_format_2_reads_as_the_spec_camera(content):
+    b = bytearray(hpdb.to_bytes(hpdb.Header(camera=FISHEYE), *content))
+    b[8:12] = (2).to_bytes(4, "little")
+    b[hpdb.OFF["camera"]:hpdb.OFF["end"]] = bytes(hpdb.OFF["end"] - hpdb.OFF["camera"])
+    b[16:20] = hpdb._header_crc(bytes(b[:hpdb.HEADER_SIZE])).to_bytes(4, "little")
+    h, _ = hpdb.read(bytes(b))
+    assert h.camera is None and h.camera_or_spec()[1:5] == (360.0, 360.0, 359.5, 239.5)
+    c = hp.Database(bytes(b)).db.header
+    assert (c.version, c.camera.model, c.camera.fx, c.camera.cx) == (2, 0, 360.0, 359.5)
+
+
+def test_same_verdict_on_edited_camera_fields(content):
+    """Random values in the camera and mount fields (a double's every
+    byte, NaN and infinities among them), header checksum made right:
+    both readers accept or refuse alike."""
+    good = hpdb.to_bytes(hpdb.Header(camera=FISHEYE, mount=(1.0, 2.0, 3.0)), *content)
+    specials = [np.nan, np.inf, -1.0, 0.0, 1e7, 2e3, 95.0, 185.0]
+    refused = 0
+    for i in range(600):
+        b = bytearray(good)
+        if i % 2:
+            pos = int(RNG.integers(hpdb.OFF["camera"], hpdb.OFF["end"]))
+            b[pos] = int(RNG.integers(0, 256))
+        else:
+            slot = int(RNG.integers(0, 12))
+            o = hpdb.OFF["cam_doubles"] + 8 * slot
+            b[o:o + 8] = np.array([specials[i // 2 % len(specials)]], "<f8").tobytes()
+        b[16:20] = hpdb._header_crc(bytes(b[:hpdb.HEADER_SIZE])).to_bytes(4, "little")
+        v = python_verdict(bytes(b))
+        assert C_CODE[hp.db_open_status(bytes(b))] == v, i
+        refused += v is not None
+    assert 50 < refused < 550  # both outcomes were tried

@@ -7,10 +7,10 @@
 
 static void frames_byte_by_byte(void **state)
 {
-    wr_can_status st = {7, WR_FLAG_ENABLED | WR_FLAG_TRACKING, 5, 12345, 0xbeef};
+    wr_can_status st = {7, WR_FLAG_ENABLED | WR_FLAG_TRACKING, 5, 12345, 0xbeef, WR_CAL_DONE};
     int16_t slot[32] = {100, -100, 32767, -32767, 4500};
     wr_can_frame f[9];
-    static const uint8_t s0[8] = {7, 3, 123, 0, 5, 0, 0xef, 0xbe};
+    static const uint8_t s0[8] = {7, 3, 123, 0, 5, WR_CAL_DONE, 0xef, 0xbe};
     static const uint8_t t0[8] = {100, 0, 0x9c, 0xff, 0xff, 0x7f, 0x01, 0x80};
     static const uint8_t t1[8] = {0x94, 0x11, 0x00, 0x80, 0x00, 0x80, 0x00, 0x80};
     (void)state;
