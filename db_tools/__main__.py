@@ -200,6 +200,13 @@ def cmd_bound(a):
 
 def cmd_picture(a):
     from . import accuracy, picture
+    if a.calibration:
+        if not a.profile:
+            sys.exit("db_tools picture: --calibration wants --profile (the profile fitted from that recording)")
+        before, after = picture.calibration_picture(a.db, a.calibration, a.profile, a.out)
+        print(f"{a.out}: the still flat hand against the database's: {100 * before:.0f} % of the pixels differ "
+              f"without a correction, {100 * after:.0f} % with the fitted one")
+        return
     suite = Path(a.suite or paths.build_dir() / "accuracy")
     motions = [m for m, *_ in accuracy.SUITE]
     if a.motion:
@@ -402,7 +409,11 @@ def main(argv=None):
     g.add_argument("--motion", help="which motion (default: the hardest, by --json or by its estimates)")
     g.add_argument("--json", help="db_tools accuracy --json output, to pick the hardest motion")
     g.add_argument("--count", type=int, default=3, help="frames: least, median and largest error (default 3)")
-    g.add_argument("--out", required=True)
+    g.add_argument("--out", required=True, help="the directory (a suite's pictures) or, with --calibration, the PNG")
+    g.add_argument("--calibration", help="instead: a calibration recording (a directory of frames), its frames and "
+                                         "the still flat hand over the database's before and after the fit")
+    g.add_argument("--profile", help="with --calibration: the profile hp_calibrate fitted from it")
+    g.add_argument("--db", default=str(paths.default_db()), help="with --calibration: the database fitted against")
     g.set_defaults(fn=cmd_picture)
     cp = sub.add_parser("camera-profile", help="an OpenCV or ROS camera YAML file -> the INI profile the C "
                                               "programs read (docs/calibration.md)")

@@ -97,3 +97,64 @@ def sequence_pictures(seq_dir, out_dir, estimate="est.csv", shape=None, count=3)
         side_by_side(t, e, path, f"{seq_dir.name}, frame {f}: mean error {mae:.1f} deg over the 20 joints", shape)
         done.append((int(f), mae, path))
     return done
+
+
+def _silhouette(frame, sampler):
+    from . import libhandpose as hp
+    ex = hp.Extractor(frame.shape[1], frame.shape[0], sampler=sampler)
+    st, f = ex(frame, "rgb24")
+    return hp.from_bitmap(f.silhouette).astype(bool) if st == hp.HP_OK else np.zeros((64, 64), bool)
+
+
+def _overlay(ax, captured, reference, seen, title):
+    """Captured silhouette orange, the database's green, both grey-white;
+    what the worn camera does not see of the database's view dark blue."""
+    img = np.zeros((64, 64, 3))
+    img[~seen] = (0.12, 0.14, 0.30)
+    img[seen & captured & ~reference] = (0.85, 0.40, 0.12)
+    img[seen & reference & ~captured] = (0.25, 0.56, 0.25)
+    img[seen & captured & reference] = (0.92, 0.92, 0.88)
+    ax.imshow(img, interpolation="nearest")
+    ax.set_title(title, fontsize=8)
+    ax.axis("off")
+
+
+def calibration_picture(db_path, recording, profile, path, frames=(0, 49, 75)):
+    """One PNG for the calibration how-to: three frames of a calibration
+    recording (the flat hand held, the fist, the spread), then the still
+    flat hand's 64x64 silhouette over the database's nearest flat hand,
+    read without a correction and through the profile's fitted one,
+    counted where the worn camera sees, as hp_calibrate counts them.
+    Returns (share of the reference's pixels differing before, after)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from . import camera, hpdb, libhandpose as hp, poses, render
+    files = sorted(Path(recording).glob("*.ppm"))
+    _, sec = hpdb.read(db_path, verify=False)
+    flat = np.all(np.abs(sec["joints"] / 100.0 - poses.FLAT_HAND) <= 0.5, axis=1)
+    refs = [hp.unpack_mask(np.asarray(r, "<u8").reshape(64, 1), 64).astype(bool) for r in sec["silhouettes"][flat]]
+    cam = camera.read_profile(profile).to_hp()
+    still = render.read_ppm(files[frames[0]])
+    fig, axes = plt.subplots(1, 5, figsize=(14, 3.1))
+    for ax, k, what in zip(axes, frames, ("flat hand, held still", "fist", "spread")):
+        ax.imshow(render.read_ppm(files[k]))
+        ax.set_title(f"frame {k}: {what}", fontsize=8)
+        ax.axis("off")
+    shares = []
+    for ax, mount, when in ((axes[3], (0.0, 0.0, 0.0), "no correction"),
+                            (axes[4], camera.read_mount(profile), "fitted correction")):
+        smp = hp.sampler(cam, mount)
+        seen = (np.array(list(smp.x)) >= 0).reshape(64, 64)
+        sil = _silhouette(still, smp)
+        ref = min(refs, key=lambda r: np.count_nonzero((r ^ sil) & seen) / max(np.count_nonzero(r & seen), 1))
+        shares.append(np.count_nonzero((ref ^ sil) & seen) / max(np.count_nonzero(ref & seen), 1))
+        yaw, pitch, roll = mount
+        _overlay(ax, sil, ref, seen, f"{when}:\nyaw {yaw:+.1f}, pitch {pitch:+.1f}, roll {roll:+.1f} deg,\n"
+                                     f"{100 * shares[-1]:.0f} % of the pixels differ")
+    fig.suptitle("a calibration recording; its still flat hand (orange) over the database's (green), "
+                 "unseen part of the view dark", fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 0.93))
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+    return tuple(shares)

@@ -51,6 +51,10 @@ class Camera:
         self.width, self.height = width, height
         self.f = (width / 2) / np.tan(np.radians(hfov / 2))
         self.cx, self.cy = width / 2, height / 2
+        if model is not None and model.model == "pinhole" and model.fx == model.fy and not any(model.coeffs()):
+            # a pinhole without distortion is the direct projection (pixel
+            # centres at +0.5 here, at integers in OpenCV's convention)
+            self.model, self.f, self.cx, self.cy = None, model.fx, model.cx + 0.5, model.cy + 0.5
         self.centre = np.array([-55.0 + m.dx, 0.0 + m.dy, 60.0 + m.dz])
         fwd = np.array([np.cos(np.radians(40)), 0.0, -np.sin(np.radians(40))])
         right = np.array([0.0, -1.0, 0.0])
@@ -110,12 +114,16 @@ class _Pinhole:
 
 def _model_rays(cam):
     """The unit ray of every pixel of a modelled camera, (height, width, 3),
-    NaN where its model has none; computed once per camera."""
-    if getattr(cam, "_rays", None) is None:
+    NaN where its model has none; computed once per model."""
+    m = cam.model
+    key = (m.model, m.width, m.height, m.fx, m.fy, m.cx, m.cy, tuple(m.coeffs()))
+    if key not in _RAYS:  # the rays are in the camera's axes: one set per model, whatever the mount
         v, u = np.mgrid[0:cam.height, 0:cam.width]
-        cam._rays = cam.model.unproject(np.stack([u.ravel(), v.ravel()], 1).astype(float)).reshape(
-            cam.height, cam.width, 3)
-    return cam._rays
+        _RAYS[key] = m.unproject(np.stack([u.ravel(), v.ravel()], 1).astype(float)).reshape(cam.height, cam.width, 3)
+    return _RAYS[key]
+
+
+_RAYS = {}
 
 
 MAX_OFF_AXIS_TAN = np.tan(np.radians(75))  # rays further off the axis render as background

@@ -5,6 +5,7 @@ axis, a profile hp_sim takes; each kind of recording that must be refused
 is, with one line saying what to redo, and nothing is written."""
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -75,3 +76,41 @@ def test_refusals_write_nothing(db, tmp_path):
     # bad usage
     r = subprocess.run([str(BUILD / "hp_calibrate"), "--db", str(db), str(tmp_path / "moving")], capture_output=True)
     assert r.returncode == 2
+
+
+def test_personal_database(tmp_path):
+    # db_tools build --profile: rendered through the profile's camera at
+    # its mount, both in the header; a calibration against it gives the
+    # correction against the spec's nominal mount, as with the default
+    # database (the personal one's flat hand is rendered turned); hp_sim
+    # reads it through the profile it was built from.
+    from db_tools import hpdb
+    fish = camera.CameraModel("fisheye", 640, 480, 640 / np.pi * 1.9, 640 / np.pi * 1.9, 319.5, 239.5, [0.0] * 4)
+    prof = camera.write_profile(tmp_path / "op.ini", fish, {"mount": {"yaw": 0.0, "pitch": 6.0, "roll": 0.0}})
+    path = tmp_path / "op.hpdb"
+    build.build(path, entries=300, n_shapes=2, n_mounts=2, seed=4, jobs=2, quiet=True, profile=prof)
+    h, sec = hpdb.read(path)
+    assert (h.frame_width, h.frame_height) == (640, 480) and h.mount == (0.0, 6.0, 0.0)
+    assert h.camera[0] == "fisheye" and h.camera[1:5] == (fish.fx, fish.fy, 319.5, 239.5)
+    assert h.description.startswith("personal: fisheye camera 640x480")
+    # a recording through that camera, worn 2 deg further down than the profile says
+    out = tmp_path / "rec"
+    out.mkdir()
+    rng = np.random.default_rng(5)
+    cam = render.Camera(render.Mount("worn", 0, 0, 0, 8.0, 0, 0), model=fish)
+    for i, p in enumerate(poses.calibration_recording(90)):
+        rgb, _ = render.render_frame(p, build.shapes(2)[0], cam, "medium", "checks", 3.0, rng)
+        render.write_ppm(out / f"f{i:03d}.ppm", rgb)
+    r = calibrate(path, out, tmp_path / "again.ini", "--camera", str(prof))
+    assert r.returncode == 0, r.stderr
+    got = camera.read_mount(tmp_path / "again.ini")
+    assert np.abs(np.array(got) - [0.0, 8.0, 0.0]).max() <= 1.0, got
+    s = subprocess.run([str(BUILD / "hp_sim"), "--db", str(path), "--profile", str(prof), str(out)],
+                       capture_output=True, text=True)
+    assert s.returncode == 0, s.stderr
+    assert len(s.stdout.splitlines()) == 91
+    # refused: a profile that is none
+    (tmp_path / "bad.ini").write_text("[camera]\nmodel = pinhole\n")
+    b = subprocess.run([sys.executable, "-m", "db_tools", "build", "--profile", str(tmp_path / "bad.ini"), "--out",
+                        str(tmp_path / "bad.hpdb"), "--entries", "10"], capture_output=True, text=True)
+    assert b.returncode == 1 and "not an operator profile" in b.stderr and not (tmp_path / "bad.hpdb").exists()
