@@ -379,7 +379,7 @@ int cal_recording_add(cal_recording *r, const hp_camera *cam, const hp_params *p
                       size_t cap)
 {
     size_t mbytes;
-    int st;
+    int st, k;
     if (f->width != cam->width || f->height != cam->height) {
         snprintf(err, cap, "%dx%d frames, the camera gives %dx%d", f->width, f->height, cam->width, cam->height);
         return -1;
@@ -397,33 +397,264 @@ int cal_recording_add(cal_recording *r, const hp_camera *cam, const hp_params *p
         }
     }
     mbytes = hp_mask_size(f->width, f->height);
-    if (posix_memalign(&r->bufs[r->n], 64, mbytes)) {
-        r->bufs[r->n] = NULL;
-        snprintf(err, cap, "no memory");
-        return -1;
+    r->edge_min_area = p->edge_min_area;
+    for (k = 0; k < CAL_SEGMENTATIONS - 1; k++) {
+        hp_binarize_params b = p->binarize;
+        hp_mask *m = &r->masks[k][r->n];
+        if (k > 0) { /* the hand brighter, then darker, than its background */
+            b.method = HP_BINARIZE_OTSU;
+            b.invert = k == 2;
+        }
+        if (posix_memalign(&r->bufs[k][r->n], 64, mbytes)) {
+            r->bufs[k][r->n] = NULL;
+            snprintf(err, cap, "no memory");
+            goto undo;
+        }
+        if ((st = hp_mask_init(m, r->bufs[k][r->n], mbytes, f->width, f->height)) != HP_OK ||
+            (st = hp_binarize(f, &b, m, NULL)) != HP_OK ||
+            (st = hp_label_hand(m, m, r->lws, r->lws_size, p->edge_min_area, &r->hands[k][r->n], NULL)) != HP_OK) {
+            snprintf(err, cap, "frame %d: %s", r->n, hp_strerror(st));
+            k++;
+            goto undo;
+        }
     }
-    if ((st = hp_mask_init(&r->masks[r->n], r->bufs[r->n], mbytes, f->width, f->height)) != HP_OK ||
-        (st = hp_binarize(f, &p->binarize, &r->masks[r->n], NULL)) != HP_OK ||
-        (st = hp_label_hand(&r->masks[r->n], &r->masks[r->n], r->lws, r->lws_size, p->edge_min_area,
-                            &r->hands[r->n], NULL)) != HP_OK) {
-        snprintf(err, cap, "frame %d: %s", r->n, hp_strerror(st));
-        free(r->bufs[r->n]);
-        r->bufs[r->n] = NULL;
-        return -1;
+    if (r->n < CAL_KEEP_FRAMES) {
+        size_t bytes = (size_t)f->stride * (size_t)(f->height - 1) +
+                       (size_t)f->width * (size_t)hp_format_bytes_per_pixel(f->format);
+        if (!(r->pixels[r->n] = malloc(bytes))) {
+            snprintf(err, cap, "no memory");
+            goto undo;
+        }
+        memcpy(r->pixels[r->n], f->data, bytes);
+        r->frames[r->n] = *f;
+        r->frames[r->n].data = (const uint8_t *)r->pixels[r->n];
+        r->frames[r->n].size = bytes;
     }
     r->n++;
     return 0;
+undo:
+    while (k-- > 0) {
+        free(r->bufs[k][r->n]);
+        r->bufs[k][r->n] = NULL;
+    }
+    return -1;
 }
 
 void cal_recording_free(cal_recording *r)
 {
-    int i;
-    for (i = 0; i < r->n; i++)
-        free(r->bufs[i]);
+    int i, k;
+    for (i = 0; i < r->n; i++) {
+        for (k = 0; k < CAL_SEGMENTATIONS; k++) {
+            free(r->bufs[k][i]);
+            r->bufs[k][i] = NULL;
+        }
+        if (i < CAL_KEEP_FRAMES) {
+            free(r->pixels[i]);
+            r->pixels[i] = NULL;
+        }
+    }
     free(r->lws);
     r->lws = NULL;
     r->lws_size = 0;
     r->n = 0;
+}
+
+static void overlap_message(const hp_skin_fit *fit, char *err, size_t cap)
+{
+    snprintf(err, cap, "the hand and the background look alike in colour under this light (%.1f %% of the hand's "
+             "pixels and %.1f %% of the background's told apart, %.0f %% needed): use a background of another "
+             "colour than the skin, light the hand evenly without clipping highlights, and cover the sleeve or "
+             "wrist band", fit->hand_kept_permille / 10.0, fit->background_rejected_permille / 10.0,
+             CAL_MIN_SKIN_PERMILLE / 10.0);
+}
+
+/* Every point of the (2 rad + 1)^2 neighbourhood of (i, j) in rows is v
+ * (outside the silhouette counts as background). */
+static int all_near(const uint64_t *rows, int i, int j, int rad, int v)
+{
+    int di, dj;
+    for (dj = -rad; dj <= rad; dj++)
+        for (di = -rad; di <= rad; di++) {
+            int x = i + di, y = j + dj;
+            int b = x >= 0 && y >= 0 && x < HP_SIL_SIZE && y < HP_SIL_SIZE ? (int)((rows[y] >> x) & 1u) : 0;
+            if (b != v)
+                return 0;
+        }
+    return 1;
+}
+
+/* The fourth segmentation: a skin model from the first CAL_MIN_STILL kept
+ * frames, hand where every flat-hand reference at the nominal mount has
+ * hand 3 points around, background where none has hand 6 points around
+ * (a strap a few degrees off and another hand's proportions stay inside
+ * those margins), then each kept frame binarized with it. 0, or -1 (no
+ * colour, no model: the segmentation is left out). */
+static int bootstrap_segmentation(const hp_db *db, const hp_camera *cam, cal_recording *r, hp_skin_fit *fit)
+{
+    static hp_skin_counts counts;
+    static hp_skin_lut lut;
+    static hp_sampler s;
+    int32_t ref[CAL_MAX_REFERENCES];
+    hp_bitmap64 inner, outer;
+    hp_skin_model m;
+    hp_binarize_params b;
+    int nref, i, k, e, j, kept = r->n < CAL_KEEP_FRAMES ? r->n : CAL_KEEP_FRAMES;
+    if (!kept || r->frames[0].format == HP_FORMAT_GREY || hp_sampler_for_db(&s, &db->header, cam, NULL) != HP_OK ||
+        (nref = flat_references(db, ref)) == 0)
+        return -1;
+    for (j = 0; j < HP_SIL_SIZE; j++) {
+        inner.row[j] = ~0ull;
+        outer.row[j] = 0;
+    }
+    for (e = 0; e < nref; e++) { /* hand in every reference, background in none */
+        const uint64_t *rr = db->silhouettes + (size_t)ref[e] * HP_SIL_SIZE;
+        for (k = 0; k < HP_SAMPLER_POINTS; k++) {
+            int x = k % HP_SIL_SIZE, y = k / HP_SIL_SIZE;
+            if (!all_near(rr, x, y, 3, 1))
+                inner.row[y] &= ~(1ull << x);
+            if (!all_near(rr, x, y, 6, 0))
+                outer.row[y] |= 1ull << x;
+        }
+    }
+    hp_skin_counts_clear(&counts);
+    for (i = 0; i < kept && i < CAL_MIN_STILL; i++)
+        for (k = 0; k < HP_SAMPLER_POINTS; k++) {
+            int x = k % HP_SIL_SIZE, y = k / HP_SIL_SIZE, hand = (int)((inner.row[y] >> x) & 1u);
+            if (s.x[k] >= 0 && (hand || !((outer.row[y] >> x) & 1u)))
+                hp_skin_counts_add(&counts, &r->frames[i], s.x[k], s.y[k], hand);
+        }
+    if (hp_skin_model_fit(&m, &counts, fit) != HP_OK)
+        return -1;
+    hp_skin_lut_compile(&lut, &m);
+    hp_binarize_params_default(&b);
+    b.method = HP_BINARIZE_LEARNED;
+    b.lut = &lut;
+    for (i = 0; i < kept; i++) {
+        const hp_frame *f = &r->frames[i];
+        size_t mbytes = hp_mask_size(f->width, f->height);
+        hp_mask *mk = &r->masks[CAL_SEGMENTATIONS - 1][i];
+        if (!r->bufs[CAL_SEGMENTATIONS - 1][i] && posix_memalign(&r->bufs[CAL_SEGMENTATIONS - 1][i], 64, mbytes)) {
+            r->bufs[CAL_SEGMENTATIONS - 1][i] = NULL;
+            return -1;
+        }
+        if (hp_mask_init(mk, r->bufs[CAL_SEGMENTATIONS - 1][i], mbytes, f->width, f->height) != HP_OK ||
+            hp_binarize(f, &b, mk, NULL) != HP_OK ||
+            hp_label_hand(mk, mk, r->lws, r->lws_size, r->edge_min_area, &r->hands[CAL_SEGMENTATIONS - 1][i],
+                          NULL) != HP_OK)
+            return -1;
+    }
+    return kept;
+}
+
+int cal_fit_recording(const hp_db *db, const hp_camera *cam, cal_recording *r, cal_result *out, char *err,
+                      size_t cap)
+{
+    hp_skin_fit bf;
+    int k, found = 0, boot;
+    memset(&bf, 0, sizeof bf);
+    boot = bootstrap_segmentation(db, cam, r, &bf);
+    for (k = 0; k < CAL_SEGMENTATIONS; k++) {
+        cal_result res;
+        char why[600];
+        int n = k == CAL_SEGMENTATIONS - 1 ? boot : r->n;
+        if (n <= 0)
+            continue;
+        if (cal_fit(db, cam, r->masks[k], r->hands[k], n, &res, why, sizeof why)) {
+            if (k == 0)
+                snprintf(err, cap, "%s", why);
+            continue;
+        }
+        res.segmentation = k;
+        if (!found || res.residual < out->residual)
+            *out = res;
+        found = 1;
+    }
+    if (!found && boot > 0 && (bf.hand_kept_permille < CAL_MIN_SKIN_PERMILLE ||
+                               bf.background_rejected_permille < CAL_MIN_SKIN_PERMILLE))
+        overlap_message(&bf, err, cap); /* the likelier reason: nothing tells the hand from its background */
+    return found ? 0 : -1;
+}
+
+/* Every point of the 5 x 5 neighbourhood of (i, j) in rows is v. */
+static int interior(const uint64_t *rows, int i, int j, int v)
+{
+    int di, dj;
+    if (i < 2 || j < 2 || i > HP_SIL_SIZE - 3 || j > HP_SIL_SIZE - 3)
+        return 0;
+    for (dj = -2; dj <= 2; dj++)
+        for (di = -2; di <= 2; di++)
+            if ((int)((rows[j + dj] >> (i + di)) & 1u) != v)
+                return 0;
+    return 1;
+}
+
+/* Count the pixels of frame f near each interior point whose class the
+ * reference and the captured silhouette agree on. */
+static void count_frame(hp_skin_counts *c, const hp_frame *f, const hp_sampler *s, const uint64_t *ref,
+                        const hp_bitmap64 *sil)
+{
+    int k;
+    for (k = 0; k < HP_SAMPLER_POINTS; k++) {
+        int i = k % HP_SIL_SIZE, j = k / HP_SIL_SIZE, v = (int)((ref[j] >> i) & 1u), dx, dy;
+        if (s->x[k] < 0 || v != (int)((sil->row[j] >> i) & 1u) || !interior(ref, i, j, v))
+            continue;
+        for (dy = -2; dy <= 2; dy++) /* a few pixels about the point: well inside its class */
+            for (dx = -3; dx <= 3; dx++) {
+                int x = s->x[k] + dx, y = s->y[k] + dy;
+                if (x >= 0 && y >= 0 && x < f->width && y < f->height)
+                    hp_skin_counts_add(c, f, x, y, v);
+            }
+    }
+}
+
+int cal_learn_skin(const hp_db *db, const hp_camera *cam, const cal_recording *r, cal_result *out, char *err,
+                   size_t cap)
+{
+    static hp_skin_counts counts;
+    static hp_sampler s;
+    int32_t ref[CAL_MAX_REFERENCES];
+    int nref, i, e, used = 0, seg = out->segmentation, last;
+    hp_skin_model m;
+    hp_skin_fit fit;
+    out->has_skin = 0;
+    if (r->n == 0 || r->frames[0].format == HP_FORMAT_GREY)
+        return 0; /* no colour to learn */
+    if (hp_sampler_for_db(&s, &db->header, cam, &out->mount) != HP_OK || (nref = flat_references(db, ref)) == 0) {
+        snprintf(err, cap, "no skin model: the database gives no flat hand to place it");
+        return -1;
+    }
+    hp_skin_counts_clear(&counts);
+    last = out->first + out->frames < CAL_KEEP_FRAMES ? out->first + out->frames : CAL_KEEP_FRAMES;
+    for (i = out->first; i < last; i++) {
+        hp_bitmap64 sil;
+        const uint64_t *best = NULL;
+        int bestd = 1 << 30;
+        if (hp_sample(&r->masks[seg][i], &s, &sil) != HP_OK)
+            continue;
+        for (e = 0; e < nref; e++) {
+            const uint64_t *rr = db->silhouettes + (size_t)ref[e] * HP_SIL_SIZE;
+            int d = distance(&sil, rr);
+            if (d < bestd) {
+                bestd = d;
+                best = rr;
+            }
+        }
+        count_frame(&counts, &r->frames[i], &s, best, &sil);
+        used++;
+    }
+    if (!used || hp_skin_model_fit(&m, &counts, &fit) != HP_OK) {
+        snprintf(err, cap, "no skin model: the still flat hand is not among the first %d frames of the recording: "
+                 "start the recording with it", CAL_KEEP_FRAMES);
+        return -1;
+    }
+    if (fit.hand_kept_permille < CAL_MIN_SKIN_PERMILLE || fit.background_rejected_permille < CAL_MIN_SKIN_PERMILLE) {
+        overlap_message(&fit, err, cap);
+        return -1;
+    }
+    out->skin = m;
+    out->skin_fit = fit;
+    out->has_skin = 1;
+    return 0;
 }
 
 int cal_write_profile(const char *path, const hp_camera *c, const cal_result *res, char *err, size_t cap)
@@ -452,6 +683,8 @@ int cal_write_profile(const char *path, const hp_camera *c, const cal_result *re
                 "residual_uncorrected = %.4f\nfirst_frame = %d\nframes = %d\nreferences = %d\ndate = %s\n",
             res->mount.yaw, res->mount.pitch, res->mount.roll, res->residual, res->residual_uncorrected, res->first,
             res->frames, res->references, date);
+    if (res->has_skin)
+        profile_write_skin(fp, &res->skin, &res->skin_fit);
     bad = ferror(fp);
     if (fclose(fp) || bad || rename(tmp, path)) {
         snprintf(err, cap, "%s: %s", path, strerror(errno ? errno : EIO));

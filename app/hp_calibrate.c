@@ -1,13 +1,14 @@
 /* hp_calibrate - the operator's mount correction from a calibration
  * recording, written into a profile (docs/calibration.md).
  *
- *   hp_calibrate --db FILE [--camera PROFILE] --out PROFILE [--binarize SPEC] [--size WxH] INPUT...
+ *   hp_calibrate --db FILE [--camera PROFILE] --out PROFILE [--binarize SPEC] [--size WxH] [--no-skin] INPUT...
  *
  * INPUT as hp_sim reads it (PGM/PPM files, a directory of them, Y4M, raw
  * YUYV with --size). --camera: a profile whose [camera] is the camera the
  * recording comes from (db_tools camera-profile makes one from an OpenCV
  * or ROS file; default the spec's camera). The profile written holds that
- * camera, the fitted [mount] and a [fit] section; it is written next to
+ * camera, the fitted [mount], a [fit] section and, for colour frames, the
+ * learned [skin] (docs/binarize.md); it is written next to
  * its name and renamed, and not at all when the recording is refused.
  * Exit status: 0; 1 a file that failed, or a recording refused (one line
  * says what to redo); 2 bad usage.
@@ -35,9 +36,11 @@ typedef struct {
 
 static void usage(FILE *to)
 {
-    fprintf(to, "usage: hp_calibrate --db FILE [--camera PROFILE] --out PROFILE [--binarize SPEC] [--size WxH] INPUT...\n"
+    fprintf(to, "usage: hp_calibrate --db FILE [--camera PROFILE] --out PROFILE [--binarize SPEC] [--size WxH]\n"
+                "                    [--no-skin] INPUT...\n"
                 "  the mount correction from a calibration recording (the flat hand held still for 1 s,\n"
-                "  a fist, a spread; docs/calibration.md), written into an operator profile\n");
+                "  a fist, a spread; docs/calibration.md) and the operator's skin under this light\n"
+                "  (docs/binarize.md; not with --no-skin), written into an operator profile\n");
 }
 
 static int read_input(rec_t *r, const char *path, int yw, int yh)
@@ -94,6 +97,7 @@ int main(int argc, char **argv)
         {"db", required_argument, NULL, 'd'},     {"camera", required_argument, NULL, 'c'},
         {"out", required_argument, NULL, 'o'},    {"binarize", required_argument, NULL, 'b'},
         {"size", required_argument, NULL, 's'},   {"help", no_argument, NULL, 'h'},
+        {"no-skin", no_argument, NULL, 'k'},
         {NULL, 0, NULL, 0}};
     static rec_t r;
     static profile cam_prof;
@@ -101,7 +105,7 @@ int main(int argc, char **argv)
     char err[600];
     db_map dbm;
     cal_result res;
-    int c, yw = 0, yh = 0, rc = 1;
+    int c, yw = 0, yh = 0, rc = 1, no_skin = 0;
     clock_t t0 = clock();
 
     hp_params_default(&r.params);
@@ -125,6 +129,7 @@ int main(int argc, char **argv)
                 return 2;
             }
             break;
+        case 'k': no_skin = 1; break;
         case 'h': usage(stdout); return 0;
         default:
             fprintf(stderr, "hp_calibrate: unknown or incomplete option '%s'\n", argv[optind - 1]);
@@ -151,7 +156,8 @@ int main(int argc, char **argv)
     }
     if (read_inputs(&r, optind, argc, argv, yw, yh))
         goto done;
-    if (cal_fit(&dbm.db, &r.cam, r.rec.masks, r.rec.hands, r.rec.n, &res, err, sizeof err)) {
+    if (cal_fit_recording(&dbm.db, &r.cam, &r.rec, &res, err, sizeof err) ||
+        (!no_skin && cal_learn_skin(&dbm.db, &r.cam, &r.rec, &res, err, sizeof err))) {
         fprintf(stderr, "hp_calibrate: refused, nothing written: %s\n", err);
         goto done;
     }
@@ -163,6 +169,12 @@ int main(int argc, char **argv)
                     "%d reference entries; residual %.1f %% (uncorrected %.1f %%); %.2f s\n", out, res.mount.yaw,
             res.mount.pitch, res.mount.roll, res.frames, res.first, res.references, 100 * res.residual,
             100 * res.residual_uncorrected, (double)(clock() - t0) / CLOCKS_PER_SEC);
+    if (res.has_skin)
+        fprintf(stderr, "hp_calibrate: skin learned from the flat hand (%s segmentation): %.1f %% of the hand's and "
+                        "%.1f %% of the background's pixels told apart\n",
+                res.segmentation == 0 ? "the given" : res.segmentation == 1 ? "a bright-hand"
+                : res.segmentation == 2 ? "a dark-hand" : "a bootstrapped colour",
+                res.skin_fit.hand_kept_permille / 10.0, res.skin_fit.background_rejected_permille / 10.0);
     rc = 0;
 done:
     cal_recording_free(&r.rec);

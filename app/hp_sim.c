@@ -42,6 +42,8 @@ typedef struct {
     const char *profile_path;
     profile prof;
     hp_sampler sampler;              /* with --profile: the database's view read through the profile's camera */
+    hp_skin_lut lut;                 /* with --profile and its [skin]: the learned skin's table */
+    int binarize_given;              /* --binarize: it wins over a profile's skin */
     int json;
     FILE *out;
     const char *dump_dir;
@@ -377,6 +379,7 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
                 fprintf(stderr, "hp_sim: --binarize wants " BINARIZE_SPEC_HELP ", not '%s'\n", optarg);
                 return -1;
             }
+            s->binarize_given = 1;
             break;
         case 't': s->pose.track = 1; break; /* the default; kept for scripts that ask */
         case OPT_NO_TRACK: s->pose.track = 0; break;
@@ -434,6 +437,8 @@ static int use_profile(sim_t *s)
         return -1;
     }
     s->params.sampler = &s->sampler;
+    if (!s->binarize_given)
+        profile_binarize(&s->prof, &s->lut, &s->params.binarize);
     return 0;
 }
 

@@ -199,6 +199,7 @@ typedef struct {
     profile prof;
     hp_sampler sampler;              /* with [camera] profile */
     hp_sampler cal_sampler;          /* --calibrate: the fitted one */
+    hp_skin_lut lut, cal_lut;        /* the profile's learned skin; the calibration's */
     char profile_path[512];          /* [camera] profile, resolved */
     int have_profile;                /* it is there to use (without --calibrate: it must be) */
 } run_t;
@@ -394,9 +395,13 @@ static int run(const args_t *o, const wr_config *cfg)
     }
     if (wr_app_init(&r.app, cfg, &r.src, r.mono_src, &r.dbm.db, r.ws, ws_size) < 0)
         goto free_ws;
-    if (r.have_profile)
+    if (r.have_profile) {
         r.app.params.sampler = &r.sampler;
-    if (o->calibrate > 0 && wr_app_calibrate(&r.app, o->calibrate, &r.prof.camera, r.profile_path, &r.cal_sampler))
+        if (!strcmp(cfg->pose.binarize, "auto") || !strcmp(cfg->pose.binarize, "skin"))
+            profile_binarize(&r.prof, &r.lut, &r.app.params.binarize); /* the learned skin, unless [pose] chose */
+    }
+    if (o->calibrate > 0 && wr_app_calibrate(&r.app, o->calibrate, &r.prof.camera, r.profile_path, &r.cal_sampler,
+                                          &r.cal_lut))
         goto free_app;
     if (pp->paper)
         fprintf(stderr, "hp_wrist: %s: %u entries, the best entry's angles (paper)\n", db_path, r.dbm.db.count);

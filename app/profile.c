@@ -10,6 +10,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+static const char *const BANDS[HP_SKIN_BANDS] = {"dark", "lit", "clipped"};
+
 enum { K_MODEL = 1, K_WIDTH = 2, K_HEIGHT = 4, K_FX = 8, K_FY = 16, K_CX = 32, K_CY = 64, K_REQUIRED = 127 };
 
 typedef struct {
@@ -19,6 +21,7 @@ typedef struct {
     int line;
     unsigned seen;                   /* K_* bits of the keys read */
     int ncoeffs;
+    uint8_t skin_rows[HP_SKIN_BANDS][HP_SKIN_CHROMA]; /* [skin] rows read */
 } parse_t;
 
 static int fail(parse_t *q, const char *what, const char *name)
@@ -96,6 +99,33 @@ static int handler(void *user, const char *section, const char *n, const char *v
         if (ok && hp_mount_rotation(m, r) != HP_OK)
             return fail(q, "out of range (yaw, pitch within 90 deg, roll within 180): ", n);
         return ok;
+    }
+    if (!strcmp(section, "skin")) {
+        int b, row, i;
+        char tail;
+        if (!strcmp(n, "hand_kept") || !strcmp(n, "background_rejected") || !strcmp(n, "samples"))
+            return 1; /* the fit's figures: for people */
+        for (b = 0; b < HP_SKIN_BANDS; b++) {
+            size_t len = strlen(BANDS[b]);
+            if (strncmp(n, BANDS[b], len) || n[len] != '_')
+                continue;
+            if (sscanf(n + len + 1, "%2d%c", &row, &tail) != 1 || row < 0 || row >= HP_SKIN_CHROMA ||
+                strlen(n + len + 1) != 2)
+                break;
+            if (strlen(v) != HP_SKIN_CHROMA)
+                return fail(q, "a [skin] row is 32 characters of '#' (hand) and '.': ", n);
+            for (i = 0; i < HP_SKIN_CHROMA; i++) {
+                int cell = row * HP_SKIN_CHROMA + i;
+                if (v[i] != '#' && v[i] != '.')
+                    return fail(q, "a [skin] row is 32 characters of '#' (hand) and '.': ", n);
+                if (v[i] == '#')
+                    q->p->skin.hand[b][cell / 64] |= 1ull << (cell % 64);
+            }
+            q->skin_rows[b][row] = 1;
+            q->p->has_skin = 1;
+            return 1;
+        }
+        return fail(q, "unknown key in [skin]: ", n);
     }
     if (!strcmp(section, "fit")) { /* hp_calibrate's record of the fit: for people, not used */
         static const char *const keys[] = {"residual", "residual_uncorrected", "first_frame", "frames",
@@ -190,5 +220,44 @@ int profile_load(profile *p, const char *path)
         snprintf(p->err, sizeof p->err, "%s: not a usable camera: %s", path, hp_strerror(r));
         return -1;
     }
+    if (p->has_skin) {
+        int b, row;
+        for (b = 0; b < HP_SKIN_BANDS; b++)
+            for (row = 0; row < HP_SKIN_CHROMA; row++)
+                if (!q.skin_rows[b][row]) {
+                    snprintf(p->err, sizeof p->err, "%s: [skin] lacks the row %s_%02d (it needs all 96)", path,
+                             BANDS[b], row);
+                    return -1;
+                }
+    }
     return 0;
+}
+
+void profile_write_skin(FILE *fp, const hp_skin_model *m, const hp_skin_fit *fit)
+{
+    int b, row, i;
+    fprintf(fp, "\n[skin]\n# the learned skin (docs/binarize.md): per brightness band, rows g = 32 G / (R + G + B)"
+                " = 0..31,\n# columns r = 32 R / (R + G + B) = 0..31; '#' hand, '.' background\n");
+    if (fit)
+        fprintf(fp, "hand_kept = %.3f\nbackground_rejected = %.3f\nsamples = %llu\n", fit->hand_kept_permille / 1000.0,
+                fit->background_rejected_permille / 1000.0,
+                (unsigned long long)(fit->hand_samples + fit->background_samples));
+    for (b = 0; b < HP_SKIN_BANDS; b++)
+        for (row = 0; row < HP_SKIN_CHROMA; row++) {
+            fprintf(fp, "%s_%02d = ", BANDS[b], row);
+            for (i = 0; i < HP_SKIN_CHROMA; i++) {
+                int cell = row * HP_SKIN_CHROMA + i;
+                fputc((m->hand[b][cell / 64] >> (cell % 64)) & 1u ? '#' : '.', fp);
+            }
+            fputc('\n', fp);
+        }
+}
+
+void profile_binarize(const profile *p, hp_skin_lut *lut, hp_binarize_params *b)
+{
+    if (!p->has_skin)
+        return;
+    hp_skin_lut_compile(lut, &p->skin);
+    b->method = HP_BINARIZE_LEARNED;
+    b->lut = lut;
 }

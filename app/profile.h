@@ -6,12 +6,15 @@
 #define APP_PROFILE_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "handpose.h"
 
 typedef struct {
     hp_camera camera;                /* [camera]: the operator's camera model */
     hp_mount_correction mount;       /* [mount]: how it sits against the nominal mount (0 when absent) */
+    int has_skin;                    /* [skin] was there: the learned skin model */
+    hp_skin_model skin;
     char err[320];                   /* "file:line: what" after a failed load */
 } profile;
 
@@ -20,9 +23,20 @@ typedef struct {
  * file and line). Keys: [camera] model (pinhole | fisheye), width, height,
  * fx, fy, cx, cy, k (comma-separated, OpenCV's order: pinhole up to 5,
  * fisheye exactly 4); every one but k is required. [mount] (optional)
- * yaw, pitch, roll in degrees, the spec's order and signs. 0, or -1 with
- * p->err. */
+ * yaw, pitch, roll in degrees, the spec's order and signs. [skin]
+ * (optional, hp_calibrate's): all 96 rows (profile_write_skin), and the
+ * fit's figures. 0, or -1 with p->err. */
 int profile_load(profile *p, const char *path);
+
+/* The [skin] section of model m (and its fit figures): per brightness
+ * band (dark, lit, clipped) 32 rows, one per chromaticity g, of
+ * 32 characters, one per r: '#' hand, '.' background - the table one can
+ * look at. */
+void profile_write_skin(FILE *fp, const hp_skin_model *m, const hp_skin_fit *fit);
+
+/* The binarization p asks for into *b: the learned table (compiled into
+ * *lut, which b then points at) when p has a [skin], else b unchanged. */
+void profile_binarize(const profile *p, hp_skin_lut *lut, hp_binarize_params *b);
 
 /* The database's view: the camera it was rendered for (format 2: the
  * spec's) and the rectangle of its frame the silhouette reads (its fixed

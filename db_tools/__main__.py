@@ -191,6 +191,16 @@ def cmd_personal(a):
         sys.exit(f"db_tools accuracy personal: {e}")
 
 
+def cmd_lighting(a):
+    from . import accuracy
+    names = a.names.split(",") if a.names else None
+    unknown = set(names or ()) - set(accuracy.LIGHTS)
+    if unknown:
+        sys.exit(f"db_tools accuracy lighting: unknown lights {sorted(unknown)}; there are {list(accuracy.LIGHTS)}")
+    out = a.suite or str(paths.build_dir() / "accuracy-light")
+    print(accuracy.lighting(a.db, out, names, a.hp_sim)[0])
+
+
 def cmd_bound(a):
     from . import accuracy
     suites = ([(v["seed"], v["shape_seed"]) for v in accuracy.VALIDATION] if a.validation
@@ -348,6 +358,12 @@ def add_accuracy(sub):
     s.add_argument("--names", required=True, help="comma-separated suites of accuracy.OFFSPEC")
     s.add_argument("--entries", type=int, default=20448, help="entries of each personal database")
     s.set_defaults(fn=cmd_personal)
+    s = what.add_parser("lighting", help="the suite and its calibration recordings under other exposure, light "
+                                         "colour, contrast and noise: the skin box against the learned skin")
+    suite_options(s, answer=False)
+    s.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
+    s.add_argument("--names", help="comma-separated lights of accuracy.LIGHTS (default: all)")
+    s.set_defaults(fn=cmd_lighting)
 
 
 def main(argv=None):

@@ -93,7 +93,7 @@ def part_regions(poses, shp, mnt, norm="fixed", rect=(0, 0, 0, 0), samples=600, 
                 hits[p] += hp.from_bitmap(f.silhouette)
     seen = hits > share * len(pick)
     blocks = seen.reshape(len(rd.PARTS), 8, 8, 8, 8).any(axis=(2, 4)).reshape(len(rd.PARTS), 64)
-    masks = tuple(int(sum(1 << b for b in np.nonzero(m)[0])) for m in blocks)
+    masks = tuple(sum(1 << int(b) for b in np.nonzero(m)[0]) for m in blocks)  # Python ints: block 63 is bit 63
     return masks if all(masks) else ()
 
 

@@ -49,7 +49,8 @@ class SkinRange(C.Structure):
 
 
 class BinarizeParams(C.Structure):
-    _fields_ = [("method", C.c_int), ("threshold", C.c_int), ("invert", C.c_int), ("skin", SkinRange)]
+    _fields_ = [("method", C.c_int), ("threshold", C.c_int), ("invert", C.c_int), ("skin", SkinRange),
+                ("lut", C.c_void_p)]
 
 
 class Params(C.Structure):

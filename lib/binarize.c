@@ -23,6 +23,7 @@ void hp_binarize_params_default(hp_binarize_params *p)
     p->skin.cb_max = 127;
     p->skin.cr_min = 133;
     p->skin.cr_max = 173;
+    p->lut = NULL;
 }
 
 /* OpenCV's RGB2GRAY (OpenCV 5: Q15 weights 9798, 19235, 3735, rounded);
@@ -151,6 +152,27 @@ static inline void skin_yuyv_chunk(const uint8_t *p, int n, const skin_ctx *c, u
     }
 }
 
+/* The learned table: one bit per 5-bit cell of the pixel's three channels. */
+static inline uint8_t lut_bit(const uint64_t *t, unsigned a, unsigned b, unsigned c)
+{
+    unsigned i = (a >> 3) << 10 | (b >> 3) << 5 | (c >> 3);
+    return (uint8_t)((t[i >> 6] >> (i & 63)) & 1u);
+}
+
+static inline void learned_chunk(const uint8_t *p, hp_format fmt, int n, const hp_skin_lut *lut, uint8_t *flags)
+{
+    int i;
+    if (fmt == HP_FORMAT_RGB24) {
+        for (i = 0; i < n; i++)
+            flags[i] = lut_bit(lut->rgb, p[3 * i], p[3 * i + 1], p[3 * i + 2]);
+    } else { /* YUYV, n even */
+        for (i = 0; i < n / 2; i++) {
+            flags[2 * i] = lut_bit(lut->yuv, p[4 * i], p[4 * i + 1], p[4 * i + 3]);
+            flags[2 * i + 1] = lut_bit(lut->yuv, p[4 * i + 2], p[4 * i + 1], p[4 * i + 3]);
+        }
+    }
+}
+
 static inline void level_chunk(const uint8_t *p, hp_format fmt, int n, int t, int invert, uint8_t *flags)
 {
     int i;
@@ -218,14 +240,17 @@ int hp_luma_histogram(const hp_frame *f, uint32_t hist[256])
  * with ld3 in its one portable build. */
 HP_TARGET_CLONES
 static void binarize_row(const uint8_t *row, hp_format fmt, int width, hp_binarize_method method,
-                         const skin_ctx *sc, int t, int invert, uint64_t *out, int stride_words)
+                         const skin_ctx *sc, const hp_skin_lut *lut, int t, int invert, uint64_t *out,
+                         int stride_words)
 {
     uint8_t flags[CHUNK] = {0}; /* bytes past a short last chunk must be 0 or 1 for pack64 */
     int bpp = hp_format_bytes_per_pixel(fmt), x, k, wi = 0;
     for (x = 0; x < width; x += CHUNK) {
         int n = width - x < CHUNK ? width - x : CHUNK;
         const uint8_t *p0 = row + (size_t)x * (size_t)bpp;
-        if (method != HP_BINARIZE_SKIN)
+        if (method == HP_BINARIZE_LEARNED)
+            learned_chunk(p0, fmt, n, lut, flags);
+        else if (method != HP_BINARIZE_SKIN)
             level_chunk(p0, fmt, n, t, invert, flags);
         else if (fmt == HP_FORMAT_RGB24)
             skin_rgb_chunk(p0, n, sc, flags);
@@ -290,14 +315,20 @@ int hp_binarize(const hp_frame *f, const hp_binarize_params *p, hp_mask *m, int 
             return HP_ERR_PARAM;
         t = p->threshold;
         break;
+    case HP_BINARIZE_LEARNED:
+        if (!p->lut)
+            return HP_ERR_NULL;
+        if (f->format == HP_FORMAT_GREY)
+            return HP_ERR_FORMAT;
+        break;
     default:
         return HP_ERR_PARAM;
     }
 
     for (y = 0; y < f->height; y++)
-        binarize_row(f->data + (size_t)y * (size_t)f->stride, f->format, f->width, method, &sc, t,
+        binarize_row(f->data + (size_t)y * (size_t)f->stride, f->format, f->width, method, &sc, p->lut, t,
                      p->invert, m->words + (size_t)y * (size_t)m->stride_words, m->stride_words);
     if (threshold_out)
-        *threshold_out = method == HP_BINARIZE_SKIN ? -1 : t;
+        *threshold_out = method == HP_BINARIZE_SKIN || method == HP_BINARIZE_LEARNED ? -1 : t;
     return HP_OK;
 }

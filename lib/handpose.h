@@ -171,7 +171,8 @@ typedef enum hp_binarize_method {
     HP_BINARIZE_AUTO = 0,    /* skin for RGB24 and YUYV, Otsu for GREY */
     HP_BINARIZE_SKIN = 1,    /* YCbCr box classifier (colour frames only) */
     HP_BINARIZE_OTSU = 2,    /* luma > Otsu's threshold */
-    HP_BINARIZE_FIXED = 3    /* luma > a fixed threshold */
+    HP_BINARIZE_FIXED = 3,   /* luma > a fixed threshold */
+    HP_BINARIZE_LEARNED = 4  /* the operator's learned skin table (params.lut; colour frames only) */
 } hp_binarize_method;
 
 /* Skin ranges, inclusive, in 8-bit YCbCr. RGB24 is converted with the
@@ -182,11 +183,15 @@ typedef struct hp_skin_range {
     uint8_t cr_min, cr_max;
 } hp_skin_range;
 
+struct hp_skin_lut;
+
 typedef struct hp_binarize_params {
     hp_binarize_method method;
     int threshold;           /* HP_BINARIZE_FIXED: 0..255, foreground is luma > threshold */
     int invert;              /* OTSU / FIXED: nonzero makes luma <= threshold foreground */
     hp_skin_range skin;
+    const struct hp_skin_lut *lut; /* HP_BINARIZE_LEARNED: the caller's table (hp_skin_lut_compile),
+                                      read while hp_binarize runs */
 } hp_binarize_params;
 
 /* Defaults: AUTO, threshold 128, no inversion, skin Y 40..250,
@@ -199,6 +204,59 @@ void hp_binarize_params_default(hp_binarize_params *p);
  * FIXED) or -1 (SKIN). Padding bits of m are written zero. */
 int hp_binarize(const hp_frame *f, const hp_binarize_params *p, hp_mask *m,
                 int *threshold_out);
+
+/* ---- the learned skin model (skin_model.c, docs/binarize.md) ------------
+ *
+ * Two histograms, hand and background, over chromaticity (r, g = 32 R / (R
+ * + G + B), 32 G / (R + G + B); 32 x 32 cells) in three brightness bands
+ * (dark, lit, a channel clipped), counted from pixels whose class
+ * the calibration knows; a cell is hand when its share of the hand's
+ * samples exceeds its share of the background's. Every pixel is seen as
+ * the centre of its 32 x 32 x 32 cell (the top five bits of each channel),
+ * in the fit as in the table, so the table is the model exactly. */
+#define HP_SKIN_CHROMA 32
+#define HP_SKIN_BANDS 3
+#define HP_SKIN_LUT_CELLS 32768      /* 32 x 32 x 32: index (a >> 3) << 10 | (b >> 3) << 5 | (c >> 3) */
+
+typedef struct hp_skin_counts {     /* the fit's histograms: 32 KB, the caller's */
+    uint32_t n[2][HP_SKIN_BANDS][HP_SKIN_CHROMA * HP_SKIN_CHROMA]; /* [0] background, [1] hand */
+} hp_skin_counts;
+
+typedef struct hp_skin_model {      /* 384 bytes: bit c of hand[band]: that cell is hand */
+    uint64_t hand[HP_SKIN_BANDS][HP_SKIN_CHROMA * HP_SKIN_CHROMA / 64];
+} hp_skin_model;
+
+typedef struct hp_skin_fit {        /* how well the model tells the fit's own samples apart */
+    uint64_t hand_samples, background_samples;
+    uint32_t hand_kept_permille;     /* hand samples the model calls hand */
+    uint32_t background_rejected_permille; /* background samples it calls background */
+} hp_skin_fit;
+
+typedef struct hp_skin_lut {        /* the model compiled: 1 bit per cell, 4 KB per format */
+    uint64_t rgb[HP_SKIN_LUT_CELLS / 64]; /* RGB24: index by R, G, B */
+    uint64_t yuv[HP_SKIN_LUT_CELLS / 64]; /* YUYV: by the pixel's Y and its pair's Cb, Cr */
+} hp_skin_lut;
+
+/* Zero the histograms. */
+void hp_skin_counts_clear(hp_skin_counts *c);
+
+/* Count pixel (x, y) of colour frame f as hand (nonzero) or background.
+ * HP_ERR_FORMAT for a GREY frame, HP_ERR_PARAM outside the frame. */
+int hp_skin_counts_add(hp_skin_counts *c, const hp_frame *f, int x, int y, int hand);
+
+/* The model from the histograms (*fit, if not NULL: how many samples of
+ * each class it classifies right). HP_ERR_PARAM without samples of both
+ * classes. Reads c only while it runs. */
+int hp_skin_model_fit(hp_skin_model *m, const hp_skin_counts *c, hp_skin_fit *fit);
+
+/* 1 if the model calls pixel (x, y) of colour frame f hand, 0 if not, or a
+ * negative status (as hp_skin_counts_add): the model evaluated directly. */
+int hp_skin_model_classify(const hp_skin_model *m, const hp_frame *f, int x, int y);
+
+/* Both tables of the model, once (32,768 evaluations each); binarizing
+ * with HP_BINARIZE_LEARNED and params.lut = lut is then one lookup per
+ * pixel and gives hp_skin_model_classify for every pixel. */
+int hp_skin_lut_compile(hp_skin_lut *lut, const hp_skin_model *m);
 
 /* Luma of the frame as OpenCV's cvtColor(RGB2GRAY) computes it (Q15
  * weights 9798, 19235, 3735, rounded) for RGB24, the Y bytes for YUYV, the bytes for GREY, written to

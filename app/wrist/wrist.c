@@ -61,7 +61,8 @@ void wr_app_free(wr_app *a)
     }
 }
 
-int wr_app_calibrate(wr_app *a, double seconds, const hp_camera *cam, const char *path, hp_sampler *sampler)
+int wr_app_calibrate(wr_app *a, double seconds, const hp_camera *cam, const char *path, hp_sampler *sampler,
+                     hp_skin_lut *lut)
 {
     if (!(a->cal.rec = (cal_recording *)calloc(1, sizeof *a->cal.rec))) {
         fprintf(stderr, "hp_wrist: no memory for the calibration recording\n");
@@ -72,6 +73,7 @@ int wr_app_calibrate(wr_app *a, double seconds, const hp_camera *cam, const char
     a->cal.path = path;
     a->cal.cam = *cam;
     a->cal.sampler = sampler;
+    a->cal.lut = lut;
     a->cal.dropped = 0;
     fprintf(stderr, "hp_wrist: calibrating for %.1f s: hold the flat hand still for 1 s, then make a fist and "
                     "spread the fingers; outputs held in the safe pose\n", seconds);
@@ -93,7 +95,8 @@ static void calibration_end(wr_app *a)
     cal_result res;
     hp_sampler s;
     int st;
-    if (cal_fit(a->db, &a->cal.cam, a->cal.rec->masks, a->cal.rec->hands, a->cal.rec->n, &res, err, sizeof err)) {
+    if (cal_fit_recording(a->db, &a->cal.cam, a->cal.rec, &res, err, sizeof err) ||
+        cal_learn_skin(a->db, &a->cal.cam, a->cal.rec, &res, err, sizeof err)) {
         fprintf(stderr, "hp_wrist: calibration refused, the previous profile stays in use: %s\n", err);
         a->cal.state = WR_CAL_FAILED;
     } else if ((st = hp_sampler_for_db(&s, &a->db->header, &a->cal.cam, &res.mount)) != HP_OK) {
@@ -105,6 +108,11 @@ static void calibration_end(wr_app *a)
     } else {
         *a->cal.sampler = s;
         a->params.sampler = a->cal.sampler;
+        if (res.has_skin) {
+            hp_skin_lut_compile(a->cal.lut, &res.skin);
+            a->params.binarize.method = HP_BINARIZE_LEARNED;
+            a->params.binarize.lut = a->cal.lut;
+        }
         a->cal.state = WR_CAL_DONE;
         fprintf(stderr, "hp_wrist: calibrated from %d of %d frames: yaw %+.2f pitch %+.2f roll %+.2f deg, residual "
                         "%.1f %%; %s written and in use\n", res.frames, a->cal.rec->n, res.mount.yaw, res.mount.pitch,

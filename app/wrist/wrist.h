@@ -60,6 +60,7 @@ typedef struct {
         hp_camera cam;
         cal_recording *rec;          /* while recording */
         hp_sampler *sampler;         /* the caller's: filled and used once fitted */
+        hp_skin_lut *lut;            /* the caller's: the learned skin's table, once fitted */
         unsigned long dropped;       /* frames the recording could not take */
     } cal;
 
@@ -83,11 +84,13 @@ void wr_app_free(wr_app *a);
  * WR_LED_CALIBRATING and the frames are recorded; then cal_fit fits the
  * mount correction of camera cam, the profile is written to path (temp
  * file and rename) and *sampler, made from it, is used from the next
- * frame. A refused recording keeps the sampler in use (the previous
+ * frame, with the learned skin's table (*lut) for colour frames. A
+ * refused recording keeps the sampler and binarization in use (the previous
  * profile) and leaves path untouched; the status frame's calibration byte
  * says which (wr_cal_state). path and sampler are the caller's and must
  * outlive the calibration. 0, or -1 (no memory; reported). */
-int wr_app_calibrate(wr_app *a, double seconds, const hp_camera *cam, const char *path, hp_sampler *sampler);
+int wr_app_calibrate(wr_app *a, double seconds, const hp_camera *cam, const char *path, hp_sampler *sampler,
+                     hp_skin_lut *lut);
 
 /* One iteration. 0 to go on, 1 when the source has ended. */
 int wr_app_step(wr_app *a);

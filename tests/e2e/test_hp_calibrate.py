@@ -114,3 +114,48 @@ def test_personal_database(tmp_path):
     b = subprocess.run([sys.executable, "-m", "db_tools", "build", "--profile", str(tmp_path / "bad.ini"), "--out",
                         str(tmp_path / "bad.hpdb"), "--entries", "10"], capture_output=True, text=True)
     assert b.returncode == 1 and "not an operator profile" in b.stderr and not (tmp_path / "bad.hpdb").exists()
+
+
+def relit_recording(out, motion_poses, light, background=None, seed=3):
+    """A recording of the database's first hand at the nominal mount under
+    one of accuracy.LIGHTS; background: an RGB colour painted (with noise)
+    over everything that is not hand."""
+    from db_tools import accuracy
+    out.mkdir(parents=True, exist_ok=True)
+    rng = np.random.default_rng(seed)
+    for i, p in enumerate(motion_poses):
+        rgb, sil = render.render_frame(p, build.shapes(2)[0], render.Camera(), "light", "stripes", 3.0, rng)
+        if background is not None:
+            rgb[~sil] = np.clip(np.array(background) + rng.normal(0, 6, ((~sil).sum(), 3)), 0, 255)
+        render.write_ppm(out / f"f{i:03d}.ppm", accuracy.relit(rgb, light, rng))
+    return out
+
+
+def test_skin_learned_under_cool_light(db, tmp_path):
+    # Under cool light the fixed box loses the light hand; the calibration
+    # under the same light learns its skin, writes [skin], and hp_sim with
+    # the profile finds the hand in every frame of a motion. A background
+    # of the hand's own colour is refused, saying what to change.
+    rec = relit_recording(tmp_path / "rec", poses.calibration_recording(90), "cool light")
+    motion = relit_recording(tmp_path / "motion", poses.motion("grasp", 30, np.random.default_rng(4)), "cool light", seed=5)
+    r = calibrate(db, rec, tmp_path / "me.ini")
+    assert r.returncode == 0, r.stderr
+    assert "skin learned" in r.stderr
+    text = (tmp_path / "me.ini").read_text()
+    assert "[skin]" in text and text.count("\nlit_") == 32
+    found = {}
+    for name, extra in (("box", []), ("learned", ["--profile", str(tmp_path / "me.ini")])):
+        s = subprocess.run([str(BUILD / "hp_sim"), "--db", str(db), *extra, str(motion)], capture_output=True, text=True)
+        assert s.returncode == 0, s.stderr
+        rows = s.stdout.splitlines()[1:]
+        found[name] = sum(1 for row in rows if row.split(",")[1] == "ok")
+    assert found["box"] <= 3 and found["learned"] == 30, found
+    # --no-skin: the mount alone
+    r = calibrate(db, rec, tmp_path / "mount-only.ini", "--no-skin")
+    assert r.returncode == 0 and "[skin]" not in (tmp_path / "mount-only.ini").read_text()
+    # the background painted the hand's colour under the same light
+    hand_colour = render.SKIN_TONES["light"]
+    rec2 = relit_recording(tmp_path / "alike", poses.calibration_recording(60), "as rendered", background=hand_colour)
+    r = calibrate(db, rec2, tmp_path / "alike.ini")
+    assert r.returncode == 1 and not (tmp_path / "alike.ini").exists(), r.stderr
+    assert "look alike in colour" in r.stderr and "background of another colour" in r.stderr, r.stderr

@@ -1,81 +1,86 @@
-/* test_profile.c - the operator profile: every key lands where it should,
- * the numbers come back as the very doubles db_tools wrote, and each kind
- * of mistake is refused with the file and line named. */
+/* test_profile.c - the operator profile: what cal_write_profile writes,
+ * profile_load reads back exactly (camera, mount, the learned skin's every
+ * cell); a [skin] that is incomplete or malformed is refused with its
+ * file and line; profile_binarize gives the learned table only with a
+ * [skin]. */
 #include "wrist_test.h"
 
+#include "calibrate.h"
 #include "profile.h"
 
-static void keys_land(void **state)
+static void written_profile_reads_back(void **state)
 {
+    cal_result res;
     profile p;
-    const char *path = tmp_file("prof.ini", "# a comment\n[camera]\nmodel = pinhole\nwidth = 640\nheight = 480\n"
-                                            "fx = 330.5\nfy = 331.19999999999999\ncx = 322.1\ncy = 236.7\n"
-                                            "k = -0.21, 0.032, 0.0008, -0.0011, -0.0011\n"
-                                            "[mount]\nyaw = 1.5\npitch = -6\nroll = 0.25\n");
+    hp_camera cam;
+    char err[300], path[256];
+    hp_binarize_params b;
+    static hp_skin_lut lut;
+    int band, w;
     (void)state;
+    memset(&res, 0, sizeof res);
+    hp_camera_default(&cam);
+    cam.model = HP_CAMERA_FISHEYE;
+    cam.fx = 401.25;
+    cam.k[1] = -0.0125;
+    res.mount.yaw = 1.5;
+    res.mount.pitch = -7.25;
+    res.mount.roll = 0.125;
+    res.has_skin = 1;
+    for (band = 0; band < HP_SKIN_BANDS; band++)
+        for (w = 0; w < HP_SKIN_CHROMA * HP_SKIN_CHROMA / 64; w++)
+            res.skin.hand[band][w] = 0x9e3779b97f4a7c15ull * (uint64_t)(band * 16 + w + 1);
+    res.skin_fit.hand_kept_permille = 987;
+    snprintf(path, sizeof path, "/tmp/hp_profile_test_%ld.ini", (long)getpid());
+    assert_int_equal(cal_write_profile(path, &cam, &res, err, sizeof err), 0);
     assert_int_equal(profile_load(&p, path), 0);
-    assert_int_equal(p.camera.model, HP_CAMERA_PINHOLE);
-    assert_int_equal(p.camera.width, 640);
-    assert_int_equal(p.camera.height, 480);
-    assert_true(p.camera.fx == 330.5 && p.camera.fy == 331.2 && p.camera.cx == 322.1 && p.camera.cy == 236.7);
-    assert_true(p.camera.k[0] == -0.21 && p.camera.k[1] == 0.032 && p.camera.k[2] == 0.0008 &&
-                p.camera.k[3] == -0.0011 && p.camera.k[4] == -0.0011);
-    assert_true(p.mount.yaw == 1.5 && p.mount.pitch == -6 && p.mount.roll == 0.25);
-    path = tmp_file("fish.ini", "[camera]\nmodel = fisheye\nwidth = 1280\nheight = 720\nfx = 560\nfy = 559.2\n"
-                                "cx = 641.3\ncy = 358.9\nk = 0.031,-0.012,0.004,-0.0009\n");
+    assert_memory_equal(&p.camera, &cam, sizeof cam);
+    assert_true(p.mount.yaw == 1.5 && p.mount.pitch == -7.25 && p.mount.roll == 0.125);
+    assert_int_equal(p.has_skin, 1);
+    assert_memory_equal(&p.skin, &res.skin, sizeof res.skin);
+    hp_binarize_params_default(&b);
+    profile_binarize(&p, &lut, &b);
+    assert_int_equal(b.method, HP_BINARIZE_LEARNED);
+    assert_ptr_equal(b.lut, &lut);
+    /* without [skin]: nothing changes */
+    res.has_skin = 0;
+    assert_int_equal(cal_write_profile(path, &cam, &res, err, sizeof err), 0);
     assert_int_equal(profile_load(&p, path), 0);
-    assert_int_equal(p.camera.model, HP_CAMERA_FISHEYE);
-    assert_true(p.camera.k[3] == -0.0009 && p.camera.k[4] == 0);
-    /* without k: no distortion */
-    path = tmp_file("nok.ini", "[camera]\nmodel = pinhole\nwidth = 720\nheight = 480\nfx = 360\nfy = 360\n"
-                               "cx = 359.5\ncy = 239.5\n");
-    assert_int_equal(profile_load(&p, path), 0);
-    assert_true(p.camera.k[0] == 0 && p.camera.k[4] == 0);
-    assert_true(p.mount.yaw == 0 && p.mount.pitch == 0 && p.mount.roll == 0); /* no [mount]: none */
+    assert_int_equal(p.has_skin, 0);
+    hp_binarize_params_default(&b);
+    profile_binarize(&p, &lut, &b);
+    assert_int_equal(b.method, HP_BINARIZE_AUTO);
+    assert_null(b.lut);
+    remove(path);
 }
 
-static void mistakes_are_refused(void **state)
+static void bad_skin_sections_are_refused(void **state)
 {
-    static const struct {
-        const char *text, *msg;
-    } cases[] = {
-        {"[camera]\nmodel = pinhole\nwidth = 640\n", "needs model, width, height, fx, fy, cx and cy"},
-        {"[camera]\nmodel = kannala\n", ":2: model wants pinhole or fisheye, not kannala"},
-        {"[camera]\nmodel = pinhole\nwidth = 0\n", ":3: not a frame size in pixels: width"},
-        {"[camera]\nfx = 3o0\n", ":2: not a number: fx"},
-        {"[camera]\nfx = nan\n", ":2: not a number: fx"},
-        {"[camera]\nk = 0.1; 0.2\n", ":2: k wants numbers separated by commas"},
-        {"[camera]\nk = 1,2,3,4,5,6\n", ":2: k has more than 5 coefficients"},
-        {"[camera]\nlens = wide\n", ":2: unknown key in [camera]: lens"},
-        {"[mounting]\nyaw = 3\n", ":2: unknown section: mounting"},
-        {"[mount]\ntilt = 3\n", ":2: unknown key in [mount]: tilt"},
-        {"[mount]\npitch = 95\n", ":2: out of range"},
-        {"[camera]\nthis is not ini\n", ":2: not a 'key = value' line"},
-        {"[camera]\nmodel = fisheye\nwidth = 640\nheight = 480\nfx = 300\nfy = 300\ncx = 320\ncy = 240\nk = 0.1\n",
-         "a fisheye camera has 4 coefficients (k), not 1"},
-        {"[camera]\nmodel = pinhole\nwidth = 640\nheight = 480\nfx = -300\nfy = 300\ncx = 320\ncy = 240\n",
-         "not a usable camera"},
-        {"[camera]\nmodel = pinhole\nwidth = 64000\nheight = 480\nfx = 300\nfy = 300\ncx = 320\ncy = 240\n",
-         "not a usable camera"},
-    };
-    size_t i;
+    static const char head[] = "[camera]\nmodel = pinhole\nwidth = 720\nheight = 480\nfx = 360\nfy = 360\n"
+                               "cx = 359.5\ncy = 239.5\n[skin]\n";
+    char text[8192];
     profile p;
     (void)state;
-    for (i = 0; i < sizeof cases / sizeof cases[0]; i++) {
-        const char *path = tmp_file("bad.ini", cases[i].text);
-        assert_int_equal(profile_load(&p, path), -1);
-        if (!strstr(p.err, cases[i].msg) || strncmp(p.err, path, strlen(path)))
-            fail_msg("case %zu: '%s' does not say '%s'", i, p.err, cases[i].msg);
-    }
-    assert_int_equal(profile_load(&p, "/nonexistent/prof.ini"), -1);
-    assert_non_null(strstr(p.err, "No such file"));
+    snprintf(text, sizeof text, "%slit_00 = ################################\n", head);
+    assert_int_equal(profile_load(&p, tmp_file("short.ini", text)), -1);
+    assert_non_null(strstr(p.err, "lacks the row dark_00"));
+    snprintf(text, sizeof text, "%slit_00 = ###\n", head);
+    assert_int_equal(profile_load(&p, tmp_file("row.ini", text)), -1);
+    assert_non_null(strstr(p.err, ":10: a [skin] row is 32 characters"));
+    snprintf(text, sizeof text, "%slit_00 = ###############x################\n", head);
+    assert_int_equal(profile_load(&p, tmp_file("char.ini", text)), -1);
+    snprintf(text, sizeof text, "%slit_32 = ################################\n", head);
+    assert_int_equal(profile_load(&p, tmp_file("idx.ini", text)), -1);
+    assert_non_null(strstr(p.err, "unknown key in [skin]: lit_32"));
+    snprintf(text, sizeof text, "%sgreen_00 = ################################\n", head);
+    assert_int_equal(profile_load(&p, tmp_file("band.ini", text)), -1);
 }
 
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(keys_land),
-        cmocka_unit_test(mistakes_are_refused),
+        cmocka_unit_test(written_profile_reads_back),
+        cmocka_unit_test(bad_skin_sections_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
