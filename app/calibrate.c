@@ -398,6 +398,7 @@ int cal_recording_add(cal_recording *r, const hp_camera *cam, const hp_params *p
     }
     mbytes = hp_mask_size(f->width, f->height);
     r->edge_min_area = p->edge_min_area;
+    r->majority = p->majority;
     for (k = 0; k < CAL_SEGMENTATIONS - 1; k++) {
         hp_binarize_params b = p->binarize;
         hp_mask *m = &r->masks[k][r->n];
@@ -411,7 +412,7 @@ int cal_recording_add(cal_recording *r, const hp_camera *cam, const hp_params *p
             goto undo;
         }
         if ((st = hp_mask_init(m, r->bufs[k][r->n], mbytes, f->width, f->height)) != HP_OK ||
-            (st = hp_binarize(f, &b, m, NULL)) != HP_OK ||
+            (st = hp_binarize(f, &b, m, NULL)) != HP_OK || (p->majority && (st = hp_mask_majority(m)) != HP_OK) ||
             (st = hp_label_hand(m, m, r->lws, r->lws_size, p->edge_min_area, &r->hands[k][r->n], NULL)) != HP_OK) {
             snprintf(err, cap, "frame %d: %s", r->n, hp_strerror(st));
             k++;
@@ -538,7 +539,7 @@ static int bootstrap_segmentation(const hp_db *db, const hp_camera *cam, cal_rec
             return -1;
         }
         if (hp_mask_init(mk, r->bufs[CAL_SEGMENTATIONS - 1][i], mbytes, f->width, f->height) != HP_OK ||
-            hp_binarize(f, &b, mk, NULL) != HP_OK ||
+            hp_binarize(f, &b, mk, NULL) != HP_OK || (r->majority && hp_mask_majority(mk) != HP_OK) ||
             hp_label_hand(mk, mk, r->lws, r->lws_size, r->edge_min_area, &r->hands[CAL_SEGMENTATIONS - 1][i],
                           NULL) != HP_OK)
             return -1;

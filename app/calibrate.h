@@ -40,7 +40,8 @@ int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const h
 #define CAL_SEGMENTATIONS 4          /* the given binarization, luma above Otsu's level, below it, and a
                                         colour model bootstrapped from the database's flat hand */
 #define CAL_KEEP_FRAMES 48           /* the first frames' pixels are kept: the still flat hand's, for the skin */
-#define CAL_MIN_SKIN_PERMILLE 950    /* the skin model must tell this share of each class's samples apart */
+#define CAL_MIN_SKIN_PERMILLE 900    /* the skin model must tell this share of each class's samples apart
+                                        (pixel by pixel: sensor noise's strays are the majority filter's) */
 
 /* A calibration recording as cal_fit reads it: each frame's hand mask
  * under the given binarization, and luma above and below Otsu's level (a
@@ -57,6 +58,7 @@ typedef struct {
     void *pixels[CAL_KEEP_FRAMES];
     int n;
     int edge_min_area;               /* the labeling's, from the params of cal_recording_add */
+    int majority;                    /* and whether the masks get hp_mask_majority */
     void *lws;                       /* the labeling's workspace */
     size_t lws_size;
 } cal_recording;

@@ -37,7 +37,7 @@ typedef struct {
 static void usage(FILE *to)
 {
     fprintf(to, "usage: hp_calibrate --db FILE [--camera PROFILE] --out PROFILE [--binarize SPEC] [--size WxH]\n"
-                "                    [--no-skin] INPUT...\n"
+                "                    [--no-skin] [--no-majority] INPUT...\n"
                 "  the mount correction from a calibration recording (the flat hand held still for 1 s,\n"
                 "  a fist, a spread; docs/calibration.md) and the operator's skin under this light\n"
                 "  (docs/binarize.md; not with --no-skin), written into an operator profile\n");
@@ -97,7 +97,7 @@ int main(int argc, char **argv)
         {"db", required_argument, NULL, 'd'},     {"camera", required_argument, NULL, 'c'},
         {"out", required_argument, NULL, 'o'},    {"binarize", required_argument, NULL, 'b'},
         {"size", required_argument, NULL, 's'},   {"help", no_argument, NULL, 'h'},
-        {"no-skin", no_argument, NULL, 'k'},
+        {"no-skin", no_argument, NULL, 'k'},      {"no-majority", no_argument, NULL, 'm'},
         {NULL, 0, NULL, 0}};
     static rec_t r;
     static profile cam_prof;
@@ -109,6 +109,7 @@ int main(int argc, char **argv)
     clock_t t0 = clock();
 
     hp_params_default(&r.params);
+    r.params.majority = 1; /* the recording's masks cleaned of sensor noise (docs/binarize.md) */
     hp_camera_default(&r.cam);
     opterr = 0;
     while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
@@ -130,6 +131,7 @@ int main(int argc, char **argv)
             }
             break;
         case 'k': no_skin = 1; break;
+        case 'm': r.params.majority = 0; break;
         case 'h': usage(stdout); return 0;
         default:
             fprintf(stderr, "hp_calibrate: unknown or incomplete option '%s'\n", argv[optind - 1]);

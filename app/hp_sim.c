@@ -82,7 +82,10 @@ static void usage(FILE *to)
                 "  --dump DIR       a PNG per frame: input, mask, silhouette and ridge, matched entry\n"
                 "  --size WxH       the frame size of raw YUYV input\n"
                 "  --profile FILE   an operator profile (docs/calibration.md): frames from its camera, worn\n"
-                "                   with its mount correction, read as the database's camera would see them\n"
+                "                   with its mount correction, read as the database's camera would see them,\n"
+                "                   binarized with its learned skin and the majority filter when it has\n"
+                "                   one (unless --binarize)\n"
+                "  --majority       a 3x3 majority filter on the binarized frame before labeling\n"
                 "  --help           this text\n",
             HP_SEARCH_MAX_K, HP_CONFIG_POSE_K, HP_CONFIG_PARTS_OTHERS_Q8, HP_SEARCH_MAX_K,
             HP_CONFIG_PARTS_CANDIDATES);
@@ -351,7 +354,8 @@ static int int_arg(const char *opt, const char *v, long lo, long hi, int *out)
     return 0;
 }
 
-enum { OPT_PAPER = 256, OPT_BLEND_MEAN, OPT_NO_PARTS, OPT_PARTS_MIX, OPT_CANDIDATES, OPT_NO_TRACK, OPT_PROFILE };
+enum { OPT_PAPER = 256, OPT_BLEND_MEAN, OPT_NO_PARTS, OPT_PARTS_MIX, OPT_CANDIDATES, OPT_NO_TRACK, OPT_PROFILE,
+       OPT_MAJORITY };
 
 /* The command line into s and the paths; 0, 1 for --help, or -1 (bad usage, reported). */
 static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, const char **csv)
@@ -365,7 +369,7 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
         {"no-parts", no_argument, NULL, OPT_NO_PARTS}, {"parts-mix", required_argument, NULL, OPT_PARTS_MIX},
         {"candidates", required_argument, NULL, OPT_CANDIDATES}, {"dump", required_argument, NULL, 'D'},
         {"size", required_argument, NULL, 's'},    {"help", no_argument, NULL, 'h'},
-        {"profile", required_argument, NULL, OPT_PROFILE},
+        {"profile", required_argument, NULL, OPT_PROFILE}, {"majority", no_argument, NULL, OPT_MAJORITY},
         {NULL, 0, NULL, 0}};
     int c, mix;
     opterr = 0;
@@ -402,6 +406,7 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
             break;
         case 'D': s->dump_dir = optarg; break;
         case OPT_PROFILE: s->profile_path = optarg; break;
+        case OPT_MAJORITY: s->params.majority = 1; break;
         case 's': {
             char tail;
             if (sscanf(optarg, "%dx%d%c", &s->yuyv_w, &s->yuyv_h, &tail) != 2 || s->yuyv_w <= 0 || s->yuyv_h <= 0) {
@@ -438,7 +443,7 @@ static int use_profile(sim_t *s)
     }
     s->params.sampler = &s->sampler;
     if (!s->binarize_given)
-        profile_binarize(&s->prof, &s->lut, &s->params.binarize);
+        profile_binarize(&s->prof, &s->lut, &s->params);
     return 0;
 }
 

@@ -398,7 +398,7 @@ static int run(const args_t *o, const wr_config *cfg)
     if (r.have_profile) {
         r.app.params.sampler = &r.sampler;
         if (!strcmp(cfg->pose.binarize, "auto") || !strcmp(cfg->pose.binarize, "skin"))
-            profile_binarize(&r.prof, &r.lut, &r.app.params.binarize); /* the learned skin, unless [pose] chose */
+            profile_binarize(&r.prof, &r.lut, &r.app.params); /* the learned skin, unless [pose] chose */
     }
     if (o->calibrate > 0 && wr_app_calibrate(&r.app, o->calibrate, &r.prof.camera, r.profile_path, &r.cal_sampler,
                                           &r.cal_lut))

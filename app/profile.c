@@ -253,11 +253,12 @@ void profile_write_skin(FILE *fp, const hp_skin_model *m, const hp_skin_fit *fit
         }
 }
 
-void profile_binarize(const profile *p, hp_skin_lut *lut, hp_binarize_params *b)
+void profile_binarize(const profile *p, hp_skin_lut *lut, hp_params *params)
 {
     if (!p->has_skin)
         return;
     hp_skin_lut_compile(lut, &p->skin);
-    b->method = HP_BINARIZE_LEARNED;
-    b->lut = lut;
+    params->binarize.method = HP_BINARIZE_LEARNED;
+    params->binarize.lut = lut;
+    params->majority = 1;
 }

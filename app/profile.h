@@ -34,9 +34,11 @@ int profile_load(profile *p, const char *path);
  * look at. */
 void profile_write_skin(FILE *fp, const hp_skin_model *m, const hp_skin_fit *fit);
 
-/* The binarization p asks for into *b: the learned table (compiled into
- * *lut, which b then points at) when p has a [skin], else b unchanged. */
-void profile_binarize(const profile *p, hp_skin_lut *lut, hp_binarize_params *b);
+/* The binarization p asks for into *params: with a [skin], the learned
+ * table (compiled into *lut, which params then points at) and the 3 x 3
+ * majority filter after it (docs/binarize.md: it pays with the learned
+ * skin); without, params unchanged. */
+void profile_binarize(const profile *p, hp_skin_lut *lut, hp_params *params);
 
 /* The database's view: the camera it was rendered for (format 2: the
  * spec's) and the rectangle of its frame the silhouette reads (its fixed

@@ -41,6 +41,25 @@ static void die(const char *what, int st)
         printf("%s %s %.3f %d\n", fmt_name, name, median(t, runs), runs);      \
     } while (0)
 
+/* The learned skin's binarization: a model fitted on the frame with the
+ * box's mask as its labels (the table costs the same whatever it holds). */
+static void learned_params(const hp_frame *f, const hp_mask *labels, hp_params *pl)
+{
+    static hp_skin_counts counts;
+    static hp_skin_lut lut;
+    hp_skin_model m;
+    int x, y, st;
+    hp_skin_counts_clear(&counts);
+    for (y = 0; y < H; y += 2)
+        for (x = 0; x < W; x += 2)
+            hp_skin_counts_add(&counts, f, x, y, hp_mask_get(labels, x, y));
+    if ((st = hp_skin_model_fit(&m, &counts, NULL)) || (st = hp_skin_lut_compile(&lut, &m)))
+        die("the learned skin", st);
+    hp_params_default(pl);
+    pl->binarize.method = HP_BINARIZE_LEARNED;
+    pl->binarize.lut = &lut;
+}
+
 static void bench_format(const hp_frame *f, const char *fmt_name, int runs, void *ws, size_t ws_size)
 {
     double *t = (double *)malloc(sizeof(double) * (size_t)runs);
@@ -51,7 +70,7 @@ static void bench_format(const hp_frame *f, const char *fmt_name, int runs, void
     hp_rect src;
     hp_bitmap64 sil, cont, ridge;
     uint8_t hlac[HP_HLAC_SIZE];
-    hp_params p, ps;
+    hp_params p, ps, pl;
     static hp_sampler smp;
     void *mbuf = NULL, *cbuf = NULL;
     int st;
@@ -63,6 +82,10 @@ static void bench_format(const hp_frame *f, const char *fmt_name, int runs, void
         die("hp_mask_init", st);
 
     TIME_STAGE("binarize", hp_binarize(f, &p.binarize, &mask, NULL));
+    learned_params(f, &mask, &pl);
+    TIME_STAGE("binarize_learned", hp_binarize(f, &pl.binarize, &comp, NULL));
+    memcpy(cbuf, mbuf, mask_bytes);
+    TIME_STAGE("majority", hp_mask_majority(&comp));
     TIME_STAGE("label", hp_label_largest(&mask, &comp, ws, ws_size, &region, NULL));
     if ((st = hp_norm_rect(p.norm, &region, &p.fixed_rect, W, H, &src)))
         die("hp_norm_rect", st);
@@ -79,6 +102,9 @@ static void bench_format(const hp_frame *f, const char *fmt_name, int runs, void
     ps = p;
     ps.sampler = &smp;
     TIME_STAGE("chain_sampled", hp_features_extract(f, &ps, ws, ws_size, &out));
+    TIME_STAGE("chain_learned", hp_features_extract(f, &pl, ws, ws_size, &out));
+    pl.majority = 1;
+    TIME_STAGE("chain_learned_majority", hp_features_extract(f, &pl, ws, ws_size, &out));
     free(t);
     free(mbuf);
     free(cbuf);

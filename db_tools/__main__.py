@@ -168,22 +168,25 @@ def cmd_ambiguity(a):
     print(accuracy.ambiguity(a.db, dirs)[0])
 
 
+def named(a, what, known):
+    """--names as a list (None without it), every one of known, else exit naming the unknown."""
+    names = a.names.split(",") if a.names else None
+    unknown = set(names or ()) - set(known)
+    if unknown:
+        sys.exit(f"db_tools accuracy {what}: unknown names {sorted(unknown)}; there are {list(known)}")
+    return names
+
+
 def cmd_offspec(a):
     from . import accuracy
-    names = a.names.split(",") if a.names else None
-    unknown = set(names or ()) - set(accuracy.OFFSPEC)
-    if unknown:
-        sys.exit(f"db_tools accuracy offspec: unknown suites {sorted(unknown)}; there are {list(accuracy.OFFSPEC)}")
+    names = named(a, "offspec", accuracy.OFFSPEC)
     out = a.suite or str(paths.build_dir() / "accuracy-offspec")
     print(accuracy.offspec(a.db, out, names, a.hp_sim)[0])
 
 
 def cmd_personal(a):
     from . import accuracy
-    names = a.names.split(",")
-    unknown = set(names) - set(accuracy.OFFSPEC)
-    if unknown:
-        sys.exit(f"db_tools accuracy personal: unknown suites {sorted(unknown)}; there are {list(accuracy.OFFSPEC)}")
+    names = named(a, "personal", accuracy.OFFSPEC)
     out = a.suite or str(paths.build_dir() / "accuracy-offspec")
     try:
         print(accuracy.personal(a.db, out, names, a.hp_sim, a.entries)[0])
@@ -193,12 +196,9 @@ def cmd_personal(a):
 
 def cmd_lighting(a):
     from . import accuracy
-    names = a.names.split(",") if a.names else None
-    unknown = set(names or ()) - set(accuracy.LIGHTS)
-    if unknown:
-        sys.exit(f"db_tools accuracy lighting: unknown lights {sorted(unknown)}; there are {list(accuracy.LIGHTS)}")
+    names = named(a, "lighting", accuracy.LIGHTS)
     out = a.suite or str(paths.build_dir() / "accuracy-light")
-    print(accuracy.lighting(a.db, out, names, a.hp_sim)[0])
+    print(accuracy.lighting(a.db, out, names, a.hp_sim, majority=a.majority)[0])
 
 
 def cmd_bound(a):
@@ -363,6 +363,7 @@ def add_accuracy(sub):
     suite_options(s, answer=False)
     s.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
     s.add_argument("--names", help="comma-separated lights of accuracy.LIGHTS (default: all)")
+    s.add_argument("--majority", action="store_true", help="the box with hp_sim --majority too")
     s.set_defaults(fn=cmd_lighting)
 
 

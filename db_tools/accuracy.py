@@ -128,7 +128,7 @@ def sim_flags(pose=None):
     return flags
 
 
-def run(db, suite_dir, hp_sim="build/hp_sim", pose=None, tag="est", via="hp_sim", profile=None):
+def run(db, suite_dir, hp_sim="build/hp_sim", pose=None, tag="est", via="hp_sim", profile=None, extra=()):
     """The answer over each sequence: hp_sim with sim_flags(pose), or
     (via="library") db_tools estimate's hp_pose_estimate through ctypes
     with the same settings; profile: hp_sim --profile with that file, or
@@ -141,9 +141,9 @@ def run(db, suite_dir, hp_sim="build/hp_sim", pose=None, tag="est", via="hp_sim"
         if via == "library":
             evaluate.estimate(db, sorted(d.glob("*.ppm")), est, **(pose or {}))
         else:
-            prof = [] if not profile else ["--profile", str(d / f"{profile}-profile.ini" if profile in ("truth", "calibrated")
-                                                             else profile)]
-            subprocess.run([hp_sim, "--db", str(db), *flags, *prof, "--csv", str(est), str(d)], check=True,
+            prof = [] if not profile else ["--profile", str(d / f"{profile}-profile.ini"
+                                                             if not str(profile).endswith(".ini") else profile)]
+            subprocess.run([hp_sim, "--db", str(db), *flags, *prof, *extra, "--csv", str(est), str(d)], check=True,
                            capture_output=True)
         res[motion] = evaluate.score(d / "truth.csv", est)
     return res
@@ -729,12 +729,15 @@ def _relight_dir(src, dst, light, seed):
         render.write_ppm(dst / f.name, relit(render.read_ppm(f), light, rng))
 
 
-def lighting(db, out_dir, names=None, hp_sim="build/hp_sim", source=None):
+def lighting(db, out_dir, names=None, hp_sim="build/hp_sim", source=None, majority=False):
     """Each light of LIGHTS over the reported suite and its calibration
     recordings: the product's answer with the fixed skin box (no profile),
     and with the profile hp_calibrate learns from the recording under the
     same light (its mount and skin). Frames with a hand and MAE, pooled and
-    for the two lightest hands. Returns the markdown table and {light: figures}."""
+    for the two lightest hands. majority: hp_sim --majority for the box too
+    (with a learned skin it is on anyway; files named so). Returns the markdown table and
+    {light: figures}."""
+    sfx, extra = ("-majority", ["--majority"]) if majority else ("", [])
     source = Path(source or Path(out_dir).parent / "accuracy-offspec" / "on-spec")
     render_suite(source, offspec="on-spec")
     names = names or list(LIGHTS)
@@ -754,24 +757,32 @@ def lighting(db, out_dir, names=None, hp_sim="build/hp_sim", source=None):
                 (seq / "camera.ini").write_text((src / "camera.ini").read_text())
                 (seq / "relit").write_text(stamp)
             r = subprocess.run([calibrate, "--db", str(db), "--camera", str(seq / "camera.ini"), "--out",
-                                str(seq / "calibrated-profile.ini"), str(seq / "calibration")],
+                                str(seq / f"calibrated{sfx}-profile.ini"), str(seq / "calibration")],
                                capture_output=True, text=True)
             if r.returncode:
                 notes.append(f"{light}, {motion}: {r.stderr.strip().split(': ', 2)[-1]}")
-                (seq / "calibrated-profile.ini").write_text((seq / "camera.ini").read_text())
-        for how, prof in (("box", None), ("learned", "calibrated")):
-            res = run(db, d, hp_sim, tag=f"est-{how}", profile=prof)
+                (seq / f"calibrated{sfx}-profile.ini").write_text((seq / "camera.ini").read_text())
+        for motion, *_ in SUITE:  # the learned skin alone: the profile without its mount correction
+            text = (d / motion / f"calibrated{sfx}-profile.ini").read_text()
+            if "[mount]" in text:
+                head, rest = text.split("[mount]", 1)
+                rest = rest.split("\n[", 1)
+                text = head + "[mount]\nyaw = 0\npitch = 0\nroll = 0\n" + ("\n[" + rest[1] if len(rest) > 1 else "")
+            (d / motion / f"skin{sfx}-profile.ini").write_text(text)
+        for how, prof in (("box", None), ("skin", f"skin{sfx}"), ("learned", f"calibrated{sfx}")):
+            res = run(db, d, hp_sim, tag=f"est-{how}{sfx}", profile=prof, extra=extra)
             p = pooled(res)
             light_pose = np.mean([res[m]["with_pose"] for m in lightest])
             f[how] = {"mae": p["mae"], "with_pose": p["with_pose"], "lightest_with_pose": float(light_pose)}
         figs[light] = f
-        b, l = f["box"], f["learned"]
+        b, k_, l = f["box"], f["skin"], f["learned"]
         rows.append(f"| {light} | {100 * b['with_pose']:.1f} % ({100 * b['lightest_with_pose']:.0f} %) | "
-                    f"{b['mae']:.2f} | {100 * l['with_pose']:.1f} % ({100 * l['lightest_with_pose']:.0f} %) | "
-                    f"{l['mae']:.2f} |")
+                    f"{b['mae']:.2f} | {100 * k_['with_pose']:.1f} % ({100 * k_['lightest_with_pose']:.0f} %) | "
+                    f"{k_['mae']:.2f} | {100 * l['with_pose']:.1f} % | {l['mae']:.2f} |")
     head = ["| same frames (540, six held-out hands), changed | with a hand, fixed box (two lightest hands) | "
-            "MAE, box | with a hand, learned from the recording | MAE, learned |",
-            "|---|---:|---:|---:|---:|"]
+            "MAE, box | with a hand, learned skin (two lightest) | MAE, learned skin | with a hand, skin and "
+            "mount correction | MAE, skin and mount |",
+            "|---|---:|---:|---:|---:|---:|---:|"]
     tail = ["", "Calibrations refused (that sequence then runs with the box):"] + [f"- {n}" for n in notes] \
         if notes else []
     return "\n".join(head + rows + tail), figs

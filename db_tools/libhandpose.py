@@ -12,7 +12,7 @@ import numpy as np
 
 HP_OK, HP_NO_HAND = 0, 1
 FORMAT = {"grey": 1, "rgb24": 2, "yuyv": 3}
-BINARIZE = {"auto": 0, "skin": 1, "otsu": 2, "fixed": 3}
+BINARIZE = {"auto": 0, "skin": 1, "otsu": 2, "fixed": 3, "learned": 4}
 NORM = {"stretch": 0, "square": 1, "fixed": 2}
 
 
@@ -55,7 +55,7 @@ class BinarizeParams(C.Structure):
 
 class Params(C.Structure):
     _fields_ = [("binarize", BinarizeParams), ("norm", C.c_int), ("fixed_rect", Rect),
-                ("min_area", C.c_int), ("edge_min_area", C.c_int), ("sampler", C.c_void_p)]
+                ("min_area", C.c_int), ("edge_min_area", C.c_int), ("sampler", C.c_void_p), ("majority", C.c_int)]
 
 
 class Features(C.Structure):
@@ -138,6 +138,7 @@ def _lib():
             "hp_mask_size": (C.c_size_t, [C.c_int, C.c_int]),
             "hp_binarize_params_default": (None, [P(BinarizeParams)]),
             "hp_binarize": (C.c_int, [P(Frame), P(BinarizeParams), P(Mask), P(C.c_int)]),
+            "hp_skin_lut_compile": (C.c_int, [C.c_void_p, C.c_void_p]),
             "hp_frame_luma": (C.c_int, [P(Frame), C.c_void_p, C.c_size_t]),
             "hp_otsu_threshold": (C.c_int, [P(C.c_uint32), P(C.c_int)]),
             "hp_label_workspace_size": (C.c_size_t, [C.c_int, C.c_int]),
@@ -238,12 +239,41 @@ def make_frame(pixels, fmt=None):
 
 # ---- stages --------------------------------------------------------------------
 
-def binarize_params(method="auto", threshold=128, invert=False, skin=None):
+SKIN_BANDS = ("dark", "lit", "clipped")  # the profile's [skin] rows, HP_SKIN_BANDS
+
+
+class SkinLut(C.Structure):
+    _fields_ = [("rgb", C.c_uint8 * 32768), ("yuv", C.c_uint8 * 32768)]
+
+
+def skin_lut(profile_path):
+    """The learned skin of a profile's [skin] (hp_calibrate's rows of '#'
+    and '.'), compiled by hp_skin_lut_compile; None without one."""
+    import configparser
+    cp = configparser.ConfigParser()
+    cp.read(profile_path)
+    if "skin" not in cp:
+        return None
+    model = (C.c_uint64 * (len(SKIN_BANDS) * 16))()
+    for b, band in enumerate(SKIN_BANDS):
+        for row in range(32):
+            for i, ch in enumerate(cp["skin"][f"{band}_{row:02d}"]):
+                if ch == "#":
+                    cell = row * 32 + i
+                    model[b * 16 + cell // 64] |= 1 << (cell % 64)
+    lut = SkinLut()
+    _check(_lib().hp_skin_lut_compile(C.byref(lut), model), "hp_skin_lut_compile")
+    return lut
+
+
+def binarize_params(method="auto", threshold=128, invert=False, skin=None, lut=None):
     p = BinarizeParams()
     _lib().hp_binarize_params_default(C.byref(p))
     p.method = BINARIZE[method]
     p.threshold = threshold
     p.invert = int(bool(invert))
+    if lut is not None:
+        p.lut = C.cast(C.pointer(lut), C.c_void_p)
     if skin:
         for k, v in skin.items():
             setattr(p.skin, k, v)

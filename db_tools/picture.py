@@ -158,3 +158,27 @@ def calibration_picture(db_path, recording, profile, path, frames=(0, 49, 75)):
     fig.savefig(path, dpi=80)
     plt.close(fig)
     return tuple(shares)
+
+
+def skin_masks_picture(frame_path, profile, path, title):
+    """One PNG for docs/binarize.md: a frame, its mask under the fixed skin
+    box and under the profile's learned skin. Returns the two masks' share
+    of the frame."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    from . import libhandpose as hp, render
+    rgb = render.read_ppm(frame_path)
+    box, _ = hp.binarize(rgb, "rgb24")
+    learned, _ = hp.binarize(rgb, "rgb24", method="learned", lut=hp.skin_lut(profile))
+    fig, axes = plt.subplots(1, 3, figsize=(12, 2.9))
+    for ax, img, what in ((axes[0], rgb, "the frame"), (axes[1], box, f"fixed skin box: {100 * box.mean():.1f} % hand"),
+                          (axes[2], learned, f"learned skin: {100 * learned.mean():.1f} % hand")):
+        ax.imshow(img, cmap="gray" if img.ndim == 2 else None, vmin=0, vmax=1 if img.ndim == 2 else None)
+        ax.set_title(what, fontsize=9)
+        ax.axis("off")
+    fig.suptitle(title, fontsize=9)
+    fig.tight_layout(rect=(0, 0, 1, 0.92))
+    fig.savefig(path, dpi=70)
+    plt.close(fig)
+    return float(box.mean()), float(learned.mean())

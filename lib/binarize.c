@@ -152,24 +152,32 @@ static inline void skin_yuyv_chunk(const uint8_t *p, int n, const skin_ctx *c, u
     }
 }
 
-/* The learned table: one bit per 5-bit cell of the pixel's three channels. */
-static inline uint8_t lut_bit(const uint64_t *t, unsigned a, unsigned b, unsigned c)
-{
-    unsigned i = (a >> 3) << 10 | (b >> 3) << 5 | (c >> 3);
-    return (uint8_t)((t[i >> 6] >> (i & 63)) & 1u);
-}
-
+/* The learned table: one byte (0 or 1) per 5-bit cell of the pixel's
+ * three channels; the index is computed on planes (vectorised), the
+ * lookups are one load each. */
 static inline void learned_chunk(const uint8_t *p, hp_format fmt, int n, const hp_skin_lut *lut, uint8_t *flags)
 {
+    uint16_t idx[CHUNK];
     int i;
     if (fmt == HP_FORMAT_RGB24) {
-        for (i = 0; i < n; i++)
-            flags[i] = lut_bit(lut->rgb, p[3 * i], p[3 * i + 1], p[3 * i + 2]);
-    } else { /* YUYV, n even */
-        for (i = 0; i < n / 2; i++) {
-            flags[2 * i] = lut_bit(lut->yuv, p[4 * i], p[4 * i + 1], p[4 * i + 3]);
-            flags[2 * i + 1] = lut_bit(lut->yuv, p[4 * i + 2], p[4 * i + 1], p[4 * i + 3]);
+        uint8_t pr[CHUNK], pg[CHUNK], pb[CHUNK]; /* planes first, as for the box: the index then vectorises */
+        for (i = 0; i < n; i++) {
+            pr[i] = p[3 * i];
+            pg[i] = p[3 * i + 1];
+            pb[i] = p[3 * i + 2];
         }
+        for (i = 0; i < n; i++)
+            idx[i] = (uint16_t)((pr[i] & 0xf8u) << 7 | (pg[i] & 0xf8u) << 2 | pb[i] >> 3);
+        for (i = 0; i < n; i++)
+            flags[i] = lut->rgb[idx[i]];
+    } else { /* YUYV, n even: a pair shares its chroma */
+        for (i = 0; i < n / 2; i++) {
+            unsigned c = (p[4 * i + 1] & 0xf8u) << 2 | p[4 * i + 3] >> 3;
+            idx[2 * i] = (uint16_t)((p[4 * i] & 0xf8u) << 7 | c);
+            idx[2 * i + 1] = (uint16_t)((p[4 * i + 2] & 0xf8u) << 7 | c);
+        }
+        for (i = 0; i < n; i++)
+            flags[i] = lut->yuv[idx[i]];
     }
 }
 

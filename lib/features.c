@@ -16,6 +16,7 @@ void hp_params_default(hp_params *p)
     p->min_area = HP_CONFIG_MIN_HAND_AREA;
     p->edge_min_area = HP_CONFIG_EDGE_REGION_AREA;
     p->sampler = NULL;
+    p->majority = 0;
 }
 
 /* Workspace: the frame's mask, then the labeling workspace. */
@@ -54,7 +55,8 @@ int hp_features_extract(const hp_frame *f, const hp_params *p, void *workspace,
         return st;
 
     memset(out, 0, sizeof *out);
-    if ((st = hp_binarize(f, &p->binarize, &mask, &out->threshold)) != HP_OK)
+    if ((st = hp_binarize(f, &p->binarize, &mask, &out->threshold)) != HP_OK ||
+        (p->majority && (st = hp_mask_majority(&mask)) != HP_OK))
         return st;
     if ((st = hp_label_hand(&mask, &mask, (uint8_t *)workspace + mask_bytes, workspace_size - mask_bytes,
                             p->edge_min_area, &out->hand, NULL)) != HP_OK)

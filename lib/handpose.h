@@ -165,6 +165,11 @@ int hp_mask_check(const hp_mask *m);
 /* Value of pixel (x, y) of a valid mask; 0 outside it. */
 int hp_mask_get(const hp_mask *m, int x, int y);
 
+/* The 3 x 3 majority of every pixel (at least 5 of the 9 set; outside the
+ * mask counts as clear), in place, 64 pixels per step, no workspace
+ * (majority.c): sensor noise's lone pixels and pinholes go. */
+int hp_mask_majority(hp_mask *m);
+
 /* ---- binarization (binarize.c, otsu.c) --------------------------------- */
 
 typedef enum hp_binarize_method {
@@ -232,9 +237,10 @@ typedef struct hp_skin_fit {        /* how well the model tells the fit's own sa
     uint32_t background_rejected_permille; /* background samples it calls background */
 } hp_skin_fit;
 
-typedef struct hp_skin_lut {        /* the model compiled: 1 bit per cell, 4 KB per format */
-    uint64_t rgb[HP_SKIN_LUT_CELLS / 64]; /* RGB24: index by R, G, B */
-    uint64_t yuv[HP_SKIN_LUT_CELLS / 64]; /* YUYV: by the pixel's Y and its pair's Cb, Cr */
+typedef struct hp_skin_lut {        /* the model compiled: a byte (0 or 1) per cell, 32 KB per format
+                                       (bytes, not bits: a lookup is one load, no shift) */
+    uint8_t rgb[HP_SKIN_LUT_CELLS];  /* RGB24: index by R, G, B */
+    uint8_t yuv[HP_SKIN_LUT_CELLS];  /* YUYV: by the pixel's Y and its pair's Cb, Cr */
 } hp_skin_lut;
 
 /* Zero the histograms. */
@@ -461,6 +467,7 @@ typedef struct hp_params {
     int edge_min_area;       /* hp_label_hand: keep edge regions of this many pixels too; 0 = largest only */
     const struct hp_sampler *sampler; /* not NULL: the silhouette read through this table (hp_sample)
                                          instead of norm and fixed_rect; the caller keeps it alive */
+    int majority;            /* nonzero: hp_mask_majority on the binarized frame before labeling */
 } hp_params;
 
 /* Defaults: hp_binarize_params_default(), HP_NORM_FIXED over the whole

@@ -21,9 +21,10 @@
  * the background's (the likelihood ratio at equal priors); a cell without
  * samples takes its 3 x 3 chromaticity neighbours' together, then (none
  * in its band there either) all bands' neighbours at that chromaticity;
- * one without any is background. The model (512 bytes) is compiled into
- * two 32 x 32 x 32 bit tables (RGB and YUYV, 4 KB each) indexed by the top
- * five bits of each channel: binarization costs one table lookup per pixel.
+ * one without any is background. The model (384 bytes) is compiled into
+ * two 32 x 32 x 32 byte tables (RGB and YUYV, 32 KB each) indexed by the
+ * top five bits of each channel: binarization costs one table lookup per
+ * pixel.
  * Integer arithmetic throughout.
  */
 #include <string.h>
@@ -214,11 +215,9 @@ int hp_skin_lut_compile(hp_skin_lut *lut, const hp_skin_model *m)
         rgb[0] = (uint8_t)a;
         rgb[1] = (uint8_t)b;
         rgb[2] = (uint8_t)c;
-        if (model_says_hand(m, rgb))
-            lut->rgb[i / 64] |= 1ull << (i % 64);
+        lut->rgb[i] = (uint8_t)model_says_hand(m, rgb);
         ycbcr_to_rgb(a, b, c, rgb); /* YUYV's cell: Y, Cb, Cr */
-        if (model_says_hand(m, rgb))
-            lut->yuv[i / 64] |= 1ull << (i % 64);
+        lut->yuv[i] = (uint8_t)model_says_hand(m, rgb);
     }
     return HP_OK;
 }

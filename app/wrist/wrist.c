@@ -84,7 +84,9 @@ int wr_app_calibrate(wr_app *a, double seconds, const hp_camera *cam, const char
 static void calibration_frame(wr_app *a, const hp_frame *f)
 {
     char err[300];
-    if (cal_recording_add(a->cal.rec, &a->cal.cam, &a->params, f, err, sizeof err) && !a->cal.dropped++)
+    hp_params p = a->params;
+    p.majority = 1; /* as hp_calibrate records */
+    if (cal_recording_add(a->cal.rec, &a->cal.cam, &p, f, err, sizeof err) && !a->cal.dropped++)
         fprintf(stderr, "hp_wrist: calibration: %s\n", err);
 }
 
@@ -112,6 +114,7 @@ static void calibration_end(wr_app *a)
             hp_skin_lut_compile(a->cal.lut, &res.skin);
             a->params.binarize.method = HP_BINARIZE_LEARNED;
             a->params.binarize.lut = a->cal.lut;
+            a->params.majority = 1;
         }
         a->cal.state = WR_CAL_DONE;
         fprintf(stderr, "hp_wrist: calibrated from %d of %d frames: yaw %+.2f pitch %+.2f roll %+.2f deg, residual "
