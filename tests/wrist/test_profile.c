@@ -2,7 +2,7 @@
  * profile_load reads back exactly (camera, mount, the learned skin's every
  * cell); a [skin] that is incomplete or malformed is refused with its
  * file and line; profile_binarize gives the learned table only with a
- * [skin]. */
+ * [skin] (and the majority filter with it). */
 #include "wrist_test.h"
 
 #include "calibrate.h"
@@ -14,7 +14,7 @@ static void written_profile_reads_back(void **state)
     profile p;
     hp_camera cam;
     char err[300], path[256];
-    hp_binarize_params b;
+    hp_params b;
     static hp_skin_lut lut;
     int band, w;
     (void)state;
@@ -38,19 +38,21 @@ static void written_profile_reads_back(void **state)
     assert_true(p.mount.yaw == 1.5 && p.mount.pitch == -7.25 && p.mount.roll == 0.125);
     assert_int_equal(p.has_skin, 1);
     assert_memory_equal(&p.skin, &res.skin, sizeof res.skin);
-    hp_binarize_params_default(&b);
+    hp_params_default(&b);
     profile_binarize(&p, &lut, &b);
-    assert_int_equal(b.method, HP_BINARIZE_LEARNED);
-    assert_ptr_equal(b.lut, &lut);
+    assert_int_equal(b.binarize.method, HP_BINARIZE_LEARNED);
+    assert_ptr_equal(b.binarize.lut, &lut);
+    assert_int_equal(b.majority, 1);
     /* without [skin]: nothing changes */
     res.has_skin = 0;
     assert_int_equal(cal_write_profile(path, &cam, &res, err, sizeof err), 0);
     assert_int_equal(profile_load(&p, path), 0);
     assert_int_equal(p.has_skin, 0);
-    hp_binarize_params_default(&b);
+    hp_params_default(&b);
     profile_binarize(&p, &lut, &b);
-    assert_int_equal(b.method, HP_BINARIZE_AUTO);
-    assert_null(b.lut);
+    assert_int_equal(b.binarize.method, HP_BINARIZE_AUTO);
+    assert_null(b.binarize.lut);
+    assert_int_equal(b.majority, 0);
     remove(path);
 }
 
