@@ -661,26 +661,32 @@ def offspec(db, out_dir, names=None, hp_sim="build/hp_sim", frames=90, seed=REPO
 def personal(db, out_dir, names, hp_sim="build/hp_sim", entries=20448, jobs=None):
     """Personal databases against the correction alone, on off-spec suites
     already calibrated by offspec(): for each sequence, a database built
-    (db_tools build --profile) from its hand's calibrated profile, kept in
-    the sequence's directory while the profile is unchanged, read through
-    the same profile (for it, up to rounding, the identity sampler).
-    Returns the markdown table and {name: {"calibrated": MAE, "personal": MAE}}."""
+    (db_tools build --profile) from its hand's calibrated profile, kept as
+    personal.hpdb in the sequence's directory. Both it and the default
+    database are then read through the profile its header records (the
+    camera and mount it was built for: the same correction for both, the
+    skin box for both), the personal database so up to rounding as the
+    identity. Returns the markdown table and {name: {"calibrated": MAE,
+    "personal": MAE}}."""
     rows, figs = [], {}
     for name in names:
         d = Path(out_dir) / name
         missing = [m for m, *_ in SUITE if not (d / m / "calibrated-profile.ini").exists()]
         if missing:
-            raise FileNotFoundError(f"{d}: no calibrated profile for {missing}: run accuracy offspec --suites {name}")
+            raise FileNotFoundError(f"{d}: no calibrated profile for {missing}: run accuracy offspec --names {name}")
         res_p, res_c = {}, {}
         for motion, *_ in SUITE:
             seq = d / motion
-            prof = seq / "calibrated-profile.ini"
-            pdb, stamp = seq / "personal.hpdb", seq / "personal.stamp"
-            key = hashlib.sha256(prof.read_bytes() + f"{entries} {build.__file__}".encode()).hexdigest()
-            if not (pdb.exists() and stamp.exists() and stamp.read_text() == key):
-                build.build(pdb, entries, jobs=jobs, quiet=True, profile=prof)
-                stamp.write_text(key)
-            for tag, use, res in (("est-personal", pdb, res_p), ("est-calibrated", db, res_c)):
+            pdb = seq / "personal.hpdb"
+            if not pdb.exists():
+                build.build(pdb, entries, jobs=jobs, quiet=True, profile=seq / "calibrated-profile.ini")
+            h = hpdb.read_header(np.memmap(pdb, dtype=np.uint8, mode="r"))
+            model, fx, fy, cx, cy, k = h.camera_or_spec()
+            prof = camera.write_profile(seq / "personal-profile.ini",
+                                        camera.CameraModel(model, h.frame_width, h.frame_height, fx, fy, cx, cy,
+                                                           list(k)[:4 if model == "fisheye" else 5]),
+                                        {"mount": dict(zip(("yaw", "pitch", "roll"), map(float, h.mount)))})
+            for tag, use, res in (("est-personal", pdb, res_p), ("est-correction", db, res_c)):
                 est = seq / f"{tag}.csv"
                 subprocess.run([hp_sim, "--db", str(use), "--profile", str(prof), "--csv", str(est), str(seq)],
                                check=True, capture_output=True)
