@@ -152,32 +152,31 @@ static inline void skin_yuyv_chunk(const uint8_t *p, int n, const skin_ctx *c, u
     }
 }
 
-/* The learned table: one byte (0 or 1) per 5-bit cell of the pixel's
- * three channels; the index is computed on planes (vectorised), the
- * lookups are one load each. */
+/* The learned table: a 32-bit word per cell of two channels' top five
+ * bits, whose bit v is the cell with the third channel's top five bits v
+ * (4 KB a format: it stays in the L1 cache). RGB24: word (R, G), bit B;
+ * YUYV: word (Cb, Cr), bit Y, one load for the pair. */
 static inline void learned_chunk(const uint8_t *p, hp_format fmt, int n, const hp_skin_lut *lut, uint8_t *flags)
 {
-    uint16_t idx[CHUNK];
     int i;
     if (fmt == HP_FORMAT_RGB24) {
         uint8_t pr[CHUNK], pg[CHUNK], pb[CHUNK]; /* planes first, as for the box: the index then vectorises */
+        uint16_t idx[CHUNK];
         for (i = 0; i < n; i++) {
             pr[i] = p[3 * i];
             pg[i] = p[3 * i + 1];
             pb[i] = p[3 * i + 2];
         }
         for (i = 0; i < n; i++)
-            idx[i] = (uint16_t)((pr[i] & 0xf8u) << 7 | (pg[i] & 0xf8u) << 2 | pb[i] >> 3);
+            idx[i] = (uint16_t)((pr[i] & 0xf8u) << 2 | pg[i] >> 3);
         for (i = 0; i < n; i++)
-            flags[i] = lut->rgb[idx[i]];
-    } else { /* YUYV, n even: a pair shares its chroma */
+            flags[i] = (uint8_t)((lut->rgb[idx[i]] >> (pb[i] >> 3)) & 1u);
+    } else { /* YUYV, n even */
         for (i = 0; i < n / 2; i++) {
-            unsigned c = (p[4 * i + 1] & 0xf8u) << 2 | p[4 * i + 3] >> 3;
-            idx[2 * i] = (uint16_t)((p[4 * i] & 0xf8u) << 7 | c);
-            idx[2 * i + 1] = (uint16_t)((p[4 * i + 2] & 0xf8u) << 7 | c);
+            uint32_t w = lut->yuv[(p[4 * i + 1] & 0xf8u) << 2 | p[4 * i + 3] >> 3];
+            flags[2 * i] = (uint8_t)((w >> (p[4 * i] >> 3)) & 1u);
+            flags[2 * i + 1] = (uint8_t)((w >> (p[4 * i + 2] >> 3)) & 1u);
         }
-        for (i = 0; i < n; i++)
-            flags[i] = lut->yuv[idx[i]];
     }
 }
 

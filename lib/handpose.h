@@ -221,7 +221,7 @@ int hp_binarize(const hp_frame *f, const hp_binarize_params *p, hp_mask *m,
  * in the fit as in the table, so the table is the model exactly. */
 #define HP_SKIN_CHROMA 32
 #define HP_SKIN_BANDS 3
-#define HP_SKIN_LUT_CELLS 32768      /* 32 x 32 x 32: index (a >> 3) << 10 | (b >> 3) << 5 | (c >> 3) */
+#define HP_SKIN_LUT_CELLS 32768      /* 32 x 32 x 32 cells of the top five bits of three channels */
 
 typedef struct hp_skin_counts {     /* the fit's histograms: 32 KB, the caller's */
     uint32_t n[2][HP_SKIN_BANDS][HP_SKIN_CHROMA * HP_SKIN_CHROMA]; /* [0] background, [1] hand */
@@ -237,10 +237,10 @@ typedef struct hp_skin_fit {        /* how well the model tells the fit's own sa
     uint32_t background_rejected_permille; /* background samples it calls background */
 } hp_skin_fit;
 
-typedef struct hp_skin_lut {        /* the model compiled: a byte (0 or 1) per cell, 32 KB per format
-                                       (bytes, not bits: a lookup is one load, no shift) */
-    uint8_t rgb[HP_SKIN_LUT_CELLS];  /* RGB24: index by R, G, B */
-    uint8_t yuv[HP_SKIN_LUT_CELLS];  /* YUYV: by the pixel's Y and its pair's Cb, Cr */
+typedef struct hp_skin_lut {        /* the model compiled: a bit per cell, 4 KB per format (the L1 cache
+                                       keeps it); cell (a, b, c) is bit c >> 3 of word (a >> 3) << 5 | b >> 3 */
+    uint32_t rgb[HP_SKIN_LUT_CELLS / 32]; /* RGB24: a = R, b = G, c = B */
+    uint32_t yuv[HP_SKIN_LUT_CELLS / 32]; /* YUYV: a = Cb, b = Cr of the pair, c = the pixel's Y */
 } hp_skin_lut;
 
 /* Zero the histograms. */

@@ -22,9 +22,9 @@
  * samples takes its 3 x 3 chromaticity neighbours' together, then (none
  * in its band there either) all bands' neighbours at that chromaticity;
  * one without any is background. The model (384 bytes) is compiled into
- * two 32 x 32 x 32 byte tables (RGB and YUYV, 32 KB each) indexed by the
- * top five bits of each channel: binarization costs one table lookup per
- * pixel.
+ * two 32 x 32 x 32 bit tables (RGB and YUYV, 4 KB each, so the L1 cache
+ * keeps them) indexed by the top five bits of each channel: binarization
+ * costs one table lookup per pixel (per pair of YUYV pixels).
  * Integer arithmetic throughout.
  */
 #include <string.h>
@@ -212,12 +212,12 @@ int hp_skin_lut_compile(hp_skin_lut *lut, const hp_skin_model *m)
     for (i = 0; i < HP_SKIN_LUT_CELLS; i++) {
         int a = ((i >> 10) & 31) * 8 + 4, b = ((i >> 5) & 31) * 8 + 4, c = (i & 31) * 8 + 4;
         uint8_t rgb[3];
-        rgb[0] = (uint8_t)a;
+        rgb[0] = (uint8_t)a; /* RGB24: a = R, b = G, c = B */
         rgb[1] = (uint8_t)b;
         rgb[2] = (uint8_t)c;
-        lut->rgb[i] = (uint8_t)model_says_hand(m, rgb);
-        ycbcr_to_rgb(a, b, c, rgb); /* YUYV's cell: Y, Cb, Cr */
-        lut->yuv[i] = (uint8_t)model_says_hand(m, rgb);
+        lut->rgb[i >> 5] |= (uint32_t)model_says_hand(m, rgb) << (i & 31);
+        ycbcr_to_rgb(c, a, b, rgb); /* YUYV: a = Cb, b = Cr, c = Y */
+        lut->yuv[i >> 5] |= (uint32_t)model_says_hand(m, rgb) << (i & 31);
     }
     return HP_OK;
 }
