@@ -570,8 +570,8 @@ int cal_fit_recording(const hp_db *db, const hp_camera *cam, cal_recording *r, c
             *out = res;
         found = 1;
     }
-    if (!found && boot > 0 && (bf.hand_kept_permille < CAL_MIN_SKIN_PERMILLE ||
-                               bf.background_rejected_permille < CAL_MIN_SKIN_PERMILLE))
+    if (!found && boot > 0 && (bf.hand_kept_permille < CAL_ALIKE_PERMILLE ||
+                               bf.background_rejected_permille < CAL_ALIKE_PERMILLE))
         overlap_message(&bf, err, cap); /* the likelier reason: nothing tells the hand from its background */
     return found ? 0 : -1;
 }

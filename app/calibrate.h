@@ -40,6 +40,9 @@ int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const h
 #define CAL_SEGMENTATIONS 4          /* the given binarization, luma above Otsu's level, below it, and a
                                         colour model bootstrapped from the database's flat hand */
 #define CAL_KEEP_FRAMES 48           /* the first frames' pixels are kept: the still flat hand's, for the skin */
+#define CAL_ALIKE_PERMILLE 800       /* a recording no segmentation fits, whose first colour model tells
+                                        less apart: refused for its colours, not its other faults (a
+                                        strap far off also blurs that model, to about 90 %) */
 #define CAL_MIN_SKIN_PERMILLE 900    /* the skin model must tell this share of each class's samples apart
                                         (pixel by pixel: sensor noise's strays are the majority filter's) */
 

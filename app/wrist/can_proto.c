@@ -86,7 +86,7 @@ int wr_can_dbc(uint32_t base_id, int nslots, const char *const *names, char *buf
         emit(&o, " SG_ %s : %d|1@1+ (1,0) [0|1] \"\" Vector__XXX\n", flag[k], 8 + k);
     emit(&o, " SG_ latency : 16|16@1+ (0.1,0) [0|6553.5] \"ms\" Vector__XXX\n");
     emit(&o, " SG_ channels : 32|8@1+ (1,0) [0|32] \"\" Vector__XXX\n");
-    emit(&o, " SG_ calibration : 40|8@1+ (1,0) [0|3] \"\" Vector__XXX\n");
+    emit(&o, " SG_ calibration : 40|8@1+ (1,0) [0|4] \"\" Vector__XXX\n");
     emit(&o, " SG_ frame : 48|16@1+ (1,0) [0|65535] \"\" Vector__XXX\n\n");
     for (k = 0; k < (nslots + 3) / 4; k++) {
         emit(&o, "BO_ %u HP_TARGETS_%d: 8 HP_WRIST\n", (unsigned)(base_id + 1 + (uint32_t)k), k);
@@ -101,8 +101,9 @@ int wr_can_dbc(uint32_t base_id, int nslots, const char *const *names, char *buf
     }
     emit(&o, "CM_ BO_ %u \"hp_wrist status, sent every loop (at least 20 Hz).\";\n", (unsigned)base_id);
     emit(&o, "CM_ SG_ %u latency \"Camera capture to this frame being sent.\";\n", (unsigned)base_id);
-    emit(&o, "CM_ SG_ %u calibration \"Strap-on calibration: recording with outputs safe, fitted and in use, or "
-             "refused with the previous profile in use.\";\n", (unsigned)base_id);
+    emit(&o, "CM_ SG_ %u calibration \"Strap-on calibration: recording with outputs safe, fitted and in use, "
+             "refused with the previous profile in use, or advised again (the light has changed).\";\n",
+         (unsigned)base_id);
     for (k = 0; k < (nslots + 3) / 4; k++) {
         emit(&o, "CM_ BO_ %u \"Channel targets, slots %d..%d.\";\n", (unsigned)(base_id + 1 + (uint32_t)k), 4 * k,
              4 * k + 3);
@@ -115,7 +116,8 @@ int wr_can_dbc(uint32_t base_id, int nslots, const char *const *names, char *buf
             emit(&o, " -32768 \"no_channel\" ;\n");
         }
     }
-    emit(&o, "VAL_ %u calibration 0 \"none\" 1 \"recording\" 2 \"in_use\" 3 \"refused\" ;\n", (unsigned)base_id);
+    emit(&o, "VAL_ %u calibration 0 \"none\" 1 \"recording\" 2 \"in_use\" 3 \"refused\" 4 \"advised\" ;\n",
+         (unsigned)base_id);
     if (o.fail || o.len >= cap)
         return -1;
     return (int)o.len;

@@ -36,7 +36,9 @@ typedef enum {
     WR_CAL_NONE = 0,                 /* none this session */
     WR_CAL_RUNNING = 1,              /* recording: outputs held in the safe pose */
     WR_CAL_DONE = 2,                 /* fitted; its profile is in use */
-    WR_CAL_FAILED = 3                /* refused: the previous profile is still in use */
+    WR_CAL_FAILED = 3,               /* refused: the previous profile is still in use */
+    WR_CAL_ADVISED = 4               /* with a learned skin, the hand lost in most of the last
+                                        WR_DRIFT_WINDOW frames: the light has changed? calibrate again */
 } wr_cal_state;
 
 typedef struct {

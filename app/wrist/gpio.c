@@ -51,6 +51,9 @@ int wr_led_level(wr_led_state s, double t)
     case WR_LED_CALIBRATING:
         ph = fmod(t, 1.0);
         return ph < 0.1 || (ph >= 0.2 && ph < 0.3);
+    case WR_LED_RECALIBRATE:
+        ph = fmod(t, 2.0);
+        return ph < 0.1 || (ph >= 0.2 && ph < 0.3) || (ph >= 0.4 && ph < 0.5);
     default:
         return 0;
     }

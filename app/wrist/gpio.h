@@ -26,13 +26,14 @@ int wr_debounce_update(wr_debounce *d, int raw, double t);
 
 /* LED patterns, in priority order. */
 typedef enum {
-    WR_LED_RUNNING, WR_LED_NO_HAND, WR_LED_DISABLED, WR_LED_CAMERA_LOST, WR_LED_CALIBRATING, WR_LED_OFF
+    WR_LED_RUNNING, WR_LED_NO_HAND, WR_LED_DISABLED, WR_LED_CAMERA_LOST, WR_LED_CALIBRATING, WR_LED_RECALIBRATE,
+    WR_LED_OFF
 } wr_led_state;
 
 /* The LED level at time t for a state: running steady on; no hand 1 Hz
  * blink; deadman released a 100 ms flash every 2 s; camera lost 4 Hz
  * blink; calibrating two 100 ms flashes every second (hold the flat hand
- * still); off. */
+ * still); calibration advised three 100 ms flashes every 2 s; off. */
 int wr_led_level(wr_led_state s, double t);
 
 typedef struct {

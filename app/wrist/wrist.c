@@ -90,6 +90,36 @@ static void calibration_frame(wr_app *a, const hp_frame *f)
         fprintf(stderr, "hp_wrist: calibration: %s\n", err);
 }
 
+/* With a learned skin (a profile's, or --calibrate's): a light that changes makes
+ * the learned table lose the hand. When the hand is missing from more
+ * than half of the last WR_DRIFT_WINDOW frames, advise calibrating again
+ * (status byte, JSON, LED); the advice goes when the hand is back in
+ * most of them. The skin itself is not re-learned from running frames:
+ * with the pose unknown, a frame would teach the table whatever the
+ * table already says. */
+static void drift_frame(wr_app *a, int hand)
+{
+    int k = (int)(a->drift.n % WR_DRIFT_WINDOW);
+    if (a->params.binarize.method != HP_BINARIZE_LEARNED)
+        return; /* the box does not depend on the light it was learned under */
+    if (a->drift.n >= WR_DRIFT_WINDOW)
+        a->drift.lost -= !a->drift.hand[k];
+    a->drift.hand[k] = (uint8_t)(hand != 0);
+    a->drift.lost += !hand;
+    a->drift.n++;
+    if (a->drift.n < WR_DRIFT_WINDOW)
+        return;
+    if (a->cal.state != WR_CAL_ADVISED && 2 * a->drift.lost > WR_DRIFT_WINDOW) {
+        a->drift.before = a->cal.state;
+        a->cal.state = WR_CAL_ADVISED;
+        fprintf(stderr, "hp_wrist: frame %u: the hand is lost in %d of the last %d frames since the calibration: "
+                        "the light has changed? calibrate again (--calibrate)\n", a->frame, a->drift.lost,
+                WR_DRIFT_WINDOW);
+    } else if (a->cal.state == WR_CAL_ADVISED && 4 * a->drift.lost < WR_DRIFT_WINDOW) {
+        a->cal.state = a->drift.before;
+    }
+}
+
 /* The recording is over: fit, write, use; or keep what was in use. */
 static void calibration_end(wr_app *a)
 {
@@ -117,6 +147,7 @@ static void calibration_end(wr_app *a)
             a->params.majority = 1;
         }
         a->cal.state = WR_CAL_DONE;
+        memset(&a->drift, 0, sizeof a->drift);
         fprintf(stderr, "hp_wrist: calibrated from %d of %d frames: yaw %+.2f pitch %+.2f roll %+.2f deg, residual "
                         "%.1f %%; %s written and in use\n", res.frames, a->cal.rec->n, res.mount.yaw, res.mount.pitch,
                 res.mount.roll, 100 * res.residual, a->cal.path);
@@ -230,7 +261,8 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
         jl_printf(&jl, "},\"latency_ms\":%.3f", lat_s * 1e3);
         if (a->cal.state != WR_CAL_NONE)
             jl_printf(&jl, ",\"calibration\":\"%s\"",
-                      a->cal.state == WR_CAL_RUNNING ? "recording" : a->cal.state == WR_CAL_DONE ? "in_use" : "refused");
+                      a->cal.state == WR_CAL_RUNNING ? "recording" : a->cal.state == WR_CAL_DONE ? "in_use"
+                      : a->cal.state == WR_CAL_FAILED ? "refused" : "advised");
         if ((n = jl_end(&jl)) > 0)
             wr_json_send(a->json, line, (size_t)n);
     }
@@ -263,6 +295,8 @@ static wr_led_state led_state(uint8_t flags, wr_cal_state cal)
         return WR_LED_CAMERA_LOST;
     if (cal == WR_CAL_RUNNING)
         return WR_LED_CALIBRATING;
+    if (cal == WR_CAL_ADVISED)
+        return WR_LED_RECALIBRATE;
     if (!(flags & WR_FLAG_ENABLED))
         return WR_LED_DISABLED;
     if (flags & (WR_FLAG_NO_HAND | WR_FLAG_WATCHDOG))
@@ -319,6 +353,7 @@ int wr_app_step(wr_app *a)
         a->reopen_backoff = 0.25;
         a->last_status = estimate(a, &f);
         a->have_pose = a->last_status != ST_NO_HAND;
+        drift_frame(a, a->have_pose);
         valid = a->last_status == ST_OK;
         a->posed += valid;
         a->no_hand += a->last_status == ST_NO_HAND;

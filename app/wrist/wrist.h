@@ -21,6 +21,7 @@
 #include "source.h"
 
 #define WR_LAT_RING 4096
+#define WR_DRIFT_WINDOW 60               /* frames (2 s at 30 fps) the light-change advice looks at */
 
 typedef struct {
     const wr_config *cfg;
@@ -63,6 +64,14 @@ typedef struct {
         hp_skin_lut *lut;            /* the caller's: the learned skin's table, once fitted */
         unsigned long dropped;       /* frames the recording could not take */
     } cal;
+
+    /* with a learned skin: the hand in each of the last WR_DRIFT_WINDOW frames */
+    struct {
+        uint8_t hand[WR_DRIFT_WINDOW];
+        unsigned long n;             /* frames since the start or the calibration */
+        int lost;                    /* of the window, without a hand */
+        wr_cal_state before;         /* the calibration state the advice replaced */
+    } drift;
 
     /* figures */
     unsigned long frames, posed, no_hand, low_conf, watchdog_holds, camera_losses;

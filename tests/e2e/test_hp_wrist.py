@@ -338,3 +338,37 @@ def test_calibrate_at_strap_on(data, tmp_path):
 def camera_mount(path):
     from db_tools import camera
     return camera.read_mount(path)
+
+
+def test_light_change_advises_calibrating_again(data, tmp_path):
+    # Calibrated (skin learned) under neutral light; halfway through the
+    # session a warm lamp comes on: the learned table loses the hand, and
+    # within the advice's window the status says to calibrate again, never
+    # before the change.
+    import json
+    from db_tools import accuracy
+    d, db, _, _ = data
+    shape = build.shapes(2)[0]
+    rng = np.random.default_rng(31)
+    frames = tmp_path / "session"
+    frames.mkdir()
+    seq = [(p, "as rendered") for p in poses.calibration_recording(90)]
+    seq += [(p, "as rendered") for p in poses.motion("grasp", 90, rng)]
+    seq += [(p, "warm light") for p in poses.motion("grasp", 90, rng)]
+    for i, (p, light) in enumerate(seq):
+        rgb, _ = render.render_frame(p, shape, render.Camera(), "light", "stripes", 3.0, rng)
+        render.write_ppm(frames / f"f{i:03d}.ppm", accuracy.relit(rgb, light, rng))
+    cfg = tmp_path / "hand.ini"
+    cfg.write_text((ROOT / "board" / "joints-json.ini").read_text().replace("[camera]", "[camera]\nprofile = me.ini", 1))
+    r = run("--config", cfg, "--db", db, "--source", f"file:{frames}", "--no-gpio", "--json", "-", "--calibrate", 3)
+    assert r.returncode == 0, r.stderr
+    states = [json.loads(line)["calibration"] for line in r.stdout.splitlines()]
+    assert len(states) == 270 and set(states[:90]) == {"recording"}, states[:95]
+    assert set(states[91:180]) == {"in_use"}, states[90:180]
+    first = next(i for i, s in enumerate(states) if s == "advised")
+    assert 180 < first <= 180 + WINDOW, first
+    print(f"light turned warm at frame 180: calibration advised from frame {first}")
+    assert "calibrate again" in r.stderr
+
+
+WINDOW = 60  # WR_DRIFT_WINDOW
