@@ -159,3 +159,37 @@ def test_skin_learned_under_cool_light(db, tmp_path):
     r = calibrate(db, rec2, tmp_path / "alike.ini")
     assert r.returncode == 1 and not (tmp_path / "alike.ini").exists(), r.stderr
     assert "look alike in colour" in r.stderr and "background of another colour" in r.stderr, r.stderr
+
+
+@pytest.fixture(scope="module")
+def neutral_session(db, tmp_path_factory):
+    """A calibration recording and 12 frames of a motion of the database's
+    first (light-skinned) hand, rendered once; relit per test."""
+    d = tmp_path_factory.mktemp("lights")
+    rng = np.random.default_rng(9)
+    frames = []
+    for p in list(poses.calibration_recording(90)) + list(poses.motion("spread", 12, rng)):
+        rgb, _ = render.render_frame(p, build.shapes(2)[0], render.Camera(), "light", "stripes", 3.0, rng)
+        frames.append(rgb)
+    return frames
+
+
+@pytest.mark.parametrize("light", ["as rendered", "exposure x0.5", "exposure x1.5", "cool light", "warm light",
+                                   "contrast halved", "noise sigma 20"])
+def test_skin_learned_under_each_light(db, neutral_session, tmp_path, light):
+    # each light of the lighting suites: the recording under it calibrates,
+    # with a [skin], and the motion's frames under the same light all give
+    # a hand through the profile
+    from db_tools import accuracy
+    rng = np.random.default_rng(10)
+    rec, motion = tmp_path / "rec", tmp_path / "motion"
+    rec.mkdir()
+    motion.mkdir()
+    for i, rgb in enumerate(neutral_session):
+        render.write_ppm((rec if i < 90 else motion) / f"f{i:03d}.ppm", accuracy.relit(rgb, light, rng))
+    r = calibrate(db, rec, tmp_path / "me.ini")
+    assert r.returncode == 0 and "skin learned" in r.stderr, r.stderr
+    s = subprocess.run([str(BUILD / "hp_sim"), "--db", str(db), "--profile", str(tmp_path / "me.ini"), str(motion)],
+                       capture_output=True, text=True)
+    assert s.returncode == 0, s.stderr
+    assert [row.split(",")[1] for row in s.stdout.splitlines()[1:]] == ["ok"] * 12
