@@ -44,6 +44,7 @@ typedef struct {
     hp_sampler sampler;              /* with --profile: the database's view read through the profile's camera */
     hp_skin_lut lut;                 /* with --profile and its [skin]: the learned skin's table */
     int binarize_given;              /* --binarize: it wins over a profile's skin */
+    double open_ms;                  /* opening the database */
     int json;
     FILE *out;
     const char *dump_dir;
@@ -466,8 +467,9 @@ static void print_timing(const sim_t *s)
     size_t i;
     for (i = 0; tot && i < s->nt; i++)
         tot[i] = s->t_feat[i] + s->t_search[i];
-    fprintf(stderr, "hp_sim: %d frames, %.3f ms/frame (features %.3f ms, search %.3f ms)\n", s->frame,
-            tot ? median(tot, s->nt) : 0.0, median(s->t_feat, s->nt), median(s->t_search, s->nt));
+    fprintf(stderr, "hp_sim: %d frames, %.3f ms/frame (features %.3f ms, search %.3f ms); database opened in %.3f ms\n",
+            s->frame, tot ? median(tot, s->nt) : 0.0, median(s->t_feat, s->nt), median(s->t_search, s->nt),
+            s->open_ms);
     free(tot);
 }
 
@@ -492,10 +494,12 @@ int main(int argc, char **argv)
         }
         db_path = default_db;
     }
+    s.open_ms = now_ms();
     if (db_map_open(&s.dbm, db_path, 0, err, sizeof err)) {
         fprintf(stderr, "hp_sim: %s\n", err);
         return 1;
     }
+    s.open_ms = now_ms() - s.open_ms; /* mapping, CRC and the derived-section checks */
     s.db = &s.dbm.db;
     if (hp_pose_params_check(&s.pose, s.db, NULL) != HP_OK) { /* every value is in range: the part table */
         fprintf(stderr, "hp_sim: %s: no part table for --parts (a database built with the fixed normalization "

@@ -4,7 +4,7 @@ CROSS_BUILD := build/aarch64-linux-gnu
 IMAGE_DB ?= build/hand.hpdb
 IMAGE_CONFIG ?= board/can-hand-16.ini
 
-.PHONY: image board-test
+.PHONY: image board-test board-bench
 
 # build/image/: initramfs.cpio.gz and rootfs.squashfs, reproducible
 image: deps
@@ -24,3 +24,10 @@ $(BUILD)/board/%: board/test/%.c
 	@mkdir -p $(@D)
 	$(call say,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) $< -o $@
+
+# The product's answer on the board's CPU in instructions (board/board_bench.py):
+# the image with the default database in qemu -icount shift=0; bench/board.json.
+board-bench: deps lib
+	$(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- all
+	@[ -f $(IMAGE_DB) ] || $(MAKE) --no-print-directory db
+	HP_LIB=$(abspath $(BUILD))/libhandpose.so HP_BUILD=$(BUILD) $(PY) board/board_bench.py --cross $(CROSS_BUILD) --db $(IMAGE_DB)

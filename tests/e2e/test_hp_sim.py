@@ -15,7 +15,7 @@ from db_tools import build, evaluate, poses, render
 
 ROOT = Path(__file__).resolve().parents[2]
 HP_SIM = str(ROOT / os.environ.get("HP_BUILD", "build") / "hp_sim")
-LAST = re.compile(r"^hp_sim: (\d+) frames, \d+\.\d{3} ms/frame \(features \d+\.\d{3} ms, search \d+\.\d{3} ms\)$")
+LAST = re.compile(r"^hp_sim: (\d+) frames, \d+\.\d{3} ms/frame \(features \d+\.\d{3} ms, search \d+\.\d{3} ms\); database opened in \d+\.\d{3} ms$")
 
 
 @pytest.fixture(scope="module")

@@ -1,0 +1,133 @@
+#!/usr/bin/env python3
+"""make board-bench: the product's answer on the board's CPU, counted in
+instructions.
+
+Boots the firmware image (the full default database) in
+qemu-system-aarch64 -M virt -cpu cortex-a53 -smp 1 with -icount
+shift=0,align=off,sleep=off: every guest instruction advances the guest's
+clock by exactly 1 ns, so a time the guest measures is an instruction
+count (1 ms = 1 million instructions), repeatable to 0.02 %. In the guest,
+hp_sim answers 60 held-out 720x480 frames with the paper's rule, the mean
+of the 10 best and the product's answer, and times its own stages and the
+database's opening; hp_wrist runs the same frames and reports its
+frame-to-commands figures. Writes bench/board.json (for comparison across
+commits) and prints the table of docs/benchmarks.md.
+"""
+import argparse
+import json
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from board_test import kernel, sh  # noqa: E402  the same Debian kernel and helpers
+from db_tools import accuracy, render  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+# name -> hp_sim's flags
+ANSWERS = {"paper": ["--paper"], "mean of 10": ["--blend", "10", "--blend-mean", "--no-parts"], "product": []}
+
+RUN = """#!/bin/sh
+# the board benchmark (board/board_bench.py): hp_sim's and hp_wrist's own
+# timings, which under -icount shift=0 are instruction counts
+cd /test
+echo "BENCH-BEGIN $(uname -m)"
+{answers}
+hp_wrist --config /test/hand.ini --source file:/test/frames --no-gpio --can-log /tmp/can.log 2> /tmp/wrist.err
+echo "BENCH wrist $(tail -n 1 /tmp/wrist.err)"
+echo "BENCH-END"
+"""
+
+
+def held_out_frames(dest, n=60):
+    """n frames of the reported suite's first motion (a hand not in the database)."""
+    src = accuracy.render_suite(ROOT / "build" / "accuracy") / accuracy.SUITE[0][0]
+    dest.mkdir(parents=True)
+    for f in sorted(src.glob("frame*.ppm"))[:n]:
+        shutil.copy2(f, dest / f.name)
+
+
+def parse(console):
+    out = {}
+    for line in console.replace("\r", "").splitlines():
+        m = re.match(r"BENCH answer (.+?): hp_sim: (\d+) frames, ([\d.]+) ms/frame \(features ([\d.]+) ms, "
+                     r"search ([\d.]+) ms\); database opened in ([\d.]+) ms", line)
+        if m:
+            out[m.group(1)] = {"frames": int(m.group(2)), "frame": float(m.group(3)),
+                               "features": float(m.group(4)), "search": float(m.group(5)),
+                               "open": float(m.group(6))}
+        m = re.match(r"BENCH wrist hp_wrist: (\d+) frames.*processing median ([\d.]+) ms, p99 ([\d.]+) ms, "
+                     r"max ([\d.]+) ms", line)
+        if m:
+            out["hp_wrist"] = {"frames": int(m.group(1)), "median": float(m.group(2)), "p99": float(m.group(3)),
+                               "max": float(m.group(4))}
+    return out
+
+
+def table(r):
+    lines = ["| answer | per frame, million aarch64 instructions (features + search) |", "|---|---:|"]
+    for name in ANSWERS:
+        if name in r:
+            a = r[name]
+            lines.append(f"| {name} | {a['frame']:.2f} ({a['features']:.2f} + {a['search']:.2f}) |")
+    if "product" in r:
+        lines.append(f"| opening the database (hp_db_open: CRC and derived checks) | {r['product']['open']:.0f} once |")
+    if "hp_wrist" in r:
+        w = r["hp_wrist"]
+        lines.append(f"| hp_wrist, frame in hand to commands sent (product) | median {w['median']:.2f}, p99 "
+                     f"{w['p99']:.2f}, max {w['max']:.2f} |")
+    return "\n".join(lines)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--cross", default="build/aarch64-linux-gnu")
+    ap.add_argument("--work", default="build/board-bench")
+    ap.add_argument("--db", default="build/hand.hpdb")
+    ap.add_argument("--json", default="bench/board.json")
+    ap.add_argument("--timeout", type=int, default=3600)
+    a = ap.parse_args()
+    work, cross = ROOT / a.work, ROOT / a.cross
+    kdir, ver = kernel(ROOT / "build" / "board")  # the board test's download, shared
+    extra = work / "extra"
+    shutil.rmtree(extra, ignore_errors=True)
+    t = extra / "test"
+    held_out_frames(t / "frames")
+    answers = "\n".join(f'hp_sim --db /usr/share/handpose/hand.hpdb {" ".join(flags)} /test/frames > /dev/null '
+                        f'2> /tmp/sim.err; echo "BENCH answer {name}: $(tail -n 1 /tmp/sim.err)"'
+                        for name, flags in ANSWERS.items())
+    (t / "run").write_text(RUN.format(answers=answers))
+    (t / "run").chmod(0o755)
+    # the CAN hand's configuration; its can0 is not there, the frames go to --can-log
+    shutil.copy2(ROOT / "board" / "can-hand-16.ini", t / "hand.ini")
+    sh("sh", ROOT / "board" / "mkimage.sh", work / "image", cross, ROOT / a.db, ROOT / "board" / "can-hand-16.ini",
+       extra)
+    cmd = ["qemu-system-aarch64", "-M", "virt", "-cpu", "cortex-a53", "-smp", "1", "-m", "2048", "-nographic",
+           "-nic", "none", "-no-reboot", "-icount", "shift=0,align=off,sleep=off",
+           "-kernel", str(kdir / "boot" / f"vmlinuz-{ver}"), "-initrd", str(work / "image" / "initramfs.cpio.gz"),
+           "-append", "console=ttyAMA0 rdinit=/init hp.test panic=-1 quiet"]
+    print("board-bench: booting " + " ".join(cmd[:14]) + " ...", flush=True)
+    t0 = time.monotonic()
+    p = subprocess.run(cmd, capture_output=True, text=True, errors="replace", stdin=subprocess.DEVNULL,
+                       timeout=a.timeout)
+    (work / "console.log").write_text(p.stdout)
+    print(f"board-bench: the board powered off after {time.monotonic() - t0:.0f} s (console: {work / 'console.log'})")
+    r = parse(p.stdout)
+    if not all(k in r for k in list(ANSWERS) + ["hp_wrist"]):
+        print("board-bench: FAILED: the guest did not report every figure (see the console)")
+        return 1
+    r["what"] = ("million aarch64 instructions (-icount shift=0: 1 ms of guest time = 1e6 instructions), "
+                 "medians over 60 held-out 720x480 frames; open: once")
+    Path(ROOT / a.json).write_text(json.dumps(r, indent=1, sort_keys=True) + "\n")
+    print(table(r))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
