@@ -10,7 +10,8 @@ count (1 ms = 1 million instructions), repeatable to 0.02 %. In the guest,
 hp_sim answers 60 held-out 720x480 frames with the paper's rule, the mean
 of the 10 best and the product's answer, and times its own stages and the
 database's opening; hp_wrist runs the same frames and reports its
-frame-to-commands figures. Writes bench/board.json (for comparison across
+frame-to-commands figures; hp_calibrate fits a 90-frame calibration
+recording. Writes bench/board.json (for comparison across
 commits) and prints the table of docs/benchmarks.md.
 """
 import argparse
@@ -41,6 +42,8 @@ echo "BENCH-BEGIN $(uname -m)"
 {answers}
 hp_wrist --config /test/hand.ini --source file:/test/frames --no-gpio --can-log /tmp/can.log 2> /tmp/wrist.err
 echo "BENCH wrist $(tail -n 1 /tmp/wrist.err)"
+hp_calibrate --db /usr/share/handpose/hand.hpdb --out /tmp/me.ini /test/calibration 2> /tmp/cal.err
+echo "BENCH calibrate $(grep ' s$' /tmp/cal.err | tail -n 1)"
 echo "BENCH-END"
 """
 
@@ -51,6 +54,13 @@ def held_out_frames(dest, n=60):
     dest.mkdir(parents=True)
     for f in sorted(src.glob("frame*.ppm"))[:n]:
         shutil.copy2(f, dest / f.name)
+
+
+def calibration_frames(dest):
+    """The on-spec calibration recording of the suite's first hand (90 frames)."""
+    src = ROOT / "build" / "accuracy-offspec" / "on-spec"
+    accuracy.render_suite(src, offspec="on-spec")
+    shutil.copytree(src / accuracy.SUITE[0][0] / "calibration", dest)
 
 
 def parse(console):
@@ -67,6 +77,9 @@ def parse(console):
         if m:
             out["hp_wrist"] = {"frames": int(m.group(1)), "median": float(m.group(2)), "p99": float(m.group(3)),
                                "max": float(m.group(4))}
+        m = re.match(r"BENCH calibrate hp_calibrate: .* from (\d+) still frames.*; ([\d.]+) s$", line)
+        if m:
+            out["hp_calibrate"] = {"still_frames": int(m.group(1)), "seconds": float(m.group(2))}
     return out
 
 
@@ -82,6 +95,9 @@ def table(r):
         w = r["hp_wrist"]
         lines.append(f"| hp_wrist, frame in hand to commands sent (product) | median {w['median']:.2f}, p99 "
                      f"{w['p99']:.2f}, max {w['max']:.2f} |")
+    if "hp_calibrate" in r:
+        lines.append(f"| hp_calibrate, a 90-frame recording (mount and skin), process time | "
+                     f"{r['hp_calibrate']['seconds'] * 1000:.0f} once |")
     return "\n".join(lines)
 
 
@@ -99,6 +115,7 @@ def main():
     shutil.rmtree(extra, ignore_errors=True)
     t = extra / "test"
     held_out_frames(t / "frames")
+    calibration_frames(t / "calibration")
     answers = "\n".join(f'hp_sim --db /usr/share/handpose/hand.hpdb {" ".join(flags)} /test/frames > /dev/null '
                         f'2> /tmp/sim.err; echo "BENCH answer {name}: $(tail -n 1 /tmp/sim.err)"'
                         for name, flags in ANSWERS.items())
@@ -119,7 +136,7 @@ def main():
     (work / "console.log").write_text(p.stdout)
     print(f"board-bench: the board powered off after {time.monotonic() - t0:.0f} s (console: {work / 'console.log'})")
     r = parse(p.stdout)
-    if not all(k in r for k in list(ANSWERS) + ["hp_wrist"]):
+    if not all(k in r for k in list(ANSWERS) + ["hp_wrist", "hp_calibrate"]):
         print("board-bench: FAILED: the guest did not report every figure (see the console)")
         return 1
     r["what"] = ("million aarch64 instructions (-icount shift=0: 1 ms of guest time = 1e6 instructions), "

@@ -43,14 +43,14 @@ qemu-aarch64-static "$ROOT/bin/busybox" --list-full | LC_ALL=C sort | while read
 done
 
 # our programs, stripped, and the shared libraries they need
-for p in hp_wrist hp_sim; do
+for p in hp_wrist hp_sim hp_calibrate; do
     aarch64-linux-gnu-strip -o "$ROOT/usr/bin/$p" "$CROSS/$p"
 done
 libdir=/lib/aarch64-linux-gnu
 mkdir -p "$ROOT$libdir"
 cp -L /lib/ld-linux-aarch64.so.1 "$ROOT/lib/ld-linux-aarch64.so.1"
 need() { aarch64-linux-gnu-readelf -d "$1" | sed -n 's/.*(NEEDED).*\[\(.*\)\]/\1/p'; }
-todo="$ROOT/usr/bin/hp_wrist $ROOT/usr/bin/hp_sim ${EXTRA_BINS:-}"
+todo="$ROOT/usr/bin/hp_wrist $ROOT/usr/bin/hp_sim $ROOT/usr/bin/hp_calibrate ${EXTRA_BINS:-}"
 while [ -n "$todo" ]; do
     next=""
     for f in $todo; do
