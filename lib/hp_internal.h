@@ -95,6 +95,15 @@ static inline void hp_put_le64(uint8_t *p, uint64_t v)
 #define HP_TARGET_CLONES
 #endif
 
+/* aarch64 Linux with GCC or Clang (getauxval): the ARMv8 CRC32
+ * instructions where the CPU has them (crc32.c), chosen at run time. */
+#if defined(__aarch64__) && (defined(__GNUC__) || defined(__clang__)) && defined(__linux__) && \
+    !defined(HP_CONFIG_NO_TARGET_CLONES)
+#define HP_ARM64_DISPATCH 1
+#else
+#define HP_ARM64_DISPATCH 0
+#endif
+
 /* Inlined into every per-ISA copy of its caller, whatever its size (a
  * helper left out of line would run with the baseline instruction set). */
 #if defined(__GNUC__) || defined(__clang__)

@@ -5,12 +5,35 @@
 
 #include "search_check.h"
 
+/* The CRC bit by bit, from its definition (reflected, polynomial 0xEDB88320). */
+static uint32_t crc_bitwise(uint32_t crc, const uint8_t *p, size_t n)
+{
+    int k;
+    crc = ~crc;
+    while (n--) {
+        crc ^= *p++;
+        for (k = 0; k < 8; k++)
+            crc = (crc >> 1) ^ (0xedb88320u & (0u - (crc & 1u)));
+    }
+    return ~crc;
+}
+
 static void crc32_is_zlibs(void **state)
 {
+    uint8_t buf[300];
+    int i, len, off;
     (void)state;
     assert_int_equal(hp_crc32(0, "123456789", 9), 0xcbf43926u); /* the standard check value */
     assert_int_equal(hp_crc32(0, "", 0), 0);
     assert_int_equal(hp_crc32(hp_crc32(0, "1234", 4), "56789", 5), 0xcbf43926u);
+    /* every length and alignment near the 8-byte steps (on arm64: the
+     * CRC32 instructions where the CPU has them, else the tables) */
+    tu_seed(3);
+    for (i = 0; i < (int)sizeof buf; i++)
+        buf[i] = (uint8_t)tu_range(0, 255);
+    for (off = 0; off < 8; off++)
+        for (len = 0; len < 280; len += 1 + len / 40)
+            assert_int_equal(hp_crc32(0x12345678u, buf + off, (size_t)len), crc_bitwise(0x12345678u, buf + off, (size_t)len));
 }
 
 static void write_then_open_round_trips(void **state)
