@@ -21,6 +21,9 @@
  *   hp_thin()              thin.c       Hilditch thinning -> ridge line
  *   hp_features_extract()  features.c   the whole chain in one call
  *   hp_camera_project()    camera.c     OpenCV's pinhole and fisheye models
+ *   hp_sampler_for_db()    sampler.c    the silhouette as fixed points of another camera's frame
+ *   hp_skin_model_fit()    skin_model.c the operator's learned skin, compiled into a table
+ *   hp_mask_majority()     majority.c   3x3 majority filter on a packed mask
  *
  * Database and search: hp_db_open() (db.c), hp_search*() (search.c),
  * hp_parts_rank() (parts.c: the best entries per part of the hand).
