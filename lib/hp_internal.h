@@ -104,6 +104,14 @@ static inline void hp_put_le64(uint8_t *p, uint64_t v)
 #define HP_ARM64_DISPATCH 0
 #endif
 
+/* aarch64: the search's NEON kernel table (search_neon.c); NEON is in
+ * every aarch64 CPU, so no run-time choice is needed. */
+#if defined(__aarch64__) && defined(__ARM_NEON)
+#define HP_NEON_KERNELS 1
+#else
+#define HP_NEON_KERNELS 0
+#endif
+
 /* Inlined into every per-ISA copy of its caller, whatever its size (a
  * helper left out of line would run with the baseline instruction set). */
 #if defined(__GNUC__) || defined(__clang__)

@@ -313,6 +313,8 @@ const hp_search_kernels *hp_search_kernels_select(void)
 {
 #if HP_X86_DISPATCH
     return hp_search_kernels_x86_best();
+#elif HP_NEON_KERNELS
+    return &hp_search_kernels_neon;
 #else
     return &hp_search_kernels_scalar;
 #endif

@@ -5,7 +5,8 @@
  * file (search_x86.c: AVX2, AVX-512) holds its own versions and one table.
  * hp_db_open() puts the best table the CPU and the build allow into
  * db->kernels, once; a hand-filled hp_db (kernels NULL) gets the scalar
- * one. Every table gives exactly the scalar table's results. A new
+ * one (search_neon.c: aarch64's NEON). Every table gives exactly the
+ * scalar table's results. A new
  * instruction set is one more file and one more entry in
  * hp_search_kernels_select().
  */
@@ -115,6 +116,10 @@ extern const hp_search_kernels hp_search_kernels_avx512;
 #endif
 /* The best x86 table this CPU runs (search_x86.c). */
 const hp_search_kernels *hp_search_kernels_x86_best(void);
+#endif
+
+#if HP_NEON_KERNELS
+extern const hp_search_kernels hp_search_kernels_neon;
 #endif
 
 /* The best table for this CPU and build (what hp_db_open() stores). */

@@ -23,6 +23,9 @@ static int tables(const hp_search_kernels *out[4])
         out[n++] = &hp_search_kernels_avx512;
 #endif
 #endif
+#if HP_NEON_KERNELS
+    out[n++] = &hp_search_kernels_neon;
+#endif
     return n;
 }
 
