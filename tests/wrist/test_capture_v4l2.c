@@ -232,12 +232,26 @@ static int reset(void **state)
     return 0;
 }
 
+/* next() into *t, bracketed by the clock before and after it (an emulated
+ * board may stall between the driver's stamp and the check) */
+static int next_between(wr_source *s, hp_frame *f, double *t, double *before, double *after)
+{
+    int r;
+    *before = mono();
+    r = s->next(s, f, t, 0.05);
+    *after = mono();
+    return r;
+}
+
+/* t within [lo, hi], to the microsecond rounding of a V4L2 timestamp */
+#define assert_within(t, lo, hi) assert_true((t) >= (lo) - 2e-6 && (t) <= (hi) + 2e-6)
+
 static void negotiates_and_streams_the_newest_frame(void **state)
 {
     wr_v4l2 v;
     wr_source s;
     hp_frame f;
-    double t = 0;
+    double t = 0, t0, t1;
     (void)state;
     assert_int_equal(wr_v4l2_open(&v, &s, "/dev/video9", 720, 480, HP_FORMAT_YUYV, 30, 4), 0);
     assert_true(drv.streaming);
@@ -245,23 +259,23 @@ static void negotiates_and_streams_the_newest_frame(void **state)
     deliver(10);
     deliver(20);
     deliver(30); /* three frames waiting: only the newest matters */
-    assert_int_equal(s.next(&s, &f, &t, 0.05), WR_SRC_FRAME);
+    assert_int_equal(next_between(&s, &f, &t, &t0, &t1), WR_SRC_FRAME);
     assert_int_equal(f.data[0], 30);
     assert_int_equal(f.stride, 1536);
     assert_int_equal(f.width, 720);
-    assert_near(t, mono() - 0.005, 0.002); /* the driver's timestamp */
+    assert_within(t, t0 - 0.005, t1 - 0.005); /* the driver's timestamp */
     assert_int_equal(v.dropped, 2);
     assert_int_equal(ready_count(), 0);
     assert_int_equal(s.next(&s, &f, &t, 0.05), WR_SRC_TIMEOUT); /* nothing new */
     deliver(40);
-    drv.stamp_offset = 0.5; /* a stamp from the future: not believed */
-    assert_int_equal(s.next(&s, &f, &t, 0.05), WR_SRC_FRAME);
+    drv.stamp_offset = 0.5; /* a stamp from the future: not believed, the time of reading instead */
+    assert_int_equal(next_between(&s, &f, &t, &t0, &t1), WR_SRC_FRAME);
     assert_int_equal(f.data[0], 40);
-    assert_near(t, mono(), 0.002);
+    assert_within(t, t0, t1);
     deliver(50);
     drv.stamp_offset = -3; /* nor one from long ago */
-    assert_int_equal(s.next(&s, &f, &t, 0.05), WR_SRC_FRAME);
-    assert_near(t, mono(), 0.002);
+    assert_int_equal(next_between(&s, &f, &t, &t0, &t1), WR_SRC_FRAME);
+    assert_within(t, t0, t1);
     s.close(&s);
     assert_int_equal(drv.n_munmap, 4);
     assert_false(drv.open);
