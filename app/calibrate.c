@@ -262,30 +262,34 @@ static void refine(const fit_t *f, hp_mount_correction *c, double *best)
 
 /* The database camera's ray of each silhouette point, in the nominal
  * camera's axes (a personal database's camera is turned by its mount):
- * of the pixel the downscale reads, as hp_sampler_make takes it (zero:
- * none). */
-static double (*db_rays(const hp_camera *spec, const hp_rect *rect, const hp_mount_correction *mount))[3]
+ * of the pixel the downscale reads (hp_sampler_identity's table), as
+ * hp_sampler_make takes it (zero: none). */
+static double (*db_rays(const hp_db_header *h))[3]
 {
+    static hp_sampler id;
     double (*rays)[3] = (double(*)[3])calloc(HP_SAMPLER_POINTS, sizeof *rays);
     double rd[9];
-    int i, j;
+    hp_rect rect;
+    int k, a;
     if (!rays)
         return NULL;
-    if (hp_mount_rotation(mount, rd) != HP_OK) { /* hp_db_open checked it */
+    hp_sampler_db_view(h, &rect);
+    if (hp_mount_rotation(&h->mount, rd) != HP_OK || /* hp_db_open checked both */
+        hp_sampler_identity(&id, &rect, (int)h->frame_width, (int)h->frame_height) != HP_OK) {
         free(rays);
         return NULL;
     }
-    for (j = 0; j < HP_SIL_SIZE; j++)
-        for (i = 0; i < HP_SIL_SIZE; i++) {
-            double uv[2], v[3];
-            int k = j * HP_SIL_SIZE + i, a;
-            uv[0] = rect->x + fmin(floor(i * (1.0 / ((double)HP_SIL_SIZE / rect->width))), rect->width - 1);
-            uv[1] = rect->y + fmin(floor(j * (1.0 / ((double)HP_SIL_SIZE / rect->height))), rect->height - 1);
-            if (hp_camera_unproject(spec, uv, v) != HP_OK)
-                continue;
-            for (a = 0; a < 3; a++) /* rd transposed: rd's rows are the database camera's axes */
-                rays[k][a] = rd[a] * v[0] + rd[3 + a] * v[1] + rd[6 + a] * v[2];
-        }
+    for (k = 0; k < HP_SAMPLER_POINTS; k++) {
+        double uv[2], v[3];
+        if (id.x[k] < 0)
+            continue; /* outside the database's frame: it reads background there */
+        uv[0] = id.x[k];
+        uv[1] = id.y[k];
+        if (hp_camera_unproject(&h->camera, uv, v) != HP_OK)
+            continue;
+        for (a = 0; a < 3; a++) /* rd transposed: rd's rows are the database camera's axes */
+            rays[k][a] = rd[a] * v[0] + rd[3 + a] * v[1] + rd[6 + a] * v[2];
+    }
     return rays;
 }
 
@@ -314,8 +318,6 @@ int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const h
 {
     static hp_sampler plain;
     static const hp_mount_correction none = {0, 0, 0};
-    hp_camera spec;
-    hp_rect rect;
     fit_t f;
     int i, st, run, first;
     double best;
@@ -326,7 +328,6 @@ int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const h
         snprintf(err, cap, "the database is not of the fixed normalization: calibration reads its whole-frame view");
         return -1;
     }
-    profile_db_view(db, &spec, &rect);
     if ((st = hp_sampler_for_db(&plain, &db->header, cam, NULL)) != HP_OK) {
         snprintf(err, cap, "no sampler for this camera: %s", hp_strerror(st));
         return -1;
@@ -354,7 +355,7 @@ int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const h
     }
     for (i = 0; i < MAX_USED && i < run; i++)
         f.used[f.nused++] = &masks[first + (int)((long)i * (run - 1) / (MAX_USED - 1 > 0 ? MAX_USED - 1 : 1))];
-    if (!(f.rays = db_rays(&spec, &rect, &db->header.mount))) {
+    if (!(f.rays = db_rays(&db->header))) {
         snprintf(err, cap, "no memory");
         return -1;
     }

@@ -167,12 +167,6 @@ static char *reader(char *str, int num, void *stream)
     return r;
 }
 
-void profile_db_view(const hp_db *db, hp_camera *cam, hp_rect *rect)
-{
-    *cam = db->header.camera;
-    hp_sampler_db_view(&db->header, rect);
-}
-
 int profile_sampler(const profile *p, const hp_db *db, hp_sampler *s, char *err, size_t cap)
 {
     int st;
@@ -253,12 +247,16 @@ void profile_write_skin(FILE *fp, const hp_skin_model *m, const hp_skin_fit *fit
         }
 }
 
-void profile_binarize(const profile *p, hp_skin_lut *lut, hp_params *params)
+void profile_use_skin(const hp_skin_model *m, hp_skin_lut *lut, hp_params *params)
 {
-    if (!p->has_skin)
-        return;
-    hp_skin_lut_compile(lut, &p->skin);
+    hp_skin_lut_compile(lut, m);
     params->binarize.method = HP_BINARIZE_LEARNED;
     params->binarize.lut = lut;
     params->majority = 1;
+}
+
+void profile_binarize(const profile *p, hp_skin_lut *lut, hp_params *params)
+{
+    if (p->has_skin)
+        profile_use_skin(&p->skin, lut, params);
 }

@@ -40,10 +40,9 @@ void profile_write_skin(FILE *fp, const hp_skin_model *m, const hp_skin_fit *fit
  * skin); without, params unchanged. */
 void profile_binarize(const profile *p, hp_skin_lut *lut, hp_params *params);
 
-/* The database's view: the camera it was rendered for (format 2: the
- * spec's) and the rectangle of its frame the silhouette reads (its fixed
- * rectangle, or the whole frame). */
-void profile_db_view(const hp_db *db, hp_camera *cam, hp_rect *rect);
+/* The same for a learned skin m not (yet) in a profile (hp_wrist
+ * --calibrate's, just fitted). */
+void profile_use_skin(const hp_skin_model *m, hp_skin_lut *lut, hp_params *params);
 
 /* The sampler that reads p's camera, worn with p's correction, as db's
  * camera at db's mount sees its view (hp_sampler_for_db). 0, or -1 with one sentence in err (a database

@@ -10,6 +10,7 @@ pose dict says otherwise: {"paper": True} for the best entry alone, or any
 of k, parts (True/False), parts_mix, mean - libhandpose.pose_params' keys,
 sim_flags() gives hp_sim's options for the same.
 """
+import configparser
 import hashlib
 import json
 import subprocess
@@ -769,12 +770,11 @@ def lighting(db, out_dir, names=None, hp_sim="build/hp_sim", source=None, majori
                 notes.append(f"{light}, {motion}: {r.stderr.strip().split(': ', 2)[-1]}")
                 (seq / f"calibrated{sfx}-profile.ini").write_text((seq / "camera.ini").read_text())
         for motion, *_ in SUITE:  # the learned skin alone: the profile without its mount correction
-            text = (d / motion / f"calibrated{sfx}-profile.ini").read_text()
-            if "[mount]" in text:
-                head, rest = text.split("[mount]", 1)
-                rest = rest.split("\n[", 1)
-                text = head + "[mount]\nyaw = 0\npitch = 0\nroll = 0\n" + ("\n[" + rest[1] if len(rest) > 1 else "")
-            (d / motion / f"skin{sfx}-profile.ini").write_text(text)
+            cal = d / motion / f"calibrated{sfx}-profile.ini"
+            cp = configparser.ConfigParser()
+            cp.read(cal)
+            camera.write_profile(d / motion / f"skin{sfx}-profile.ini", camera.read_profile(cal),
+                                 {"skin": dict(cp["skin"])} if "skin" in cp else None)
         for how, prof in (("box", None), ("skin", f"skin{sfx}"), ("learned", f"calibrated{sfx}")):
             res = run(db, d, hp_sim, tag=f"est-{how}{sfx}", profile=prof, extra=extra)
             p = pooled(res)

@@ -411,6 +411,7 @@ static void put_text(uint8_t *dst, const char *src, size_t n)
 int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_source *src)
 {
     uint8_t *p = (uint8_t *)out;
+    hp_camera cam;
     uint64_t off[NSECTIONS], len[NSECTIONS], total;
     uint32_t i, n;
     size_t k;
@@ -479,8 +480,9 @@ int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_sourc
         put_text(p + OFF_NAMES + j * HP_DB_NAME_LEN, hp_joint_names[j], HP_DB_NAME_LEN);
     put_text(p + OFF_TEXT, h->description, HP_DB_TEXT_LEN);
     hp_put_le32(p + OFF_CAMERA, (uint32_t)h->camera.model);
+    cam = h->camera;
     for (j = 0; j < CAM_DOUBLES; j++)
-        put_f64(p + OFF_CAM_DOUBLES + 8 * j, *camera_double((hp_camera *)&h->camera, j));
+        put_f64(p + OFF_CAM_DOUBLES + 8 * j, *camera_double(&cam, j));
     put_f64(p + OFF_MOUNT, h->mount.yaw);
     put_f64(p + OFF_MOUNT + 8, h->mount.pitch);
     put_f64(p + OFF_MOUNT + 16, h->mount.roll);

@@ -5,6 +5,7 @@
 #include "../binarize_spec.h"
 #include "../clock.h"
 #include "../json_line.h"
+#include "../profile.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -140,12 +141,8 @@ static void calibration_end(wr_app *a)
     } else {
         *a->cal.sampler = s;
         a->params.sampler = a->cal.sampler;
-        if (res.has_skin) {
-            hp_skin_lut_compile(a->cal.lut, &res.skin);
-            a->params.binarize.method = HP_BINARIZE_LEARNED;
-            a->params.binarize.lut = a->cal.lut;
-            a->params.majority = 1;
-        }
+        if (res.has_skin)
+            profile_use_skin(&res.skin, a->cal.lut, &a->params);
         a->cal.state = WR_CAL_DONE;
         memset(&a->drift, 0, sizeof a->drift);
         fprintf(stderr, "hp_wrist: calibrated from %d of %d frames: yaw %+.2f pitch %+.2f roll %+.2f deg, residual "
