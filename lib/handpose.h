@@ -670,6 +670,15 @@ int hp_search_k(const hp_db *db, const hp_features *q, int32_t seed, int k, hp_m
 int hp_search_exhaustive_k(const hp_db *db, const hp_features *q, int k, hp_match *m, int32_t *index,
                            uint64_t *e_q8);
 
+/* hp_search_k with seeds[0..nseeds) (0 <= nseeds <= HP_SEARCH_MAX_K; -1
+ * entries ignored, repeats visited once) evaluated first: the previous
+ * frame's k best, so that the k-th best is near its final value from the
+ * first entry on and the bounds prune from the start. The answer is the
+ * same whatever the seeds; HP_ERR_PARAM for a seed outside the database.
+ * The caller owns seeds, read only during the call. */
+int hp_search_seeded_k(const hp_db *db, const hp_features *q, const int32_t *seeds, int nseeds, int k,
+                       hp_match *m, int32_t *index, uint64_t *e_q8);
+
 /* Per-part ranking (parts.c): among candidates cand[0..n) (entries, in
  * the order a search gave them, stopping at the first -1), the k best for
  * each part p, scored by the rule over the part's region of the database's

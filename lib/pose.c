@@ -29,7 +29,6 @@
  * below 2^32, a joint below 2^16 in 0.01 degree, 1024 entries at most -
  * sums below 2^58.
  */
-#include <stdlib.h>
 #include <string.h>
 
 #include "hp_internal.h"
@@ -62,15 +61,17 @@ typedef struct {
     uint64_t w;
 } pair_t;
 
-/* The workspace: the tracker, then the lists and the blend's scratch. */
+/* The workspace: the previous frame's list (the next search's seeds), then
+ * the lists and the blend's scratch. */
 typedef struct {
     uint32_t magic;
-    hp_tracker tracker;
+    int nseeds;
+    int32_t seeds[HP_SEARCH_MAX_K];
     int32_t cand[HP_SEARCH_MAX_K];
     int32_t best[HP_SEARCH_MAX_K * HP_PARTS];
     uint64_t score[HP_SEARCH_MAX_K * HP_PARTS];
     uint64_t w[HP_SEARCH_MAX_K];
-    pair_t pr[HP_SEARCH_MAX_K];
+    pair_t pr[HP_SEARCH_MAX_K], tmp[HP_SEARCH_MAX_K];
 } pose_ws;
 
 void hp_pose_params_default(hp_pose_params *p)
@@ -110,7 +111,7 @@ int hp_pose_workspace_init(void *workspace, size_t size)
     if (st != HP_OK)
         return st;
     w->magic = POSE_MAGIC;
-    hp_tracker_init(&w->tracker);
+    w->nseeds = 0;
     return HP_OK;
 }
 
@@ -147,10 +148,32 @@ static uint64_t weight(const hp_db *db, const int32_t *best, const uint64_t *sco
     return x >= 256 ? 0 : poses * kernel_q16[x];
 }
 
-static int cmp_pair(const void *a, const void *b)
+/* One pass of the radix sort: a[0..n) into b by byte `shift` of the key
+ * (the value with its sign bit flipped, so that unsigned order is signed
+ * order), stable. */
+static void radix_pass(const pair_t *a, pair_t *b, int n, int shift)
 {
-    int16_t x = ((const pair_t *)a)->v, y = ((const pair_t *)b)->v;
-    return (x > y) - (x < y);
+    uint16_t count[256];
+    int i, c, sum = 0;
+    memset(count, 0, sizeof count);
+    for (i = 0; i < n; i++)
+        count[((uint16_t)a[i].v ^ 0x8000u) >> shift & 0xffu]++;
+    for (c = 0; c < 256; c++) {
+        int x = count[c];
+        count[c] = (uint16_t)sum;
+        sum += x;
+    }
+    for (i = 0; i < n; i++)
+        b[count[((uint16_t)a[i].v ^ 0x8000u) >> shift & 0xffu]++] = a[i];
+}
+
+/* a[0..n) in ascending value order, through tmp: two byte passes, a few
+ * thousand instructions for 256 pairs where a comparison sort through a
+ * callback took tens of thousands. */
+static void sort_pairs(pair_t *a, pair_t *tmp, int n)
+{
+    radix_pass(a, tmp, n, 0);
+    radix_pass(tmp, a, n, 8);
 }
 
 /* n / d rounded to nearest, halves away from zero (d > 0). */
@@ -192,8 +215,8 @@ static int blend_joints(const hp_db *db, pose_ws *ws, const int32_t *best, const
                     ws->pr[m].v = db->joints[(size_t)best[i] * HP_JOINTS + (size_t)j];
                     ws->pr[m++].w = ws->w[i];
                 }
-            /* equal values are interchangeable: an unstable sort picks the same value */
-            qsort(ws->pr, (size_t)m, sizeof ws->pr[0], cmp_pair);
+            /* equal values are interchangeable: any order among them picks the same value */
+            sort_pairs(ws->pr, ws->tmp, m);
             for (i = 0; i < m - 1; i++) {
                 cum += ws->pr[i].w;
                 if (2 * cum >= total)
@@ -216,6 +239,7 @@ int hp_pose_estimate(const hp_db *db, const hp_pose_params *p, const hp_features
 {
     hp_pose_params def;
     pose_ws *ws = (pose_ws *)workspace;
+    int32_t *list;
     int st, parts, k, n, fewest, q;
 
     if (!db || !ft || !out)
@@ -235,10 +259,19 @@ int hp_pose_estimate(const hp_db *db, const hp_pose_params *p, const hp_features
 
     k = p->paper ? 1 : p->k;
     n = parts ? p->candidates : k;
-    st = p->track ? hp_tracker_search_k(&ws->tracker, db, ft, n, &out->match, parts ? ws->cand : ws->best, ws->score)
-                  : hp_search_k(db, ft, -1, n, &out->match, parts ? ws->cand : ws->best, ws->score);
+    list = parts ? ws->cand : ws->best;
+    if (p->track) {
+        for (q = 0; q < ws->nseeds; q++) /* a list from another database seeds nothing */
+            if (ws->seeds[q] < -1 || (ws->seeds[q] >= 0 && (uint32_t)ws->seeds[q] >= db->count))
+                ws->seeds[q] = -1;
+        st = hp_search_seeded_k(db, ft, ws->seeds, ws->nseeds, n, &out->match, list, ws->score);
+    } else {
+        st = hp_search_k(db, ft, -1, n, &out->match, list, ws->score);
+    }
     if (st != HP_OK)
         return st; /* HP_NO_MATCH (the pose is zero, index -1) or an error */
+    memcpy(ws->seeds, list, (size_t)n * sizeof list[0]);
+    ws->nseeds = n;
     if (parts) {
         if ((st = hp_parts_rank(db, ft, ws->cand, n, k, p->parts_mix_q8, ws->best, ws->score)) != HP_OK)
             return st;

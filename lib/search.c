@@ -503,54 +503,91 @@ HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint3
     }
 }
 
-#if HP_CONFIG_SEARCH_PROBES > 0
-#define NVISIT (HP_CONFIG_SEARCH_PROBES + 1)
+#if HP_CONFIG_SEARCH_PROBES > HP_SEARCH_MAX_K
+#define NVISIT HP_CONFIG_SEARCH_PROBES
 #else
-#define NVISIT 1
+#define NVISIT HP_SEARCH_MAX_K
 #endif
 
-/* The seed (or, without one, the probes) first, then every other entry in
- * index order. */
+/* Put x at slot j of the max-heap a[0..n) and move it down to its place. */
+static void sift_u32(uint32_t *a, int n, int j, uint32_t x)
+{
+    for (;;) {
+        int c = 2 * j + 1;
+        if (c >= n)
+            break;
+        if (c + 1 < n && a[c + 1] > a[c])
+            c++;
+        if (a[c] <= x)
+            break;
+        a[j] = a[c];
+        j = c;
+    }
+    a[j] = x;
+}
+
+/* a[0..n) in ascending order (heapsort: no recursion, no allocation). */
+static void sort_u32(uint32_t *a, int n)
+{
+    int i;
+    for (i = n / 2 - 1; i >= 0; i--)
+        sift_u32(a, n, i, a[i]);
+    for (i = n - 1; i > 0; i--) {
+        uint32_t x = a[i];
+        a[i] = a[0];
+        sift_u32(a, i, 0, x);
+    }
+}
+
+/* The seeds (checked: -1 or an entry; or, without any, the probes) first,
+ * each once, then every other entry in index order. */
 HP_TARGET_CLONES
-static void scan(const hp_db *db, const query_t *qq, int32_t seed, topk_t *t, tally_t *n)
+static void scan(const hp_db *db, const query_t *qq, const int32_t *seeds, int nseeds, topk_t *t, tally_t *n)
 {
     const hp_search_kernels *kt = hp_db_kernels(db);
     uint32_t first[NVISIT];
     int nfirst = 0, j, m;
-    if (seed >= 0) {
-        first[nfirst++] = (uint32_t)seed;
-    } else if (HP_CONFIG_SEARCH_PROBES > 0) {
+    for (j = 0; j < nseeds; j++)
+        if (seeds[j] >= 0)
+            first[nfirst++] = (uint32_t)seeds[j];
+    if (nfirst == 0 && HP_CONFIG_SEARCH_PROBES > 0) {
         hp_probes p;
         p.out = first;
         p.n = 0;
         kt->probes(db->sil_blocks, db->count, ~qq->sil_empty, &p);
         nfirst = p.n;
     }
+    /* index order, each once: the scan skips them, and an entry visited
+     * twice would take two places among the k best */
+    sort_u32(first, nfirst);
+    for (j = m = 0; j < nfirst; j++)
+        if (m == 0 || first[j] != first[m - 1])
+            first[m++] = first[j];
+    nfirst = m;
     for (j = 0; j < nfirst; j++)
         visit(db, qq, first[j], t, n, kt);
-    for (j = 1; j < nfirst; j++) /* index order, for the scan to skip them */
-        for (m = j; m > 0 && first[m - 1] > first[m]; m--) {
-            uint32_t x = first[m];
-            first[m] = first[m - 1];
-            first[m - 1] = x;
-        }
     scan_range(db, qq, 0, db->count, t, n, kt, first, nfirst);
 }
 
-int hp_search_k(const hp_db *db, const hp_features *q, int32_t seed, int k, hp_match *m, int32_t *index,
-                uint64_t *e_q8)
+int hp_search_seeded_k(const hp_db *db, const hp_features *q, const int32_t *seeds, int nseeds, int k,
+                       hp_match *m, int32_t *index, uint64_t *e_q8)
 {
     query_t qq;
     topk_t t;
     tally_t n;
-    int st;
+    int st, j;
 
     if ((st = begin(db, q, k, m, &qq, &t)) != HP_OK)
         return st;
-    if (seed < -1 || (seed >= 0 && (uint32_t)seed >= db->count))
+    if (nseeds < 0 || nseeds > HP_SEARCH_MAX_K)
         return HP_ERR_PARAM;
+    if (nseeds > 0 && !seeds)
+        return HP_ERR_NULL;
+    for (j = 0; j < nseeds; j++)
+        if (seeds[j] < -1 || (seeds[j] >= 0 && (uint32_t)seeds[j] >= db->count))
+            return HP_ERR_PARAM;
     memset(&n, 0, sizeof n);
-    scan(db, &qq, seed, &t, &n);
+    scan(db, &qq, seeds, nseeds, &t, &n);
     m->dropped_p1 = n.dropped_p1;
     m->dropped_p2 = n.dropped_p2;
     m->evaluated = n.evaluated;
@@ -559,6 +596,12 @@ int hp_search_k(const hp_db *db, const hp_features *q, int32_t seed, int k, hp_m
 
     finish(&t, m, k, index, e_q8);
     return m->index < 0 ? HP_NO_MATCH : HP_OK;
+}
+
+int hp_search_k(const hp_db *db, const hp_features *q, int32_t seed, int k, hp_match *m, int32_t *index,
+                uint64_t *e_q8)
+{
+    return hp_search_seeded_k(db, q, &seed, 1, k, m, index, e_q8);
 }
 
 int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m)

@@ -389,6 +389,70 @@ static void k_best_equal_reference(void **state)
     tdb_free(&t);
 }
 
+/* Seeds change where the bounds start, never the k best: lists of the
+ * previous query's best, of random entries, with repeats and -1, or of
+ * every entry give the exhaustive answer. */
+static void seeds_never_change_the_k_best(void **state)
+{
+    tdb t = tdb_make(600, 41, 0);
+    h64_rng r;
+    int32_t seeds[HP_SEARCH_MAX_K];
+    int q, nseeds = 0;
+    (void)state;
+    r.s = 91;
+    tu_seed(41);
+    for (q = 0; q < 120; q++) {
+        hp_bitmap64 sil;
+        hp_features f;
+        hp_match a, b;
+        int32_t ia[HP_SEARCH_MAX_K], ib[HP_SEARCH_MAX_K];
+        uint64_t ea[HP_SEARCH_MAX_K], eb[HP_SEARCH_MAX_K];
+        int k = tu_range(1, HP_SEARCH_MAX_K), j;
+        if (q % 2) {
+            sil = t.sil[tu_rand() % t.n];
+            sil.row[tu_rand() % 64] ^= 1ull << (tu_rand() % 64);
+        } else {
+            h64_hand(&sil, &r);
+        }
+        h64_features(&sil, &f);
+        if (q % 4 == 1) { /* random entries, repeats and gaps */
+            nseeds = tu_range(1, HP_SEARCH_MAX_K);
+            for (j = 0; j < nseeds; j++)
+                seeds[j] = j % 7 == 3 ? -1 : j % 5 == 2 && j ? seeds[j - 1] : (int32_t)(tu_rand() % t.n);
+        } else if (q % 4 == 2) {
+            nseeds = 0;
+        } /* otherwise the previous query's list */
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, nseeds, k, &a, ia, ea),
+                         hp_search_exhaustive_k(&t.db, &f, k, &b, ib, eb));
+        for (j = 0; j < k; j++) {
+            assert_int_equal(ia[j], ib[j]);
+            assert_int_equal(ea[j], eb[j]);
+        }
+        assert_int_equal(a.index, b.index);
+        assert_int_equal(a.runner_up, b.runner_up);
+        assert_int_equal(a.p1, b.p1);
+        assert_int_equal(a.p2, b.p2);
+        memcpy(seeds, ia, (size_t)k * sizeof ia[0]);
+        nseeds = k;
+    }
+    {
+        hp_features f;
+        hp_match m;
+        int32_t idx[2];
+        h64_features(&t.sil[0], &f);
+        seeds[0] = 600;
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, 1, 2, &m, idx, NULL), HP_ERR_PARAM);
+        seeds[0] = -2;
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, 1, 2, &m, idx, NULL), HP_ERR_PARAM);
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, NULL, 1, 2, &m, idx, NULL), HP_ERR_NULL);
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, -1, 2, &m, idx, NULL), HP_ERR_PARAM);
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, HP_SEARCH_MAX_K + 1, 2, &m, idx, NULL), HP_ERR_PARAM);
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, NULL, 0, 2, &m, idx, NULL), HP_OK);
+        assert_int_equal(idx[0], 0);
+    }
+    tdb_free(&t);
+}
+
 static void bad_arguments_are_refused(void **state)
 {
     tdb t = tdb_make(5, 13, 0);
@@ -420,6 +484,7 @@ int main(void)
         cmocka_unit_test(all_dropped_is_no_match),
         cmocka_unit_test(tracker_follows_a_sequence),
         cmocka_unit_test(k_best_equal_reference),
+        cmocka_unit_test(seeds_never_change_the_k_best),
         cmocka_unit_test(bad_arguments_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
