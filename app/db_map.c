@@ -8,10 +8,39 @@
 #include <string.h>
 #include <sys/mman.h>
 #include <sys/stat.h>
+#include <sys/statvfs.h>
 #include <unistd.h>
+
+/* PATH.checked, the record of a full check made when the image was built
+ * (db_tools check --record), taken only from a read-only file system:
+ * there only the image's maker wrote it, the same maker as of these
+ * programs. A record elsewhere, or one that does not parse, is not read
+ * (the full checks run). 1 with *rec filled, else 0. */
+static int read_record(const char *path, hp_db_check_record *rec)
+{
+    char name[4096], line[160];
+    struct statvfs vs;
+    unsigned long long size;
+    unsigned hcrc, dcrc;
+    int ok = 0, end = 0;
+    FILE *f;
+    if (snprintf(name, sizeof name, "%s.checked", path) >= (int)sizeof name || !(f = fopen(name, "r")))
+        return 0;
+    if (fstatvfs(fileno(f), &vs) == 0 && (vs.f_flag & ST_RDONLY) && fgets(line, sizeof line, f) &&
+        sscanf(line, "hpdb-checked size=%llu header_crc32=%8x data_crc32=%8x%n", &size, &hcrc, &dcrc, &end) == 3 &&
+        (line[end] == '\n' || line[end] == '\0')) {
+        rec->file_size = size;
+        rec->header_crc32 = hcrc;
+        rec->data_crc32 = dcrc;
+        ok = 1;
+    }
+    fclose(f);
+    return ok;
+}
 
 int db_map_open(db_map *d, const char *path, unsigned flags, char *err, size_t cap)
 {
+    hp_db_check_record rec;
     struct stat sb;
     int fd, st;
     memset(d, 0, sizeof *d);
@@ -34,7 +63,9 @@ int db_map_open(db_map *d, const char *path, unsigned flags, char *err, size_t c
         return -1;
     }
     d->size = (size_t)sb.st_size;
-    if ((st = hp_db_open(&d->db, d->map, d->size, flags)) != HP_OK) {
+    d->by_record = !(flags & HP_DB_TRUSTED) && read_record(path, &rec);
+    st = d->by_record ? hp_db_open_checked(&d->db, d->map, d->size, &rec) : hp_db_open(&d->db, d->map, d->size, flags);
+    if (st != HP_OK) {
         snprintf(err, cap, "%s: %s", path, hp_strerror(st));
         db_map_close(d);
         return -1;

@@ -467,9 +467,9 @@ static void print_timing(const sim_t *s)
     size_t i;
     for (i = 0; tot && i < s->nt; i++)
         tot[i] = s->t_feat[i] + s->t_search[i];
-    fprintf(stderr, "hp_sim: %d frames, %.3f ms/frame (features %.3f ms, search %.3f ms); database opened in %.3f ms\n",
+    fprintf(stderr, "hp_sim: %d frames, %.3f ms/frame (features %.3f ms, search %.3f ms); database opened in %.3f ms%s\n",
             s->frame, tot ? median(tot, s->nt) : 0.0, median(s->t_feat, s->nt), median(s->t_search, s->nt),
-            s->open_ms);
+            s->open_ms, s->dbm.by_record ? " (derived sections: by the image's record of a full check)" : "");
     free(tot);
 }
 

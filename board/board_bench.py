@@ -9,7 +9,8 @@ clock by exactly 1 ns, so a time the guest measures is an instruction
 count (1 ms = 1 million instructions), repeatable to 0.02 %. In the guest,
 hp_sim answers 60 held-out 720x480 frames with the paper's rule, the mean
 of the 10 best and the product's answer, and times its own stages and the
-database's opening; hp_wrist runs the same frames and reports its
+database's opening; bench/hp_stages splits the product's frame into
+features, search, per-part ranking and blend; hp_wrist runs the same frames and reports its
 frame-to-commands figures; hp_calibrate fits a 90-frame calibration
 recording. Writes bench/board.json (for comparison across
 commits) and prints the table of docs/benchmarks.md.
@@ -40,6 +41,7 @@ RUN = """#!/bin/sh
 cd /test
 echo "BENCH-BEGIN $(uname -m)"
 {answers}
+/test/hp_stages --db /usr/share/handpose/hand.hpdb /test/frames | sed 's/^/BENCH stages /'
 hp_wrist --config /test/hand.ini --source file:/test/frames --no-gpio --can-log /tmp/can.log 2> /tmp/wrist.err
 echo "BENCH wrist $(tail -n 1 /tmp/wrist.err)"
 hp_calibrate --db /usr/share/handpose/hand.hpdb --out /tmp/me.ini /test/calibration 2> /tmp/cal.err
@@ -77,6 +79,9 @@ def parse(console):
         if m:
             out["hp_wrist"] = {"frames": int(m.group(1)), "median": float(m.group(2)), "p99": float(m.group(3)),
                                "max": float(m.group(4))}
+        m = re.match(r"BENCH stages stage (\w+) median_us ([-\d.]+)", line)
+        if m:  # thousands of instructions -> millions
+            out.setdefault("product stages", {})[m.group(1)] = round(float(m.group(2)) / 1000, 3)
         m = re.match(r"BENCH calibrate hp_calibrate: .* from (\d+) still frames.*; ([\d.]+) s$", line)
         if m:
             out["hp_calibrate"] = {"still_frames": int(m.group(1)), "seconds": float(m.group(2))}
@@ -89,6 +94,11 @@ def table(r):
         if name in r:
             a = r[name]
             lines.append(f"| {name} | {a['frame']:.2f} ({a['features']:.2f} + {a['search']:.2f}) |")
+    if "product stages" in r:
+        st = r["product stages"]
+        lines.append("| product, stage by stage (bench/hp_stages, medians): " +
+                     ", ".join(f"{k} {st[k]:.2f}" for k in ("features", "search", "rank", "blend") if k in st) +
+                     f" | {st.get('features', 0) + st.get('estimate', 0):.2f} |")
     if "product" in r:
         lines.append(f"| opening the database (hp_db_open: CRC and derived checks) | {r['product']['open']:.0f} once |")
     if "hp_wrist" in r:
@@ -120,6 +130,7 @@ def main():
                         f'2> /tmp/sim.err; echo "BENCH answer {name}: $(tail -n 1 /tmp/sim.err)"'
                         for name, flags in ANSWERS.items())
     (t / "run").write_text(RUN.format(answers=answers))
+    shutil.copy2(cross / "hp_stages", t / "hp_stages")
     (t / "run").chmod(0o755)
     # the CAN hand's configuration; its can0 is not there, the frames go to --can-log
     shutil.copy2(ROOT / "board" / "can-hand-16.ini", t / "hand.ini")
@@ -136,7 +147,7 @@ def main():
     (work / "console.log").write_text(p.stdout)
     print(f"board-bench: the board powered off after {time.monotonic() - t0:.0f} s (console: {work / 'console.log'})")
     r = parse(p.stdout)
-    if not all(k in r for k in list(ANSWERS) + ["hp_wrist", "hp_calibrate"]):
+    if not all(k in r for k in list(ANSWERS) + ["product stages", "hp_wrist", "hp_calibrate"]):
         print("board-bench: FAILED: the guest did not report every figure (see the console)")
         return 1
     r["what"] = ("million aarch64 instructions (-icount shift=0: 1 ms of guest time = 1e6 instructions), "

@@ -69,6 +69,10 @@ while [ -n "$todo" ]; do
 done
 
 install -m 0644 "$DB" "$ROOT/usr/share/handpose/hand.hpdb"
+# the record of a full check, made here: on the board's read-only root it
+# spares hp_db_open the derived-section checks (docs/database.md)
+"${PYTHON:-$HERE/../build/venv/bin/python}" -m db_tools check "$ROOT/usr/share/handpose/hand.hpdb" \
+    --record "$ROOT/usr/share/handpose/hand.hpdb.checked" >/dev/null
 install -m 0644 "$CONFIG" "$ROOT/etc/handpose/hand.ini"
 install -m 0755 "$HERE/rootfs/init" "$ROOT/init"
 install -m 0755 "$HERE/rootfs/hp_wrist.sh" "$ROOT/etc/init.d/hp_wrist"

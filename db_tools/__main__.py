@@ -50,6 +50,19 @@ def cmd_info(a):
             print(f"  {name:18s} {j[:, k].min():7.2f} .. {j[:, k].max():7.2f} deg")
 
 
+def cmd_check(a):
+    from . import hpdb
+    try:
+        rec = hpdb.check_record(a.db)
+    except hpdb.DatabaseError as e:
+        sys.exit(f"db_tools check: {a.db}: {e}")
+    if a.record:
+        tmp = Path(a.record + ".tmp")
+        tmp.write_text(rec)
+        tmp.replace(a.record)
+    print(f"{a.db}: checksums and derived sections good; {rec.strip()}")
+
+
 def cmd_render(a):
     from . import build, poses, render
     rng = np.random.default_rng(a.seed)
@@ -388,6 +401,12 @@ def main(argv=None):
     i.add_argument("db")
     i.add_argument("--no-verify", action="store_true", help="skip the checksum and derived-section checks")
     i.set_defaults(fn=cmd_info)
+    k = sub.add_parser("check", help="check a database in full (checksums, every derived section) and, with "
+                                     "--record, write the record that lets the programs skip the derived checks "
+                                     "when it is on a read-only file system (an image's root)")
+    k.add_argument("db")
+    k.add_argument("--record", help="where the record goes (the programs look for DB.checked)")
+    k.set_defaults(fn=cmd_check)
     r = sub.add_parser("render", help="render a test sequence: PPM frames and truth.csv")
     r.add_argument("--out", required=True)
     r.add_argument("--shape", default="heldout", help="'heldout' (not in the database) or an index of build shapes")

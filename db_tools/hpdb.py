@@ -346,6 +346,22 @@ def read(source, verify=True):
     return h, out
 
 
+RECORD_PREFIX = "hpdb-checked"
+
+
+def check_record(path):
+    """The record of a full check (hp_db_check_record, docs/database.md):
+    one line naming the file's size, header CRC and data CRC, after
+    read(verify=True) found the checksums and every derived section good
+    (DatabaseError otherwise). hp_db_open_checked skips the derived checks
+    for bytes that match it; the programs take it only from a read-only
+    file system (the image's root)."""
+    h, _ = read(path, verify=True)
+    b = np.memmap(path, dtype=np.uint8, mode="r")[:HEADER_SIZE].tobytes()
+    return (f"{RECORD_PREFIX} size={h.file_size} header_crc32={_u32(b, 'header_crc'):08x} "
+            f"data_crc32={h.data_crc32:08x}\n")
+
+
 def embed_asm(db_path, symbol="hp_embedded_db"):
     """GNU assembler source that links the file as a 64-byte aligned const
     array `symbol` with its end at `symbol`_end (any GCC or Clang target)."""

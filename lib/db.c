@@ -349,7 +349,7 @@ static int derived_ok(const hp_db *db)
     return 1;
 }
 
-int hp_db_open(hp_db *db, const void *data, size_t size, unsigned flags)
+static int open_db(hp_db *db, const void *data, size_t size, unsigned flags, const hp_db_check_record *rec)
 {
     const uint8_t *p = (const uint8_t *)data;
     uint64_t prev_end = HP_DB_HEADER_SIZE, off[NSECTIONS];
@@ -395,9 +395,26 @@ int hp_db_open(hp_db *db, const void *data, size_t size, unsigned flags)
     db->joints = (const int16_t *)(const void *)(p + off[SEC_JOINTS]);
     db->weights = (const uint16_t *)(const void *)(p + off[SEC_WEIGHTS]);
     db->kernels = hp_search_kernels_select(); /* once, here: not on every search */
+    /* a record of a full check of these very bytes (their data CRC has just
+     * been computed and matched the header's) stands for the derived checks */
+    if (rec && rec->file_size == db->header.file_size && rec->header_crc32 == hp_le32(p + OFF_HEADER_CRC) &&
+        rec->data_crc32 == db->header.data_crc32)
+        return HP_OK;
     if (!(flags & HP_DB_TRUSTED) && !derived_ok(db))
         return HP_ERR_DB_CORRUPT;
     return HP_OK;
+}
+
+int hp_db_open(hp_db *db, const void *data, size_t size, unsigned flags)
+{
+    return open_db(db, data, size, flags, NULL);
+}
+
+int hp_db_open_checked(hp_db *db, const void *data, size_t size, const hp_db_check_record *rec)
+{
+    if (!rec)
+        return HP_ERR_NULL;
+    return open_db(db, data, size, 0, rec);
 }
 
 static void put_text(uint8_t *dst, const char *src, size_t n)

@@ -595,6 +595,24 @@ typedef struct hp_db {
  * [data, data + size). */
 int hp_db_open(hp_db *db, const void *data, size_t size, unsigned flags);
 
+/* What a full check of a database found good: its size, header CRC and
+ * data CRC. Made where the full check ran (db_tools check --record, at
+ * image build time) and kept where only the image's maker writes (docs/database.md says how the
+ * programs decide). */
+typedef struct hp_db_check_record {
+    uint64_t file_size;
+    uint32_t header_crc32;
+    uint32_t data_crc32;
+} hp_db_check_record;
+
+/* hp_db_open without HP_DB_TRUSTED, except that when *rec names these
+ * bytes - the data CRC computed now matches the header's, and the size,
+ * header CRC and data CRC match the record - the derived-section checks,
+ * which the record's full check made, are not made again: opening then
+ * costs the CRC alone. A record of other bytes changes nothing (the full
+ * checks run). HP_ERR_NULL for a NULL rec. The caller owns rec. */
+int hp_db_open_checked(hp_db *db, const void *data, size_t size, const hp_db_check_record *rec);
+
 /* Decode and check only the header (the first HP_DB_HEADER_SIZE bytes). */
 int hp_db_read_header(const void *data, size_t size, hp_db_header *h);
 

@@ -15,21 +15,10 @@
  * combinations of fingers it never rendered together.
  *
  * Exact integer arithmetic; ties go to the earlier candidate. Nothing is
- * allocated: the lists are built in the caller's best and score; 3.3 KiB
- * of stack (gcc -fstack-usage).
+ * allocated: the lists are built in the caller's best and score; about
+ * 1.2 KiB of stack.
  */
 #include "search_kernels.h"
-
-/* Row y's pixel mask of the blocks in m (bit by*8+bx). */
-static uint64_t row_mask(uint64_t m, int y)
-{
-    uint64_t bits = (m >> (8 * (y / 8))) & 0xffu, r = 0;
-    int bx;
-    for (bx = 0; bx < 8; bx++)
-        if (bits & (1u << bx))
-            r |= 0xffull << (8 * bx);
-    return r;
-}
 
 /* Insert (s, pos) into the sorted top list of length *len (at most k). */
 HP_INLINE void keep_best(uint64_t *score, int32_t *who, int *len, int k, uint64_t s, int32_t id)
@@ -51,44 +40,41 @@ HP_INLINE void keep_best(uint64_t *score, int32_t *who, int *len, int k, uint64_
     who[i] = id;
 }
 
-/* The ranking itself, on checked arguments. The popcounts (2 x 6 x 64
- * per candidate) are the database's kernel (search_kernels.h); the HLAC
- * differences are cloned per ISA for their vector instructions. */
+/* The ranking itself, on checked arguments. Every term of a score is a
+ * sum over blocks, so each candidate gets one value per block - 256 times
+ * its HLAC distance there plus C3, C4 times its P1, P2 pixels there, from
+ * the database's per-block kernels (search_kernels.h) - and a part's E_p
+ * is the sum of its blocks' values, the whole hand's E the sum of all. */
 HP_TARGET_CLONES
 static void rank(const hp_db *db, const hp_features *q, const int32_t *cand, int n, int k, uint32_t others_q8,
                  int32_t *best, uint64_t *score)
 {
     const hp_search_kernels *kt = hp_db_kernels(db);
-    uint64_t rows[HP_PARTS][HP_SIL_SIZE];
-    int len[HP_PARTS] = {0}, p, i, j, y;
+    const uint64_t c3 = db->header.c3_q8, c4 = db->header.c4_q8;
+    uint8_t blocks[HP_PARTS][64];
+    int nblocks[HP_PARTS], len[HP_PARTS] = {0}, p, i, j, b;
 
-    for (p = 0; p < HP_PARTS; p++)
-        for (y = 0; y < HP_SIL_SIZE; y++)
-            rows[p][y] = row_mask(db->header.part_blocks[p], y);
+    for (p = 0; p < HP_PARTS; p++) /* each part's blocks, as a list */
+        for (b = nblocks[p] = 0; b < 64; b++)
+            if (db->header.part_blocks[p] >> b & 1u)
+                blocks[p][nblocks[p]++] = (uint8_t)b;
 
     for (i = 0; i < n && cand[i] >= 0; i++) {
         size_t e = (size_t)cand[i];
-        const uint8_t *h = db->hlac + e * HP_HLAC_SIZE;
-        const uint64_t *sil = db->silhouettes + e * HP_SIL_SIZE, *rid = db->ridges + e * HP_SIL_SIZE;
-        uint64_t d_block[HP_HLAC_BLOCKS * HP_HLAC_BLOCKS], d_all = 0, p1[HP_PARTS + 1], p2[HP_PARTS + 1], e_all;
-        int b;
-        for (b = 0; b < HP_HLAC_BLOCKS * HP_HLAC_BLOCKS; b++) {
-            uint64_t d = 0;
-            for (j = 0; j < HP_HLAC_PATTERNS; j++) {
-                int v = (int)q->hlac[b * HP_HLAC_PATTERNS + j] - (int)h[b * HP_HLAC_PATTERNS + j];
-                d += (uint64_t)(v * v);
-            }
-            d_block[b] = d;
-            d_all += d;
+        uint64_t c1[8], c2[8], v[64], e_all = 0;
+        uint32_t d[64];
+        kt->block_sqdiff(q->hlac, db->hlac + e * HP_HLAC_SIZE, d);
+        kt->block_counts(q->ridge.row, q->silhouette.row, db->silhouettes + e * HP_SIL_SIZE,
+                         db->ridges + e * HP_SIL_SIZE, c1, c2);
+        for (b = 0; b < 64; b++) {
+            v[b] = 256 * (uint64_t)d[b] + c3 * (c1[b / 8] >> (8 * (b % 8)) & 0xffu) +
+                   c4 * (c2[b / 8] >> (8 * (b % 8)) & 0xffu);
+            e_all += v[b];
         }
-        kt->part_counts(q->ridge.row, q->silhouette.row, sil, rid, (const uint64_t(*)[HP_SIL_SIZE])rows, p1, p2);
-        e_all = 256 * d_all + (uint64_t)db->header.c3_q8 * p1[HP_PARTS] + (uint64_t)db->header.c4_q8 * p2[HP_PARTS];
         for (p = 0; p < HP_PARTS; p++) {
-            uint64_t m = db->header.part_blocks[p], d = 0, e_p;
-            for (b = 0; b < HP_HLAC_BLOCKS * HP_HLAC_BLOCKS; b++)
-                if (m >> b & 1u)
-                    d += d_block[b];
-            e_p = 256 * d + (uint64_t)db->header.c3_q8 * p1[p] + (uint64_t)db->header.c4_q8 * p2[p];
+            uint64_t e_p = 0;
+            for (j = 0; j < nblocks[p]; j++)
+                e_p += v[blocks[p][j]];
             keep_best(score + p * k, best + p * k, &len[p], k, (256 - others_q8) * e_p + others_q8 * e_all,
                       cand[i]);
         }

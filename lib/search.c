@@ -299,15 +299,19 @@ static void probes_scalar(const uint64_t *sil_blocks, uint32_t count, uint64_t q
     hp_probes_body(sil_blocks, count, qsil, p);
 }
 
-static void part_counts_scalar(const uint64_t *q_ridge, const uint64_t *q_sil, const uint64_t *sil,
-                               const uint64_t *rid, const uint64_t rows[HP_PARTS][HP_SIL_SIZE],
-                               uint64_t p1[HP_PARTS + 1], uint64_t p2[HP_PARTS + 1])
+static void block_counts_scalar(const uint64_t *q_ridge, const uint64_t *q_sil, const uint64_t *sil,
+                                const uint64_t *rid, uint64_t c1[8], uint64_t c2[8])
 {
-    hp_part_counts_body(q_ridge, q_sil, sil, rid, rows, p1, p2);
+    hp_block_counts_body(q_ridge, q_sil, sil, rid, c1, c2);
 }
 
-const hp_search_kernels hp_search_kernels_scalar = {"scalar", blocks_pass_scalar, outside_scalar, probes_scalar,
-                                                    part_counts_scalar};
+static void block_sqdiff_scalar(const uint8_t *q, const uint8_t *h, uint32_t d[64])
+{
+    hp_block_sqdiff_body(q, h, d);
+}
+
+const hp_search_kernels hp_search_kernels_scalar = {"scalar",      blocks_pass_scalar,  outside_scalar,
+                                                    probes_scalar, block_counts_scalar, block_sqdiff_scalar};
 
 const hp_search_kernels *hp_search_kernels_select(void)
 {

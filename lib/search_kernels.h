@@ -76,24 +76,44 @@ HP_INLINE void hp_probes_body(const uint64_t *sil_blocks, uint32_t count, uint64
         hp_probes_add(p, (uint32_t)hp_popcount64(sil_blocks[i] ^ qsil), i);
 }
 
-/* One candidate's P1 and P2 against the query: over each part's rows
- * (rows[p][y], the pixels of part p's blocks in row y) at p1[p], p2[p],
- * and over the whole image at p1[HP_PARTS], p2[HP_PARTS]. */
-HP_INLINE void hp_part_counts_body(const uint64_t *q_ridge, const uint64_t *q_sil, const uint64_t *sil,
-                                   const uint64_t *rid, const uint64_t rows[HP_PARTS][HP_SIL_SIZE],
-                                   uint64_t p1[HP_PARTS + 1], uint64_t p2[HP_PARTS + 1])
+/* Byte j of the result: the popcount of byte j of x (SWAR). */
+HP_INLINE uint64_t hp_byte_counts64(uint64_t x)
 {
-    int p, y;
-    for (p = 0; p <= HP_PARTS; p++)
-        p1[p] = p2[p] = 0;
-    for (y = 0; y < HP_SIL_SIZE; y++) {
-        uint64_t a = q_ridge[y] & ~sil[y], b = rid[y] & ~q_sil[y];
-        p1[HP_PARTS] += (uint64_t)hp_popcount64(a);
-        p2[HP_PARTS] += (uint64_t)hp_popcount64(b);
-        for (p = 0; p < HP_PARTS; p++) {
-            p1[p] += (uint64_t)hp_popcount64(a & rows[p][y]);
-            p2[p] += (uint64_t)hp_popcount64(b & rows[p][y]);
+    x -= (x >> 1) & 0x5555555555555555ull;
+    x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
+    return (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0full;
+}
+
+/* One candidate's P1 and P2 against the query per 8x8 block: byte bx of
+ * c1[by] counts q_ridge & ~sil over block (bx, by) (rows 8 by .. 8 by + 7,
+ * bits 8 bx .. 8 bx + 7), c2 the same of rid & ~q_sil; at most 64 each.
+ * A part's P1 is the sum over its blocks. */
+HP_INLINE void hp_block_counts_body(const uint64_t *q_ridge, const uint64_t *q_sil, const uint64_t *sil,
+                                    const uint64_t *rid, uint64_t c1[8], uint64_t c2[8])
+{
+    int by, y;
+    for (by = 0; by < 8; by++) {
+        uint64_t s1 = 0, s2 = 0;
+        for (y = 8 * by; y < 8 * by + 8; y++) {
+            s1 += hp_byte_counts64(q_ridge[y] & ~sil[y]);
+            s2 += hp_byte_counts64(rid[y] & ~q_sil[y]);
         }
+        c1[by] = s1;
+        c2[by] = s2;
+    }
+}
+
+/* The HLAC distance per block: d[b] = sum_j (q[25 b + j] - h[25 b + j])^2. */
+HP_INLINE void hp_block_sqdiff_body(const uint8_t *q, const uint8_t *h, uint32_t d[64])
+{
+    int b, j;
+    for (b = 0; b < 64; b++) {
+        uint32_t s = 0;
+        for (j = 0; j < HP_HLAC_PATTERNS; j++) {
+            int v = (int)q[b * HP_HLAC_PATTERNS + j] - (int)h[b * HP_HLAC_PATTERNS + j];
+            s += (uint32_t)(v * v);
+        }
+        d[b] = s;
     }
 }
 
@@ -103,9 +123,9 @@ typedef struct hp_search_kernels {
                             uint64_t ridge1, uint64_t ridge2, uint64_t sil_empty, uint32_t most);
     uint32_t (*outside)(const uint64_t *a, const uint64_t *notb);
     void (*probes)(const uint64_t *sil_blocks, uint32_t count, uint64_t qsil, hp_probes *p);
-    void (*part_counts)(const uint64_t *q_ridge, const uint64_t *q_sil, const uint64_t *sil, const uint64_t *rid,
-                        const uint64_t rows[HP_PARTS][HP_SIL_SIZE], uint64_t p1[HP_PARTS + 1],
-                        uint64_t p2[HP_PARTS + 1]);
+    void (*block_counts)(const uint64_t *q_ridge, const uint64_t *q_sil, const uint64_t *sil, const uint64_t *rid,
+                         uint64_t c1[8], uint64_t c2[8]);
+    void (*block_sqdiff)(const uint8_t *q, const uint8_t *h, uint32_t d[64]);
 } hp_search_kernels;
 
 extern const hp_search_kernels hp_search_kernels_scalar;

@@ -59,33 +59,45 @@ static void probes_neon(const uint64_t *sil_blocks, uint32_t count, uint64_t qsi
 }
 
 /* P1 and P2 per part and whole, 2 rows a vector, each count in its own 16-bit accumulator. */
-static void part_counts_neon(const uint64_t *q_ridge, const uint64_t *q_sil, const uint64_t *sil, const uint64_t *rid,
-                             const uint64_t rows[HP_PARTS][HP_SIL_SIZE], uint64_t p1[HP_PARTS + 1],
-                             uint64_t p2[HP_PARTS + 1])
+/* Per 8x8 block: a block row is 8 rows, 4 vectors; their byte counts
+ * (CNT) summed, then the two rows of each vector. */
+static void block_counts_neon(const uint64_t *q_ridge, const uint64_t *q_sil, const uint64_t *sil, const uint64_t *rid,
+                              uint64_t c1[8], uint64_t c2[8])
 {
-    uint16x8_t a1[HP_PARTS + 1], a2[HP_PARTS + 1];
-    int p, y;
-    for (p = 0; p <= HP_PARTS; p++)
-        a1[p] = a2[p] = vdupq_n_u16(0);
-    for (y = 0; y < HP_SIL_SIZE; y += 2) {
-        uint64x2_t a = vbicq_u64(vld1q_u64(q_ridge + y), vld1q_u64(sil + y));
-        uint64x2_t b = vbicq_u64(vld1q_u64(rid + y), vld1q_u64(q_sil + y));
-        a1[HP_PARTS] = vpadalq_u8(a1[HP_PARTS], vcntq_u8(vreinterpretq_u8_u64(a)));
-        a2[HP_PARTS] = vpadalq_u8(a2[HP_PARTS], vcntq_u8(vreinterpretq_u8_u64(b)));
-        for (p = 0; p < HP_PARTS; p++) {
-            uint64x2_t r = vld1q_u64(rows[p] + y);
-            a1[p] = vpadalq_u8(a1[p], vcntq_u8(vreinterpretq_u8_u64(vandq_u64(a, r))));
-            a2[p] = vpadalq_u8(a2[p], vcntq_u8(vreinterpretq_u8_u64(vandq_u64(b, r))));
+    int by, y;
+    for (by = 0; by < 8; by++) {
+        uint8x16_t s1 = vdupq_n_u8(0), s2 = vdupq_n_u8(0);
+        for (y = 8 * by; y < 8 * by + 8; y += 2) {
+            s1 = vaddq_u8(s1, vcntq_u8(vreinterpretq_u8_u64(vbicq_u64(vld1q_u64(q_ridge + y), vld1q_u64(sil + y)))));
+            s2 = vaddq_u8(s2, vcntq_u8(vreinterpretq_u8_u64(vbicq_u64(vld1q_u64(rid + y), vld1q_u64(q_sil + y)))));
         }
-    }
-    for (p = 0; p <= HP_PARTS; p++) {
-        p1[p] = vaddlvq_u16(a1[p]);
-        p2[p] = vaddlvq_u16(a2[p]);
+        vst1_u64(c1 + by, vreinterpret_u64_u8(vadd_u8(vget_low_u8(s1), vget_high_u8(s1))));
+        vst1_u64(c2 + by, vreinterpret_u64_u8(vadd_u8(vget_low_u8(s2), vget_high_u8(s2))));
     }
 }
 
-const hp_search_kernels hp_search_kernels_neon = {"neon", blocks_pass_neon, outside_neon, probes_neon,
-                                                  part_counts_neon};
+/* 25 counts a block: bytes 0..15 and 9..24 (9..15 masked off, so never
+ * past the record's end), absolute differences squared (UMULL) and summed
+ * in 32-bit lanes. */
+static void block_sqdiff_neon(const uint8_t *q, const uint8_t *h, uint32_t d[64])
+{
+    static const uint8_t tail_bytes[16] = {0, 0, 0, 0, 0, 0, 0, 255, 255, 255, 255, 255, 255, 255, 255, 255};
+    const uint8x16_t tail = vld1q_u8(tail_bytes);
+    int b;
+    for (b = 0; b < 64; b++) {
+        const uint8_t *x = q + 25 * b, *y = h + 25 * b;
+        uint8x16_t d0 = vabdq_u8(vld1q_u8(x), vld1q_u8(y));
+        uint8x16_t d1 = vandq_u8(vabdq_u8(vld1q_u8(x + 9), vld1q_u8(y + 9)), tail);
+        uint32x4_t s = vpaddlq_u16(vmull_u8(vget_low_u8(d0), vget_low_u8(d0)));
+        s = vpadalq_u16(s, vmull_high_u8(d0, d0));
+        s = vpadalq_u16(s, vmull_u8(vget_low_u8(d1), vget_low_u8(d1)));
+        s = vpadalq_u16(s, vmull_high_u8(d1, d1));
+        d[b] = vaddvq_u32(s);
+    }
+}
+
+const hp_search_kernels hp_search_kernels_neon = {"neon",      blocks_pass_neon,  outside_neon,
+                                                  probes_neon, block_counts_neon, block_sqdiff_neon};
 #else
 typedef int hp_search_neon_unused; /* ISO C: a translation unit is not empty */
 #endif

@@ -53,15 +53,35 @@ AVX2 static void probes_avx2(const uint64_t *sil_blocks, uint32_t count, uint64_
     hp_probes_body(sil_blocks, count, qsil, p);
 }
 
-AVX2 static void part_counts_avx2(const uint64_t *q_ridge, const uint64_t *q_sil, const uint64_t *sil,
-                                  const uint64_t *rid, const uint64_t rows[HP_PARTS][HP_SIL_SIZE],
-                                  uint64_t p1[HP_PARTS + 1], uint64_t p2[HP_PARTS + 1])
+AVX2 static void block_counts_avx2(const uint64_t *q_ridge, const uint64_t *q_sil, const uint64_t *sil,
+                                   const uint64_t *rid, uint64_t c1[8], uint64_t c2[8])
 {
-    hp_part_counts_body(q_ridge, q_sil, sil, rid, rows, p1, p2);
+    hp_block_counts_body(q_ridge, q_sil, sil, rid, c1, c2);
 }
 
-const hp_search_kernels hp_search_kernels_avx2 = {"avx2", blocks_pass_avx2, outside_avx2, probes_avx2,
-                                                  part_counts_avx2};
+/* 25 counts a block: 16 and 9 bytes widened to 16 bits, squared and summed by PMADDWD. */
+AVX2 static void block_sqdiff_avx2(const uint8_t *q, const uint8_t *h, uint32_t d[64])
+{
+    const __m128i tail = _mm_setr_epi8(0, 0, 0, 0, 0, 0, 0, -1, -1, -1, -1, -1, -1, -1, -1, -1);
+    int b;
+    for (b = 0; b < 64; b++) {
+        const uint8_t *x = q + 25 * b, *y = h + 25 * b;
+        /* bytes 0..15, and 9..24 with 9..15 masked off: never past the record's end */
+        __m256i d0 = _mm256_sub_epi16(_mm256_cvtepu8_epi16(_mm_loadu_si128((const __m128i *)x)),
+                                      _mm256_cvtepu8_epi16(_mm_loadu_si128((const __m128i *)y)));
+        __m256i d1 = _mm256_sub_epi16(
+            _mm256_cvtepu8_epi16(_mm_and_si128(_mm_loadu_si128((const __m128i *)(x + 9)), tail)),
+            _mm256_cvtepu8_epi16(_mm_and_si128(_mm_loadu_si128((const __m128i *)(y + 9)), tail)));
+        __m256i s = _mm256_add_epi32(_mm256_madd_epi16(d0, d0), _mm256_madd_epi16(d1, d1));
+        __m128i t = _mm_add_epi32(_mm256_castsi256_si128(s), _mm256_extracti128_si256(s, 1));
+        t = _mm_add_epi32(t, _mm_shuffle_epi32(t, 0x4e));
+        t = _mm_add_epi32(t, _mm_shuffle_epi32(t, 0xb1));
+        d[b] = (uint32_t)_mm_cvtsi128_si32(t);
+    }
+}
+
+const hp_search_kernels hp_search_kernels_avx2 = {"avx2",      blocks_pass_avx2,  outside_avx2,
+                                                  probes_avx2, block_counts_avx2, block_sqdiff_avx2};
 
 #if HP_CONFIG_SEARCH_AVX512
 #define AVX512 __attribute__((target("avx512f,avx512vpopcntdq,popcnt")))
@@ -121,34 +141,20 @@ AVX512 static void probes_avx512(const uint64_t *sil_blocks, uint32_t count, uin
     }
 }
 
-/* Eight rows at a time: whole-image and per-part counts by VPOPCNTQ. */
-AVX512 static void part_counts_avx512(const uint64_t *q_ridge, const uint64_t *q_sil, const uint64_t *sil,
-                                      const uint64_t *rid, const uint64_t rows[HP_PARTS][HP_SIL_SIZE],
-                                      uint64_t p1[HP_PARTS + 1], uint64_t p2[HP_PARTS + 1])
+/* The per-block kernels: AVX2's (an AVX-512 CPU has AVX2). */
+AVX512 static void block_counts_avx512(const uint64_t *q_ridge, const uint64_t *q_sil, const uint64_t *sil,
+                                       const uint64_t *rid, uint64_t c1[8], uint64_t c2[8])
 {
-    __m512i s1[HP_PARTS + 1], s2[HP_PARTS + 1];
-    int p, y;
-    for (p = 0; p <= HP_PARTS; p++)
-        s1[p] = s2[p] = _mm512_setzero_si512();
-    for (y = 0; y < HP_SIL_SIZE; y += 8) {
-        __m512i a = _mm512_andnot_si512(_mm512_loadu_si512(sil + y), _mm512_loadu_si512(q_ridge + y));
-        __m512i b = _mm512_andnot_si512(_mm512_loadu_si512(q_sil + y), _mm512_loadu_si512(rid + y));
-        s1[HP_PARTS] = _mm512_add_epi64(s1[HP_PARTS], _mm512_popcnt_epi64(a));
-        s2[HP_PARTS] = _mm512_add_epi64(s2[HP_PARTS], _mm512_popcnt_epi64(b));
-        for (p = 0; p < HP_PARTS; p++) {
-            __m512i r = _mm512_loadu_si512(rows[p] + y);
-            s1[p] = _mm512_add_epi64(s1[p], _mm512_popcnt_epi64(_mm512_and_si512(a, r)));
-            s2[p] = _mm512_add_epi64(s2[p], _mm512_popcnt_epi64(_mm512_and_si512(b, r)));
-        }
-    }
-    for (p = 0; p <= HP_PARTS; p++) {
-        p1[p] = (uint64_t)_mm512_reduce_add_epi64(s1[p]);
-        p2[p] = (uint64_t)_mm512_reduce_add_epi64(s2[p]);
-    }
+    block_counts_avx2(q_ridge, q_sil, sil, rid, c1, c2);
 }
 
-const hp_search_kernels hp_search_kernels_avx512 = {"avx512", blocks_pass_avx512, outside_avx512, probes_avx512,
-                                                    part_counts_avx512};
+AVX512 static void block_sqdiff_avx512(const uint8_t *q, const uint8_t *h, uint32_t d[64])
+{
+    block_sqdiff_avx2(q, h, d);
+}
+
+const hp_search_kernels hp_search_kernels_avx512 = {"avx512",        blocks_pass_avx512,  outside_avx512,
+                                                    probes_avx512, block_counts_avx512, block_sqdiff_avx512};
 #endif
 
 const hp_search_kernels *hp_search_kernels_x86_best(void)

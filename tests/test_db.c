@@ -370,6 +370,57 @@ static void edited_fields_with_fixed_crcs(void **state)
     tdb_free(&t);
 }
 
+static hp_db_check_record record_of(const uint8_t *p, size_t size)
+{
+    hp_db_check_record r;
+    r.file_size = size;
+    r.header_crc32 = (uint32_t)p[16] | (uint32_t)p[17] << 8 | (uint32_t)p[18] << 16 | (uint32_t)p[19] << 24;
+    r.data_crc32 = (uint32_t)p[20] | (uint32_t)p[21] << 8 | (uint32_t)p[22] << 16 | (uint32_t)p[23] << 24;
+    return r;
+}
+
+/* A record of a full check stands for the derived checks of exactly the
+ * bytes it names, and for nothing else. Shown with a derived section made
+ * wrong under right CRCs: refused without the record, accepted with it,
+ * refused again by a record of any other size or checksum; bytes changed
+ * after the record fail the CRC the open still computes. */
+static void a_record_stands_for_the_derived_checks_of_its_bytes(void **state)
+{
+    tdb t = tdb_make(6, 24, 0);
+    uint8_t *copy = (uint8_t *)tu_alloc(t.size);
+    hp_db db;
+    hp_db_check_record rec, other;
+    size_t pos;
+    (void)state;
+    assert_int_equal(hp_db_open(&db, t.buf, t.size, 0), HP_OK);
+    rec = record_of((const uint8_t *)t.buf, t.size);
+    assert_int_equal(hp_db_open_checked(&db, t.buf, t.size, &rec), HP_OK);
+    assert_exact_or_refused(HP_OK, &db, &t);
+    assert_int_equal(hp_db_open_checked(&db, t.buf, t.size, NULL), HP_ERR_NULL);
+
+    pos = (size_t)((const uint8_t *)db.th2 - (const uint8_t *)t.buf);
+    memcpy(copy, t.buf, t.size);
+    copy[pos] ^= 1u; /* entry 0's th2 */
+    fix_data_crc(copy, t.size);
+    assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_CORRUPT);
+    assert_int_equal(hp_db_open_checked(&db, copy, t.size, &rec), HP_ERR_DB_CORRUPT); /* the good file's record */
+    rec = record_of(copy, t.size);
+    assert_int_equal(hp_db_open_checked(&db, copy, t.size, &rec), HP_OK); /* vouched for: not checked again */
+    other = rec;
+    other.file_size++;
+    assert_int_equal(hp_db_open_checked(&db, copy, t.size, &other), HP_ERR_DB_CORRUPT);
+    other = rec;
+    other.header_crc32 ^= 1u;
+    assert_int_equal(hp_db_open_checked(&db, copy, t.size, &other), HP_ERR_DB_CORRUPT);
+    other = rec;
+    other.data_crc32 ^= 1u;
+    assert_int_equal(hp_db_open_checked(&db, copy, t.size, &other), HP_ERR_DB_CORRUPT);
+    copy[pos + 1] ^= 1u; /* changed after the record */
+    assert_int_equal(hp_db_open_checked(&db, copy, t.size, &rec), HP_ERR_DB_CRC);
+    free(copy);
+    tdb_free(&t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -383,6 +434,7 @@ int main(void)
         cmocka_unit_test(every_truncation_is_refused),
         cmocka_unit_test(bit_flips_are_refused),
         cmocka_unit_test(edited_fields_with_fixed_crcs),
+        cmocka_unit_test(a_record_stands_for_the_derived_checks_of_its_bytes),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

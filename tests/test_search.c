@@ -44,7 +44,8 @@ static void kernels_equal_the_scalar_table(void **state)
 {
     const hp_search_kernels *kt[4];
     int n = tables(kt), t, it;
-    uint64_t a[64 + 8], b[64 + 8], rows[HP_PARTS][HP_SIL_SIZE], c[64], d[64];
+    uint64_t a[64 + 8], b[64 + 8], c[64], d[64];
+    uint8_t hq[HP_HLAC_SIZE], hh[HP_HLAC_SIZE];
     (void)state;
     tu_seed(77);
     /* the database's table is the one hp_db_open chose, and it is the best this CPU runs */
@@ -52,10 +53,11 @@ static void kernels_equal_the_scalar_table(void **state)
     for (it = 0; it < 4000; it++) {
         uint32_t cnt = 1 + tu_rand() % 64, most = tu_rand() % 40, y;
         uint64_t r1 = sparse64(), r2 = r1 & sparse64(), se = sparse64(), qsil = sparse64();
-        uint64_t p1[HP_PARTS + 1], p2[HP_PARTS + 1], w1[HP_PARTS + 1], w2[HP_PARTS + 1];
+        uint64_t g1[8], g2[8], w1[8], w2[8];
+        uint32_t gd[64], wd[64];
         uint32_t got_out[HP_PROBES_MAX], want_out[HP_PROBES_MAX];
         hp_probes pw, pg;
-        int p;
+        int j;
         for (y = 0; y < 64 + 8; y++) {
             a[y] = sparse64();
             b[y] = sparse64();
@@ -63,13 +65,16 @@ static void kernels_equal_the_scalar_table(void **state)
         for (y = 0; y < 64; y++) {
             c[y] = sparse64();
             d[y] = sparse64();
-            for (p = 0; p < HP_PARTS; p++)
-                rows[p][y] = sparse64();
+        }
+        for (j = 0; j < HP_HLAC_SIZE; j++) { /* HLAC counts (0..64), and now and then any byte */
+            hq[j] = (uint8_t)(it % 50 ? tu_rand() % 65 : tu_rand() % 256);
+            hh[j] = (uint8_t)(it % 50 ? tu_rand() % 65 : tu_rand() % 256);
         }
         pw.out = want_out;
         pw.n = 0;
         hp_search_kernels_scalar.probes(a, cnt + 8, qsil, &pw);
-        hp_search_kernels_scalar.part_counts(a, b, c, d, (const uint64_t(*)[HP_SIL_SIZE])rows, w1, w2);
+        hp_search_kernels_scalar.block_counts(a, b, c, d, w1, w2);
+        hp_search_kernels_scalar.block_sqdiff(hq, hh, wd);
         for (t = 1; t < n; t++) {
             assert_true(kt[t]->blocks_pass(a, b, cnt, r1, r2, se, most) ==
                         hp_search_kernels_scalar.blocks_pass(a, b, cnt, r1, r2, se, most));
@@ -79,9 +84,11 @@ static void kernels_equal_the_scalar_table(void **state)
             kt[t]->probes(a, cnt + 8, qsil, &pg);
             assert_int_equal(pg.n, pw.n);
             assert_memory_equal(got_out, want_out, sizeof(uint32_t) * (size_t)pw.n);
-            kt[t]->part_counts(a, b, c, d, (const uint64_t(*)[HP_SIL_SIZE])rows, p1, p2);
-            assert_memory_equal(p1, w1, sizeof p1);
-            assert_memory_equal(p2, w2, sizeof p2);
+            kt[t]->block_counts(a, b, c, d, g1, g2);
+            assert_memory_equal(g1, w1, sizeof g1);
+            assert_memory_equal(g2, w2, sizeof g2);
+            kt[t]->block_sqdiff(hq, hh, gd);
+            assert_memory_equal(gd, wd, sizeof gd);
         }
     }
     /* the scalar kernels against their definitions */
@@ -94,6 +101,29 @@ static void kernels_equal_the_scalar_table(void **state)
             want += (uint32_t)hp_popcount64(a[k] & ~b[k]);
         }
         assert_int_equal(hp_search_kernels_scalar.outside(a, b), want);
+    }
+    { /* per block: pixel by pixel, count by count */
+        uint64_t w1[8], w2[8];
+        uint32_t wd[64];
+        int bx, by, x, y, j;
+        hp_search_kernels_scalar.block_counts(a, b, c, d, w1, w2);
+        hp_search_kernels_scalar.block_sqdiff(hq, hh, wd);
+        for (by = 0; by < 8; by++)
+            for (bx = 0; bx < 8; bx++) {
+                uint32_t n1 = 0, n2 = 0, sq = 0;
+                for (y = 8 * by; y < 8 * by + 8; y++)
+                    for (x = 8 * bx; x < 8 * bx + 8; x++) {
+                        n1 += (a[y] >> x & 1u) && !(c[y] >> x & 1u);
+                        n2 += (d[y] >> x & 1u) && !(b[y] >> x & 1u);
+                    }
+                for (j = 0; j < HP_HLAC_PATTERNS; j++) {
+                    int v = hq[(8 * by + bx) * HP_HLAC_PATTERNS + j] - hh[(8 * by + bx) * HP_HLAC_PATTERNS + j];
+                    sq += (uint32_t)(v * v);
+                }
+                assert_int_equal(w1[by] >> (8 * bx) & 0xffu, n1);
+                assert_int_equal(w2[by] >> (8 * bx) & 0xffu, n2);
+                assert_int_equal(wd[8 * by + bx], sq);
+            }
     }
     printf("kernel tables checked against the scalar one:");
     for (t = 0; t < n; t++)
