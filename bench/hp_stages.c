@@ -2,9 +2,10 @@
  * on held-out frames (the board benchmark runs it under -icount shift=0,
  * where its microseconds are thousands of instructions).
  *
- *   hp_stages --db FILE DIR
+ *   hp_stages --db FILE [--write-queries FILE] DIR...
  *
- * For each .ppm/.pgm of DIR (in name order, as a sequence): the features
+ * For each .ppm/.pgm of each DIR (in name order; each DIR a sequence of
+ * its own, the tracking started again): the features
  * (hp_features_extract, the automatic binarization), then, with the
  * product's defaults (hp_pose_params_default), the tracked search of the
  * candidates (seeded with the previous frame's), hp_parts_rank of them, and hp_pose_estimate itself, which
@@ -15,6 +16,8 @@
  * frame by frame) and estimate, and the mean share of the entries reaching
  * each of the search's bounds:
  *     reached <s0> .. <s4> evaluated <e> frames <n>
+ * --write-queries writes each searched frame's 1600 HLAC counts (bytes, in
+ * frame order), for other libraries to be timed on the same queries.
  */
 #define _POSIX_C_SOURCE 200809L
 #include <stdio.h>
@@ -32,43 +35,29 @@ static void die(const char *what, const char *why)
     exit(1);
 }
 
-int main(int argc, char **argv)
+typedef struct {
+    db_map dm;
+    hp_params fp;
+    hp_pose_params pp;
+    void *fws, *pws;
+    size_t wsz;
+    FILE *qf;
+    const char *qpath;
+    double *t[5], reached[5], evaluated;
+    int frames;
+} run_t;
+
+/* The frames of dir, as one sequence. */
+static void run_sequence(run_t *c, const char *dir)
 {
     static int32_t cand[HP_SEARCH_MAX_K], best[HP_SEARCH_MAX_K * HP_PARTS];
     static uint64_t score[HP_SEARCH_MAX_K * HP_PARTS];
-    const char *dbpath = NULL, *dir = NULL;
-    char err[512], **names = NULL;
-    size_t n = 0, i, wsz = 0;
-    double *t[5], reached[5] = {0}, evaluated = 0;
-    static const char *stage[5] = {"features", "search", "rank", "blend", "estimate"};
-    void *fws = NULL, *pws;
-    hp_pose_params pp;
-    hp_params fp;
-    db_map dm;
-    int a, s, frames = 0, nseeds = 0;
-
-    for (a = 1; a < argc; a++) {
-        if (!strcmp(argv[a], "--db") && a + 1 < argc)
-            dbpath = argv[++a];
-        else if (argv[a][0] != '-' && !dir)
-            dir = argv[a];
-        else
-            die("usage", "hp_stages --db FILE DIR");
-    }
-    if (!dbpath || !dir)
-        die("usage", "hp_stages --db FILE DIR");
-    if (db_map_open(&dm, dbpath, 0, err, sizeof err))
-        die("database", err);
-    if (fio_list_frames(dir, &names, &n) || n == 0)
-        die(dir, "no .ppm/.pgm frames");
-    for (s = 0; s < 5; s++)
-        if (!(t[s] = malloc(n * sizeof(double))))
-            die("memory", "out of memory");
-    if (posix_memalign(&pws, 64, hp_pose_workspace_size()) || hp_pose_workspace_init(pws, hp_pose_workspace_size()))
-        die("memory", "out of memory");
-    hp_params_default(&fp);
-    hp_pose_params_default(&pp);
-
+    char **names;
+    size_t n, i;
+    int nseeds = 0, s;
+    if (fio_list_frames(dir, &names, &n))
+        die(dir, "cannot list");
+    hp_pose_workspace_init(c->pws, hp_pose_workspace_size()); /* no tracking across sequences */
     for (i = 0; i < n; i++) {
         fio_reader r;
         hp_frame f;
@@ -79,51 +68,98 @@ int main(int argc, char **argv)
         int st;
         if (fio_open(&r, names[i], 0, 0) || fio_next(&r, &f) != FIO_OK)
             die(names[i], r.err);
-        if (hp_features_workspace_size(f.width, f.height) > wsz) {
-            free(fws);
-            wsz = hp_features_workspace_size(f.width, f.height);
-            if (posix_memalign(&fws, 64, wsz))
+        if (hp_features_workspace_size(f.width, f.height) > c->wsz) {
+            free(c->fws);
+            c->wsz = hp_features_workspace_size(f.width, f.height);
+            if (posix_memalign(&c->fws, 64, c->wsz))
                 die("memory", "out of memory");
         }
         t0 = now_us();
-        st = hp_features_extract(&f, &fp, fws, wsz, &ft);
+        st = hp_features_extract(&f, &c->fp, c->fws, c->wsz, &ft);
         t1 = now_us();
         fio_close(&r);
         if (st != HP_OK)
             continue; /* no hand: nothing searched */
         /* seeded with the previous frame's list, as hp_pose_estimate is */
-        st = hp_search_seeded_k(&dm.db, &ft, cand, nseeds, pp.candidates, &m, cand, NULL);
-        nseeds = pp.candidates;
+        st = hp_search_seeded_k(&c->dm.db, &ft, cand, nseeds, c->pp.candidates, &m, cand, NULL);
+        nseeds = c->pp.candidates;
         t2 = now_us();
         if (st != HP_OK)
             continue;
-        if ((st = hp_parts_rank(&dm.db, &ft, cand, pp.candidates, pp.k, pp.parts_mix_q8, best, score)) != HP_OK)
+        if ((st = hp_parts_rank(&c->dm.db, &ft, cand, c->pp.candidates, c->pp.k, c->pp.parts_mix_q8, best, score)))
             die("hp_parts_rank", hp_strerror(st));
         t3 = now_us();
-        if ((st = hp_pose_estimate(&dm.db, &pp, &ft, pws, hp_pose_workspace_size(), &pose)) != HP_OK)
+        if ((st = hp_pose_estimate(&c->dm.db, &c->pp, &ft, c->pws, hp_pose_workspace_size(), &pose)) != HP_OK)
             die("hp_pose_estimate", hp_strerror(st));
         t4 = now_us();
-        t[0][frames] = t1 - t0;
-        t[1][frames] = t2 - t1;
-        t[2][frames] = t3 - t2;
-        t[4][frames] = t4 - t3;
-        t[3][frames] = t[4][frames] - t[1][frames] - t[2][frames];
+        if (c->qf && fwrite(ft.hlac, 1, HP_HLAC_SIZE, c->qf) != HP_HLAC_SIZE)
+            die(c->qpath, "cannot write");
+        c->t[0][c->frames] = t1 - t0;
+        c->t[1][c->frames] = t2 - t1;
+        c->t[2][c->frames] = t3 - t2;
+        c->t[4][c->frames] = t4 - t3;
+        c->t[3][c->frames] = c->t[4][c->frames] - c->t[1][c->frames] - c->t[2][c->frames];
         for (s = 0; s < 5; s++)
-            reached[s] += (double)m.reached[s] / dm.db.count;
-        evaluated += (double)m.evaluated / dm.db.count;
-        frames++;
+            c->reached[s] += (double)m.reached[s] / c->dm.db.count;
+        c->evaluated += (double)m.evaluated / c->dm.db.count;
+        c->frames++;
     }
-    if (!frames)
-        die(dir, "no frame with a hand");
-    for (s = 0; s < 5; s++)
-        printf("stage %s median_us %.1f\n", stage[s], median(t[s], frames));
-    printf("reached %.4f %.4f %.4f %.4f %.4f evaluated %.4f frames %d\n", reached[0] / frames, reached[1] / frames,
-           reached[2] / frames, reached[3] / frames, reached[4] / frames, evaluated / frames, frames);
     fio_free_list(names, n);
+}
+
+int main(int argc, char **argv)
+{
+    static const char *stage[5] = {"features", "search", "rank", "blend", "estimate"};
+    static run_t c;
+    const char *dbpath = NULL, *usage = "hp_stages --db FILE [--write-queries FILE] DIR...";
+    char err[512], **names;
+    size_t n, total = 0;
+    int a, first = 0, s, d;
+
+    for (a = 1; a < argc && !first; a++) {
+        if (!strcmp(argv[a], "--db") && a + 1 < argc)
+            dbpath = argv[++a];
+        else if (!strcmp(argv[a], "--write-queries") && a + 1 < argc)
+            c.qpath = argv[++a];
+        else if (argv[a][0] != '-')
+            first = a;
+        else
+            die("usage", usage);
+    }
+    if (!dbpath || !first)
+        die("usage", usage);
+    for (d = first; d < argc; d++) { /* every frame has its place in the timings */
+        if (fio_list_frames(argv[d], &names, &n) || n == 0)
+            die(argv[d], "no .ppm/.pgm frames");
+        total += n;
+        fio_free_list(names, n);
+    }
+    if (c.qpath && !(c.qf = fopen(c.qpath, "wb")))
+        die(c.qpath, "cannot write");
+    if (db_map_open(&c.dm, dbpath, 0, err, sizeof err))
+        die("database", err);
     for (s = 0; s < 5; s++)
-        free(t[s]);
-    free(fws);
-    free(pws);
-    db_map_close(&dm);
+        if (!(c.t[s] = malloc(total * sizeof(double))))
+            die("memory", "out of memory");
+    if (posix_memalign(&c.pws, 64, hp_pose_workspace_size()))
+        die("memory", "out of memory");
+    hp_params_default(&c.fp);
+    hp_pose_params_default(&c.pp);
+    for (d = first; d < argc; d++)
+        run_sequence(&c, argv[d]);
+    if (!c.frames)
+        die(argv[first], "no frame with a hand");
+    for (s = 0; s < 5; s++)
+        printf("stage %s median_us %.1f\n", stage[s], median(c.t[s], c.frames));
+    printf("reached %.4f %.4f %.4f %.4f %.4f evaluated %.4f frames %d\n", c.reached[0] / c.frames,
+           c.reached[1] / c.frames, c.reached[2] / c.frames, c.reached[3] / c.frames, c.reached[4] / c.frames,
+           c.evaluated / c.frames, c.frames);
+    if (c.qf && fclose(c.qf))
+        die(c.qpath, "cannot write");
+    for (s = 0; s < 5; s++)
+        free(c.t[s]);
+    free(c.fws);
+    free(c.pws);
+    db_map_close(&c.dm);
     return 0;
 }

@@ -46,6 +46,7 @@ demo: deps-demo lib $(BUILD)/hp_sim
 bench: deps $(VENV)/.bench-installed all
 	$(PY) bench/bench.py --hp-bench $(BUILD)/hp_bench --json $(BUILD)/bench.json
 	$(PY) bench/bench_search.py --build $(BUILD) --json $(BUILD)/bench-search.json
+	$(PY) bench/bench_product.py --build $(BUILD) --db $(BUILD)/hand.hpdb --json $(BUILD)/bench-product.json
 
 $(VENV)/.bench-installed: bench/requirements.txt $(VENV)/.installed
 	$(VENV)/bin/pip install -q --disable-pip-version-check -r bench/requirements.txt
