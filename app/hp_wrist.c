@@ -196,6 +196,7 @@ typedef struct {
     wr_gpio gpio;
     void *ws;
     int mono_src;
+    int camera;                      /* the source is the V4L2 camera */
     profile prof;
     hp_sampler sampler;              /* with [camera] profile */
     hp_sampler cal_sampler;          /* --calibrate: the fitted one */
@@ -215,12 +216,12 @@ static int open_source(run_t *r, const args_t *o, const wr_config *cfg)
         if (wr_v4l2_open(&r->v4l2, &r->src, dev, cfg->camera.width, cfg->camera.height, cfg->camera.format,
                          cfg->camera.fps, cfg->camera.buffers) < 0)
             fprintf(stderr, "hp_wrist: camera: %s; trying again while running\n", r->v4l2.err);
-        r->mono_src = 1;
+        r->mono_src = r->camera = 1;
     }
     return 0;
 }
 
-static void print_summary(const wr_app *app, int mono_src)
+static void print_summary(const wr_app *app, int mono_src, const wr_v4l2 *cam)
 {
     wr_latency pl, el;
     unsigned long n = wr_app_latency(app, &pl, &el);
@@ -231,6 +232,8 @@ static void print_summary(const wr_app *app, int mono_src)
         fprintf(stderr, "; processing median %.3f ms, p99 %.3f ms, max %.3f ms", pl.median, pl.p99, pl.max);
     if (n && mono_src && el.median == el.median)
         fprintf(stderr, "; capture to command median %.3f ms, p99 %.3f ms, max %.3f ms", el.median, el.p99, el.max);
+    if (cam) /* frames the driver had to overwrite because the last was not taken in time */
+        fprintf(stderr, "; camera %lu frames taken, %lu dropped", cam->frames, cam->dropped);
     fputc('\n', stderr);
 }
 
@@ -353,7 +356,7 @@ static void run_loop(run_t *r, long max_frames)
         if (wr_app_step(&r->app))
             break;
     wr_app_shutdown(&r->app, r->mono_src);
-    print_summary(&r->app, r->mono_src);
+    print_summary(&r->app, r->mono_src, r->camera ? &r->v4l2 : NULL);
 }
 
 /* Open everything in order, run, close in reverse what was opened. The

@@ -12,7 +12,9 @@ of the 10 best and the product's answer, and times its own stages and the
 database's opening; bench/hp_stages splits the product's frame into
 features, search, per-part ranking and blend; hp_wrist runs the same frames and reports its
 frame-to-commands figures; hp_calibrate fits a 90-frame calibration
-recording. Writes bench/board.json (for comparison across
+recording; then hp_wrist runs 60 s of guest time from the camera at 30 fps
+(vivid, looped back and fed the same frames) and the driver counts the
+frames hp_wrist did not take in time. Writes bench/board.json (for comparison across
 commits) and prints the table of docs/benchmarks.md.
 """
 import argparse
@@ -27,7 +29,7 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from board_test import kernel, sh  # noqa: E402  the same Debian kernel and helpers
+from board_test import kernel, module_subset, sh  # noqa: E402  the same Debian kernel and helpers
 from db_tools import accuracy, render  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -46,6 +48,30 @@ hp_wrist --config /test/hand.ini --source file:/test/frames --no-gpio --can-log 
 echo "BENCH wrist $(tail -n 1 /tmp/wrist.err)"
 hp_calibrate --db /usr/share/handpose/hand.hpdb --out /tmp/me.ini /test/calibration 2> /tmp/cal.err
 echo "BENCH calibrate $(grep ' s$' /tmp/cal.err | tail -n 1)"
+# keeping up: the camera at 30 fps (vivid, its output looped back to its
+# capture, fed the held-out frames over and over) for {keepup} s of guest
+# time, hp_wrist on the full database; the driver counts the frames it
+# had to overwrite because hp_wrist had not taken the one before
+node() {{ for n in /sys/class/video4linux/*; do grep -q "$1" "$n/name" && echo "/dev/${{n##*/}}"; done | head -n 1; }}
+if modprobe vivid n_devs=1 node_types=0x101 num_inputs=1 input_types=0x2; then
+    cap=$(node vid-cap)
+    out=$(node vid-out)
+    sed 's/^fps = .*/fps = 30/' /test/hand.ini > /tmp/keepup.ini
+    frames=""
+    for i in $(seq 1 40); do frames="$frames /test/frames/*.ppm"; done
+    /test/v4l2_feed "$cap" "$out" 1 $frames 2> /tmp/feed.err &
+    feed=$!
+    sleep 0.5
+    hp_wrist --config /tmp/keepup.ini --source "v4l2:$cap" --no-gpio --can-log /tmp/can2.log 2> /tmp/keepup.err &
+    wrist=$!
+    sleep {keepup}
+    kill -TERM $wrist
+    wait $wrist
+    kill $feed
+    echo "BENCH keepup $(tail -n 1 /tmp/keepup.err)"
+else
+    echo "BENCH keepup: no vivid"
+fi
 echo "BENCH-END"
 """
 
@@ -79,6 +105,14 @@ def parse(console):
         if m:
             out["hp_wrist"] = {"frames": int(m.group(1)), "median": float(m.group(2)), "p99": float(m.group(3)),
                                "max": float(m.group(4))}
+        m = re.match(r"BENCH keepup hp_wrist: (\d+) frames .*processing median ([\d.]+) ms, p99 ([\d.]+) ms, "
+                     r"max ([\d.]+) ms; capture to command median ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms; "
+                     r"camera (\d+) frames taken, (\d+) dropped", line)
+        if m:
+            g = [float(v) for v in m.groups()]
+            out["keep-up"] = {"frames": int(g[0]), "processing": {"median": g[1], "p99": g[2], "max": g[3]},
+                              "capture to command": {"median": g[4], "p99": g[5], "max": g[6]},
+                              "camera frames": int(g[7]), "camera dropped": int(g[8])}
         m = re.match(r"BENCH stages stage (\w+) median_us ([-\d.]+)", line)
         if m:  # thousands of instructions -> millions
             out.setdefault("product stages", {})[m.group(1)] = round(float(m.group(2)) / 1000, 3)
@@ -105,6 +139,12 @@ def table(r):
         w = r["hp_wrist"]
         lines.append(f"| hp_wrist, frame in hand to commands sent (product) | median {w['median']:.2f}, p99 "
                      f"{w['p99']:.2f}, max {w['max']:.2f} |")
+    if "keep-up" in r:
+        k = r["keep-up"]
+        lines.append(f"| hp_wrist at 30 fps from the camera (vivid), {k['frames']} frames: capture to command | "
+                     f"median {k['capture to command']['median']:.2f}, p99 {k['capture to command']['p99']:.2f}, "
+                     f"max {k['capture to command']['max']:.2f}; {k['camera dropped']} of "
+                     f"{k['camera frames'] + k['camera dropped']} camera frames dropped |")
     if "hp_calibrate" in r:
         lines.append(f"| hp_calibrate, a 90-frame recording (mount and skin), process time | "
                      f"{r['hp_calibrate']['seconds'] * 1000:.0f} once |")
@@ -118,6 +158,7 @@ def main():
     ap.add_argument("--db", default="build/hand.hpdb")
     ap.add_argument("--json", default="bench/board.json")
     ap.add_argument("--timeout", type=int, default=3600)
+    ap.add_argument("--keep-up", type=int, default=60, help="seconds of guest time hp_wrist runs from the camera")
     a = ap.parse_args()
     work, cross = ROOT / a.work, ROOT / a.cross
     kdir, ver = kernel(ROOT / "build" / "board")  # the board test's download, shared
@@ -129,8 +170,10 @@ def main():
     answers = "\n".join(f'hp_sim --db /usr/share/handpose/hand.hpdb {" ".join(flags)} /test/frames > /dev/null '
                         f'2> /tmp/sim.err; echo "BENCH answer {name}: $(tail -n 1 /tmp/sim.err)"'
                         for name, flags in ANSWERS.items())
-    (t / "run").write_text(RUN.format(answers=answers))
+    (t / "run").write_text(RUN.format(answers=answers, keepup=a.keep_up))
     shutil.copy2(cross / "hp_stages", t / "hp_stages")
+    shutil.copy2(cross / "board" / "v4l2_feed", t / "v4l2_feed")
+    module_subset(kdir, ver, ["vivid"], extra)
     (t / "run").chmod(0o755)
     # the CAN hand's configuration; its can0 is not there, the frames go to --can-log
     shutil.copy2(ROOT / "board" / "can-hand-16.ini", t / "hand.ini")
@@ -147,7 +190,7 @@ def main():
     (work / "console.log").write_text(p.stdout)
     print(f"board-bench: the board powered off after {time.monotonic() - t0:.0f} s (console: {work / 'console.log'})")
     r = parse(p.stdout)
-    if not all(k in r for k in list(ANSWERS) + ["product stages", "hp_wrist", "hp_calibrate"]):
+    if not all(k in r for k in list(ANSWERS) + ["product stages", "hp_wrist", "hp_calibrate", "keep-up"]):
         print("board-bench: FAILED: the guest did not report every figure (see the console)")
         return 1
     r["what"] = ("million aarch64 instructions (-icount shift=0: 1 ms of guest time = 1e6 instructions), "

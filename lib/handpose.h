@@ -711,7 +711,7 @@ int hp_search_seeded_k(const hp_db *db, const hp_features *q, const int32_t *see
 int hp_parts_rank(const hp_db *db, const hp_features *q, const int32_t *cand, int n, int k, uint32_t others_q8,
                   int32_t *best, uint64_t *score);
 
-/* The instruction set hp_search uses on this CPU: "avx512", "avx2" or
+/* The instruction set hp_search uses on this CPU: "avx512", "avx2", "neon" or
  * "scalar" (every one gives the same answers). A static string. */
 const char *hp_search_simd(void);
 
@@ -742,8 +742,9 @@ typedef struct hp_pose_params {
                                 (default HP_CONFIG_PARTS_CANDIDATES) */
     uint32_t parts_mix_q8;   /* the whole hand's share of a part's score, 0..256 (default HP_CONFIG_PARTS_OTHERS_Q8) */
     hp_pose_blend blend;     /* default HP_POSE_MEDIAN */
-    int track;               /* 1 (default): each search seeded with the previous frame's best, which
-                                makes it faster and never changes its answer; 0: independent frames */
+    int track;               /* 1 (default): each search seeded with the previous frame's list
+                                (hp_search_seeded_k), which makes it faster and never changes its
+                                answer; 0: independent frames */
     int paper;               /* 1: the paper's rule, the best entry's angles alone (k, parts,
                                 candidates, parts_mix and blend are not used); default 0 */
 } hp_pose_params;
@@ -769,8 +770,9 @@ typedef struct hp_pose {
                                        the runner-up */
 } hp_pose;
 
-/* Bytes of the workspace hp_pose_estimate keeps its state (the tracker)
- * and lists in: about 24 bytes per HP_SEARCH_MAX_K and part. */
+/* Bytes of the workspace hp_pose_estimate keeps its state (the previous
+ * frame's list, the next search's seeds) and lists in: about 24 bytes per
+ * HP_SEARCH_MAX_K and part. */
 size_t hp_pose_workspace_size(void);
 
 /* Set up a workspace (caller-owned, 8-byte aligned, at least

@@ -2,7 +2,7 @@
  * with a per-joint spread out (hp_pose_estimate).
  *
  * The search gives the k best entries of the whole hand (tracked: seeded
- * with the previous frame's best, which changes its speed, never its
+ * with the previous frame's whole list, which changes its speed, never its
  * answer). Per part (thumb, each finger), hp_parts_rank ranks the search's
  * candidates again on the part's region of the image, and each part takes
  * its four joints from its own k best. A joint's value is a weighted

@@ -544,33 +544,49 @@ static void sort_u32(uint32_t *a, int n)
 }
 
 /* The seeds (checked: -1 or an entry; or, without any, the probes) first,
- * each once, then every other entry in index order. */
+ * in their order (the previous frame's best first, the most alike probe
+ * first: the bounds tighten soonest), each once, then every other entry
+ * in index order. */
 HP_TARGET_CLONES
 static void scan(const hp_db *db, const query_t *qq, const int32_t *seeds, int nseeds, topk_t *t, tally_t *n)
 {
     const hp_search_kernels *kt = hp_db_kernels(db);
-    uint32_t first[NVISIT];
+    uint32_t order[NVISIT], first[NVISIT];
+    uint8_t done[NVISIT];
     int nfirst = 0, j, m;
     for (j = 0; j < nseeds; j++)
         if (seeds[j] >= 0)
-            first[nfirst++] = (uint32_t)seeds[j];
+            order[nfirst++] = (uint32_t)seeds[j];
     if (nfirst == 0 && HP_CONFIG_SEARCH_PROBES > 0) {
         hp_probes p;
-        p.out = first;
+        p.out = order;
         p.n = 0;
         kt->probes(db->sil_blocks, db->count, ~qq->sil_empty, &p);
         nfirst = p.n;
     }
-    /* index order, each once: the scan skips them, and an entry visited
+    /* index order, each once, for the scan to skip them: an entry visited
      * twice would take two places among the k best */
+    memcpy(first, order, (size_t)nfirst * sizeof first[0]);
     sort_u32(first, nfirst);
     for (j = m = 0; j < nfirst; j++)
         if (m == 0 || first[j] != first[m - 1])
             first[m++] = first[j];
-    nfirst = m;
-    for (j = 0; j < nfirst; j++)
-        visit(db, qq, first[j], t, n, kt);
-    scan_range(db, qq, 0, db->count, t, n, kt, first, nfirst);
+    memset(done, 0, (size_t)m);
+    for (j = 0; j < nfirst; j++) {
+        int lo = 0, hi = m - 1; /* order[j]'s place in first */
+        while (lo < hi) {
+            int mid = (lo + hi) / 2;
+            if (first[mid] < order[j])
+                lo = mid + 1;
+            else
+                hi = mid;
+        }
+        if (!done[lo]) {
+            done[lo] = 1;
+            visit(db, qq, order[j], t, n, kt);
+        }
+    }
+    scan_range(db, qq, 0, db->count, t, n, kt, first, m);
 }
 
 int hp_search_seeded_k(const hp_db *db, const hp_features *q, const int32_t *seeds, int nseeds, int k,

@@ -28,6 +28,6 @@ $(BUILD)/board/%: board/test/%.c
 # The product's answer on the board's CPU in instructions (board/board_bench.py):
 # the image with the default database in qemu -icount shift=0; bench/board.json.
 board-bench: deps lib
-	$(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- all
+	$(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- all $(CROSS_BUILD)/board/v4l2_feed
 	@[ -f $(IMAGE_DB) ] || $(MAKE) --no-print-directory db
 	HP_LIB=$(abspath $(BUILD))/libhandpose.so HP_BUILD=$(BUILD) $(PY) board/board_bench.py --cross $(CROSS_BUILD) --db $(IMAGE_DB)
