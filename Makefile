@@ -4,6 +4,7 @@
 #   make demo            the main job: database, a held-out hand, hp_sim, the accuracy (mk/python.mk)
 #   make check           every test: C unit tests (plain and ASan/UBSan), Python cross-checks, cross build
 #   make check SANITIZE=1  the C tests under ASan + UBSan
+#   make fuzz FUZZ_SECONDS=N   every fuzz target under libFuzzer for N seconds
 #   make bench           speed figures against OpenCV/numpy/scikit-image/faiss
 #   make db              build/hand.hpdb, the default database
 #   make install PREFIX=/usr/local DESTDIR=   library, headers, programs, database, docs
@@ -17,6 +18,7 @@ include mk/config.mk     # toolchain, flags, build directories
 include mk/lib.mk        # lib/: libhandpose.a, .so, .pc
 include mk/programs.mk   # app/: hp_sim, hp_wrist; bench/ programs
 include mk/tests.mk      # make check and its parts
+include mk/fuzz.mk       # make fuzz, and the fuzz targets' part of make check
 include mk/deps.mk       # apt packages and the Python environment, per job
 include mk/python.mk     # db_tools: the database, the demo, benchmarks
 include mk/board.mk      # the firmware image and the emulated board

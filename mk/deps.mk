@@ -5,9 +5,10 @@
 #   deps-demo   the demo: a C compiler, Python with db_tools' own dependencies
 #   deps        everything make check needs: the wrist app's libraries, cmocka,
 #               the test libraries (OpenCV, SciPy, scikit-image, ...), and
-#               deps-cross (the arm64 architecture, the cross compiler, qemu)
+#               deps-cross (the arm64 architecture, the cross compiler, qemu),
+#               deps-fuzz (clang with libFuzzer)
 
-.PHONY: deps deps-demo deps-host deps-cross deps-venv
+.PHONY: deps deps-demo deps-host deps-cross deps-venv deps-fuzz
 
 APT_DEMO := gcc make
 APT_HOST := $(APT_DEMO) pkg-config libcmocka-dev valgrind libinih-dev libgpiod-dev libusb-1.0-0-dev
@@ -25,7 +26,11 @@ apt_install = @missing=""; for p in $(1); do \
 	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq --no-install-recommends $$missing; \
 	fi
 
-deps: deps-host deps-cross deps-venv
+deps: deps-host deps-cross deps-venv deps-fuzz
+
+# clang and its libFuzzer runtime (make fuzz, and its part of make check)
+deps-fuzz:
+	$(call apt_install,clang libclang-rt-14-dev)
 
 deps-demo:
 	$(call apt_install,$(APT_DEMO))

@@ -57,19 +57,23 @@ $(BUILD)/tests/wrist/%: tests/wrist/%.c $(WRIST_OBJ) $(APP_OBJ) $(BUILD)/libhand
 	  $(call wrapped,$(WRAP_$*)) $(BUILD)/libhandpose.a -lcmocka $(WRIST_LIBS)
 
 # make check: everything; make check SANITIZE=1: the C tests under ASan and
-# UBSan only (a sanitized library cannot be loaded into Python).
+# UBSan only (a sanitized library cannot be loaded into Python). The fuzz
+# targets' seeds and regressions are replayed by check-c (so plain, under
+# the sanitizers and on arm64), and each target fuzzes briefly (mk/fuzz.mk).
 check: deps
 ifeq ($(SANITIZE),1)
 	$(MAKE) --no-print-directory check-c
 else
 	$(MAKE) --no-print-directory check-c
 	$(MAKE) --no-print-directory check-c SANITIZE=1
+	$(MAKE) --no-print-directory check-fuzz
 	$(MAKE) --no-print-directory check-python
 	$(MAKE) --no-print-directory check-cross
 endif
 
 check-c: lib $(TEST_BIN) $(PORTABLE_TESTS) $(AVX2_TESTS) $(WRIST_TEST_BIN) check-config
 	@set -e; for t in $(TEST_BIN) $(PORTABLE_TESTS) $(AVX2_TESTS) $(WRIST_TEST_BIN); do echo "== $$t"; $(RUN) $$t; done
+	@$(MAKE) --no-print-directory check-fuzz-replay
 
 # Every compile-time knob out of its range refuses to compile.
 check-config:

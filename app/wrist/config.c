@@ -18,6 +18,7 @@ typedef struct {
     int line;                        /* of the line inih is handling */
     int section_line;                /* of the last [section] line read */
     int new_section;                 /* a [section] line came since the last key */
+    char section[80];                /* the section of the last key */
     int ch_line[WR_MAX_CHANNELS];    /* where each channel section began */
     const char *path;
 } parse_t;
@@ -257,9 +258,12 @@ static int handler(void *user, const char *s, const char *n, const char *v)
 {
     parse_t *p = (parse_t *)user;
     wr_config *c = p->c;
-    if (p->new_section) { /* the first key of a section (a repeated one too) */
+    /* the first key of a section (a repeated one too: the reader saw its
+     * line; another name: inih did, whatever the reader made of the line) */
+    if (p->new_section || strlen(s) >= sizeof p->section || strcmp(s, p->section)) {
         const char *why;
         p->new_section = 0;
+        snprintf(p->section, sizeof p->section, "%s", s);
         if ((why = channel_start(c, s, p->section_line, p->ch_line))) {
             int key_line = p->line;
             p->line = p->section_line; /* a section's error names its line */
@@ -319,6 +323,8 @@ static int handler(void *user, const char *s, const char *n, const char *v)
         if (!strcmp(n, "led")) return get_str(p, n, v, c->gpio.led, sizeof c->gpio.led);
         if (!strcmp(n, "led_active")) return get_level(p, n, v, &c->gpio.led_active_low);
     } else if (!strncmp(s, "channel ", 8)) {
+        if (c->nch == 0) /* cannot happen: channel_start took it, or the key was refused */
+            return bad(p, "a key outside any channel in [%s]%s", s, "");
         return channel_key(p, &c->ch[c->nch - 1], n, v);
     } else {
         int r, key_line = p->line;

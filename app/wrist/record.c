@@ -224,7 +224,7 @@ long wr_record_replay(const char *path, FILE *out, const char *const *channel_na
     uint8_t *b;
     wr_record rec;
     long n, count = 0;
-    int nch_header = -1;
+    int nch_header = -1, named;
     if (fd < 0)
         return -1;
     b = slurp(fd, &len);
@@ -242,11 +242,13 @@ long wr_record_replay(const char *path, FILE *out, const char *const *channel_na
             fprintf(out, "t_capture_s,t_command_s,latency_ms,frame,status,flags,db_index,score,runner_up_score");
             for (k = 0; k < HP_JOINTS; k++)
                 fprintf(out, ",%s", hp_joint_names[k]);
-            for (k = 0; k < rec.nch; k++)
-                if (channel_names && channel_names[k])
+            for (k = 0, named = channel_names != NULL; k < rec.nch; k++) {
+                named = named && channel_names[k]; /* the names end at the first NULL */
+                if (named)
                     fprintf(out, ",%s", channel_names[k]);
                 else
                     fprintf(out, ",ch%d", k);
+            }
             fputc('\n', out);
         }
         fprintf(out, "%.6f,%.6f,%.3f,%u,%s,%u,%d,%u,%u", (double)rec.t_capture_ns / 1e9,

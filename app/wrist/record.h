@@ -63,9 +63,11 @@ void wr_recorder_close(wr_recorder *r);
 size_t wr_record_encode(const wr_record *rec, uint8_t *buf, size_t cap);
 long wr_record_decode(const uint8_t *buf, size_t len, wr_record *rec);
 
-/* Replay a log to CSV on out. Returns the records written, or -1 when the
- * file cannot be read or is not a session log; a damaged tail is reported
- * on stderr and ends the replay. */
+/* Replay a log to CSV on out. channel_names: NULL, or the channels' names
+ * in order, ending at the first NULL (channels past it are ch<k>); read
+ * only up to the log's channel count. Returns the records written, or -1
+ * when the file cannot be read or is not a session log; a damaged tail is
+ * reported on stderr and ends the replay. */
 long wr_record_replay(const char *path, FILE *out, const char *const *channel_names);
 
 #define WR_REC_HEADER_SIZE 16
