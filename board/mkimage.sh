@@ -76,8 +76,11 @@ install -m 0644 "$DB" "$ROOT/usr/share/handpose/hand.hpdb"
 install -m 0644 "$CONFIG" "$ROOT/etc/handpose/hand.ini"
 install -m 0755 "$HERE/rootfs/init" "$ROOT/init"
 install -m 0755 "$HERE/rootfs/hp_wrist.sh" "$ROOT/etc/init.d/hp_wrist"
-printf 'root:x:0:0:root:/:/bin/sh\n' > "$ROOT/etc/passwd"
-printf 'root:x:0:\n' > "$ROOT/etc/group"
+# hp_wrist runs as its own user (uid and gid 100), its devices given to its
+# group by init and mdev (etc/mdev.conf), only the log directory its own
+printf 'root:x:0:0:root:/:/bin/sh\nhpwrist:x:100:100:hp_wrist:/var/log:/bin/false\n' > "$ROOT/etc/passwd"
+printf 'root:x:0:\nhpwrist:x:100:\n' > "$ROOT/etc/group"
+install -m 0644 "$HERE/rootfs/mdev.conf" "$ROOT/etc/mdev.conf"
 [ -n "$EXTRA" ] && cp -a "$EXTRA/." "$ROOT/"
 
 # the same bytes every time: owners, modes, times

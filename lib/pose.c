@@ -169,9 +169,20 @@ static void radix_pass(const pair_t *a, pair_t *b, int n, int shift)
 
 /* a[0..n) in ascending value order, through tmp: two byte passes, a few
  * thousand instructions for 256 pairs where a comparison sort through a
- * callback took tens of thousands. */
+ * callback took tens of thousands; a short list by insertion (the passes'
+ * 256 buckets would cost more than the list). */
 static void sort_pairs(pair_t *a, pair_t *tmp, int n)
 {
+    int i, j;
+    if (n <= 24) {
+        for (i = 1; i < n; i++) {
+            pair_t x = a[i];
+            for (j = i; j > 0 && a[j - 1].v > x.v; j--)
+                a[j] = a[j - 1];
+            a[j] = x;
+        }
+        return;
+    }
     radix_pass(a, tmp, n, 0);
     radix_pass(tmp, a, n, 8);
 }

@@ -67,3 +67,18 @@ fuzz: deps-fuzz $(patsubst %,$(FUZZ_DIR)/fuzz_%,$(FUZZ_TARGETS))
 
 check-fuzz: deps-fuzz $(FUZZ_BIN)
 	@set -e; $(foreach t,$(FUZZ_ALL),printf '== fuzz %-12s %s s: ' $(t) $(FUZZ_CHECK_SECONDS); $(call fuzz_run,$(t),$(FUZZ_CHECK_SECONDS));)
+
+# make coverage: line and branch coverage of lib/ and app/ (gcov) over make
+# check's C tests, the fuzz corpora (the seeds, regressions and what make
+# fuzz found), and the Python and end-to-end tests run on the coverage
+# build's library and programs; build/coverage/coverage.md.
+COV := build/coverage
+.PHONY: coverage
+coverage: deps
+	rm -rf $(COV)
+	$(MAKE) --no-print-directory BUILD=$(COV) CFLAGS="-O0 -g --coverage" all check-c
+	@[ -f build/hand.hpdb ] || $(MAKE) --no-print-directory db
+	ln -sf $(abspath build/hand.hpdb) $(COV)/hand.hpdb
+	@set -e; for t in $(FUZZ_ALL); do [ -d build/fuzz/corpus/$$t ] && $(COV)/fuzz/fuzz_$$t build/fuzz/corpus/$$t || true; done
+	HP_LIB=$(abspath $(COV))/libhandpose.so HP_BUILD=$(COV) $(PY) -m pytest -q tests/python tests/e2e
+	$(PY) tests/coverage_report.py --build $(COV)

@@ -126,9 +126,15 @@ static void *sync_loop(void *arg)
         clock_gettime(CLOCK_REALTIME, &ts);
         ts.tv_sec += 1;
         pthread_cond_timedwait(&r->cv, &r->mu, &ts);
-        pthread_mutex_unlock(&r->mu);
-        fdatasync(r->fd);
-        pthread_mutex_lock(&r->mu);
+        {
+            unsigned long w = r->written; /* what this sync covers: written before it starts */
+            int ok;
+            pthread_mutex_unlock(&r->mu);
+            ok = fdatasync(r->fd) == 0;
+            pthread_mutex_lock(&r->mu);
+            if (ok)
+                r->synced = w;
+        }
     }
     pthread_mutex_unlock(&r->mu);
     return NULL;
@@ -151,6 +157,7 @@ int wr_recorder_open(wr_recorder *r, const char *path, char *err, size_t errlen)
     }
     keep = valid_prefix(b, len, &count);
     free(b);
+    r->existing = count > 0 ? (unsigned long)count : 0;
     if (len > 0 && keep == 0) { /* something else: never overwrite it */
         snprintf(err, errlen, "%s: exists and is not a session log", path);
         close(r->fd);
@@ -187,7 +194,11 @@ int wr_recorder_write(wr_recorder *r, const wr_record *rec)
     size_t n = wr_record_encode(rec, buf, sizeof buf);
     ssize_t w = n ? write(r->fd, buf, n) : -1;
     if (w == (ssize_t)n) {
+        if (r->have_thread) /* the syncer reads it */
+            pthread_mutex_lock(&r->mu);
         r->written++;
+        if (r->have_thread)
+            pthread_mutex_unlock(&r->mu);
         return 0;
     }
     if (w > 0) /* a short write leaves a cut record: undo it, so later records stay readable */
@@ -195,6 +206,16 @@ int wr_recorder_write(wr_recorder *r, const wr_record *rec)
             lseek(r->fd, 0, SEEK_END);
     r->failed++;
     return -1;
+}
+
+void wr_recorder_counts(wr_recorder *r, unsigned long *records, unsigned long *on_disk)
+{
+    if (r->have_thread)
+        pthread_mutex_lock(&r->mu);
+    *records = r->existing + r->written;
+    *on_disk = r->existing + r->synced;
+    if (r->have_thread)
+        pthread_mutex_unlock(&r->mu);
 }
 
 void wr_recorder_close(wr_recorder *r)

@@ -44,7 +44,9 @@ typedef struct {
     pthread_mutex_t mu;
     pthread_cond_t cv;
     int stop, have_thread;
-    unsigned long written, failed;
+    unsigned long existing;          /* records the file held when opened (after a damaged tail was cut) */
+    unsigned long written, failed;   /* records this recorder wrote, and could not */
+    unsigned long synced;            /* of those written, how many a completed fdatasync covers */
 } wr_recorder;
 
 /* Open (create, or append to after cutting a damaged tail) and start the
@@ -53,6 +55,10 @@ int wr_recorder_open(wr_recorder *r, const char *path, char *err, size_t errlen)
 
 /* Append one record (one write; never waits for the disk). 0 or -1. */
 int wr_recorder_write(wr_recorder *r, const wr_record *rec);
+
+/* The log's records (existing + written) and how many of them are on the
+ * disk for certain (existing + synced: a power cut loses none of those). */
+void wr_recorder_counts(wr_recorder *r, unsigned long *records, unsigned long *on_disk);
 
 /* Stop the thread, sync and close. */
 void wr_recorder_close(wr_recorder *r);

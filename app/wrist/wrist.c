@@ -256,6 +256,11 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
         for (k = 0; k < c->nch; k++)
             jl_printf(&jl, "%s\"%s\":%.2f", k ? "," : "", c->ch[k].name, wr_retarget_out(&a->rt, k));
         jl_printf(&jl, "},\"latency_ms\":%.3f", lat_s * 1e3);
+        if (a->rec) { /* the session log: its records, and how many a power cut cannot take */
+            unsigned long records, on_disk;
+            wr_recorder_counts(a->rec, &records, &on_disk);
+            jl_printf(&jl, ",\"log\":{\"records\":%lu,\"on_disk\":%lu}", records, on_disk);
+        }
         if (a->cal.state != WR_CAL_NONE)
             jl_printf(&jl, ",\"calibration\":\"%s\"",
                       a->cal.state == WR_CAL_RUNNING ? "recording" : a->cal.state == WR_CAL_DONE ? "in_use"

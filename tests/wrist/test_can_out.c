@@ -35,6 +35,12 @@ int __wrap_fcntl(int fd, int cmd, ...);
 ssize_t __wrap_write(int fd, const void *buf, size_t n);
 ssize_t __wrap_read(int fd, void *buf, size_t n);
 int __wrap_close(int fd);
+/* other descriptors than the fake socket are the runtime's (make
+ * coverage's data files: opened, locked with fcntl, written, closed) */
+int __real_fcntl(int fd, int cmd, ...);
+ssize_t __real_write(int fd, const void *buf, size_t n);
+ssize_t __real_read(int fd, void *buf, size_t n);
+int __real_close(int fd);
 
 int __wrap_socket(int domain, int type, int protocol)
 {
@@ -92,9 +98,13 @@ int __wrap_fcntl(int fd, int cmd, ...)
     va_list ap;
     int arg;
     va_start(ap, cmd);
+    if (fd != FAKE_FD) { /* the runtime's: a lock on its file (a pointer) */
+        void *lock = va_arg(ap, void *);
+        va_end(ap);
+        return __real_fcntl(fd, cmd, lock);
+    }
     arg = va_arg(ap, int);
     va_end(ap);
-    assert_int_equal(fd, FAKE_FD);
     assert_int_equal(cmd, F_SETFL);
     assert_true(arg & O_NONBLOCK); /* a full queue must never block the loop */
     return 0;
@@ -102,7 +112,8 @@ int __wrap_fcntl(int fd, int cmd, ...)
 
 ssize_t __wrap_write(int fd, const void *buf, size_t n)
 {
-    assert_int_equal(fd, FAKE_FD);
+    if (fd != FAKE_FD)
+        return __real_write(fd, buf, n);
     assert_int_equal(n, sizeof(struct can_frame));
     if (write_errno) {
         errno = write_errno;
@@ -114,7 +125,8 @@ ssize_t __wrap_write(int fd, const void *buf, size_t n)
 
 ssize_t __wrap_read(int fd, void *buf, size_t n)
 {
-    assert_int_equal(fd, FAKE_FD);
+    if (fd != FAKE_FD)
+        return __real_read(fd, buf, n);
     if (!n_to_read) {
         errno = EAGAIN;
         return -1;
@@ -125,7 +137,8 @@ ssize_t __wrap_read(int fd, void *buf, size_t n)
 
 int __wrap_close(int fd)
 {
-    assert_int_equal(fd, FAKE_FD);
+    if (fd != FAKE_FD)
+        return __real_close(fd);
     n_close++;
     return 0;
 }

@@ -33,6 +33,9 @@ static struct {
 
 int __wrap_open(const char *path, int flags, ...);
 int __wrap_close(int fd);
+/* other files than the fake camera are the runtime's (make coverage's data) */
+int __real_open(const char *path, int flags, ...);
+int __real_close(int fd);
 int __wrap_ioctl(int fd, unsigned long req, ...);
 void *__wrap_mmap(void *addr, size_t len, int prot, int flags, int fd, off_t off);
 int __wrap_munmap(void *addr, size_t len);
@@ -40,6 +43,15 @@ int __wrap_poll(struct pollfd *p, nfds_t n, int timeout);
 
 int __wrap_open(const char *path, int flags, ...)
 {
+    if (strncmp(path, "/dev/video", 10)) {
+        va_list ap;
+        int mode = 0;
+        va_start(ap, flags);
+        if (flags & O_CREAT)
+            mode = va_arg(ap, int);
+        va_end(ap);
+        return __real_open(path, flags, mode);
+    }
     assert_string_equal(path, "/dev/video9");
     assert_true(flags & O_NONBLOCK);
     drv.n_open++;
@@ -53,7 +65,8 @@ int __wrap_open(const char *path, int flags, ...)
 
 int __wrap_close(int fd)
 {
-    assert_int_equal(fd, FAKE_FD);
+    if (fd != FAKE_FD)
+        return __real_close(fd);
     drv.open = 0;
     drv.streaming = 0;
     return 0;

@@ -92,11 +92,24 @@ static void cut_tail_is_cut_and_appending_goes_on(void **state)
     assert_int_equal(wr_record_replay(path, out, NULL), 10); /* the 10 good ones; the tail reported */
     fclose(out);
     assert_int_equal(count_lines(csv), 11);
-    /* reopened: the tail goes, new records follow the old ones */
+    /* reopened: the tail goes, new records follow the old ones; the counts
+     * say the old ones are on the disk, the new ones once a sync ran */
     assert_int_equal(wr_recorder_open(&r, path, err, sizeof err), 0);
-    for (i = 10; i < 15; i++) {
-        rec = sample(i);
-        assert_int_equal(wr_recorder_write(&r, &rec), 0);
+    {
+        unsigned long records, on_disk;
+        wr_recorder_counts(&r, &records, &on_disk);
+        assert_int_equal(records, 10);
+        assert_int_equal(on_disk, 10);
+        for (i = 10; i < 15; i++) {
+            rec = sample(i);
+            assert_int_equal(wr_recorder_write(&r, &rec), 0);
+        }
+        wr_recorder_counts(&r, &records, &on_disk);
+        assert_int_equal(records, 15);
+        assert_true(on_disk >= 10 && on_disk <= 15);
+        sleep(2); /* the once-a-second sync has run since */
+        wr_recorder_counts(&r, &records, &on_disk);
+        assert_int_equal(on_disk, 15);
     }
     wr_recorder_close(&r);
     out = fopen(csv, "w");
