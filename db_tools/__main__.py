@@ -20,8 +20,10 @@ def cmd_build(a):
         sys.exit("db_tools build: --profile makes a database of the fixed normalization (the one a profile reads)")
     try:
         r = build.build(a.out, a.entries, a.shapes, a.mounts, a.seed, a.jobs, quiet=a.quiet, norm=a.norm, rect=rect,
-                        profile=a.profile)
+                        profile=a.profile, scheduler=a.scheduler)
     except ValueError as e:
+        sys.exit(f"db_tools build: {e}")
+    except RuntimeError as e:  # cluster.ClusterError: the scheduler
         sys.exit(f"db_tools build: {e}")
     print(f"{r['path']}: {r['entries']} entries from {r['rendered']} rendered poses (identical views merged, "
           f"at most {r['largest_merge']} into one) in {r['seconds']:.1f} s ({r['no_hand']} without a hand)")
@@ -390,6 +392,8 @@ def main(argv=None):
     b.add_argument("--mounts", type=int, default=3, help="camera mounts: nominal and offsets")
     b.add_argument("--seed", type=int, default=1)
     b.add_argument("--jobs", type=int, default=None, help="worker processes (default: all cores)")
+    b.add_argument("--scheduler", help="render on a dask.distributed cluster: a scheduler's address "
+                                       "(tcp://host:8786) or local:N (a LocalCluster of N workers); docs/scaling.md")
     b.add_argument("--norm", default="fixed", choices=["stretch", "square", "fixed"],
                    help="how the hand's region becomes the 64x64 silhouette (recorded in the header)")
     b.add_argument("--rect", help="fixed normalization: x,y,width,height of the frame (default: all of it)")

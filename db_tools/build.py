@@ -151,11 +151,55 @@ def read_profile(path):
     return model, corr
 
 
+class _PoolMap:
+    """The local process pool: fn over tasks, results in order."""
+
+    def __init__(self, jobs):
+        self.pool = Pool(jobs or os.cpu_count() or 1)
+
+    def __call__(self, fn, tasks):
+        return self.pool.imap(fn, tasks, chunksize=32)
+
+    def close(self):
+        self.pool.terminate()  # stops the workers on the surplus
+        self.pool.join()
+
+
+class _DaskMap:
+    """A dask.distributed cluster (db_tools.cluster): the same, in order."""
+
+    def __init__(self, scheduler, quiet):
+        from . import cluster
+        self.cluster = cluster
+        self.own = isinstance(scheduler, str)
+        self.client = cluster.connect(scheduler) if self.own else scheduler
+        self.gens = []
+        if not quiet:
+            cluster.note(self.client)
+
+    def __call__(self, fn, tasks):
+        g = self.cluster.ordered_map(self.client, fn, tasks)
+        self.gens.append(g)
+        return g
+
+    def close(self):
+        for g in self.gens:
+            g.close()  # cancels what was submitted and not taken
+        if self.own:
+            cl = self.client.cluster
+            self.client.close()
+            if cl is not None:
+                cl.close()
+
+
 def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=False, norm="fixed",
-          rect=(0, 0, 0, 0), profile=None):
+          rect=(0, 0, 0, 0), profile=None, scheduler=None):
     """profile: an operator profile (hp_calibrate's): the personal database,
     rendered through its camera at its mount correction (every mount of
-    the build turned by it), both recorded in the header."""
+    the build turned by it), both recorded in the header. scheduler: None
+    for the local pool of `jobs` processes; a dask.distributed address
+    ('tcp://host:8786', 'local:N') or Client: the rendering on that cluster
+    (db_tools.cluster), the same bytes."""
     t0 = time.time()
     rng = np.random.default_rng(seed)
     shp, mnt = shapes(n_shapes), mounts(n_mounts)
@@ -190,20 +234,23 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
         if r is not None and views.n < entries:
             views.add(r[0], r[1], r[2], ps.FLAT_HAND)
     n_cal = views.n  # not counted in the batch sizes: the poses drawn stay those of a build without them
-    with Pool(jobs or os.cpu_count() or 1) as pool:
+    work = _PoolMap(jobs) if scheduler is None else _DaskMap(scheduler, quiet)
+    try:
         while views.n < entries:
             cand = ps.candidates(int((entries - (views.n - n_cal)) * 1.5) + 16, rng)
             tasks = [(p, *combos[(tried + k) % len(combos)], norm, rect, model) for k, p in enumerate(cand)]
             tried += len(cand)
-            for (p, *_), r in zip(tasks, pool.imap(_work, tasks, chunksize=32)):
+            for (p, *_), r in zip(tasks, work(_work, tasks)):
                 if views.n == entries:
-                    break  # leaving the pool stops the workers on the surplus
+                    break  # the surplus is stopped when the work closes
                 if r is None:
                     continue
                 if views.add(r[0], r[1], r[2], p):
                     no_hand += r[3] != hp.HP_OK
                     if not quiet and (views.n % 256 == 0 or views.n == entries):
                         progress(views.n, entries, t0)
+    finally:
+        work.close()
     sil, rid, hl, poses, rendered = views.sil, views.rid, views.hlac, views.poses(), views.added
     weights = np.minimum(views.count[:views.n], 65535)
     joints = np.rint(poses * 100).astype(np.int16)

@@ -4,7 +4,7 @@ CROSS_BUILD := build/aarch64-linux-gnu
 IMAGE_DB ?= build/hand.hpdb
 IMAGE_CONFIG ?= board/can-hand-16.ini
 
-.PHONY: image board-test board-bench board-powercut board-test-programs
+.PHONY: image board-test board-bench board-powercut board-soak board-test-programs
 
 # build/image/: initramfs.cpio.gz and rootfs.squashfs, reproducible
 image: deps
@@ -20,6 +20,12 @@ board-test-programs: deps lib
 
 board-test: board-test-programs
 	HP_LIB=$(abspath $(BUILD))/libhandpose.so $(PY) board/board_test.py --cross $(CROSS_BUILD)
+
+# hp_wrist for MINUTES with every output live and faults every 20 s
+# (board/board_soak.py).
+MINUTES ?= 3
+board-soak: board-test-programs
+	HP_LIB=$(abspath $(BUILD))/libhandpose.so $(PY) board/board_soak.py --cross $(CROSS_BUILD) --minutes $(MINUTES)
 
 # The session log through CUTS power cuts (board/board_powercut.py): ext4 on
 # a virtio disk, the QEMU process killed at random moments, booted again.

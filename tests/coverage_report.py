@@ -38,7 +38,11 @@ def main():
             for doc in gcov_json(gcda, tmp):
                 for f in doc["files"]:
                     src = Path(f["file"])
-                    src = src.resolve().relative_to(ROOT) if src.is_absolute() else src
+                    if src.is_absolute():
+                        try:
+                            src = src.resolve().relative_to(ROOT)
+                        except ValueError:
+                            continue  # a system header
                     if src.parts[0] not in ("lib", "app"):
                         continue
                     lines, branches = files.setdefault(str(src), ({}, {}))
