@@ -320,6 +320,8 @@ def add_accuracy(sub):
     of it, each with the options it uses."""
     def suite_options(p, answer=True):
         p.add_argument("--db", default=str(paths.default_db()))
+        p.add_argument("--scheduler", help="render the sequences on a dask.distributed cluster (tcp://host:8786 or "
+                                           "local:N): the same frames; docs/scaling.md")
         p.add_argument("--suite", help="where the held-out sequences are rendered (once; default BUILD/accuracy, "
                                        "with --validation BUILD/accuracy-val)")
         if answer:
@@ -478,7 +480,15 @@ def main(argv=None):
     m.add_argument("--skip", type=int, default=15, help="frames left out at the start of each sequence (the start ramp)")
     m.set_defaults(fn=cmd_commands)
     a = ap.parse_args(argv)
-    a.fn(a)
+    if getattr(a, "scheduler", None) and a.cmd == "accuracy":
+        from . import accuracy
+        accuracy.SCHEDULER = a.scheduler  # where every suite of the command renders
+    try:
+        a.fn(a)
+    except RuntimeError as e:  # cluster.ClusterError: the scheduler
+        if type(e).__name__ != "ClusterError":
+            raise
+        sys.exit(f"db_tools {a.cmd}: {e}")
     return 0
 
 

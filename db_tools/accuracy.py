@@ -31,41 +31,88 @@ VALIDATION = [{"seed": 121 + 100 * k, "shape_seed": 1991 + 1000 * k} for k in ra
 TARGETS = {"mae": 6.0, "index_pip_bias": 1.7, "index_pip_sd": 6.0, "thumb_cmc_sd": 6.0, "with_pose": 0.98}
 
 
-def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["shape_seed"], offspec=None):
+# Where render_suite renders: None for this process; a dask.distributed
+# address ("local:N", "tcp://host:8786") or Client to render the sequences
+# on a cluster (set by the command line's --scheduler; docs/scaling.md).
+SCHEDULER = None
+
+
+def _ppm(rgb):
+    h, w = rgb.shape[:2]
+    return f"P6\n{w} {h}\n255\n".encode() + np.ascontiguousarray(rgb, dtype=np.uint8).tobytes()
+
+
+def _render_sequence(task):
+    """One sequence's frames as PPM bytes, and its truth rows (a task: what
+    is expensive, nothing written, so a worker on another machine can do
+    it): (calibration frames, frames, rows). The random streams are the
+    sequence's own, so where it runs does not change a byte."""
+    k, frames, seed, shape_seed, offspec = task
+    motion, tone, bg, scale = SUITE[k]
+    shape, cam, rng, seq = suite_sequence(k, frames, seed, shape_seed, offspec)
+    cal = []
+    if offspec:  # the operator's calibration recording: the same hand, camera and strap
+        crng = np.random.default_rng(seed + 1000 + k)
+        for p in poses.calibration_recording(90):
+            cal.append(_ppm(render.render_frame(p, shape, cam, tone, bg, 4.0, crng)[0]))
+    out, rows = [], []
+    for i, p in enumerate(seq):
+        out.append(_ppm(render.render_frame(p, shape, cam, tone, bg, 4.0, rng)[0]))
+        rows.append(f"{i}," + ",".join(f"{v:.2f}" for v in p))
+    return cal, out, rows
+
+
+def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["shape_seed"], offspec=None,
+                 scheduler=None):
     """Render the suite into out/<motion>/ (once per MOTION_VERSION; kept for later runs).
     The default seeds give the suite the figures are reported on; a
     validation suite (other seeds: other hands, mounts and noise) is where
     choices are tuned, so the reported figures are not fitted to it.
     offspec (a name of OFFSPEC): the same hands and motions seen through
     another camera or a mount turned further; each sequence then also gets
-    truth-profile.ini, its camera and the whole of its mount's rotation."""
+    truth-profile.ini, its camera and the whole of its mount's rotation.
+    scheduler (default SCHEDULER): render the sequences on a Dask cluster,
+    one task each; the same files."""
     out = Path(out)
+    scheduler = SCHEDULER if scheduler is None else scheduler
+    todo = []
     for k, (motion, tone, bg, scale) in enumerate(SUITE):
         d = out / motion
         stamp = f"motion version {poses.MOTION_VERSION}\n" + (f"offspec {offspec}, with its calibration recording\n" if offspec else "")
-        if (d / "truth.csv").exists() and (d / "rendered").exists() and (d / "rendered").read_text() == stamp:
-            continue
-        d.mkdir(parents=True, exist_ok=True)
-        shape, cam, rng, seq = suite_sequence(k, frames, seed, shape_seed, offspec)
-        if offspec:
-            m = cam.mount
-            camera.write_profile(d / "truth-profile.ini", cam.model or camera.spec_camera(),
-                                 {"mount": {"yaw": float(m.yaw), "pitch": float(m.pitch), "roll": float(m.roll)}})
-            camera.write_profile(d / "camera.ini", cam.model or camera.spec_camera())
-            # the operator's calibration recording: the same hand, camera and strap
-            cal = d / "calibration"
-            cal.mkdir(exist_ok=True)
-            crng = np.random.default_rng(seed + 1000 + k)
-            for i, p in enumerate(poses.calibration_recording(90)):
-                rgb, _ = render.render_frame(p, shape, cam, tone, bg, 4.0, crng)
-                render.write_ppm(cal / f"frame{i:05d}.ppm", rgb)
-        rows = []
-        for i, p in enumerate(seq):
-            rgb, _ = render.render_frame(p, shape, cam, tone, bg, 4.0, rng)
-            render.write_ppm(d / f"frame{i:05d}.ppm", rgb)
-            rows.append(f"{i}," + ",".join(f"{v:.2f}" for v in p))
-        (d / "truth.csv").write_text("frame," + ",".join(hm.JOINTS) + "\n" + "\n".join(rows) + "\n")
-        (d / "rendered").write_text(stamp)
+        if not ((d / "truth.csv").exists() and (d / "rendered").exists() and (d / "rendered").read_text() == stamp):
+            todo.append((k, d, stamp))
+    if not todo:
+        return out
+    tasks = [(k, frames, seed, shape_seed, offspec) for k, _, _ in todo]
+    client = None
+    if scheduler is not None:
+        from . import cluster
+        client = cluster.connect(scheduler) if isinstance(scheduler, str) else scheduler
+        results = cluster.ordered_map(client, _render_sequence, tasks, chunk=1)
+    else:
+        results = map(_render_sequence, tasks)
+    try:
+        for (k, d, stamp), (cal, frames_b, rows) in zip(todo, results):
+            d.mkdir(parents=True, exist_ok=True)
+            if offspec:
+                cam = suite_sequence(k, frames, seed, shape_seed, offspec)[1]
+                m = cam.mount
+                camera.write_profile(d / "truth-profile.ini", cam.model or camera.spec_camera(),
+                                     {"mount": {"yaw": float(m.yaw), "pitch": float(m.pitch), "roll": float(m.roll)}})
+                camera.write_profile(d / "camera.ini", cam.model or camera.spec_camera())
+                (d / "calibration").mkdir(exist_ok=True)
+                for i, b in enumerate(cal):
+                    (d / "calibration" / f"frame{i:05d}.ppm").write_bytes(b)
+            for i, b in enumerate(frames_b):
+                (d / f"frame{i:05d}.ppm").write_bytes(b)
+            (d / "truth.csv").write_text("frame," + ",".join(hm.JOINTS) + "\n" + "\n".join(rows) + "\n")
+            (d / "rendered").write_text(stamp)
+    finally:
+        if client is not None and isinstance(scheduler, str):
+            cl = client.cluster
+            client.close()
+            if cl is not None:
+                cl.close()
     return out
 
 

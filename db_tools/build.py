@@ -111,7 +111,10 @@ class Views:
         self.index, self.n, self.added = {}, 0, 0
 
     def add(self, sil, rid, hlac, pose):
-        key = sil.tobytes() + rid.tobytes() + hlac.tobytes()
+        # a 128-bit digest of the view, not its 2.6 KB: the index of a
+        # million-entry build in 100 MB instead of 2.6 GB (two different
+        # views colliding: about 1e-27 for a million)
+        key = hashlib.blake2b(sil.tobytes() + rid.tobytes() + hlac.tobytes(), digest_size=16).digest()
         k = self.index.setdefault(key, self.n)
         self.pose_sum[k] += pose
         self.count[k] += 1

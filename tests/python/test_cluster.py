@@ -70,6 +70,17 @@ def test_a_worker_killed_in_the_middle_changes_nothing(local_build, tmp_path):
     assert out.read_bytes() == local_build
 
 
+def test_suites_render_the_same_frames_on_a_cluster(tmp_path):
+    from db_tools import accuracy
+    accuracy.render_suite(tmp_path / "here", frames=3, seed=7, shape_seed=8)
+    accuracy.render_suite(tmp_path / "there", frames=3, seed=7, shape_seed=8, scheduler="local:2")
+    here = sorted(p.relative_to(tmp_path / "here") for p in (tmp_path / "here").rglob("*") if p.is_file())
+    there = sorted(p.relative_to(tmp_path / "there") for p in (tmp_path / "there").rglob("*") if p.is_file())
+    assert here == there and len(here) == len(accuracy.SUITE) * (3 + 2)
+    for f in here:
+        assert (tmp_path / "here" / f).read_bytes() == (tmp_path / "there" / f).read_bytes(), f
+
+
 def test_a_scheduler_that_does_not_answer_is_one_clear_error(tmp_path):
     out = tmp_path / "x.hpdb"
     p = subprocess.run([sys.executable, "-m", "db_tools", "build", "--entries", "50", "--out", str(out),
