@@ -17,7 +17,7 @@ Checks (the host's, on the console):
 - the status frames on vcan0 never stop for longer than the watchdog (200
   ms) plus a frame, except once per CAN-down fault, for at most its second;
 - no target moves faster than its channel's limit (max_speed, or the ramp
-  speed while ramping) plus a step's rounding, after any fault;
+  speed while ramping), over any span of 0.15 s, after any fault;
 - the session log replays to one record per processed frame.
 Writes build/board-soak/result.json.
 """
@@ -173,20 +173,28 @@ def check(console, ini, minutes):
         fails.append(f"status frames stopped {len(big)} times beyond the watchdog (largest {max(big):.3f} s), "
                      f"{n_can_down} CAN-down faults")
     ramp, speeds = limits(ini)
-    worst = 0.0
-    for a, b in zip(rows, rows[1:]):
+    # speed over spans of at least 0.15 s (about 5 frames): the sniffer's
+    # timestamps are when it read a frame, not when hp_wrist computed it, and
+    # their jitter would swamp a single 33 ms step
+    worst, span = 0.0, 0.15
+    j = 0
+    for i, a in enumerate(rows):
+        j = max(j, i + 1)
+        while j < len(rows) and rows[j]["t"] - a["t"] < span:
+            j += 1
+        if j == len(rows):
+            break
+        b = rows[j]
         dt = b["t"] - a["t"]
-        if dt <= 0 or dt > 0.2:
-            continue  # across a gap the ramp's distance is its speed times the gap
+        if dt > 2 * span:
+            continue  # across a gap (CAN down) the ramp's distance is its speed times the gap
         for k, sp in enumerate(speeds):
             name = f"ch{k}"
-            if name not in a["targets"] or name not in b["targets"]:
-                continue
-            lim = max(sp or ramp, ramp)
-            ratio = abs(b["targets"][name] - a["targets"][name]) / (lim * dt + 0.02)
-            worst = max(worst, ratio)
-    out["fastest_step_of_limit"] = round(worst, 3)
-    if worst > 1.05:  # a step's timing is the sniffer's, not the sender's: 5 %
+            if name in a["targets"] and name in b["targets"]:
+                lim = max(sp or ramp, ramp)
+                worst = max(worst, abs(b["targets"][name] - a["targets"][name]) / (lim * dt + 0.02))
+    out["fastest_move_of_limit"] = round(worst, 3)
+    if worst > 1.05:
         fails.append(f"a target moved {worst:.2f} times its limit")
     m = re.search(r"^SOAK-SUMMARY hp_wrist: (\d+) frames", console, re.M)
     r = re.search(r"^SOAK-REPLAY (\d+)", console, re.M)
@@ -239,8 +247,8 @@ def main():
     print(f"board-soak: {out.get('frames')} frames in {seconds} s, {out.get('status_frames')} status frames, "
           f"largest gap {out.get('largest_gap_s')} s ({out.get('gaps_over_watchdog')} over the watchdog, "
           f"{out.get('can_down_faults')} CAN-down faults); resident memory growth after warm-up "
-          f"{out.get('rss_growth_kib')} KiB, descriptors {out.get('fds')}; fastest target step "
-          f"{out.get('fastest_step_of_limit')} of its limit; log replays to {out.get('replayed')} records")
+          f"{out.get('rss_growth_kib')} KiB, descriptors {out.get('fds')}; fastest target move "
+          f"{out.get('fastest_move_of_limit')} of its limit; log replays to {out.get('replayed')} records")
     for f in fails:
         print(f"board-soak: FAILED: {f}")
     return 1 if fails else 0

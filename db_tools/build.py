@@ -100,20 +100,21 @@ def part_regions(poses, shp, mnt, norm="fixed", rect=(0, 0, 0, 0), samples=600, 
 class Views:
     """Distinct views and the poses merged into each: add() a rendered
     pose's features; one equal to an earlier view's (silhouette, ridge and
-    HLAC) joins it and returns False."""
+    HLAC) joins it and returns False. A new view's features go to `sink`
+    (sink(k0, silhouettes, ridges, hlac) for views k0.., in batches of
+    `batch`: hpdb.StreamWriter.put) and are not kept here; what is kept is
+    an index by a 128-bit digest and each view's pose sum and count, about
+    300 bytes a view. flush() hands over the last batch."""
 
-    def __init__(self, capacity):
-        self.sil = np.zeros((capacity, 64), np.uint64)
-        self.rid = np.zeros((capacity, 64), np.uint64)
-        self.hlac = np.zeros((capacity, hpdb.HLAC_SIZE), np.uint8)
+    def __init__(self, capacity, sink=None, batch=1024):
         self.pose_sum = np.zeros((capacity, 20))
         self.count = np.zeros(capacity, np.int64)
         self.index, self.n, self.added = {}, 0, 0
+        self.sink, self.batch, self.pending, self.first = sink, batch, [], 0
 
     def add(self, sil, rid, hlac, pose):
-        # a 128-bit digest of the view, not its 2.6 KB: the index of a
-        # million-entry build in 100 MB instead of 2.6 GB (two different
-        # views colliding: about 1e-27 for a million)
+        # the digest, not the view's 2.6 KB: the index of a million-entry
+        # build in about 100 MB (two different views colliding: about 1e-27)
         key = hashlib.blake2b(sil.tobytes() + rid.tobytes() + hlac.tobytes(), digest_size=16).digest()
         k = self.index.setdefault(key, self.n)
         self.pose_sum[k] += pose
@@ -121,9 +122,17 @@ class Views:
         self.added += 1
         if k < self.n:
             return False
-        self.sil[k], self.rid[k], self.hlac[k] = sil, rid, hlac
         self.n += 1
+        self.pending.append((sil, rid, hlac))
+        if len(self.pending) >= self.batch:
+            self.flush()
         return True
+
+    def flush(self):
+        if self.pending and self.sink is not None:
+            self.sink(self.first, *(np.stack(x) for x in zip(*self.pending)))
+        self.first += len(self.pending)
+        self.pending = []
 
     def poses(self):
         """(n, 20): the mean pose of each view."""
@@ -195,6 +204,26 @@ class _DaskMap:
                 cl.close()
 
 
+def _header(views, shp, mnt, model, corr, stamp, entries, n_shapes, n_mounts, seed, norm, rect):
+    """The built database's header: its description, camera, mount, part table, build id."""
+    poses, rendered = views.poses(), views.added
+    width, height = (model.width, model.height) if model else (rd.WIDTH, rd.HEIGHT)
+    region = f"whole {width}x{height} frame" if not any(rect[2:]) else f"rectangle {tuple(rect)}"
+    personal = (f"personal: {model.model} camera {width}x{height} fx {model.fx:.1f}, turned yaw {corr[0]:+.2f}, "
+                f"pitch {corr[1]:+.2f}, roll {corr[2]:+.2f} deg; " if model else "")
+    desc = (f"{personal}db_tools build: {entries} distinct entries from {rendered} rendered poses (identical views "
+            f"merged, joints their mean), seed {seed}; normalization {norm}"
+            f"{', ' + region if norm == 'fixed' else ''}; "
+            f"shapes: " + "; ".join(s.describe() for s in shp) + ". mounts: " +
+            "; ".join(m.describe() for m in mnt))
+    cam = None if model is None else (model.model, model.fx, model.fy, model.cx, model.cy, tuple(model.coeffs()))
+    return hpdb.Header(norm_mode=hpdb.NORM[norm], fixed_rect=tuple(rect), description=desc[:hpdb.TEXT_LEN - 1],
+                       frame_width=width, frame_height=height, camera=cam, mount=tuple(float(v) for v in corr),
+                       part_blocks=part_regions(poses, shp, mnt, norm, rect, model=model),
+                       build_id=hashlib.sha256(f"db_tools v2 {entries} {n_shapes} {n_mounts} {seed} {norm} "
+                                                f"{tuple(rect)}{stamp}".encode()).digest()[:16])
+
+
 def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=False, norm="fixed",
           rect=(0, 0, 0, 0), profile=None, scheduler=None):
     """profile: an operator profile (hp_calibrate's): the personal database,
@@ -228,17 +257,22 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
     # with one hand and one mount, and its repeats merge into one heavy
     # entry. Rendering the repeats on every combination instead was
     # measured worse (docs/accuracy.md), so the order stays.
-    views, no_hand, tried = Views(entries), 0, 0
-    # First, the spec's calibration flat hand of every shape at the nominal
-    # mount: the views hp_calibrate fits a worn camera's mount correction
-    # against (docs/calibration.md); then the poses.
-    for s in shp[:max(entries, 0)]:
-        r = _work((ps.FLAT_HAND, s, mnt[0], norm, rect, model))
-        if r is not None and views.n < entries:
-            views.add(r[0], r[1], r[2], ps.FLAT_HAND)
-    n_cal = views.n  # not counted in the batch sizes: the poses drawn stay those of a build without them
-    work = _PoolMap(jobs) if scheduler is None else _DaskMap(scheduler, quiet)
+    # the entries go to the file as they come (hpdb.StreamWriter); what stays
+    # here is the index of views and their poses (docs/scaling.md: memory)
+    consts = hpdb.Header()
+    writer = hpdb.StreamWriter(out, entries, consts.c1_q24, consts.c2_q24)
+    views, no_hand, tried = Views(entries, writer.put), 0, 0
+    work = None
     try:
+        # First, the spec's calibration flat hand of every shape at the nominal
+        # mount: the views hp_calibrate fits a worn camera's mount correction
+        # against (docs/calibration.md); then the poses.
+        for s in shp[:max(entries, 0)]:
+            r = _work((ps.FLAT_HAND, s, mnt[0], norm, rect, model))
+            if r is not None and views.n < entries:
+                views.add(r[0], r[1], r[2], ps.FLAT_HAND)
+        n_cal = views.n  # not counted in the batch sizes: the poses drawn stay those of a build without them
+        work = _PoolMap(jobs) if scheduler is None else _DaskMap(scheduler, quiet)
         while views.n < entries:
             cand = ps.candidates(int((entries - (views.n - n_cal)) * 1.5) + 16, rng)
             tasks = [(p, *combos[(tried + k) % len(combos)], norm, rect, model) for k, p in enumerate(cand)]
@@ -252,26 +286,17 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
                     no_hand += r[3] != hp.HP_OK
                     if not quiet and (views.n % 256 == 0 or views.n == entries):
                         progress(views.n, entries, t0)
-    finally:
+        views.flush()
         work.close()
-    sil, rid, hl, poses, rendered = views.sil, views.rid, views.hlac, views.poses(), views.added
-    weights = np.minimum(views.count[:views.n], 65535)
-    joints = np.rint(poses * 100).astype(np.int16)
-    width, height = (model.width, model.height) if model else (rd.WIDTH, rd.HEIGHT)
-    region = f"whole {width}x{height} frame" if not any(rect[2:]) else f"rectangle {tuple(rect)}"
-    personal = (f"personal: {model.model} camera {width}x{height} fx {model.fx:.1f}, turned yaw {corr[0]:+.2f}, "
-                f"pitch {corr[1]:+.2f}, roll {corr[2]:+.2f} deg; " if model else "")
-    desc = (f"{personal}db_tools build: {entries} distinct entries from {rendered} rendered poses (identical views "
-            f"merged, joints their mean), seed {seed}; normalization {norm}"
-            f"{', ' + region if norm == 'fixed' else ''}; "
-            f"shapes: " + "; ".join(s.describe() for s in shp) + ". mounts: " +
-            "; ".join(m.describe() for m in mnt))
-    cam = None if model is None else (model.model, model.fx, model.fy, model.cx, model.cy, tuple(model.coeffs()))
-    h = hpdb.Header(norm_mode=hpdb.NORM[norm], fixed_rect=tuple(rect), description=desc[:hpdb.TEXT_LEN - 1],
-                    frame_width=width, frame_height=height, camera=cam, mount=tuple(float(v) for v in corr),
-                    part_blocks=part_regions(poses, shp, mnt, norm, rect, model=model),
-                    build_id=hashlib.sha256(f"db_tools v2 {entries} {n_shapes} {n_mounts} {seed} {norm} {tuple(rect)}"
-                                             f"{stamp}".encode()).digest()[:16])
-    hpdb.write(out, h, sil, rid, hl, joints, weights)
+        work = None
+        writer.finish(_header(views, shp, mnt, model, corr, stamp, entries, n_shapes, n_mounts, seed, norm, rect),
+                      np.rint(views.poses() * 100).astype(np.int16), np.minimum(views.count[:views.n], 65535))
+    except BaseException:
+        writer.abort()  # no partial file
+        raise
+    finally:
+        if work is not None:
+            work.close()
+    rendered = views.added
     return {"entries": entries, "seconds": time.time() - t0, "no_hand": no_hand, "path": str(out),
             "rendered": rendered, "largest_merge": int(views.count.max()) if entries else 0}

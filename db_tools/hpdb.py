@@ -172,25 +172,25 @@ def write(path, header, silhouettes, ridges, hlac, joints, weights=None):
     return len(data)
 
 
-def to_bytes(header, silhouettes, ridges, hlac, joints, weights=None):
-    sil = np.ascontiguousarray(silhouettes, dtype=np.uint64).reshape(-1, 64)
-    rid = np.ascontiguousarray(ridges, dtype=np.uint64).reshape(-1, 64)
-    hl = np.ascontiguousarray(hlac, dtype=np.uint8).reshape(-1, HLAC_SIZE)
-    jt = np.ascontiguousarray(joints, dtype=np.int16).reshape(-1, 20)
+def _check_sections(sil, rid, hl, jt=None):
     n = sil.shape[0]
-    if not (rid.shape[0] == hl.shape[0] == jt.shape[0] == n) or n > MAX_ENTRIES:
+    if not (rid.shape[0] == hl.shape[0] == n) or (jt is not None and jt.shape[0] != n) or n > MAX_ENTRIES:
         raise ValueError("sections disagree on the entry count, or too many entries")
     if hl.size and hl.max() > 64:
         raise ValueError("HLAC counts are at most 64")
+
+
+def _weights(weights, n):
     wt = np.ones(n, "<u2") if weights is None else np.asarray(weights)
     if wt.shape != (n,) or (n and (wt.min() < 1 or wt.max() > 65535)):
         raise ValueError("weights: one per entry, 1..65535")
-    secs, total = layout(n)
-    buf = bytearray(total)
-    d = derived(sil, rid, hl, header)
-    d.update(silhouettes=sil, ridges=rid, hlac=hl, joints=jt, weights=wt.astype("<u2"))
-    for (name, _, dtype, _), (off, size) in zip(SECTIONS, secs):
-        buf[off:off + size] = np.ascontiguousarray(d[name], dtype=dtype).tobytes()
+    return wt.astype("<u2")
+
+
+def _header_bytes(header, n, secs, total, data_crc):
+    """The header of a file of n entries laid out as secs (layout(n)), its
+    data CRC given; the header CRC is computed here."""
+    buf = bytearray(HEADER_SIZE)
 
     def put(name, fmt_dtype, value):
         o = OFF[name]
@@ -236,9 +236,95 @@ def to_bytes(header, silhouettes, ridges, hlac, joints, weights=None):
     put("camera", "<u4", CAMERA_MODELS.index(model))
     put("cam_doubles", "<f8", [fx, fy, cx, cy, *k])
     put("mount", "<f8", [float(v) for v in header.mount])
-    put("data_crc", "<u4", zlib.crc32(memoryview(buf)[HEADER_SIZE:]))
-    put("header_crc", "<u4", _header_crc(buf[:HEADER_SIZE]))
+    put("data_crc", "<u4", data_crc)
+    put("header_crc", "<u4", _header_crc(buf))
     return bytes(buf)
+
+
+def to_bytes(header, silhouettes, ridges, hlac, joints, weights=None):
+    sil = np.ascontiguousarray(silhouettes, dtype=np.uint64).reshape(-1, 64)
+    rid = np.ascontiguousarray(ridges, dtype=np.uint64).reshape(-1, 64)
+    hl = np.ascontiguousarray(hlac, dtype=np.uint8).reshape(-1, HLAC_SIZE)
+    jt = np.ascontiguousarray(joints, dtype=np.int16).reshape(-1, 20)
+    _check_sections(sil, rid, hl, jt)
+    n = sil.shape[0]
+    wt = _weights(weights, n)
+    secs, total = layout(n)
+    buf = bytearray(total)
+    d = derived(sil, rid, hl, header)
+    d.update(silhouettes=sil, ridges=rid, hlac=hl, joints=jt, weights=wt)
+    for (name, _, dtype, _), (off, size) in zip(SECTIONS, secs):
+        buf[off:off + size] = np.ascontiguousarray(d[name], dtype=dtype).tobytes()
+    buf[:HEADER_SIZE] = _header_bytes(header, n, secs, total, zlib.crc32(memoryview(buf)[HEADER_SIZE:]))
+    return bytes(buf)
+
+
+class StreamWriter:
+    """A database of `count` entries written as its entries come, without
+    holding them: put() the features of entries k0.. (in any order of
+    ranges; each entry once), finish() with the header, the joints and the
+    weights, which are known only at the end. Every section's place is
+    known from count, so each range goes straight to its place in a
+    temporary file next to path; finish() computes the data CRC reading the
+    file back, writes the header and renames the file into place; the same
+    bytes as write(). abort() removes the temporary file. c1_q24, c2_q24:
+    the header's constants (th2 is written with the entries)."""
+
+    def __init__(self, path, count, c1_q24, c2_q24):
+        if count > MAX_ENTRIES:
+            raise ValueError("too many entries")
+        self.path = Path(path)
+        self.tmp = self.path.with_name(self.path.name + ".tmp")
+        self.count, self.c = count, (c1_q24, c2_q24)
+        self.secs, self.total = layout(count)
+        self.f = open(self.tmp, "w+b")
+        self.f.truncate(self.total)
+
+    def _section(self, name, k0, arr):
+        i = [s[0] for s in SECTIONS].index(name)
+        _, elem, dtype, _ = SECTIONS[i]
+        b = np.ascontiguousarray(arr, dtype=dtype).tobytes()
+        if k0 < 0 or k0 * elem + len(b) > self.secs[i][1]:
+            raise ValueError(f"entries beyond the database's {self.count}")
+        self.f.seek(self.secs[i][0] + k0 * elem)
+        self.f.write(b)
+
+    def put(self, k0, silhouettes, ridges, hlac):
+        sil = np.ascontiguousarray(silhouettes, dtype=np.uint64).reshape(-1, 64)
+        rid = np.ascontiguousarray(ridges, dtype=np.uint64).reshape(-1, 64)
+        hl = np.ascontiguousarray(hlac, dtype=np.uint8).reshape(-1, HLAC_SIZE)
+        _check_sections(sil, rid, hl)
+        consts = Header(c1_q24=self.c[0], c2_q24=self.c[1])
+        d = derived(sil, rid, hl, consts)
+        d.update(silhouettes=sil, ridges=rid, hlac=hl)
+        for name, arr in d.items():
+            self._section(name, k0, arr)
+
+    def finish(self, header, joints, weights=None):
+        if (header.c1_q24, header.c2_q24) != self.c:
+            raise ValueError("the header's C1, C2 are not the ones the entries were written with")
+        jt = np.ascontiguousarray(joints, dtype=np.int16).reshape(-1, 20)
+        if jt.shape[0] != self.count:
+            raise ValueError("joints: one row per entry")
+        self._section("joints", 0, jt)
+        self._section("weights", 0, _weights(weights, self.count))
+        self.f.flush()
+        self.f.seek(HEADER_SIZE)
+        crc, left = 0, self.total - HEADER_SIZE
+        while left:
+            b = self.f.read(min(left, 1 << 24))
+            crc = zlib.crc32(b, crc)
+            left -= len(b)
+        self.f.seek(0)
+        self.f.write(_header_bytes(header, self.count, self.secs, self.total, crc))
+        self.f.close()
+        self.tmp.replace(self.path)
+        return self.total
+
+    def abort(self):
+        if not self.f.closed:
+            self.f.close()
+        self.tmp.unlink(missing_ok=True)
 
 
 def _camera_ok(model, width, height, fxy, k, mount, max_size=2048):

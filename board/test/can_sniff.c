@@ -4,6 +4,7 @@
  *
  *   can_sniff IFACE */
 #define _DEFAULT_SOURCE
+#include <errno.h>
 #include <linux/can.h>
 #include <linux/can/raw.h>
 #include <net/if.h>
@@ -42,8 +43,15 @@ int main(int argc, char **argv)
         return 1;
     }
     setvbuf(stdout, NULL, _IOLBF, 0);
-    while (read(s, &f, sizeof f) == (ssize_t)sizeof f) {
+    for (;;) {
         struct timeval tv;
+        ssize_t n = read(s, &f, sizeof f);
+        if (n < 0 && (errno == ENETDOWN || errno == EINTR || errno == EAGAIN)) {
+            usleep(10000); /* the interface is down (a soak's fault): listen on when it is up */
+            continue;
+        }
+        if (n != (ssize_t)sizeof f)
+            break;
         gettimeofday(&tv, NULL);
         printf("(%ld.%06ld) %s %03X#", (long)tv.tv_sec, (long)tv.tv_usec, argv[1], (unsigned)(f.can_id & CAN_SFF_MASK));
         for (k = 0; k < f.can_dlc; k++)

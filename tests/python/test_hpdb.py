@@ -249,3 +249,28 @@ def test_same_verdict_on_edited_camera_fields(content):
         assert C_CODE[hp.db_open_status(bytes(b))] == v, i
         refused += v is not None
     assert 50 < refused < 550  # both outcomes were tried
+
+
+def test_stream_writer_gives_write_s_bytes(content, tmp_path):
+    # the builder's writer: entries in ranges, in any order, the joints and
+    # weights at the end; the same file as write(), and nothing left behind
+    sil, rid, hl, jt = content
+    n = len(sil)
+    wt = RNG.integers(1, 9, n).astype(np.uint16)
+    for fields in HEADERS:
+        h = hpdb.Header(entry_count=n, **fields)
+        want = hpdb.to_bytes(h, sil, rid, hl, jt, wt)
+        w = hpdb.StreamWriter(tmp_path / "s.hpdb", n, h.c1_q24, h.c2_q24)
+        for k0 in (20, 7, 0, 13):  # ranges [20, 25), [7, 13), [0, 7), [13, 20)
+            k1 = {20: n, 7: 13, 0: 7, 13: 20}[k0]
+            w.put(k0, sil[k0:k1], rid[k0:k1], hl[k0:k1])
+        w.finish(h, jt, wt)
+        assert (tmp_path / "s.hpdb").read_bytes() == want
+        assert sorted(p.name for p in tmp_path.iterdir()) == ["s.hpdb"]
+    w = hpdb.StreamWriter(tmp_path / "t.hpdb", n, h.c1_q24, h.c2_q24)
+    with pytest.raises(ValueError):
+        w.put(n - 1, sil[:2], rid[:2], hl[:2])  # past the last entry
+    with pytest.raises(ValueError):
+        w.finish(hpdb.Header(c1_q24=h.c1_q24 + 1), jt, wt)  # other constants than th2 was written with
+    w.abort()
+    assert not (tmp_path / "t.hpdb").exists() and not (tmp_path / "t.hpdb.tmp").exists()
