@@ -48,8 +48,32 @@ def dashboard(client):
         return "(no dashboard)"
 
 
+_MALLOC_TUNED = []
+
+
+def _tune_malloc():
+    """Undo, in this worker process, what Dask's nanny does to glibc's
+    malloc (MALLOC_TRIM_THRESHOLD_=65536 in the worker's environment, which
+    also fixes the mmap threshold): the renderer's large temporary arrays
+    were then mapped and unmapped on every call, and a worker rendered 2.3
+    times slower than a plain process (measured: render_silhouette 0.67 s
+    against 0.30 s for the same 62 poses). mallopt from here reaches remote
+    workers too; elsewhere than glibc it does nothing."""
+    if _MALLOC_TUNED:
+        return
+    _MALLOC_TUNED.append(True)
+    try:
+        import ctypes
+        libc = ctypes.CDLL(None)
+        libc.mallopt(-3, 64 << 20)   # M_MMAP_THRESHOLD: the heap for anything a frame allocates
+        libc.mallopt(-1, 256 << 20)  # M_TRIM_THRESHOLD: keep freed memory for the next task
+    except (OSError, AttributeError):
+        pass
+
+
 def _run_chunk(fn, chunk):
     """A worker's part: fn on each task of the chunk, in order."""
+    _tune_malloc()
     return [fn(t) for t in chunk]
 
 
