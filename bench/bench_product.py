@@ -15,13 +15,14 @@ import argparse
 import json
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
 from db_tools import accuracy, hpdb  # noqa: E402
+from bench_search import faiss_median_us  # noqa: E402  the same faiss timing as the search benchmark
 
 TARGET_FAISS = 20.0  # the product's search at least this many times faster than faiss's 256 nearest
 
@@ -36,21 +37,6 @@ def stages(out):
             r["reached"] = [float(v) for v in t[1:6]]
             r["frames"] = int(t[t.index("frames") + 1])
     return r
-
-
-def faiss_us(db, queries, k, runs):
-    import faiss
-    faiss.omp_set_num_threads(1)
-    _, sec = hpdb.read(db, verify=False)
-    index = faiss.IndexFlatL2(hpdb.HLAC_SIZE)
-    index.add(np.ascontiguousarray(sec["hlac"], dtype=np.float32))
-    q = queries.astype(np.float32)
-    t = []
-    for i in range(min(runs, len(q))):
-        t0 = time.perf_counter_ns()
-        index.search(q[i:i + 1], k)
-        t.append(time.perf_counter_ns() - t0)
-    return float(np.median(t)) / 1e3
 
 
 def main():
@@ -68,7 +54,7 @@ def main():
                          check=True, capture_output=True, text=True).stdout
     r = stages(out)
     queries = np.fromfile(qpath, dtype=np.uint8).reshape(-1, hpdb.HLAC_SIZE)
-    r["faiss_256_us"] = faiss_us(a.db, queries, 256, len(queries))
+    r["faiss_256_us"] = faiss_median_us(a.db, queries, len(queries), k=256)
     r["x_faiss_search"] = r["faiss_256_us"] / r["search"]
     r["x_faiss_estimate"] = r["faiss_256_us"] / r["estimate"]
     Path(a.json).write_text(json.dumps(r, indent=1) + "\n")

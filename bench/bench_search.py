@@ -30,7 +30,9 @@ def parse(out):
     return res
 
 
-def faiss_median_us(db_path, queries, runs):
+def faiss_median_us(db_path, queries, runs, k=1):
+    """faiss IndexFlatL2 (1 thread) over the database's HLAC vectors as
+    float32, one query at a time for the k nearest: the median in us."""
     import faiss
     faiss.omp_set_num_threads(1)
     _, sec = hpdb.read(db_path, verify=False)
@@ -42,7 +44,7 @@ def faiss_median_us(db_path, queries, runs):
     t = []
     for i in range(min(runs, len(q))):
         t0 = time.perf_counter_ns()
-        index.search(q[i:i + 1], 1)
+        index.search(q[i:i + 1], k)
         t.append(time.perf_counter_ns() - t0)
     return float(np.median(t)) / 1e3
 

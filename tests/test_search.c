@@ -371,6 +371,19 @@ static void tracker_follows_a_sequence(void **state)
     tdb_free(&t);
 }
 
+/* Query q: odd, an entry of t with one pixel flipped; even, a new hand. */
+static void near_or_new_query(const tdb *t, h64_rng *r, int q, hp_features *f)
+{
+    hp_bitmap64 sil;
+    if (q % 2) {
+        sil = t->sil[tu_rand() % t->n];
+        sil.row[tu_rand() % 64] ^= 1ull << (tu_rand() % 64);
+    } else {
+        h64_hand(&sil, r);
+    }
+    h64_features(&sil, f);
+}
+
 static void k_best_equal_reference(void **state)
 {
     tdb t = tdb_make(700, 31, 0);
@@ -380,19 +393,12 @@ static void k_best_equal_reference(void **state)
     r.s = 77;
     tu_seed(31);
     for (q = 0; q < 120; q++) {
-        hp_bitmap64 sil;
         hp_features f;
         hp_match a, b;
         int32_t ia[HP_SEARCH_MAX_K], ib[HP_SEARCH_MAX_K];
         uint64_t ea[HP_SEARCH_MAX_K], eb[HP_SEARCH_MAX_K];
         int k = tu_range(1, HP_SEARCH_MAX_K), j;
-        if (q % 2) {
-            sil = t.sil[tu_rand() % t.n];
-            sil.row[tu_rand() % 64] ^= 1ull << (tu_rand() % 64);
-        } else {
-            h64_hand(&sil, &r);
-        }
-        h64_features(&sil, &f);
+        near_or_new_query(&t, &r, q, &f);
         assert_int_equal(hp_search_k(&t.db, &f, q % 3 ? (int32_t)(tu_rand() % t.n) : -1, k, &a, ia, ea),
                          hp_search_exhaustive_k(&t.db, &f, k, &b, ib, eb));
         for (j = 0; j < k; j++) {
@@ -432,19 +438,12 @@ static void seeds_never_change_the_k_best(void **state)
     r.s = 91;
     tu_seed(41);
     for (q = 0; q < 120; q++) {
-        hp_bitmap64 sil;
         hp_features f;
         hp_match a, b;
         int32_t ia[HP_SEARCH_MAX_K], ib[HP_SEARCH_MAX_K];
         uint64_t ea[HP_SEARCH_MAX_K], eb[HP_SEARCH_MAX_K];
         int k = tu_range(1, HP_SEARCH_MAX_K), j;
-        if (q % 2) {
-            sil = t.sil[tu_rand() % t.n];
-            sil.row[tu_rand() % 64] ^= 1ull << (tu_rand() % 64);
-        } else {
-            h64_hand(&sil, &r);
-        }
-        h64_features(&sil, &f);
+        near_or_new_query(&t, &r, q, &f);
         if (q % 4 == 1) { /* random entries, repeats and gaps */
             nseeds = tu_range(1, HP_SEARCH_MAX_K);
             for (j = 0; j < nseeds; j++)
