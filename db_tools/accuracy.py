@@ -176,12 +176,23 @@ def sim_flags(pose=None):
     return flags
 
 
+def _run_sequence(task):
+    """hp_sim over one sequence (a task: on a cluster, the worker's own
+    hp_sim on the same paths - a shared file system); its CSV is written
+    next to the frames. Returns the CSV's path."""
+    cmd, est = task
+    subprocess.run(cmd, check=True, capture_output=True)
+    return est
+
+
 def run(db, suite_dir, hp_sim="build/hp_sim", pose=None, tag="est", via="hp_sim", profile=None, extra=()):
     """The answer over each sequence: hp_sim with sim_flags(pose), or
     (via="library") db_tools estimate's hp_pose_estimate through ctypes
     with the same settings; profile: hp_sim --profile with that file, or
-    "truth" for each sequence's truth-profile.ini. Returns {motion: score}."""
-    res = {}
+    "truth" for each sequence's truth-profile.ini. With SCHEDULER, the
+    hp_sim runs are tasks on that cluster (one a sequence). Returns
+    {motion: score}."""
+    res, tasks = {}, []
     flags = sim_flags(pose)
     for motion, *_ in SUITE:
         d = Path(suite_dir) / motion
@@ -191,9 +202,24 @@ def run(db, suite_dir, hp_sim="build/hp_sim", pose=None, tag="est", via="hp_sim"
         else:
             prof = [] if not profile else ["--profile", str(d / f"{profile}-profile.ini"
                                                              if not str(profile).endswith(".ini") else profile)]
-            subprocess.run([hp_sim, "--db", str(db), *flags, *prof, *extra, "--csv", str(est), str(d)], check=True,
-                           capture_output=True)
-        res[motion] = evaluate.score(d / "truth.csv", est)
+            tasks.append(([hp_sim, "--db", str(db), *flags, *prof, *extra, "--csv", str(est), str(d)], est))
+    if tasks and SCHEDULER is not None:
+        from . import cluster
+        client = cluster.connect(SCHEDULER) if isinstance(SCHEDULER, str) else SCHEDULER
+        try:
+            list(cluster.ordered_map(client, _run_sequence, tasks, chunk=1))
+        finally:
+            if isinstance(SCHEDULER, str):
+                cl = client.cluster
+                client.close()
+                if cl is not None:
+                    cl.close()
+    else:
+        for t in tasks:
+            _run_sequence(t)
+    for motion, *_ in SUITE:
+        d = Path(suite_dir) / motion
+        res[motion] = evaluate.score(d / "truth.csv", d / f"{tag}.csv")
     return res
 
 

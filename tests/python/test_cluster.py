@@ -81,6 +81,23 @@ def test_suites_render_the_same_frames_on_a_cluster(tmp_path):
         assert (tmp_path / "here" / f).read_bytes() == (tmp_path / "there" / f).read_bytes(), f
 
 
+def test_suites_score_the_same_on_a_cluster(local_build, tmp_path):
+    from db_tools import accuracy
+    db = tmp_path / "db.hpdb"
+    db.write_bytes(local_build)
+    suite = accuracy.render_suite(tmp_path / "suite", frames=3, seed=7, shape_seed=8)
+    hp_sim = str(ROOT / os.environ.get("HP_BUILD", "build") / "hp_sim")
+    here = accuracy.run(db, suite, hp_sim, tag="here")
+    accuracy.SCHEDULER = "local:2"
+    try:
+        there = accuracy.run(db, suite, hp_sim, tag="there")
+    finally:
+        accuracy.SCHEDULER = None
+    assert here.keys() == there.keys()
+    for motion, *_ in accuracy.SUITE:
+        assert (suite / motion / "here.csv").read_bytes() == (suite / motion / "there.csv").read_bytes()
+
+
 def test_a_scheduler_that_does_not_answer_is_one_clear_error(tmp_path):
     out = tmp_path / "x.hpdb"
     p = subprocess.run([sys.executable, "-m", "db_tools", "build", "--entries", "50", "--out", str(out),
