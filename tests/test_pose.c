@@ -366,8 +366,8 @@ static void bad_arguments_are_refused(void **state)
     wdb_free(&w);
 }
 
-/* The workspace's tracker follows a database change safely: a previous
- * best past the new database's end is forgotten. */
+/* The workspace's seeds (the previous frame's list) follow a database
+ * change safely: entries past the new database's end are dropped. */
 static void workspace_survives_another_database(void **state)
 {
     wdb big = wdb_make(300, 12, PARTS), small = wdb_make(20, 13, PARTS);
