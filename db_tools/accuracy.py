@@ -108,6 +108,8 @@ def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["sha
             (d / "truth.csv").write_text("frame," + ",".join(hm.JOINTS) + "\n" + "\n".join(rows) + "\n")
             (d / "rendered").write_text(stamp)
     finally:
+        if hasattr(results, "close"):
+            results.close()  # the cluster's generator, before its client goes
         if client is not None and isinstance(scheduler, str):
             cl = client.cluster
             client.close()

@@ -99,7 +99,7 @@ def ordered_map(client, fn, tasks, chunk=32, ahead=None):
             f.release()
     finally:
         left = [f for f in futures if f is not None]
-        if left:
+        if left and client.status == "running":
             client.cancel(left)
 
 
