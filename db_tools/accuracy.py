@@ -11,6 +11,7 @@ of k, parts (True/False), parts_mix, mean - libhandpose.pose_params' keys,
 sim_flags() gives hp_sim's options for the same.
 """
 import configparser
+import contextlib
 import hashlib
 import json
 import subprocess
@@ -84,14 +85,14 @@ def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["sha
     if not todo:
         return out
     tasks = [(k, frames, seed, shape_seed, offspec) for k, _, _ in todo]
-    client = None
-    if scheduler is not None:
-        from . import cluster
-        client = cluster.connect(scheduler) if isinstance(scheduler, str) else scheduler
-        results = cluster.ordered_map(client, _render_sequence, tasks, chunk=1)
-    else:
-        results = map(_render_sequence, tasks)
-    try:
+    with contextlib.ExitStack() as stack:  # on leaving: the cluster's generator, then its client
+        if scheduler is not None:
+            from . import cluster
+            client = stack.enter_context(cluster.using(scheduler))
+            results = stack.enter_context(contextlib.closing(
+                cluster.ordered_map(client, _render_sequence, tasks, chunk=1)))
+        else:
+            results = map(_render_sequence, tasks)
         for (k, d, stamp), (cal, frames_b, rows) in zip(todo, results):
             d.mkdir(parents=True, exist_ok=True)
             if offspec:
@@ -107,14 +108,6 @@ def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["sha
                 (d / f"frame{i:05d}.ppm").write_bytes(b)
             (d / "truth.csv").write_text("frame," + ",".join(hm.JOINTS) + "\n" + "\n".join(rows) + "\n")
             (d / "rendered").write_text(stamp)
-    finally:
-        if hasattr(results, "close"):
-            results.close()  # the cluster's generator, before its client goes
-        if client is not None and isinstance(scheduler, str):
-            cl = client.cluster
-            client.close()
-            if cl is not None:
-                cl.close()
     return out
 
 
@@ -207,15 +200,8 @@ def run(db, suite_dir, hp_sim="build/hp_sim", pose=None, tag="est", via="hp_sim"
             tasks.append(([hp_sim, "--db", str(db), *flags, *prof, *extra, "--csv", str(est), str(d)], est))
     if tasks and SCHEDULER is not None:
         from . import cluster
-        client = cluster.connect(SCHEDULER) if isinstance(SCHEDULER, str) else SCHEDULER
-        try:
+        with cluster.using(SCHEDULER) as client:
             list(cluster.ordered_map(client, _run_sequence, tasks, chunk=1))
-        finally:
-            if isinstance(SCHEDULER, str):
-                cl = client.cluster
-                client.close()
-                if cl is not None:
-                    cl.close()
     else:
         for t in tasks:
             _run_sequence(t)

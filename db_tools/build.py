@@ -183,8 +183,8 @@ class _DaskMap:
     def __init__(self, scheduler, quiet):
         from . import cluster
         self.cluster = cluster
-        self.own = isinstance(scheduler, str)
-        self.client = cluster.connect(scheduler) if self.own else scheduler
+        self.session = cluster.using(scheduler)
+        self.client = self.session.__enter__()
         self.gens = []
         if not quiet:
             cluster.note(self.client)
@@ -197,11 +197,7 @@ class _DaskMap:
     def close(self):
         for g in self.gens:
             g.close()  # cancels what was submitted and not taken
-        if self.own:
-            cl = self.client.cluster
-            self.client.close()
-            if cl is not None:
-                cl.close()
+        self.session.__exit__(None, None, None)
 
 
 def _header(views, shp, mnt, model, corr, stamp, entries, n_shapes, n_mounts, seed, norm, rect):

@@ -10,6 +10,7 @@ taken in chunk order whatever order the workers finish in, so the output
 is the local pool's byte for byte. A worker lost in the middle has its
 chunks run again elsewhere (Dask reschedules them; the chunks are pure).
 """
+import contextlib
 import sys
 
 
@@ -38,6 +39,24 @@ def connect(address, timeout=10):
         return Client(address, timeout=timeout)
     except (OSError, TimeoutError, ValueError) as e:
         raise ClusterError(f"--scheduler {address}: no scheduler answers there ({type(e).__name__}: {e})") from e
+
+
+@contextlib.contextmanager
+def using(scheduler):
+    """The Client for scheduler: an address is connected here and closed on
+    leaving, with the LocalCluster it started; a Client is used as it is
+    (its owner closes it)."""
+    if not isinstance(scheduler, str):
+        yield scheduler
+        return
+    client = connect(scheduler)
+    try:
+        yield client
+    finally:
+        local = client.cluster
+        client.close()
+        if local is not None:
+            local.close()
 
 
 def dashboard(client):
