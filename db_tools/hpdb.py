@@ -14,7 +14,7 @@ import numpy as np
 from .hand_model import JOINTS  # the spec's order, as the C side's hp_joint_names
 
 MAGIC = b"HPDB\r\n\x1a\n"
-VERSION = 3  # 2 still reads: rendered for the spec's camera
+VERSION = 4  # 3 (no robots) and 2 (also rendered for the spec's camera) still read
 HEADER_SIZE = 2048
 ALIGN = 64
 NAME_LEN = 24
@@ -25,6 +25,12 @@ FLAG_PARTS = 1  # the header holds a region (8x8-block mask) per part of the han
 FEATURE_LAYOUT = 1
 HLAC_SIZE = 1600
 NORM = {"stretch": 0, "square": 1, "fixed": 2}
+MAX_ROBOTS = 16
+ROBOT_MAX_JOINTS = 64
+ROBOT_NAME_LEN = 32
+ROBOT_TEXT_LEN = 256
+ROBOT_VALUES = 320 + 40 * ROBOT_MAX_JOINTS  # the descriptor's size: the values start there
+WHOLE_HAND = 255  # a robot joint no one finger moves: blended from the whole hand's list
 
 # sections in file order: name, bytes per entry, numpy dtype, per-entry shape
 SECTIONS = [
@@ -46,9 +52,72 @@ SECTIONS = [
 OFF = dict(version=8, header_size=12, header_crc=16, data_crc=20, file_size=24, count=32,
            joints=36, flags=40, norm=44, rect=48, frame_w=64, frame_h=68, sil=72, blocks=76,
            patterns=80, layout=84, c=88, c1=92, c2=96, c3=100, c4=104, nsections=108,
-           build_id=112, sections=128, parts=320, names=384, text=864, camera=1888, cam_doubles=1896,
+           build_id=112, sections=128, parts=320, robots=360, names=384, text=864, camera=1888, cam_doubles=1896,
            mount=1968, end_v2=1888, end=1992)
 CAMERA_MODELS = ("pinhole", "fisheye")
+
+
+@dataclass
+class Robot:
+    """A robot hand's joints for every entry (docs/retargeting.md): values
+    (N, J) int16 in 0.01 degree, each within [lower, upper]; parts: per
+    joint the part of the hand (0 thumb .. 4 little) whose blend it takes,
+    or WHOLE_HAND."""
+    name: str
+    joint_names: list
+    lower_cdeg: list
+    upper_cdeg: list
+    parts: list
+    values: np.ndarray
+    description: str = ""
+
+    def check(self, count):
+        j = len(self.joint_names)
+        v = np.asarray(self.values)
+        if not (0 < len(self.name.encode()) < ROBOT_NAME_LEN) or not 1 <= j <= ROBOT_MAX_JOINTS:
+            raise ValueError(f"robot {self.name!r}: a name of 1..{ROBOT_NAME_LEN - 1} bytes, "
+                             f"1..{ROBOT_MAX_JOINTS} joints")
+        if len(set(self.joint_names)) != j or any(not 0 < len(n.encode()) < ROBOT_NAME_LEN for n in self.joint_names):
+            raise ValueError(f"robot {self.name}: joint names unique, 1..{ROBOT_NAME_LEN - 1} bytes")
+        if not (len(self.lower_cdeg) == len(self.upper_cdeg) == len(self.parts) == j):
+            raise ValueError(f"robot {self.name}: limits and parts, one per joint")
+        if any(not -32768 <= lo <= hi <= 32767 for lo, hi in zip(self.lower_cdeg, self.upper_cdeg)):
+            raise ValueError(f"robot {self.name}: limits lower <= upper, within int16")
+        if any(p not in (0, 1, 2, 3, 4, WHOLE_HAND) for p in self.parts):
+            raise ValueError(f"robot {self.name}: parts 0..4 or WHOLE_HAND")
+        if v.shape != (count, j) or (count and ((v < np.array(self.lower_cdeg)).any()
+                                                 or (v > np.array(self.upper_cdeg)).any())):
+            raise ValueError(f"robot {self.name}: values (entries, joints) within the limits")
+        if len(self.description.encode()) >= ROBOT_TEXT_LEN:
+            raise ValueError(f"robot {self.name}: a description under {ROBOT_TEXT_LEN} bytes")
+
+    def to_bytes(self, count):
+        self.check(count)
+        j = len(self.joint_names)
+        b = bytearray(robot_bytes(count, j))
+        b[0:ROBOT_NAME_LEN] = _text(self.name, ROBOT_NAME_LEN)
+        b[32:36] = j.to_bytes(4, "little")
+        b[64:64 + ROBOT_TEXT_LEN] = _text(self.description, ROBOT_TEXT_LEN)
+        for k in range(j):
+            o = 320 + 40 * k
+            b[o:o + ROBOT_NAME_LEN] = _text(self.joint_names[k], ROBOT_NAME_LEN)
+            b[o + 32:o + 36] = np.array([self.lower_cdeg[k], self.upper_cdeg[k]], "<i2").tobytes()
+            b[o + 36] = self.parts[k]
+        v = np.ascontiguousarray(self.values, dtype="<i2").tobytes()
+        b[ROBOT_VALUES:ROBOT_VALUES + len(v)] = v
+        return bytes(b)
+
+
+def robot_bytes(count, joints):
+    """Bytes of a robot section of `joints` joints over `count` entries."""
+    return ROBOT_VALUES + _align(2 * count * joints)
+
+
+def _robots_bytes(robots, count):
+    names = [r.name for r in robots]
+    if len(robots) > MAX_ROBOTS or len(set(names)) != len(names):
+        raise ValueError(f"at most {MAX_ROBOTS} robots, each name once")
+    return b"".join(r.to_bytes(count) for r in robots)
 
 
 class DatabaseError(ValueError):
@@ -82,6 +151,9 @@ class Header:
     # spec's pinhole at the frame size (spec_camera)
     camera: tuple = None
     mount: tuple = (0.0, 0.0, 0.0)  # yaw, pitch, roll deg against the spec's nominal mount
+    robot_count: int = 0     # what read_header found (write() takes the robots themselves)
+    robots_offset: int = 0
+    robots_size: int = 0
     version: int = VERSION  # what read_header found; write() always writes VERSION
 
     def camera_or_spec(self):
@@ -157,13 +229,13 @@ def _header_crc(hdr):
     return zlib.crc32(bytes(h))
 
 
-def write(path, header, silhouettes, ridges, hlac, joints, weights=None):
+def write(path, header, silhouettes, ridges, hlac, joints, weights=None, robots=()):
     """Write a database. silhouettes, ridges: (N, 64) uint64 rows (bit x of
     row y = pixel x, y); hlac: (N, 1600) uint8 <= 64; joints: (N, 20) int16
     in 0.01 degree; weights: (N,) poses behind each entry, 1..65535 (None:
-    all 1). The file is written next to path and renamed, so an
+    all 1); robots: [Robot]. The file is written next to path and renamed, so an
     existing database is never left half written."""
-    data = to_bytes(header, silhouettes, ridges, hlac, joints, weights)
+    data = to_bytes(header, silhouettes, ridges, hlac, joints, weights, robots)
     path = Path(path)
     tmp = path.with_name(path.name + ".tmp")
     with open(tmp, "wb") as f:
@@ -187,9 +259,10 @@ def _weights(weights, n):
     return wt.astype("<u2")
 
 
-def _header_bytes(header, n, secs, total, data_crc):
+def _header_bytes(header, n, secs, total, data_crc, robots=(0, 0, 0)):
     """The header of a file of n entries laid out as secs (layout(n)), its
-    data CRC given; the header CRC is computed here."""
+    data CRC and its robot sections (count, offset, size) given; the header
+    CRC is computed here."""
     buf = bytearray(HEADER_SIZE)
 
     def put(name, fmt_dtype, value):
@@ -236,12 +309,15 @@ def _header_bytes(header, n, secs, total, data_crc):
     put("camera", "<u4", CAMERA_MODELS.index(model))
     put("cam_doubles", "<f8", [fx, fy, cx, cy, *k])
     put("mount", "<f8", [float(v) for v in header.mount])
+    if robots[0]:
+        put("robots", "<u8", [robots[1], robots[2]])
+        buf[OFF["robots"] + 16:OFF["robots"] + 20] = int(robots[0]).to_bytes(4, "little")
     put("data_crc", "<u4", data_crc)
     put("header_crc", "<u4", _header_crc(buf))
     return bytes(buf)
 
 
-def to_bytes(header, silhouettes, ridges, hlac, joints, weights=None):
+def to_bytes(header, silhouettes, ridges, hlac, joints, weights=None, robots=()):
     sil = np.ascontiguousarray(silhouettes, dtype=np.uint64).reshape(-1, 64)
     rid = np.ascontiguousarray(ridges, dtype=np.uint64).reshape(-1, 64)
     hl = np.ascontiguousarray(hlac, dtype=np.uint8).reshape(-1, HLAC_SIZE)
@@ -249,14 +325,45 @@ def to_bytes(header, silhouettes, ridges, hlac, joints, weights=None):
     _check_sections(sil, rid, hl, jt)
     n = sil.shape[0]
     wt = _weights(weights, n)
-    secs, total = layout(n)
+    secs, entries_end = layout(n)
+    rb = _robots_bytes(robots, n)
+    total = entries_end + len(rb)
     buf = bytearray(total)
     d = derived(sil, rid, hl, header)
     d.update(silhouettes=sil, ridges=rid, hlac=hl, joints=jt, weights=wt)
     for (name, _, dtype, _), (off, size) in zip(SECTIONS, secs):
         buf[off:off + size] = np.ascontiguousarray(d[name], dtype=dtype).tobytes()
-    buf[:HEADER_SIZE] = _header_bytes(header, n, secs, total, zlib.crc32(memoryview(buf)[HEADER_SIZE:]))
+    buf[entries_end:] = rb
+    buf[:HEADER_SIZE] = _header_bytes(header, n, secs, total, zlib.crc32(memoryview(buf)[HEADER_SIZE:]),
+                                      (len(robots), entries_end if robots else 0, len(rb)))
     return bytes(buf)
+
+
+def set_robots(path, robots, out=None):
+    """Rewrite the database at path (any version that reads) with exactly
+    these robot sections after its entries, to out (default: path itself,
+    through a temporary file and a rename, so the file is never left half
+    written). The entries' bytes are kept as they are."""
+    h, sec = read(path, verify=True)
+    n = h.entry_count
+    secs, entries_end = layout(n)
+    data = np.memmap(path, dtype=np.uint8, mode="r")
+    for (name, elem, _, _), (off, size) in zip(SECTIONS, secs):
+        if sec[name].size and sec[name].ctypes.data - data.ctypes.data != off:
+            raise DatabaseError("HP_ERR_DB_CORRUPT", "sections not where the writer puts them")
+    rb = _robots_bytes(robots, n)
+    body = bytes(data[HEADER_SIZE:entries_end]) + rb
+    total = entries_end + len(rb)
+    hdr = _header_bytes(h, n, secs, total, zlib.crc32(body),
+                        (len(robots), entries_end if robots else 0, len(rb)))
+    out = Path(out or path)
+    tmp = out.with_name(out.name + ".tmp")
+    with open(tmp, "wb") as f:
+        f.write(hdr)
+        f.write(body)
+    del data, sec
+    tmp.replace(out)
+    return total
 
 
 class StreamWriter:
@@ -342,6 +449,59 @@ def _u32(b, name, i=0):
     return int.from_bytes(b[o:o + 4], "little")
 
 
+def _field_text(raw):
+    """A NUL-terminated, NUL-padded field's text."""
+    t = bytes(raw).split(b"\0", 1)
+    if len(t) < 2 or any(t[1]):
+        raise DatabaseError("HP_ERR_DB_CORRUPT", "text field not NUL-padded")
+    return t[0].decode("utf-8", "replace")
+
+
+def _read_robots(data, h, prev):
+    """The robot sections as hp_db_open checks them before the CRC: [Robot]
+    with values viewing data."""
+    robots, pos = [], h.robots_offset
+    if not h.robot_count:
+        return robots
+    end = pos + h.robots_size
+    if pos % ALIGN or pos < prev or end > h.file_size:
+        raise DatabaseError("HP_ERR_DB_CORRUPT", "robot sections")
+    for _ in range(h.robot_count):
+        if end - pos < ROBOT_VALUES:
+            raise DatabaseError("HP_ERR_DB_CORRUPT", "robot section")
+        d = bytes(data[pos:pos + ROBOT_VALUES])
+        j = int.from_bytes(d[32:36], "little")
+        if not 1 <= j <= ROBOT_MAX_JOINTS or robot_bytes(h.entry_count, j) > end - pos or any(d[36:64]) \
+                or not d[0]:
+            raise DatabaseError("HP_ERR_DB_CORRUPT", "robot section")
+        names, lo, hi, parts = [], [], [], []
+        for k in range(ROBOT_MAX_JOINTS):
+            sl = d[320 + 40 * k:360 + 40 * k]
+            if k >= j:
+                if any(sl):
+                    raise DatabaseError("HP_ERR_DB_CORRUPT", "robot joint slots")
+                continue
+            a, b_ = np.frombuffer(sl[32:36], "<i2").tolist()
+            if not sl[0] or a > b_ or sl[36] not in (0, 1, 2, 3, 4, WHOLE_HAND) or any(sl[37:40]):
+                raise DatabaseError("HP_ERR_DB_CORRUPT", "robot joint")
+            names.append(_field_text(sl[:32]))
+            lo.append(a)
+            hi.append(b_)
+            parts.append(sl[36])
+        if len(set(names)) != j:
+            raise DatabaseError("HP_ERR_DB_CORRUPT", "robot joint names repeat")
+        values = data[pos + ROBOT_VALUES:pos + ROBOT_VALUES + 2 * h.entry_count * j].view("<i2") \
+            .reshape(h.entry_count, j)
+        r = Robot(_field_text(d[:32]), names, lo, hi, parts, values, _field_text(d[64:320]))
+        if any(q.name == r.name for q in robots):
+            raise DatabaseError("HP_ERR_DB_CORRUPT", "robot names repeat")
+        robots.append(r)
+        pos += robot_bytes(h.entry_count, j)
+    if pos != end:
+        raise DatabaseError("HP_ERR_DB_CORRUPT", "robot sections' size")
+    return robots
+
+
 def read_header(data):
     b = bytes(data[:HEADER_SIZE])
     if b[:8] != MAGIC[:len(b[:8])]:
@@ -349,7 +509,7 @@ def read_header(data):
     if len(b) < 12:
         raise DatabaseError("HP_ERR_DB_TRUNCATED", "shorter than the header")
     version = _u32(b, "version")
-    if version not in (2, VERSION):
+    if version not in (2, 3, VERSION):
         raise DatabaseError("HP_ERR_DB_VERSION", f"format version {_u32(b, 'version')}")
     if len(b) < HEADER_SIZE:
         raise DatabaseError("HP_ERR_DB_TRUNCATED", "shorter than the header")
@@ -374,8 +534,14 @@ def read_header(data):
             or h.fixed_rect[2] < 0 or h.fixed_rect[3] < 0 or h.c_q16 > 1 << 24 or h.c1_q24 > 1 << 28
             or h.c2_q24 > 1 << 28 or h.c3_q8 > 1 << 24 or h.c4_q8 > 1 << 24):
         raise DatabaseError("HP_ERR_DB_CORRUPT", "header fields")
-    if (any(b[128 + 16 * len(SECTIONS):OFF["parts"]]) or any(b[OFF["parts"] + 8 * PARTS:OFF["names"]])
-            or any(b[OFF["end"]:HEADER_SIZE])):
+    ro = OFF["robots"]
+    h.robots_offset, h.robots_size = (int(v) for v in np.frombuffer(b[ro:ro + 16], "<u8"))
+    h.robot_count = int.from_bytes(b[ro + 16:ro + 20], "little")
+    if (version < 4 and any(b[ro:ro + 24])) or any(b[ro + 20:ro + 24]) or h.robot_count > MAX_ROBOTS or \
+            len({bool(h.robot_count), bool(h.robots_offset), bool(h.robots_size)}) != 1:
+        raise DatabaseError("HP_ERR_DB_CORRUPT", "robot table")
+    if (any(b[128 + 16 * len(SECTIONS):OFF["parts"]]) or any(b[OFF["parts"] + 8 * PARTS:ro])
+            or any(b[ro + 24:OFF["names"]]) or any(b[OFF["end"]:HEADER_SIZE])):
         raise DatabaseError("HP_ERR_DB_CORRUPT", "reserved header bytes are not zero")
     if version == 2:  # before the camera was recorded: rendered for the spec's
         if any(b[OFF["end_v2"]:OFF["end"]]) or not _camera_ok(0, h.frame_width, h.frame_height,
@@ -391,12 +557,7 @@ def read_header(data):
         h.camera = (CAMERA_MODELS[model], *d[:4], tuple(d[4:]))
         h.mount = tuple(m)
 
-    def text(raw):  # NUL-terminated, NUL-padded
-        t = raw.split(b"\0", 1)
-        if len(t) < 2 or any(t[1]):
-            raise DatabaseError("HP_ERR_DB_CORRUPT", "text field not NUL-padded")
-        return t[0].decode("utf-8", "replace")
-
+    text = _field_text
     names = [text(b[OFF["names"] + NAME_LEN * j:OFF["names"] + NAME_LEN * (j + 1)]) for j in range(20)]
     if names != JOINTS:
         raise DatabaseError("HP_ERR_DB_CORRUPT", "joint names differ from the spec")
@@ -406,7 +567,8 @@ def read_header(data):
 
 
 def read(source, verify=True):
-    """(Header, {section: numpy array}) of a database file path or bytes."""
+    """(Header, {section: numpy array, "robots": [Robot]}) of a database
+    file path or bytes."""
     if isinstance(source, (str, Path)):
         data = np.memmap(source, dtype=np.uint8, mode="r")
     else:
@@ -422,6 +584,7 @@ def read(source, verify=True):
             raise DatabaseError("HP_ERR_DB_CORRUPT", f"section {name}")
         out[name] = data[off:off + size].view(dtype).reshape((h.entry_count,) + shape)
         prev = off + size
+    out["robots"] = _read_robots(data, h, prev)
     if verify:
         if zlib.crc32(data[HEADER_SIZE:h.file_size]) != h.data_crc32:
             raise DatabaseError("HP_ERR_DB_CRC", "data checksum")
@@ -429,6 +592,10 @@ def read(source, verify=True):
         if (any(not np.array_equal(d[k], out[k]) for k in d) or (out["hlac"].size and out["hlac"].max() > 64)
                 or (out["weights"].size and out["weights"].min() == 0)):
             raise DatabaseError("HP_ERR_DB_CORRUPT", "derived sections disagree with the data")
+        for r in out["robots"]:
+            if h.entry_count and ((r.values < np.array(r.lower_cdeg)).any() or
+                                  (r.values > np.array(r.upper_cdeg)).any()):
+                raise DatabaseError("HP_ERR_DB_CORRUPT", f"robot {r.name}: joints outside their limits")
     return h, out
 
 

@@ -84,13 +84,15 @@ class DbHeader(C.Structure):
                 ("build_id", C.c_uint8 * 16), ("flags", C.c_uint32), ("part_blocks", C.c_uint64 * 5),
                 ("joint_names", (C.c_char * 24) * 20),
                 ("description", C.c_char * 1024), ("camera", Camera), ("mount", MountCorrection),
-                ("data_crc32", C.c_uint32), ("file_size", C.c_uint64)]
+                ("data_crc32", C.c_uint32), ("file_size", C.c_uint64), ("robot_count", C.c_uint32),
+                ("robots_offset", C.c_uint64), ("robots_size", C.c_uint64)]
 
 
 class Db(C.Structure):
     _fields_ = [("header", DbHeader), ("count", C.c_uint32)] + [
         (n, C.c_void_p) for n in ("area", "th2", "sil_blocks", "ridge_blocks", "sil_cells", "ridge_cells",
-                                  "block_sums", "silhouettes", "ridges", "hlac", "joints", "weights", "kernels")]
+                                  "block_sums", "silhouettes", "ridges", "hlac", "joints", "weights", "kernels",
+                                  "robots")]
 
 
 class DbSource(C.Structure):
@@ -115,12 +117,13 @@ class Sampler(C.Structure):
 
 class PoseParams(C.Structure):
     _fields_ = [("k", C.c_int), ("parts", C.c_int), ("candidates", C.c_int), ("parts_mix_q8", C.c_uint32),
-                ("blend", C.c_int), ("track", C.c_int), ("paper", C.c_int)]
+                ("blend", C.c_int), ("track", C.c_int), ("paper", C.c_int), ("robot", C.c_int)]
 
 
 class Pose(C.Structure):
     _fields_ = [("joint_cdeg", C.c_int32 * 20), ("spread_cdeg", C.c_int32 * 20), ("entries", C.c_int),
-                ("match", Match)]
+                ("match", Match), ("robot_joints", C.c_int), ("robot_cdeg", C.c_int32 * 64),
+                ("robot_spread_cdeg", C.c_int32 * 64)]
 
 
 _LIB = None
@@ -176,6 +179,7 @@ def _lib():
             "hp_pose_workspace_size": (C.c_size_t, []),
             "hp_pose_workspace_init": (C.c_int, [C.c_void_p, C.c_size_t]),
             "hp_pose_estimate": (C.c_int, [P(Db), P(PoseParams), P(Features), C.c_void_p, C.c_size_t, P(Pose)]),
+            "hp_db_find_robot": (C.c_int, [P(Db), C.c_char_p]),
         }
         for name, (res, args) in sig.items():
             fn = getattr(lib, name)
@@ -442,6 +446,10 @@ class Database:
     def from_file(cls, path, trusted=False):
         return cls(np.fromfile(path, dtype=np.uint8), trusted)
 
+    def find_robot(self, name):
+        """hp_db_find_robot: the index of the robot section named name."""
+        return _check(_lib().hp_db_find_robot(C.byref(self.db), name.encode()), f"robot {name!r}")
+
     def search(self, features, seed=-1, exhaustive=False):
         m = Match()
         if exhaustive:
@@ -537,11 +545,14 @@ def sampler(cam, mount=(0.0, 0.0, 0.0), db_cam=None, db_rect=None):
     return s
 
 
-def pose_params(paper=False, k=None, parts=None, candidates=None, parts_mix=None, mean=False, track=True):
+def pose_params(paper=False, k=None, parts=None, candidates=None, parts_mix=None, mean=False, track=True,
+                robot=-1):
     """hp_pose_params: the product's (hp_pose_params_default) but for what is
-    given. parts: None (when the database has a part table), True or False."""
+    given. parts: None (when the database has a part table), True or False;
+    robot: the index of a robot section to answer in too."""
     p = PoseParams()
     _lib().hp_pose_params_default(C.byref(p))
+    p.robot = robot
     p.paper = int(bool(paper))
     p.track = int(bool(track))
     p.blend = 1 if mean else 0

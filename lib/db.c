@@ -26,7 +26,7 @@ enum {
     OFF_FLAGS = 40, OFF_NORM = 44, OFF_RECT = 48, OFF_FRAME_W = 64, OFF_FRAME_H = 68,
     OFF_SIL = 72, OFF_BLOCKS = 76, OFF_PATTERNS = 80, OFF_LAYOUT = 84,
     OFF_C = 88, OFF_C1 = 92, OFF_C2 = 96, OFF_C3 = 100, OFF_C4 = 104,
-    OFF_NSECTIONS = 108, OFF_BUILD_ID = 112, OFF_SECTIONS = 128, OFF_PARTS = 320,
+    OFF_NSECTIONS = 108, OFF_BUILD_ID = 112, OFF_SECTIONS = 128, OFF_PARTS = 320, OFF_ROBOTS = 360,
     OFF_NAMES = 384, OFF_TEXT = 864, OFF_CAMERA = 1888, OFF_CAM_DOUBLES = 1896, OFF_MOUNT = 1968,
     OFF_END_V2 = 1888, OFF_END = 1992
 };
@@ -49,6 +49,9 @@ typedef char hp_db_header_fits[(OFF_SECTIONS + 16 * NSECTIONS <= OFF_PARTS &&
                                 OFF_CAM_DOUBLES + 8 * CAM_DOUBLES == OFF_MOUNT &&
                                 OFF_MOUNT + 3 * 8 == OFF_END &&
                                 OFF_END <= HP_DB_HEADER_SIZE) ? 1 : -1];
+
+typedef char hp_db_robot_fits[(OFF_PARTS + 8 * HP_PARTS <= OFF_ROBOTS && OFF_ROBOTS + 24 <= OFF_NAMES &&
+                               ROB_TEXT + HP_ROBOT_TEXT_LEN == ROB_SLOTS && ROB_VALUES % 64 == 0) ? 1 : -1];
 
 static uint64_t align64(uint64_t v) { return (v + HP_DB_ALIGN - 1) & ~(uint64_t)(HP_DB_ALIGN - 1); }
 
@@ -198,7 +201,7 @@ int hp_db_read_header(const void *data, size_t size, hp_db_header *h)
     if (size < 12)
         return HP_ERR_DB_TRUNCATED;
     version = hp_le32(p + OFF_VERSION);
-    if (version != HP_DB_VERSION && version != 2)
+    if (version != HP_DB_VERSION && version != 3 && version != 2)
         return HP_ERR_DB_VERSION;
     if (size < HP_DB_HEADER_SIZE)
         return HP_ERR_DB_TRUNCATED;
@@ -241,8 +244,19 @@ int hp_db_read_header(const void *data, size_t size, hp_db_header *h)
         h->c_q16 > (1u << 24) || h->c1_q24 > (1u << 28) || h->c2_q24 > (1u << 28) ||
         h->c3_q8 > (1u << 24) || h->c4_q8 > (1u << 24))
         return HP_ERR_DB_CORRUPT;
+    if (version >= 4) {
+        h->robots_offset = hp_le64(p + OFF_ROBOTS);
+        h->robots_size = hp_le64(p + OFF_ROBOTS + 8);
+        h->robot_count = hp_le32(p + OFF_ROBOTS + 16);
+        if (h->robot_count > HP_DB_MAX_ROBOTS || !h->robot_count != !h->robots_size ||
+            !h->robot_count != !h->robots_offset || hp_le32(p + OFF_ROBOTS + 20) != 0)
+            return HP_ERR_DB_CORRUPT;
+    } else if (!all_zero(p + OFF_ROBOTS, 24)) {
+        return HP_ERR_DB_CORRUPT;
+    }
     if (!all_zero(p + OFF_SECTIONS + 16 * NSECTIONS, OFF_PARTS - OFF_SECTIONS - 16 * NSECTIONS) ||
-        !all_zero(p + OFF_PARTS + 8 * HP_PARTS, OFF_NAMES - OFF_PARTS - 8 * HP_PARTS) ||
+        !all_zero(p + OFF_PARTS + 8 * HP_PARTS, OFF_ROBOTS - OFF_PARTS - 8 * HP_PARTS) ||
+        !all_zero(p + OFF_ROBOTS + 24, OFF_NAMES - OFF_ROBOTS - 24) ||
         !all_zero(p + OFF_END, HP_DB_HEADER_SIZE - OFF_END))
         return HP_ERR_DB_CORRUPT;
     if (version == 2) { /* before the camera was recorded: rendered for the spec's */
@@ -349,6 +363,86 @@ static int derived_ok(const hp_db *db)
     return 1;
 }
 
+/* Bytes of a robot section with joints joints over count entries. */
+static uint64_t robot_bytes(uint32_t count, uint32_t joints)
+{
+    return ROB_VALUES + align64((uint64_t)count * joints * 2);
+}
+
+/* A robot descriptor at r (whose size has been checked): a name, 1..64
+ * joints, each named with limits in order and a part, nothing else set.
+ * Names unique among the joints. */
+static int robot_descriptor_ok(const uint8_t *r)
+{
+    uint32_t n = hp_le32(r + ROB_JOINTS), j, k;
+    if (n < 1 || n > HP_ROBOT_MAX_JOINTS || !r[ROB_NAME] || !text_field_ok(r + ROB_NAME, HP_ROBOT_NAME_LEN) ||
+        !all_zero(r + ROB_JOINTS + 4, ROB_TEXT - ROB_JOINTS - 4) || !text_field_ok(r + ROB_TEXT, HP_ROBOT_TEXT_LEN))
+        return 0;
+    for (j = 0; j < HP_ROBOT_MAX_JOINTS; j++) {
+        const uint8_t *sl = r + ROB_SLOTS + ROB_SLOT * j;
+        if (j >= n) {
+            if (!all_zero(sl, ROB_SLOT))
+                return 0;
+            continue;
+        }
+        if (!sl[0] || !text_field_ok(sl, HP_ROBOT_NAME_LEN) ||
+            (int16_t)hp_le16(sl + SLOT_LOWER) > (int16_t)hp_le16(sl + SLOT_UPPER) ||
+            (sl[SLOT_PART] >= HP_PARTS && sl[SLOT_PART] != HP_ROBOT_WHOLE_HAND) ||
+            !all_zero(sl + SLOT_PART + 1, ROB_SLOT - SLOT_PART - 1))
+            return 0;
+        for (k = 0; k < j; k++)
+            if (!strcmp((const char *)sl, (const char *)(r + ROB_SLOTS + ROB_SLOT * k)))
+                return 0;
+    }
+    return 1;
+}
+
+/* Every value of robot r within its joint's limits. */
+static int robot_values_ok(const uint8_t *r, uint32_t count)
+{
+    uint32_t n = hp_le32(r + ROB_JOINTS), j;
+    size_t i;
+    for (j = 0; j < n; j++) {
+        const uint8_t *sl = r + ROB_SLOTS + ROB_SLOT * j;
+        int16_t lo = (int16_t)hp_le16(sl + SLOT_LOWER), hi = (int16_t)hp_le16(sl + SLOT_UPPER);
+        for (i = 0; i < count; i++) {
+            int16_t v = (int16_t)hp_le16(r + ROB_VALUES + 2 * ((size_t)i * n + j));
+            if (v < lo || v > hi)
+                return 0;
+        }
+    }
+    return 1;
+}
+
+/* The robot sections after the last entry section (prev_end): each whole
+ * inside the file, back to back, filling robots_size exactly, names unique
+ * among robots; with values, every value within its limits. */
+static int robots_ok(const uint8_t *p, const hp_db_header *h, uint64_t prev_end, int values)
+{
+    uint64_t pos = h->robots_offset, end, q;
+    uint32_t r;
+    if (!h->robot_count)
+        return 1;
+    if (pos % HP_DB_ALIGN || pos < prev_end || pos > h->file_size || h->robots_size > h->file_size - pos)
+        return 0;
+    end = pos + h->robots_size;
+    for (r = 0; r < h->robot_count; r++) {
+        uint32_t n;
+        uint64_t len;
+        if (end - pos < ROB_VALUES)
+            return 0;
+        n = hp_le32(p + pos + ROB_JOINTS);
+        if (n < 1 || n > HP_ROBOT_MAX_JOINTS || (len = robot_bytes(h->entry_count, n)) > end - pos ||
+            !robot_descriptor_ok(p + pos) || (values && !robot_values_ok(p + pos, h->entry_count)))
+            return 0;
+        for (q = h->robots_offset; q < pos; q += robot_bytes(h->entry_count, hp_le32(p + q + ROB_JOINTS)))
+            if (!strcmp((const char *)(p + q), (const char *)(p + pos)))
+                return 0; /* names unique among the robots */
+        pos += len;
+    }
+    return pos == end;
+}
+
 static int open_db(hp_db *db, const void *data, size_t size, unsigned flags, const hp_db_check_record *rec)
 {
     const uint8_t *p = (const uint8_t *)data;
@@ -376,6 +470,8 @@ static int open_db(hp_db *db, const void *data, size_t size, unsigned flags, con
         off[s] = o;
         prev_end = o + n;
     }
+    if (!robots_ok(p, &db->header, prev_end, 0))
+        return HP_ERR_DB_CORRUPT;
     if (!(flags & HP_DB_TRUSTED) &&
         hp_crc32(0, p + HP_DB_HEADER_SIZE, (size_t)(db->header.file_size - HP_DB_HEADER_SIZE)) !=
             db->header.data_crc32)
@@ -395,14 +491,61 @@ static int open_db(hp_db *db, const void *data, size_t size, unsigned flags, con
     db->joints = (const int16_t *)(const void *)(p + off[SEC_JOINTS]);
     db->weights = (const uint16_t *)(const void *)(p + off[SEC_WEIGHTS]);
     db->kernels = hp_search_kernels_select(); /* once, here: not on every search */
+    db->robots = db->header.robot_count ? p + db->header.robots_offset : NULL;
     /* a record of a full check of these very bytes (their data CRC has just
      * been computed and matched the header's) stands for the derived checks */
     if (rec && rec->file_size == db->header.file_size && rec->header_crc32 == hp_le32(p + OFF_HEADER_CRC) &&
         rec->data_crc32 == db->header.data_crc32)
         return HP_OK;
-    if (!(flags & HP_DB_TRUSTED) && !derived_ok(db))
+    if (!(flags & HP_DB_TRUSTED) && (!derived_ok(db) || !robots_ok(p, &db->header, prev_end, 1)))
         return HP_ERR_DB_CORRUPT;
     return HP_OK;
+}
+
+/* Robot index's section: hp_db_open checked that they all fit. */
+const uint8_t *hp_db_robot_section(const hp_db *db, int index)
+{
+    const uint8_t *r = db->robots;
+    int i;
+    if (!r || index < 0 || (uint32_t)index >= db->header.robot_count)
+        return NULL;
+    for (i = 0; i < index; i++)
+        r += robot_bytes(db->count, hp_le32(r + ROB_JOINTS));
+    return r;
+}
+
+int hp_db_robot(const hp_db *db, int index, hp_robot *out)
+{
+    const uint8_t *r;
+    int j;
+    if (!db || !out)
+        return HP_ERR_NULL;
+    if (!(r = hp_db_robot_section(db, index)))
+        return HP_ERR_PARAM;
+    memset(out, 0, sizeof *out);
+    out->name = (const char *)r;
+    out->description = (const char *)(r + ROB_TEXT);
+    out->joints = (int)hp_le32(r + ROB_JOINTS);
+    for (j = 0; j < out->joints; j++) {
+        const uint8_t *sl = r + ROB_SLOTS + ROB_SLOT * j;
+        out->joint_names[j] = (const char *)sl;
+        out->lower_cdeg[j] = (int16_t)hp_le16(sl + SLOT_LOWER);
+        out->upper_cdeg[j] = (int16_t)hp_le16(sl + SLOT_UPPER);
+        out->part[j] = sl[SLOT_PART];
+    }
+    out->values = (const int16_t *)(const void *)(r + ROB_VALUES);
+    return HP_OK;
+}
+
+int hp_db_find_robot(const hp_db *db, const char *name)
+{
+    int i;
+    if (!db || !name)
+        return HP_ERR_NULL;
+    for (i = 0; (uint32_t)i < db->header.robot_count; i++)
+        if (!strcmp((const char *)hp_db_robot_section(db, i), name))
+            return i;
+    return HP_ERR_PARAM;
 }
 
 int hp_db_open(hp_db *db, const void *data, size_t size, unsigned flags)

@@ -510,7 +510,7 @@ uint32_t hp_crc32(uint32_t crc, const void *data, size_t size);
 /* ---- the hand database (db.c, docs/db-format.md) ----------------------- */
 
 #define HP_JOINTS 20
-#define HP_DB_VERSION 3               /* 2 still opens: rendered for the spec's camera */
+#define HP_DB_VERSION 4               /* 3 (no robots) and 2 (also rendered for the spec's camera) still open */
 #define HP_DB_HEADER_SIZE 2048
 #define HP_DB_ALIGN 64                /* every section starts at a multiple */
 #define HP_DB_NAME_LEN 24             /* joint name field, NUL-padded */
@@ -550,6 +550,8 @@ typedef struct hp_db_header {
                                     (a personal database's; format 2 and the default: none) */
     uint32_t data_crc32;         /* of every byte after the header */
     uint64_t file_size;
+    uint32_t robot_count;        /* robot sections (format 4; 0 before), at most HP_DB_MAX_ROBOTS */
+    uint64_t robots_offset, robots_size; /* where they are in the file (0, 0 without) */
 } hp_db_header;
 
 /* A header with the paper's constants, the spec's joint names, HP_NORM_FIXED
@@ -581,6 +583,8 @@ typedef struct hp_db {
     const uint16_t *weights;     /* poses behind each entry (>= 1): its joints are their mean, count */
     const struct hp_search_kernels *kernels; /* the search's SIMD kernels for this CPU, chosen by
                                                 hp_db_open (NULL in a hand-filled hp_db: the scalar ones) */
+    const uint8_t *robots;       /* the robot sections, header.robot_count of them (hp_db_robot);
+                                    NULL without */
 } hp_db;
 
 #define HP_DB_TRUSTED 1u  /* skip the CRC and the derived-section checks (a verified flash image) */
@@ -646,6 +650,43 @@ size_t hp_db_size(uint32_t count);
  * derived from src) into out, hp_db_size() bytes, and set its CRCs. The
  * same bytes as db_tools/hpdb.py writes. */
 int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_source *src);
+
+/* ---- robot hands (db.c, docs/retargeting.md) ----------------------------
+ *
+ * A database may carry, per robot hand, every entry's pose retargeted to
+ * that robot's joints (db_tools retarget, at build time): hp_pose_estimate
+ * then answers in the robot's joints too (hp_pose_params.robot) by
+ * blending them exactly as it blends the human angles, so optimisation
+ * quality costs the frame nothing but the blend. Revolute joints, 0.01
+ * degree, in the URDF's order. */
+
+#define HP_DB_MAX_ROBOTS 16
+#define HP_ROBOT_MAX_JOINTS 64
+#define HP_ROBOT_NAME_LEN 32          /* robot and joint name fields, NUL-padded */
+#define HP_ROBOT_TEXT_LEN 256         /* how the joints were made, NUL-padded UTF-8 */
+#define HP_ROBOT_WHOLE_HAND 255       /* a joint no one finger moves (a wrist): the whole hand's blend */
+
+/* One robot of a database: pointers into the database's memory. */
+typedef struct hp_robot {
+    const char *name;
+    const char *description;           /* the URDF, the retargeting and its settings */
+    int joints;                        /* 1..HP_ROBOT_MAX_JOINTS */
+    const char *joint_names[HP_ROBOT_MAX_JOINTS];
+    int16_t lower_cdeg[HP_ROBOT_MAX_JOINTS], upper_cdeg[HP_ROBOT_MAX_JOINTS]; /* the URDF's limits */
+    uint8_t part[HP_ROBOT_MAX_JOINTS]; /* the part of the hand (0 thumb .. 4 little) whose blend it
+                                          takes, or HP_ROBOT_WHOLE_HAND */
+    const int16_t *values;             /* entry i's joint j: values[i * joints + j], 0.01 degree,
+                                          within its limits */
+} hp_robot;
+
+/* Robot index (0..header.robot_count-1) of db, as hp_db_open validated it,
+ * into *out. HP_OK, HP_ERR_NULL, HP_ERR_PARAM for an index out of range.
+ * *out points into the database's memory; the caller owns *out. */
+int hp_db_robot(const hp_db *db, int index, hp_robot *out);
+
+/* The index of the robot named name in db, or HP_ERR_PARAM when it has
+ * none of that name (HP_ERR_NULL for a NULL pointer). */
+int hp_db_find_robot(const hp_db *db, const char *name);
 
 /* ---- search (search.c, docs/search.md) --------------------------------- */
 
@@ -747,15 +788,19 @@ typedef struct hp_pose_params {
                                 answer; 0: independent frames */
     int paper;               /* 1: the paper's rule, the best entry's angles alone (k, parts,
                                 candidates, parts_mix and blend are not used); default 0 */
+    int robot;               /* -1 (default): the human angles only; else also the joints of the
+                                database's robot of this index (hp_db_find_robot), each blended from
+                                the same entries and weights as the human joints of its part */
 } hp_pose_params;
 
 /* The product's settings: k HP_CONFIG_POSE_K, parts -1, candidates
  * HP_CONFIG_PARTS_CANDIDATES, parts_mix_q8 HP_CONFIG_PARTS_OTHERS_Q8,
- * HP_POSE_MEDIAN, tracking on, paper 0. */
+ * HP_POSE_MEDIAN, tracking on, paper 0, robot -1. */
 void hp_pose_params_default(hp_pose_params *p);
 
 /* Check p against db: HP_OK, HP_ERR_NULL, or HP_ERR_PARAM for a value out
- * of its range or parts = 1 on a database without a part table. *parts,
+ * of its range, parts = 1 on a database without a part table or a robot
+ * index the database has not. *parts,
  * if not NULL, receives whether the answer will be per part. For programs
  * that check their settings before the first frame; hp_pose_estimate
  * checks them again on every call. */
@@ -768,6 +813,9 @@ typedef struct hp_pose {
     int entries;                    /* entries blended (per part: the fewest of any part) */
     hp_match match;                 /* the whole hand's search: best entry (the paper's answer), its E,
                                        the runner-up */
+    int robot_joints;               /* with hp_pose_params.robot: the robot's joint count, else 0 */
+    int32_t robot_cdeg[HP_ROBOT_MAX_JOINTS];   /* its joints, 0.01 degree, in its order */
+    int32_t robot_spread_cdeg[HP_ROBOT_MAX_JOINTS]; /* their spreads, as spread_cdeg */
 } hp_pose;
 
 /* Bytes of the workspace hp_pose_estimate keeps its state (the previous

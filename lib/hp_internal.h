@@ -120,4 +120,16 @@ static inline void hp_put_le64(uint8_t *p, uint64_t v)
 #define HP_INLINE static inline
 #endif
 
+/* A robot section (format 4, docs/db-format.md): a descriptor, then the
+ * entries' joints; offsets in it. */
+enum {
+    ROB_NAME = 0, ROB_JOINTS = 32, ROB_TEXT = 64, ROB_SLOTS = 320, ROB_SLOT = 40,
+    SLOT_LOWER = 32, SLOT_UPPER = 34, SLOT_PART = 36,
+    ROB_VALUES = ROB_SLOTS + ROB_SLOT * HP_ROBOT_MAX_JOINTS /* 2880, a multiple of 64 */
+};
+
+/* Robot index's section of an opened database (db.c), NULL for an index
+ * out of range. */
+const uint8_t *hp_db_robot_section(const hp_db *db, int index);
+
 #endif /* HP_INTERNAL_H */

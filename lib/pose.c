@@ -68,6 +68,7 @@ typedef struct {
     int nseeds;
     int32_t seeds[HP_SEARCH_MAX_K];
     int32_t cand[HP_SEARCH_MAX_K];
+    uint64_t cand_score[HP_SEARCH_MAX_K]; /* the whole hand's scores of cand (a wrist's joints) */
     int32_t best[HP_SEARCH_MAX_K * HP_PARTS];
     uint64_t score[HP_SEARCH_MAX_K * HP_PARTS];
     uint64_t w[HP_SEARCH_MAX_K];
@@ -86,6 +87,7 @@ void hp_pose_params_default(hp_pose_params *p)
     p->blend = HP_POSE_MEDIAN;
     p->track = 1;
     p->paper = 0;
+    p->robot = -1;
 }
 
 size_t hp_pose_workspace_size(void)
@@ -130,6 +132,8 @@ int hp_pose_params_check(const hp_pose_params *p, const hp_db *db, int *parts)
             return HP_ERR_PARAM; /* per part asked for, and the database has no part table */
     }
     if (p->track != 0 && p->track != 1)
+        return HP_ERR_PARAM;
+    if (p->robot < -1 || (p->robot >= 0 && (uint32_t)p->robot >= db->header.robot_count))
         return HP_ERR_PARAM;
     if (parts)
         *parts = !p->paper && p->parts != 0 && (db->header.flags & HP_DB_FLAG_PARTS);
@@ -194,53 +198,81 @@ static int32_t div_round(int64_t n, uint64_t d)
     return n < 0 ? -(int32_t)q : (int32_t)q;
 }
 
-/* Joints j0 <= j < j1 of out from best[0..k) (stopping at the first -1)
- * with their scores in the same, ascending order. Returns how many entries
- * were listed (0: those joints and their spread are zero). */
-static int blend_joints(const hp_db *db, pose_ws *ws, const int32_t *best, const uint64_t *score, int k,
-                        hp_pose_blend blend, int j0, int j1, hp_pose *out)
+/* The weights of best[0..k) (stopping at the first -1) with their scores
+ * in the same, ascending order, into ws->w. Returns how many entries are
+ * listed; *total their weights' sum. */
+static int list_weights(const hp_db *db, pose_ws *ws, const int32_t *best, const uint64_t *score, int k,
+                        hp_pose_blend blend, uint64_t *total)
 {
-    uint64_t total = 0;
-    int j, i, n = 0;
-    for (i = 0; i < k && best[i] >= 0; i++, n++) {
+    int i;
+    *total = 0;
+    for (i = 0; i < k && best[i] >= 0; i++) {
         ws->w[i] = weight(db, best, score, i, blend);
-        total += ws->w[i];
+        *total += ws->w[i];
     }
-    for (j = j0; j < j1; j++) {
-        uint64_t dev = 0;
-        int32_t v;
-        if (n == 0 || total == 0) {
-            out->joint_cdeg[j] = out->spread_cdeg[j] = 0;
-            continue;
-        }
-        if (blend == HP_POSE_MEAN) {
-            int64_t s = 0;
-            for (i = 0; i < n; i++)
-                s += (int64_t)ws->w[i] * db->joints[(size_t)best[i] * HP_JOINTS + (size_t)j];
-            v = div_round(s, total);
-        } else { /* the first value, in ascending order, at which the weight reaches half the total */
-            uint64_t cum = 0;
-            int m = 0;
-            for (i = 0; i < n; i++)
-                if (ws->w[i]) {
-                    ws->pr[m].v = db->joints[(size_t)best[i] * HP_JOINTS + (size_t)j];
-                    ws->pr[m++].w = ws->w[i];
-                }
-            /* equal values are interchangeable: any order among them picks the same value */
-            sort_pairs(ws->pr, ws->tmp, m);
-            for (i = 0; i < m - 1; i++) {
-                cum += ws->pr[i].w;
-                if (2 * cum >= total)
-                    break;
+    return i;
+}
+
+/* One joint, column j of vals (stride values an entry), blended over
+ * best[0..n) with the weights list_weights left: its value and spread
+ * (both 0 without weight). */
+static void blend_column(pose_ws *ws, const int16_t *vals, size_t stride, size_t j, const int32_t *best, int n,
+                         uint64_t total, hp_pose_blend blend, int32_t *value, int32_t *spread)
+{
+    uint64_t dev = 0;
+    int32_t v;
+    int i;
+    if (n == 0 || total == 0) {
+        *value = *spread = 0;
+        return;
+    }
+    if (blend == HP_POSE_MEAN) {
+        int64_t s = 0;
+        for (i = 0; i < n; i++)
+            s += (int64_t)ws->w[i] * vals[(size_t)best[i] * stride + j];
+        v = div_round(s, total);
+    } else { /* the first value, in ascending order, at which the weight reaches half the total */
+        uint64_t cum = 0;
+        int m = 0;
+        for (i = 0; i < n; i++)
+            if (ws->w[i]) {
+                ws->pr[m].v = vals[(size_t)best[i] * stride + j];
+                ws->pr[m++].w = ws->w[i];
             }
-            v = ws->pr[i].v;
+        /* equal values are interchangeable: any order among them picks the same value */
+        sort_pairs(ws->pr, ws->tmp, m);
+        for (i = 0; i < m - 1; i++) {
+            cum += ws->pr[i].w;
+            if (2 * cum >= total)
+                break;
         }
-        for (i = 0; i < n; i++) { /* the weighted mean distance from the answer: how little the view says */
-            int32_t d = db->joints[(size_t)best[i] * HP_JOINTS + (size_t)j] - v;
-            dev += ws->w[i] * (uint64_t)(d < 0 ? -d : d);
-        }
-        out->joint_cdeg[j] = v;
-        out->spread_cdeg[j] = div_round((int64_t)dev, total);
+        v = ws->pr[i].v;
+    }
+    for (i = 0; i < n; i++) { /* the weighted mean distance from the answer: how little the view says */
+        int32_t d = vals[(size_t)best[i] * stride + j] - v;
+        dev += ws->w[i] * (uint64_t)(d < 0 ? -d : d);
+    }
+    *value = v;
+    *spread = div_round((int64_t)dev, total);
+}
+
+/* What one list answers: human joints j0 <= j < j1, and the robot's
+ * joints whose part is `part` (HP_ROBOT_WHOLE_HAND: those of no one
+ * finger; -1: all of them). Returns how many entries were listed. */
+static int blend_list(const hp_db *db, pose_ws *ws, const int32_t *best, const uint64_t *score, int k,
+                      hp_pose_blend blend, int j0, int j1, const uint8_t *robot, int part, hp_pose *out)
+{
+    uint64_t total;
+    int n = list_weights(db, ws, best, score, k, blend, &total), j;
+    for (j = j0; j < j1; j++)
+        blend_column(ws, db->joints, HP_JOINTS, (size_t)j, best, n, total, blend, &out->joint_cdeg[j],
+                     &out->spread_cdeg[j]);
+    if (robot) {
+        const int16_t *vals = (const int16_t *)(const void *)(robot + ROB_VALUES);
+        for (j = 0; j < out->robot_joints; j++)
+            if (part < 0 || robot[ROB_SLOTS + ROB_SLOT * j + SLOT_PART] == part)
+                blend_column(ws, vals, (size_t)out->robot_joints, (size_t)j, best, n, total, blend,
+                             &out->robot_cdeg[j], &out->robot_spread_cdeg[j]);
     }
     return n;
 }
@@ -250,7 +282,9 @@ int hp_pose_estimate(const hp_db *db, const hp_pose_params *p, const hp_features
 {
     hp_pose_params def;
     pose_ws *ws = (pose_ws *)workspace;
+    const uint8_t *robot;
     int32_t *list;
+    uint64_t *score;
     int st, parts, k, n, fewest, q;
 
     if (!db || !ft || !out)
@@ -271,31 +305,38 @@ int hp_pose_estimate(const hp_db *db, const hp_pose_params *p, const hp_features
     k = p->paper ? 1 : p->k;
     n = parts ? p->candidates : k;
     list = parts ? ws->cand : ws->best;
+    score = parts ? ws->cand_score : ws->score;
     if (p->track) {
         for (q = 0; q < ws->nseeds; q++) /* a list from another database seeds nothing */
             if (ws->seeds[q] < -1 || (ws->seeds[q] >= 0 && (uint32_t)ws->seeds[q] >= db->count))
                 ws->seeds[q] = -1;
-        st = hp_search_seeded_k(db, ft, ws->seeds, ws->nseeds, n, &out->match, list, ws->score);
+        st = hp_search_seeded_k(db, ft, ws->seeds, ws->nseeds, n, &out->match, list, score);
     } else {
-        st = hp_search_k(db, ft, -1, n, &out->match, list, ws->score);
+        st = hp_search_k(db, ft, -1, n, &out->match, list, score);
     }
     if (st != HP_OK)
         return st; /* HP_NO_MATCH (the pose is zero, index -1) or an error */
     memcpy(ws->seeds, list, (size_t)n * sizeof list[0]);
     ws->nseeds = n;
+    robot = p->robot >= 0 ? hp_db_robot_section(db, p->robot) : NULL;
+    out->robot_joints = robot ? (int)hp_le32(robot + ROB_JOINTS) : 0;
     if (parts) {
         if ((st = hp_parts_rank(db, ft, ws->cand, n, k, p->parts_mix_q8, ws->best, ws->score)) != HP_OK)
             return st;
         fewest = k;
         for (q = 0; q < HP_PARTS; q++) {
-            int got = blend_joints(db, ws, ws->best + q * k, ws->score + q * k, k, p->blend, 4 * q, 4 * q + 4, out);
+            int got = blend_list(db, ws, ws->best + q * k, ws->score + q * k, k, p->blend, 4 * q, 4 * q + 4,
+                                 robot, q, out);
             if (got < fewest)
                 fewest = got;
         }
         out->entries = fewest;
+        if (robot) /* a wrist's joints: the whole hand's k best, as the search ranked them */
+            blend_list(db, ws, ws->cand, ws->cand_score, k < n ? k : n, p->blend, 0, 0, robot, HP_ROBOT_WHOLE_HAND,
+                       out);
     } else {
-        out->entries = blend_joints(db, ws, ws->best, ws->score, k, p->paper ? HP_POSE_MEDIAN : p->blend, 0,
-                                    HP_JOINTS, out);
+        out->entries = blend_list(db, ws, ws->best, ws->score, k, p->paper ? HP_POSE_MEDIAN : p->blend, 0,
+                                  HP_JOINTS, robot, -1, out);
     }
     return HP_OK;
 }

@@ -87,8 +87,6 @@ static void empty_database_opens(void **state)
     tdb_free(&t);
 }
 
-static void fix_header_crc(uint8_t *p);
-
 static void camera_and_mount_round_trip(void **state)
 {
     tdb t = tdb_make(3, 4, 0);
@@ -147,7 +145,7 @@ static void format_2_is_the_spec_camera(void **state)
     memcpy(copy, t.buf, t.size);
     memset(copy + 1888, 0, 1992 - 1888);
     copy[8] = 2;
-    fix_header_crc(copy);
+    tdb_fix_header_crc(copy);
     assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_OK);
     assert_int_equal(db.header.version, 2);
     assert_memory_equal(&db.header.camera, &spec, sizeof spec);
@@ -158,19 +156,19 @@ static void format_2_is_the_spec_camera(void **state)
     assert_int_equal(a.index, b.index);
     /* a format-2 file with anything in the bytes format 3 gave the camera */
     copy[1900] = 1;
-    fix_header_crc(copy);
+    tdb_fix_header_crc(copy);
     assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_CORRUPT);
     /* format 3 with a camera that is no camera */
     memcpy(copy, t.buf, t.size);
     memset(copy + 1896, 0, 8); /* fx = 0 */
-    fix_header_crc(copy);
+    tdb_fix_header_crc(copy);
     assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_CORRUPT);
     memcpy(copy, t.buf, t.size);
     copy[1888] = 2; /* no such model */
-    fix_header_crc(copy);
+    tdb_fix_header_crc(copy);
     assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_CORRUPT);
-    copy[8] = 4; /* a version from the future */
-    fix_header_crc(copy);
+    copy[8] = 5; /* a version from the future */
+    tdb_fix_header_crc(copy);
     assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_VERSION);
     free(copy);
     tdb_free(&t);
@@ -247,22 +245,6 @@ static void writer_refuses_bad_input(void **state)
     assert_int_equal(hp_db_write(out, t.size, &h, &src), HP_ERR_NULL);
     free(out);
     tdb_free(&t);
-}
-
-/* Rewrite the header CRC after editing a field, so the field checks run. */
-static void fix_header_crc(uint8_t *p)
-{
-    uint32_t c;
-    memset(p + 16, 0, 4);
-    c = hp_crc32(0, p, HP_DB_HEADER_SIZE);
-    p[16] = (uint8_t)c; p[17] = (uint8_t)(c >> 8); p[18] = (uint8_t)(c >> 16); p[19] = (uint8_t)(c >> 24);
-}
-
-static void fix_data_crc(uint8_t *p, size_t size)
-{
-    uint32_t c = hp_crc32(0, p + HP_DB_HEADER_SIZE, size - HP_DB_HEADER_SIZE);
-    p[20] = (uint8_t)c; p[21] = (uint8_t)(c >> 8); p[22] = (uint8_t)(c >> 16); p[23] = (uint8_t)(c >> 24);
-    fix_header_crc(p);
 }
 
 /* An accepted database must search exactly as the reference. */
@@ -348,11 +330,11 @@ static void edited_fields_with_fixed_crcs(void **state)
             if (pos >= 16 && pos < 24)
                 continue;
             copy[pos] = (uint8_t)tu_rand();
-            fix_header_crc(copy);
+            tdb_fix_header_crc(copy);
         } else { /* a data byte, both CRCs made right again */
             size_t pos = HP_DB_HEADER_SIZE + (size_t)tu_rand() % (t.size - HP_DB_HEADER_SIZE);
             copy[pos] ^= (uint8_t)(1u << (tu_rand() % 8));
-            fix_data_crc(copy, t.size);
+            tdb_fix_crcs(copy, t.size);
         }
         st = hp_db_open(&db, copy, t.size, 0);
         refused += st != HP_OK;
@@ -401,7 +383,7 @@ static void a_record_stands_for_the_derived_checks_of_its_bytes(void **state)
     pos = (size_t)((const uint8_t *)db.th2 - (const uint8_t *)t.buf);
     memcpy(copy, t.buf, t.size);
     copy[pos] ^= 1u; /* entry 0's th2 */
-    fix_data_crc(copy, t.size);
+    tdb_fix_crcs(copy, t.size);
     assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_CORRUPT);
     assert_int_equal(hp_db_open_checked(&db, copy, t.size, &rec), HP_ERR_DB_CORRUPT); /* the good file's record */
     rec = record_of(copy, t.size);
@@ -421,6 +403,135 @@ static void a_record_stands_for_the_derived_checks_of_its_bytes(void **state)
     tdb_free(&t);
 }
 
+/* Robot sections: written, validated, found by name, read back as given. */
+static void robots_round_trip(void **state)
+{
+    tdb t = tdb_make(7, 12, 0);
+    static const uint8_t parts_a[3] = {0, 4, HP_ROBOT_WHOLE_HAND}, parts_b[2] = {1, 2};
+    int16_t vals[7 * 3];
+    hp_robot r;
+    int i;
+    (void)state;
+    assert_int_equal(t.db.header.robot_count, 0);
+    assert_null(t.db.robots);
+    assert_int_equal(hp_db_find_robot(&t.db, "hand_a"), HP_ERR_PARAM);
+    for (i = 0; i < 7 * 3; i++)
+        vals[i] = (int16_t)(-2800 + 37 * i);
+    tdb_add_robot(&t, "hand_a", 3, parts_a, vals);
+    tdb_add_robot(&t, "hand_b", 2, parts_b, NULL);
+    assert_int_equal(t.db.header.version, HP_DB_VERSION);
+    assert_int_equal(t.db.header.robot_count, 2);
+    assert_int_equal(hp_db_find_robot(&t.db, "hand_a"), 0);
+    assert_int_equal(hp_db_find_robot(&t.db, "hand_b"), 1);
+    assert_int_equal(hp_db_find_robot(&t.db, "hand_c"), HP_ERR_PARAM);
+    assert_int_equal(hp_db_find_robot(NULL, "hand_a"), HP_ERR_NULL);
+    assert_int_equal(hp_db_find_robot(&t.db, NULL), HP_ERR_NULL);
+    assert_int_equal(hp_db_robot(&t.db, 0, &r), HP_OK);
+    assert_string_equal(r.name, "hand_a");
+    assert_string_equal(r.description, "test robot hand_a");
+    assert_int_equal(r.joints, 3);
+    assert_string_equal(r.joint_names[2], "hand_a_j2");
+    assert_int_equal(r.lower_cdeg[1], -19900);
+    assert_int_equal(r.upper_cdeg[1], 20000);
+    assert_int_equal(r.part[2], HP_ROBOT_WHOLE_HAND);
+    assert_memory_equal(r.values, vals, sizeof vals);
+    assert_int_equal(hp_db_robot(&t.db, 1, &r), HP_OK);
+    assert_string_equal(r.name, "hand_b");
+    assert_int_equal(r.part[1], 2);
+    assert_int_equal(hp_db_robot(&t.db, 2, &r), HP_ERR_PARAM);
+    assert_int_equal(hp_db_robot(&t.db, -1, &r), HP_ERR_PARAM);
+    assert_int_equal(hp_db_robot(&t.db, 0, NULL), HP_ERR_NULL);
+    tdb_free(&t);
+}
+
+/* Each broken rule of a robot section, with the checksums made right: refused. */
+static void robot_damage_is_refused(void **state)
+{
+    tdb t = tdb_make(5, 13, 0);
+    static const uint8_t parts[4] = {0, 1, 2, HP_ROBOT_WHOLE_HAND};
+    uint8_t *c;
+    size_t base, k;
+    hp_db db;
+    int flips;
+    (void)state;
+    base = t.size;
+    tdb_add_robot(&t, "hand", 4, parts, NULL);
+    tdb_add_robot(&t, "hand2", 4, parts, NULL);
+    c = (uint8_t *)tu_alloc(t.size);
+#define EDIT(stmt, want)                                                         \
+    do {                                                                         \
+        memcpy(c, t.buf, t.size);                                                \
+        stmt;                                                                    \
+        tdb_fix_crcs(c, t.size);                                                 \
+        assert_int_equal(hp_db_open(&db, c, t.size, 0), want);                   \
+    } while (0)
+    EDIT((void)0, HP_OK);
+    EDIT(tdb_put16(c + base + 2880, 20001), HP_ERR_DB_CORRUPT);         /* a value above its limit */
+    EDIT(tdb_put16(c + base + 2880 + 2, -19901), HP_ERR_DB_CORRUPT);    /* joint 1 below its limit */
+    EDIT(tdb_put16(c + base + 320 + 32, 20001), HP_ERR_DB_CORRUPT);     /* lower > upper */
+    EDIT(c[base + 320 + 36] = 5, HP_ERR_DB_CORRUPT);                     /* no such part */
+    EDIT(c[base + 320 + 37] = 1, HP_ERR_DB_CORRUPT);                     /* a reserved byte */
+    EDIT(c[base + 320 + 40 * 4] = 'x', HP_ERR_DB_CORRUPT);               /* an unused slot */
+    EDIT(strcpy((char *)c + base + 320 + 40, "hand_j0"), HP_ERR_DB_CORRUPT); /* joint names repeat */
+    EDIT(c[base] = 0, HP_ERR_DB_CORRUPT);                                /* no name */
+    EDIT(memset(c + base, 'a', 32), HP_ERR_DB_CORRUPT);                  /* no terminator */
+    EDIT(c[base + 64 + 255] = 'x', HP_ERR_DB_CORRUPT);                   /* description unterminated */
+    EDIT(c[base + 32] = 0, HP_ERR_DB_CORRUPT);                           /* no joints */
+    EDIT(c[base + 32] = 65, HP_ERR_DB_CORRUPT);                          /* too many */
+    EDIT(c[base + 32] = 3, HP_ERR_DB_CORRUPT);                           /* fewer than the layout holds */
+    EDIT(c[base + 36] = 1, HP_ERR_DB_CORRUPT);                           /* a reserved byte */
+    EDIT(strcpy((char *)c + t.size - (t.size - base) / 2, "hand"), HP_ERR_DB_CORRUPT); /* robot names repeat */
+    EDIT(c[376] = 3, HP_ERR_DB_CORRUPT);                                 /* more robots than sections */
+    EDIT(c[376] = 1, HP_ERR_DB_CORRUPT);                                 /* fewer */
+    EDIT(c[376] = 0, HP_ERR_DB_CORRUPT);                                 /* count 0, offset set */
+    EDIT(c[368] = (uint8_t)(c[368] + 64), HP_ERR_DB_CORRUPT);            /* size past the file */
+    EDIT(c[360] = (uint8_t)(c[360] + 8), HP_ERR_DB_CORRUPT);             /* offset not aligned */
+    EDIT(c[380] = 1, HP_ERR_DB_CORRUPT);                                 /* a reserved byte */
+    EDIT(c[8] = 3, HP_ERR_DB_CORRUPT);                                   /* robots in a format-3 file */
+    EDIT(c[363] = 0x80, HP_ERR_DB_CORRUPT);                              /* offset far past the file */
+    /* the limits are the data check's: a trusted open takes a value outside them */
+    memcpy(c, t.buf, t.size);
+    tdb_put16(c + base + 2880, 20001);
+    tdb_fix_crcs(c, t.size);
+    assert_int_equal(hp_db_open(&db, c, t.size, HP_DB_TRUSTED), HP_OK);
+    /* any truncation and any flipped byte of the robot part, checksums made
+     * right: refused, or opened with every robot readable */
+    for (k = base; k < t.size; k += 7)
+        assert_true(hp_db_open(&db, t.buf, k, 0) != HP_OK);
+    for (flips = 0; flips < 2000; flips++) {
+        size_t at = base + (size_t)tu_range(0, (int)(t.size - base - 1));
+        int st, q;
+        memcpy(c, t.buf, t.size);
+        c[at] ^= (uint8_t)(1u << tu_range(0, 7));
+        tdb_fix_crcs(c, t.size);
+        st = hp_db_open(&db, c, t.size, (unsigned)(flips & 1));
+        for (q = 0; st == HP_OK && q < (int)db.header.robot_count; q++) {
+            hp_robot r;
+            assert_int_equal(hp_db_robot(&db, q, &r), HP_OK);
+            assert_true(r.joints >= 1 && r.joints <= HP_ROBOT_MAX_JOINTS);
+            assert_int_equal(hp_db_find_robot(&db, r.name), q);
+        }
+    }
+#undef EDIT
+    free(c);
+    tdb_free(&t);
+}
+
+/* A format-3 file (no robot fields) still opens, as one without robots. */
+static void format_3_opens_without_robots(void **state)
+{
+    tdb t = tdb_make(4, 14, 0);
+    hp_db db;
+    (void)state;
+    ((uint8_t *)t.buf)[8] = 3;
+    tdb_fix_header_crc((uint8_t *)t.buf);
+    assert_int_equal(hp_db_open(&db, t.buf, t.size, 0), HP_OK);
+    assert_int_equal(db.header.version, 3);
+    assert_int_equal(db.header.robot_count, 0);
+    assert_null(db.robots);
+    tdb_free(&t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -435,6 +546,9 @@ int main(void)
         cmocka_unit_test(bit_flips_are_refused),
         cmocka_unit_test(edited_fields_with_fixed_crcs),
         cmocka_unit_test(a_record_stands_for_the_derived_checks_of_its_bytes),
+        cmocka_unit_test(robots_round_trip),
+        cmocka_unit_test(robot_damage_is_refused),
+        cmocka_unit_test(format_3_opens_without_robots),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -392,6 +392,102 @@ static void workspace_survives_another_database(void **state)
     wdb_free(&small);
 }
 
+/* A robot's joints blend from the same entries and weights as the human
+ * joints of their part: a robot whose joint m (m < 20) is human joint m,
+ * of m's part, answers the human answer; a joint of the whole hand
+ * answers what the whole hand's blend gives that column; a joint given
+ * another part's list answers that list's blend of its column (the
+ * reference: the same database with the column moved). Every mode. */
+static void robot_joints_blend_as_their_parts(void **state)
+{
+    wdb w = wdb_make(400, 51, PARTS);
+    tdb r;
+    int16_t *vals, *moved;
+    uint8_t part[22];
+    uint32_t i;
+    int j, it, mode;
+    size_t ws_size;
+    void *ws = new_ws(&ws_size);
+    h64_rng rng;
+    (void)state;
+    rng.s = 77;
+    vals = (int16_t *)malloc((size_t)w.t.n * 22 * sizeof *vals);
+    moved = (int16_t *)malloc((size_t)w.t.n * HP_JOINTS * sizeof *moved);
+    for (i = 0; i < w.t.n; i++) {
+        for (j = 0; j < HP_JOINTS; j++)
+            vals[i * 22 + (uint32_t)j] = w.db.joints[i * HP_JOINTS + (uint32_t)j];
+        vals[i * 22 + 20] = w.db.joints[i * HP_JOINTS + 0]; /* a wrist: the whole hand's blend of column 0 */
+        vals[i * 22 + 21] = w.db.joints[i * HP_JOINTS + 5]; /* index abduction, blended by the thumb's list */
+        memcpy(moved + i * HP_JOINTS, w.db.joints + i * HP_JOINTS, HP_JOINTS * sizeof *moved);
+        moved[i * HP_JOINTS + 1] = w.db.joints[i * HP_JOINTS + 5];
+    }
+    for (j = 0; j < HP_JOINTS; j++)
+        part[j] = (uint8_t)(j / 4);
+    part[20] = HP_ROBOT_WHOLE_HAND;
+    part[21] = 0;
+    memset(&r, 0, sizeof r);
+    r.n = w.t.n;
+    r.buf = w.buf;
+    r.size = hp_db_size(w.t.n);
+    tdb_add_robot(&r, "copy", 22, part, vals);
+    w.buf = r.buf;
+    w.db = r.db;
+    for (mode = 0; mode < 4; mode++) {
+        hp_pose_params p;
+        hp_db alt = w.db;
+        hp_pose_params_default(&p);
+        p.track = 0;
+        p.robot = 0;
+        p.k = 48;
+        p.parts = mode == 1 ? 0 : 1;
+        p.blend = mode == 2 ? HP_POSE_MEAN : HP_POSE_MEDIAN;
+        p.paper = mode == 3;
+        alt.joints = moved;
+        for (it = 0; it < 12; it++) {
+            hp_features q;
+            hp_pose got, want, whole, other;
+            hp_pose_params pw = p;
+            random_query(&w, &rng, it, &q);
+            assert_int_equal(hp_pose_estimate(&w.db, &p, &q, ws, ws_size, &got), HP_OK);
+            assert_int_equal(ref_pose(&w.db, &q, &p, &want), HP_OK);
+            pw.parts = 0;
+            assert_int_equal(ref_pose(&w.db, &q, &pw, &whole), HP_OK);
+            assert_int_equal(ref_pose(&alt, &q, &p, &other), HP_OK);
+            assert_int_equal(got.robot_joints, 22);
+            for (j = 0; j < HP_JOINTS; j++) {
+                assert_int_equal(got.robot_cdeg[j], want.joint_cdeg[j]);
+                assert_int_equal(got.robot_spread_cdeg[j], want.spread_cdeg[j]);
+            }
+            assert_int_equal(got.robot_cdeg[20], whole.joint_cdeg[0]);
+            assert_int_equal(got.robot_spread_cdeg[20], whole.spread_cdeg[0]);
+            assert_int_equal(got.robot_cdeg[21], other.joint_cdeg[1]);
+            assert_int_equal(got.robot_spread_cdeg[21], other.spread_cdeg[1]);
+            if (mode == 3) /* the paper's rule: the best entry's values */
+                for (j = 0; j < 22; j++)
+                    assert_int_equal(got.robot_cdeg[j], vals[got.match.index * 22 + j]);
+        }
+    }
+    { /* no robot asked for: none answered; a robot the database has not: refused */
+        hp_pose_params p;
+        hp_features q;
+        hp_pose got;
+        hp_pose_params_default(&p);
+        random_query(&w, &rng, 0, &q);
+        assert_int_equal(hp_pose_estimate(&w.db, &p, &q, ws, ws_size, &got), HP_OK);
+        assert_int_equal(got.robot_joints, 0);
+        assert_int_equal(got.robot_cdeg[0], 0);
+        p.robot = 1;
+        assert_int_equal(hp_pose_params_check(&p, &w.db, NULL), HP_ERR_PARAM);
+        assert_int_equal(hp_pose_estimate(&w.db, &p, &q, ws, ws_size, &got), HP_ERR_PARAM);
+        p.robot = -2;
+        assert_int_equal(hp_pose_params_check(&p, &w.db, NULL), HP_ERR_PARAM);
+    }
+    free(vals);
+    free(moved);
+    free(ws);
+    wdb_free(&w);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -402,6 +498,7 @@ int main(void)
         cmocka_unit_test(no_match_is_a_zero_pose),
         cmocka_unit_test(bad_arguments_are_refused),
         cmocka_unit_test(workspace_survives_another_database),
+        cmocka_unit_test(robot_joints_blend_as_their_parts),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
