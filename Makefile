@@ -28,7 +28,7 @@ include mk/install.mk    # make install
 all: lib programs $(BENCH_BIN)
 
 clean:
-	rm -rf $(filter-out build/venv,$(wildcard build/*))
+	rm -rf $(filter-out build/venv build/venv-extras,$(wildcard build/*))
 
 # header dependencies written by the compiler (-MMD)
 -include $(DEPFILES)

@@ -40,6 +40,8 @@ typedef struct {
     hp_params params;
     hp_pose_params pose;
     const char *profile_path;
+    const char *robot_name;          /* --robot: also answer in this robot section's joints */
+    hp_robot robot;
     profile prof;
     hp_sampler sampler;              /* with --profile: the database's view read through the profile's camera */
     hp_skin_lut lut;                 /* with --profile and its [skin]: the learned skin's table */
@@ -87,6 +89,9 @@ static void usage(FILE *to)
                 "                   binarized with its learned skin and the majority filter when it has\n"
                 "                   one (unless --binarize)\n"
                 "  --majority       a 3x3 majority filter on the binarized frame before labeling\n"
+                "  --robot NAME     also the joints of the database's robot NAME (db_tools retarget), blended\n"
+                "                   like the human joints: CSV columns after them, JSON \"robot\" and\n"
+                "                   \"robot_spread\"\n"
                 "  --help           this text\n",
             HP_SEARCH_MAX_K, HP_CONFIG_POSE_K, HP_CONFIG_PARTS_OTHERS_Q8, HP_SEARCH_MAX_K,
             HP_CONFIG_PARTS_CANDIDATES);
@@ -100,6 +105,8 @@ static void header_row(sim_t *s)
     fprintf(s->out, "frame,status,db_index,score");
     for (j = 0; j < HP_JOINTS; j++)
         fprintf(s->out, ",%s", hp_joint_names[j]);
+    for (j = 0; s->robot_name && j < s->robot.joints; j++)
+        fprintf(s->out, ",%s", s->robot.joint_names[j]);
     fputc('\n', s->out);
 }
 
@@ -107,7 +114,7 @@ static void output(sim_t *s, int ok, const hp_pose *pose)
 {
     int j;
     if (s->json) {
-        char line[4096];
+        char line[16384];
         json_line jl;
         jl_begin(&jl, line, sizeof line);
         jl_printf(&jl, "{\"frame\":%d,\"status\":\"%s\"", s->frame, ok ? "ok" : "no_hand");
@@ -116,6 +123,11 @@ static void output(sim_t *s, int ok, const hp_pose *pose)
                       (double)pose->match.e_q8 / 256.0, (double)pose->match.runner_up_e_q8 / 256.0);
             jl_joints_object(&jl, "joints", pose->joint_cdeg);
             jl_joints_object(&jl, "spread", pose->spread_cdeg);
+            if (s->robot_name) {
+                jl_named_object(&jl, "robot", s->robot.joint_names, pose->robot_joints, pose->robot_cdeg);
+                jl_named_object(&jl, "robot_spread", s->robot.joint_names, pose->robot_joints,
+                                pose->robot_spread_cdeg);
+            }
         }
         if (jl_end(&jl) > 0)
             fputs(line, s->out);
@@ -123,7 +135,7 @@ static void output(sim_t *s, int ok, const hp_pose *pose)
     }
     if (!ok) {
         fprintf(s->out, "%d,no_hand,,", s->frame);
-        for (j = 0; j < HP_JOINTS; j++)
+        for (j = 0; j < HP_JOINTS + (s->robot_name ? s->robot.joints : 0); j++)
             fputc(',', s->out);
         fputc('\n', s->out);
         return;
@@ -131,6 +143,8 @@ static void output(sim_t *s, int ok, const hp_pose *pose)
     fprintf(s->out, "%d,ok,%d,%.2f", s->frame, pose->match.index, (double)pose->match.e_q8 / 256.0);
     for (j = 0; j < HP_JOINTS; j++)
         fprintf(s->out, ",%.2f", pose->joint_cdeg[j] / 100.0);
+    for (j = 0; j < pose->robot_joints; j++)
+        fprintf(s->out, ",%.2f", pose->robot_cdeg[j] / 100.0);
     fputc('\n', s->out);
 }
 
@@ -356,7 +370,7 @@ static int int_arg(const char *opt, const char *v, long lo, long hi, int *out)
 }
 
 enum { OPT_PAPER = 256, OPT_BLEND_MEAN, OPT_NO_PARTS, OPT_PARTS_MIX, OPT_CANDIDATES, OPT_NO_TRACK, OPT_PROFILE,
-       OPT_MAJORITY };
+       OPT_MAJORITY, OPT_ROBOT };
 
 /* The command line into s and the paths; 0, 1 for --help, or -1 (bad usage, reported). */
 static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, const char **csv)
@@ -371,6 +385,7 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
         {"candidates", required_argument, NULL, OPT_CANDIDATES}, {"dump", required_argument, NULL, 'D'},
         {"size", required_argument, NULL, 's'},    {"help", no_argument, NULL, 'h'},
         {"profile", required_argument, NULL, OPT_PROFILE}, {"majority", no_argument, NULL, OPT_MAJORITY},
+        {"robot", required_argument, NULL, OPT_ROBOT},
         {NULL, 0, NULL, 0}};
     int c, mix;
     opterr = 0;
@@ -408,6 +423,7 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
         case 'D': s->dump_dir = optarg; break;
         case OPT_PROFILE: s->profile_path = optarg; break;
         case OPT_MAJORITY: s->params.majority = 1; break;
+        case OPT_ROBOT: s->robot_name = optarg; break;
         case 's': {
             char tail;
             if (sscanf(optarg, "%dx%d%c", &s->yuyv_w, &s->yuyv_h, &tail) != 2 || s->yuyv_w <= 0 || s->yuyv_h <= 0) {
@@ -501,6 +517,14 @@ int main(int argc, char **argv)
     }
     s.open_ms = now_ms() - s.open_ms; /* mapping, CRC and the derived-section checks */
     s.db = &s.dbm.db;
+    if (s.robot_name) {
+        if ((s.pose.robot = hp_db_find_robot(s.db, s.robot_name)) < 0) {
+            fprintf(stderr, "hp_sim: %s has no robot '%s' (db_tools info lists them; db_tools retarget adds one)\n",
+                    db_path, s.robot_name);
+            goto out;
+        }
+        hp_db_robot(s.db, s.pose.robot, &s.robot);
+    }
     if (hp_pose_params_check(&s.pose, s.db, NULL) != HP_OK) { /* every value is in range: the part table */
         fprintf(stderr, "hp_sim: %s: no part table for --parts (a database built with the fixed normalization "
                         "by this db_tools has one)\n", db_path);

@@ -30,13 +30,18 @@ void jl_printf(json_line *j, const char *fmt, ...)
     j->len += (size_t)n;
 }
 
-void jl_joints_object(json_line *j, const char *key, const int32_t cdeg[HP_JOINTS])
+void jl_named_object(json_line *j, const char *key, const char *const *names, int n, const int32_t *cdeg)
 {
     int k;
     jl_printf(j, ",\"%s\":{", key);
-    for (k = 0; k < HP_JOINTS; k++)
-        jl_printf(j, "%s\"%s\":%.2f", k ? "," : "", hp_joint_names[k], cdeg[k] / 100.0);
+    for (k = 0; k < n; k++)
+        jl_printf(j, "%s\"%s\":%.2f", k ? "," : "", names[k], cdeg[k] / 100.0);
     jl_printf(j, "}");
+}
+
+void jl_joints_object(json_line *j, const char *key, const int32_t cdeg[HP_JOINTS])
+{
+    jl_named_object(j, key, hp_joint_names, HP_JOINTS, cdeg);
 }
 
 void jl_joints_array(json_line *j, const char *key, const int32_t cdeg[HP_JOINTS])

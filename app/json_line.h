@@ -27,6 +27,9 @@ void jl_printf(json_line *j, const char *fmt, ...)
 /* ,"key":{"thumb_cmc_flex":v0,...} of 20 values in 0.01 degree, printed in degrees. */
 void jl_joints_object(json_line *j, const char *key, const int32_t cdeg[HP_JOINTS]);
 
+/* ,"key":{"names[0]":v0,...}: n values in 0.01 degree, as degrees (a robot's joints). */
+void jl_named_object(json_line *j, const char *key, const char *const *names, int n, const int32_t *cdeg);
+
 /* ,"key":[v0,...,v19], the same values as an array in joint order. */
 void jl_joints_array(json_line *j, const char *key, const int32_t cdeg[HP_JOINTS]);
 

@@ -50,6 +50,14 @@ def cmd_info(a):
         j = sec["joints"].astype(float) / 100
         for k, name in enumerate(hpdb.JOINTS):
             print(f"  {name:18s} {j[:, k].min():7.2f} .. {j[:, k].max():7.2f} deg")
+    parts = ("thumb", "index", "middle", "ring", "little")
+    for r in sec["robots"]:
+        print(f"robot {r.name}: {len(r.joint_names)} joints, {r.description}")
+        for k, name in enumerate(r.joint_names):
+            v = r.values[:, k].astype(float) / 100 if h.entry_count else np.zeros(1)
+            part = parts[r.parts[k]] if r.parts[k] < 5 else "whole hand"
+            print(f"  {name:18s} {v.min():7.2f} .. {v.max():7.2f} deg of {r.lower_cdeg[k] / 100:.2f} .. "
+                  f"{r.upper_cdeg[k] / 100:.2f} ({part})")
 
 
 def cmd_check(a):
@@ -63,6 +71,14 @@ def cmd_check(a):
         tmp.write_text(rec)
         tmp.replace(a.record)
     print(f"{a.db}: checksums and derived sections good; {rec.strip()}")
+
+
+def cmd_retarget(a):
+    from . import retarget
+    try:
+        retarget.add_robots(a.db, a.robot, out=a.out, jobs=a.jobs)
+    except (retarget.RetargetError, OSError) as e:
+        sys.exit(f"db_tools retarget: {e}")
 
 
 def cmd_render(a):
@@ -413,6 +429,15 @@ def main(argv=None):
     k.add_argument("db")
     k.add_argument("--record", help="where the record goes (the programs look for DB.checked)")
     k.set_defaults(fn=cmd_check)
+    rt = sub.add_parser("retarget", help="add robot sections: every entry's pose retargeted to a robot hand's "
+                                         "joints (needs the retarget extra; docs/retargeting.md)")
+    rt.add_argument("--robot", action="append", required=True, metavar="CONFIG.yml",
+                    help="a dex-retargeting vector config (db_tools/robots/*.yml); repeat for several robots; "
+                         "a robot of the same name is replaced, the others kept")
+    rt.add_argument("--db", required=True, help="the database (rewritten in place unless --out)")
+    rt.add_argument("--out", help="write the result here instead")
+    rt.add_argument("--jobs", type=int, help="processes (default: every core)")
+    rt.set_defaults(fn=cmd_retarget)
     r = sub.add_parser("render", help="render a test sequence: PPM frames and truth.csv")
     r.add_argument("--out", required=True)
     r.add_argument("--shape", default="heldout", help="'heldout' (not in the database) or an index of build shapes")

@@ -344,13 +344,13 @@ def set_robots(path, robots, out=None):
     these robot sections after its entries, to out (default: path itself,
     through a temporary file and a rename, so the file is never left half
     written). The entries' bytes are kept as they are."""
-    h, sec = read(path, verify=True)
+    h, _ = read(path, verify=True)
     n = h.entry_count
     secs, entries_end = layout(n)
     data = np.memmap(path, dtype=np.uint8, mode="r")
-    for (name, elem, _, _), (off, size) in zip(SECTIONS, secs):
-        if sec[name].size and sec[name].ctypes.data - data.ctypes.data != off:
-            raise DatabaseError("HP_ERR_DB_CORRUPT", "sections not where the writer puts them")
+    table = np.frombuffer(bytes(data[OFF["sections"]:OFF["sections"] + 16 * len(SECTIONS)]), "<u8")
+    if table.tolist() != [v for sec_ in secs for v in sec_]:
+        raise DatabaseError("HP_ERR_DB_CORRUPT", "sections not where the writer puts them")
     rb = _robots_bytes(robots, n)
     body = bytes(data[HEADER_SIZE:entries_end]) + rb
     total = entries_end + len(rb)
@@ -361,7 +361,7 @@ def set_robots(path, robots, out=None):
     with open(tmp, "wb") as f:
         f.write(hdr)
         f.write(body)
-    del data, sec
+    del data
     tmp.replace(out)
     return total
 

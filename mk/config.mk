@@ -42,4 +42,5 @@ else
 endif
 
 VENV := build/venv
+EXTRAS_VENV := build/venv-extras
 PY := $(VENV)/bin/python

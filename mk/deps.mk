@@ -62,3 +62,12 @@ $(VENV)/.demo-installed: pyproject.toml | $(VENV)/bin/python
 $(VENV)/.installed: tests/python/requirements.txt $(VENV)/.demo-installed
 	$(VENV)/bin/pip install -q --disable-pip-version-check -r tests/python/requirements.txt
 	@touch $@
+
+# A second environment with the optional extras (retargeting, the viewer), so
+# that make check's own never has them: what it tests works without them.
+$(EXTRAS_VENV)/.installed: pyproject.toml tests/python/requirements.txt tests/python/requirements-extras.txt
+	@echo "deps: Python environment with the retarget and viewer extras in $(EXTRAS_VENV)"
+	@python3 -m venv $(EXTRAS_VENV)
+	$(EXTRAS_VENV)/bin/pip install -q --disable-pip-version-check -e . -r tests/python/requirements.txt \
+	  -r tests/python/requirements-extras.txt
+	@touch $@

@@ -7,7 +7,7 @@ TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 DEPFILES += $(TEST_BIN:=.d)
 
-.PHONY: check check-c check-config check-python check-cross
+.PHONY: check check-c check-config check-python check-cross check-extras
 
 # Test binaries link the static library plus the shared test helpers.
 $(BUILD)/tests/%: tests/%.c $(BUILD)/libhandpose.a
@@ -81,6 +81,12 @@ check-config:
 
 check-python: lib programs $(VENV)/.installed
 	HP_LIB=$(abspath $(BUILD))/libhandpose.so HP_BUILD=$(BUILD) $(PY) -m pytest -q tests/python tests/e2e
+
+# The optional extras' tests (retargeting, the viewer) in their own environment;
+# in make check's they skip, saying why.
+check-extras: lib programs $(EXTRAS_VENV)/.installed
+	HP_LIB=$(abspath $(BUILD))/libhandpose.so HP_BUILD=$(BUILD) $(EXTRAS_VENV)/bin/python -m pytest -q -rs \
+	  tests/python/test_retarget.py tests/python/test_viewer.py
 
 # The board build, and its unit tests under qemu-user (arm64 code on this machine).
 check-cross: deps-cross

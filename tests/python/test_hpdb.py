@@ -274,3 +274,86 @@ def test_stream_writer_gives_write_s_bytes(content, tmp_path):
         w.finish(hpdb.Header(c1_q24=h.c1_q24 + 1), jt, wt)  # other constants than th2 was written with
     w.abort()
     assert not (tmp_path / "t.hpdb").exists() and not (tmp_path / "t.hpdb.tmp").exists()
+
+
+def some_robots(n):
+    a = hpdb.Robot("hand_a", ["j0", "j1", "wrist"], [-3000, -100, -4500], [9000, 9000, 4500], [0, 4, hpdb.WHOLE_HAND],
+                   np.stack([RNG.integers(-3000, 9000, n), RNG.integers(-100, 9000, n),
+                             RNG.integers(-4500, 4500, n)], axis=1).astype(np.int16), "test: three joints")
+    b = hpdb.Robot("hand_b", [f"b{j}" for j in range(16)], [-1000] * 16, [1000] * 16, [j // 4 for j in range(16)],
+                   RNG.integers(-1000, 1000, (n, 16)).astype(np.int16))
+    return [a, b]
+
+
+def test_robots_round_trip_and_the_library_finds_them(content):
+    robots = some_robots(25)
+    data = hpdb.to_bytes(hpdb.Header(), *content, robots=robots)
+    h, sec = hpdb.read(data)
+    assert h.robot_count == 2 and h.robots_offset == hpdb.layout(25)[1]
+    for got, want in zip(sec["robots"], robots):
+        assert (got.name, got.joint_names, got.lower_cdeg, got.upper_cdeg, got.parts, got.description) == \
+               (want.name, want.joint_names, want.lower_cdeg, want.upper_cdeg, want.parts, want.description)
+        assert np.array_equal(got.values, want.values)
+    db = hp.Database(data)
+    assert db.db.header.robot_count == 2
+    assert (db.find_robot("hand_a"), db.find_robot("hand_b")) == (0, 1)
+    with pytest.raises(hp.HandposeError):
+        db.find_robot("hand_c")
+    # the blend from Python: a robot joint of the whole hand, in range
+    est = hp.PoseEstimator(db, robot=0)
+    st, pose = est(hp.features_of_silhouette(random_silhouette()))
+    assert st == hp.HP_OK and pose.robot_joints == 3 and -4500 <= pose.robot_cdeg[2] <= 4500
+
+
+def test_set_robots_keeps_the_entries(content, tmp_path):
+    path = tmp_path / "r.hpdb"
+    hpdb.write(path, hpdb.Header(description="x"), *content)
+    plain = path.read_bytes()
+    robots = some_robots(25)
+    hpdb.set_robots(path, robots)
+    both = path.read_bytes()
+    assert both == hpdb.to_bytes(hpdb.Header(description="x"), *content, robots=robots)
+    n_entries = hpdb.layout(25)[1]
+    assert both[hpdb.HEADER_SIZE:n_entries] == plain[hpdb.HEADER_SIZE:n_entries]
+    hpdb.set_robots(path, robots[1:])  # replaced, not added
+    assert path.read_bytes() == hpdb.to_bytes(hpdb.Header(description="x"), *content, robots=robots[1:])
+    hpdb.set_robots(path, [])
+    assert path.read_bytes() == plain
+    # a format-3 file (no robot fields) reads, and becomes format 4 with its robots
+    b = bytearray(plain)
+    b[8] = 3
+    b[16:20] = hpdb._header_crc(bytes(b[:hpdb.HEADER_SIZE])).to_bytes(4, "little")
+    path.write_bytes(bytes(b))
+    assert hpdb.read(path)[0].version == 3 and hp.db_open_status(bytes(b)) == hp.HP_OK
+    hpdb.set_robots(path, robots)
+    assert path.read_bytes() == both
+    assert not list(tmp_path.glob("*.tmp"))
+
+
+def test_robots_are_checked_before_writing(content):
+    a = some_robots(25)[0]
+    for change in (dict(name=""), dict(name="x" * 32), dict(joint_names=["j0", "j0", "w"]),
+                   dict(parts=[0, 5, 1]), dict(lower_cdeg=[9001, -100, -4500]),
+                   dict(values=a.values[:3]), dict(values=a.values + 10000), dict(description="d" * 256)):
+        r = hpdb.Robot(**{**a.__dict__, **change})
+        with pytest.raises(ValueError):
+            hpdb.to_bytes(hpdb.Header(), *content, robots=[r])
+    with pytest.raises(ValueError):
+        hpdb.to_bytes(hpdb.Header(), *content, robots=[a, a])  # the same name twice
+
+
+def test_same_verdict_on_damaged_robot_sections(content):
+    good = hpdb.to_bytes(hpdb.Header(), *content, robots=some_robots(25))
+    base = hpdb.layout(25)[1]
+    for i in range(600):
+        b = bytearray(good)
+        if i % 5 == 0:
+            b = b[:int(RNG.integers(base, len(b)))]
+        else:
+            for _ in range(1 + i % 3):
+                pos = int(RNG.integers(base, len(b))) if i % 7 else 360 + int(RNG.integers(0, 24))
+                b[pos] ^= 1 << int(RNG.integers(0, 8))
+            if i % 2:  # checksums right again: the section checks must speak
+                b[20:24] = zlib.crc32(bytes(b[hpdb.HEADER_SIZE:])).to_bytes(4, "little")
+                b[16:20] = hpdb._header_crc(bytes(b[:hpdb.HEADER_SIZE])).to_bytes(4, "little")
+        assert C_CODE[hp.db_open_status(bytes(b))] == python_verdict(bytes(b)), i

@@ -1,0 +1,157 @@
+"""Robot retargeting at build time (db_tools.retarget, docs/retargeting.md):
+the vector objective's gradient against finite differences, the joints in
+the URDF's order with the part each one follows, the stored joints against
+dex-retargeting's own answer where it is installed, and `db_tools
+retarget` adding and replacing robot sections that the library then
+blends. Needs the retarget extra (make check-retarget); skipped without."""
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+pytest.importorskip("pinocchio", reason="the retarget extra is not installed (make check-retarget runs this)")
+pytest.importorskip("nlopt", reason="the retarget extra is not installed (make check-retarget runs this)")
+pytest.importorskip("yaml", reason="the retarget extra is not installed (make check-retarget runs this)")
+
+from db_tools import hpdb  # noqa: E402
+from db_tools import keypoints as kpts  # noqa: E402
+from db_tools import libhandpose as hp  # noqa: E402
+from db_tools import retarget as rt  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[2]
+CONFIGS = {n: ROOT / "db_tools" / "robots" / f"{n}.yml"
+           for n in ("allegro_hand_right", "leap_hand_right", "shadow_hand_right")}
+RNG = np.random.default_rng(21)
+RANGE = np.array([60, 60, 60, 80] + [90, 20, 100, 80] * 4, float)  # a plausible span per joint, degrees
+
+
+def random_pose():
+    p = RNG.uniform(0, 1, 20) * RANGE
+    p[[5, 9, 13, 17]] -= 10  # abduction both ways
+    return p
+
+
+@pytest.fixture(scope="module")
+def robots():
+    return {n: rt.VectorRetargeting(rt.load_config(c)) for n, c in CONFIGS.items()}
+
+
+@pytest.mark.parametrize("name", list(CONFIGS))
+def test_gradient_is_the_objectives(robots, name):
+    r = robots[name]
+    for _ in range(3):
+        k = kpts.keypoints(random_pose())
+        target = r.human_vectors(k) * r.cfg.scaling
+        q0 = r.rest.astype(float)
+        f = r._objective(target, q0)
+        x = RNG.uniform(r.lower, r.upper)
+        g = np.zeros(len(x))
+        f(x, g)
+        g -= 2 * rt.NORM_DELTA * (x - q0)  # the pull to the start is in the gradient alone, as dex-retargeting's
+        num = np.array([(f(x + e, np.zeros(0)) - f(x - e, np.zeros(0))) / 2e-6 for e in np.eye(len(x)) * 1e-6])
+        assert np.allclose(g, num, atol=1e-6, rtol=1e-4)
+
+
+def test_joints_in_the_urdfs_order_with_their_parts(robots):
+    a = robots["allegro_hand_right"]
+    assert a.names == [f"joint_{i}.0" for i in range(16)]
+    # joints 0-3 the index finger's (link_3.0_tip), 4-7 middle, 8-11 ring, 12-15 thumb
+    assert a.parts() == [1] * 4 + [2] * 4 + [3] * 4 + [0] * 4
+    s = robots["shadow_hand_right"]
+    assert s.names[:3] == ["WRJ2", "WRJ1", "FFJ4"]
+    parts = dict(zip(s.names, s.parts()))
+    assert parts["WRJ2"] == parts["WRJ1"] == hpdb.WHOLE_HAND  # the wrist moves every fingertip
+    assert parts["LFJ5"] == 4 and parts["THJ5"] == 0 and parts["FFJ1"] == 1 and parts["RFJ3"] == 3
+    lo, hi = a.limits_cdeg()
+    assert lo[0] == -2693 and hi[0] == 2693  # +-0.47 rad, rounded outwards
+
+
+@pytest.mark.parametrize("name", list(CONFIGS))
+def test_retargeting_brings_the_vectors_closer(robots, name):
+    r = robots[name]
+    for _ in range(4):
+        k = kpts.keypoints(random_pose())
+        q = r.solve(k)
+        slack = rt.LIMIT_EPS + 1e-6  # the bounds, as float32 holds them
+        assert np.all(q >= r.lower - slack) and np.all(q <= r.upper + slack)
+        assert r.fingertip_error_mm(q, k).mean() < r.fingertip_error_mm(r.rest, k).mean()
+
+
+@pytest.mark.parametrize("name", list(CONFIGS))
+def test_stored_joints_equal_dex_retargetings_answer(robots, name):
+    dr = pytest.importorskip("dex_retargeting.retargeting_config",
+                             reason="dex-retargeting (and the torch it imports) is not installed: "
+                                    "pip install dex-retargeting==0.5.0 torch six to compare")
+    dr.RetargetingConfig.set_default_urdf_dir(str(rt.ROBOTS))
+    r = robots[name]
+    poses = np.array([random_pose() for _ in range(6)])
+    stored = rt.robot_section(r.cfg, np.round(poses * 100).astype(np.int16), jobs=1).values
+    for pose, row in zip(np.round(poses * 100) / 100, stored):
+        theirs = dr.RetargetingConfig.load_from_file(str(CONFIGS[name])).build()  # from rest, as each entry
+        k = kpts.keypoints(pose)
+        q = theirs.retarget(k[r.cfg.human_task] - k[r.cfg.human_origin])
+        by_name = dict(zip(theirs.joint_names, q))
+        want = r.to_cdeg(np.array([by_name[n] for n in r.pin_names]))
+        assert np.abs(row.astype(int) - want.astype(int)).max() <= 1, (name, row, want)
+
+
+def small_db(tmp_path, n=40):
+    sil, rid, hl = [], [], []
+    for _ in range(n):
+        img = np.zeros((64, 64), bool)
+        y, x = np.mgrid[0:64, 0:64]
+        cx, cy, rad = RNG.integers(10, 54), RNG.integers(10, 54), RNG.integers(4, 12)
+        img |= (x - cx) ** 2 + (y - cy) ** 2 <= rad * rad
+        f = hp.features_of_silhouette(img)
+        sil.append(hp.bitmap_words(f.silhouette))
+        rid.append(hp.bitmap_words(f.ridge))
+        hl.append(np.frombuffer(bytes(f.hlac), np.uint8))
+    joints = np.round(np.array([random_pose() for _ in range(n)]) * 100).astype(np.int16)
+    path = tmp_path / "small.hpdb"
+    hpdb.write(path, hpdb.Header(), np.array(sil), np.array(rid), np.array(hl), joints)
+    return path
+
+
+def db_tools(*args):
+    return subprocess.run([sys.executable, "-m", "db_tools", *args], capture_output=True, text=True, cwd=ROOT)
+
+
+def test_cli_adds_replaces_and_keeps_robots(tmp_path):
+    path = small_db(tmp_path)
+    entries = path.read_bytes()[hpdb.HEADER_SIZE:hpdb.layout(40)[1]]
+    r = db_tools("retarget", "--robot", str(CONFIGS["allegro_hand_right"]), "--db", str(path), "--jobs", "2")
+    assert r.returncode == 0, r.stderr
+    first = hpdb.read(path)[1]["robots"]
+    r = db_tools("retarget", "--robot", str(CONFIGS["leap_hand_right"]), "--robot",
+                 str(CONFIGS["allegro_hand_right"]), "--db", str(path), "--jobs", "1")
+    assert r.returncode == 0, r.stderr
+    h, sec = hpdb.read(path)
+    assert [x.name for x in sec["robots"]] == ["allegro_hand_right", "leap_hand_right"]
+    assert np.array_equal(sec["robots"][0].values, first[0].values)  # the same, retargeted again, 2 or 1 jobs
+    assert path.read_bytes()[hpdb.HEADER_SIZE:hpdb.layout(40)[1]] == entries
+    db = hp.Database.from_file(path)
+    st, pose = hp.PoseEstimator(db, robot=db.find_robot("leap_hand_right"))(
+        hp.features_of_silhouette(np.pad(np.ones((20, 20), bool), 22)))
+    leap = sec["robots"][1]
+    assert pose.robot_joints == 16
+    assert all(lo <= pose.robot_cdeg[j] <= hi for j, (lo, hi) in enumerate(zip(leap.lower_cdeg, leap.upper_cdeg)))
+    info = db_tools("info", str(path))
+    assert "robot leap_hand_right: 16 joints" in info.stdout
+
+
+def test_bad_configs_are_one_clear_line(tmp_path):
+    path = small_db(tmp_path, 4)
+    before = path.read_bytes()
+    bad = tmp_path / "pos.yml"
+    bad.write_text(CONFIGS["leap_hand_right"].read_text().replace("type: vector", "type: position"))
+    r = db_tools("retarget", "--robot", str(bad), "--db", str(path))
+    assert r.returncode == 1 and "only vector retargeting" in r.stderr
+    bad.write_text(CONFIGS["leap_hand_right"].read_text().replace("leap_hand/leap_hand_right.urdf", "nope.urdf"))
+    r = db_tools("retarget", "--robot", str(bad), "--db", str(path))
+    assert r.returncode == 1 and "nope.urdf" in r.stderr
+    bad.write_text(CONFIGS["leap_hand_right"].read_text().replace('"thumb_tip_head"', '"no_link"'))
+    r = db_tools("retarget", "--robot", str(bad), "--db", str(path))
+    assert r.returncode == 1 and "no link 'no_link'" in r.stderr
+    assert path.read_bytes() == before  # nothing written
