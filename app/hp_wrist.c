@@ -361,7 +361,7 @@ static void run_loop(run_t *r, long max_frames)
 
 /* Open everything in order, run, close in reverse what was opened. The
  * exit status. */
-static int run(const args_t *o, const wr_config *cfg)
+static int run(const args_t *o, wr_config *cfg)
 {
     static run_t r;
     char db_path[512], err[600];
@@ -376,6 +376,10 @@ static int run(const args_t *o, const wr_config *cfg)
     if (db_map_open(&r.dbm, db_path, 0, err, sizeof err)) {
         fprintf(stderr, "hp_wrist: %s\n", err);
         return 1;
+    }
+    if (wr_config_use_robot(cfg, &r.dbm.db) < 0) { /* [robot]: the channels read its joints */
+        fprintf(stderr, "hp_wrist: %s\n", cfg->err);
+        goto close_db;
     }
     if (hp_pose_params_check(pp, &r.dbm.db, NULL) != HP_OK) {
         fprintf(stderr, "hp_wrist: %s: [pose] parts = on, but the database has no part table\n", db_path);

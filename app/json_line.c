@@ -58,3 +58,24 @@ int jl_end(json_line *j)
     jl_printf(j, "}\n");
     return j->overflow ? -1 : (int)j->len;
 }
+
+void jl_bitmap64_base64(json_line *j, const char *key, const hp_bitmap64 *b)
+{
+    static const char b64[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    uint8_t bytes[512 + 1];
+    char out[4 * 171 + 1];
+    int i, n = 0, y;
+    for (y = 0; y < 64; y++)
+        for (i = 0; i < 8; i++)
+            bytes[8 * y + i] = (uint8_t)(b->row[y] >> (8 * i));
+    bytes[512] = 0;
+    for (i = 0; i < 512; i += 3) { /* 512 = 3 * 170 + 2: the last group has two bytes and one '=' */
+        uint32_t v = (uint32_t)bytes[i] << 16 | (uint32_t)bytes[i + 1] << 8 | (i + 2 < 512 ? bytes[i + 2] : 0u);
+        out[n++] = b64[v >> 18 & 63];
+        out[n++] = b64[v >> 12 & 63];
+        out[n++] = b64[v >> 6 & 63];
+        out[n++] = i + 2 < 512 ? b64[v & 63] : '=';
+    }
+    out[n] = 0;
+    jl_printf(j, ",\"%s\":\"%s\"", key, out);
+}

@@ -27,6 +27,10 @@ void jl_printf(json_line *j, const char *fmt, ...)
 /* ,"key":{"thumb_cmc_flex":v0,...} of 20 values in 0.01 degree, printed in degrees. */
 void jl_joints_object(json_line *j, const char *key, const int32_t cdeg[HP_JOINTS]);
 
+/* ,"key":"..." the 64 rows of b, each as 8 little-endian bytes (pixel x in
+ * bit x), base64 (RFC 4648): what a viewer decodes with its standard library. */
+void jl_bitmap64_base64(json_line *j, const char *key, const hp_bitmap64 *b);
+
 /* ,"key":{"names[0]":v0,...}: n values in 0.01 degree, as degrees (a robot's joints). */
 void jl_named_object(json_line *j, const char *key, const char *const *names, int n, const int32_t *cdeg);
 

@@ -122,6 +122,11 @@ static int get_level(parse_t *p, const char *name, const char *v, int *active_lo
 
 int wr_config_parse_joints(wr_channel_cfg *ch, const char *text)
 {
+    return wr_config_parse_joint_names(ch, text, hp_joint_names, HP_JOINTS);
+}
+
+int wr_config_parse_joint_names(wr_channel_cfg *ch, const char *text, const char *const *names, int n)
+{
     char buf[1024], *tok, *save = NULL;
     if (strlen(text) >= sizeof buf)
         return -1;
@@ -145,9 +150,9 @@ int wr_config_parse_joints(wr_channel_cfg *ch, const char *text)
         end = name + strlen(name);
         while (end > name && isspace((unsigned char)end[-1]))
             *--end = 0;
-        for (j = 0; j < HP_JOINTS && strcmp(name, hp_joint_names[j]); j++)
+        for (j = 0; j < n && strcmp(name, names[j]); j++)
             ;
-        if (j == HP_JOINTS || ch->nterms == WR_MAX_TERMS)
+        if (j == n || ch->nterms == WR_MAX_TERMS)
             return -1;
         ch->joint[ch->nterms] = j;
         ch->weight[ch->nterms++] = w;
@@ -157,10 +162,10 @@ int wr_config_parse_joints(wr_channel_cfg *ch, const char *text)
 
 static int channel_key(parse_t *p, wr_channel_cfg *ch, const char *n, const char *v)
 {
-    if (!strcmp(n, "joints")) {
-        if (wr_config_parse_joints(ch, v) < 0)
-            return bad(p, "joints: '%s' is not a list of joint[*weight] with the spec's joint names%s", v, "");
-        return 1;
+    if (!strcmp(n, "joints")) { /* read once the names are known: the spec's, or [robot]'s */
+        int k = (int)(ch - p->c->ch);
+        p->c->joints_line[k] = p->line;
+        return get_str(p, n, v, p->c->joints_text[k], sizeof p->c->joints_text[k]);
     }
     if (!strcmp(n, "gain")) return get_num(p, n, v, -100, 100, &ch->gain);
     if (!strcmp(n, "offset")) return get_num(p, n, v, -3600, 3600, &ch->offset);
@@ -314,6 +319,13 @@ static int handler(void *user, const char *s, const char *n, const char *v)
     } else if (!strcmp(s, "json")) {
         if (!strcmp(n, "enabled")) return get_bool(p, n, v, &c->json.enabled);
         if (!strcmp(n, "target")) return get_str(p, n, v, c->json.target, sizeof c->json.target);
+        if (!strcmp(n, "silhouette")) return get_bool(p, n, v, &c->json.silhouette);
+    } else if (!strcmp(s, "robot")) {
+        if (!strcmp(n, "name")) {
+            if (!*v)
+                return bad(p, "name wants a robot section's name%s%s", "", "");
+            return get_str(p, n, v, c->robot.name, sizeof c->robot.name);
+        }
     } else if (!strcmp(s, "gpio")) {
         if (!strcmp(n, "enabled")) return get_bool(p, n, v, &c->gpio.enabled);
         if (!strcmp(n, "chip")) return get_str(p, n, v, c->gpio.chip, sizeof c->gpio.chip);
@@ -353,6 +365,47 @@ static char *reader(char *str, int num, void *stream)
     return r;
 }
 
+/* Every channel's joints against names[0..n) (what): 0, or -1 reported at
+ * the joints line. */
+static int resolve_joints(wr_config *c, const char *const *names, int n, const char *what)
+{
+    int k;
+    for (k = 0; k < c->nch; k++) {
+        if (!c->joints_text[k][0])
+            continue; /* check_channels: has no joints */
+        if (wr_config_parse_joint_names(&c->ch[k], c->joints_text[k], names, n) < 0) {
+            snprintf(c->err, sizeof c->err, "%s:%d: joints: '%.128s' is not a list of joint[*weight] with %s",
+                     c->path, c->joints_line[k], c->joints_text[k], what);
+            return -1;
+        }
+    }
+    return 0;
+}
+
+int wr_config_use_robot(wr_config *c, const hp_db *db)
+{
+    hp_robot r;
+    char what[80];
+    int k;
+    if (!c->robot.name[0])
+        return 0;
+    if ((c->pose.params.robot = hp_db_find_robot(db, c->robot.name)) < 0) {
+        int n = snprintf(c->err, sizeof c->err, "%s: [robot] name = %s: the database has no such robot (it has:",
+                         c->path, c->robot.name);
+        for (k = 0; k < (int)db->header.robot_count && n > 0 && (size_t)n < sizeof c->err; k++)
+            if (hp_db_robot(db, k, &r) == HP_OK)
+                n += snprintf(c->err + n, sizeof c->err - (size_t)n, " %s", r.name);
+        if (n > 0 && (size_t)n < sizeof c->err)
+            snprintf(c->err + n, sizeof c->err - (size_t)n, "%s; db_tools retarget adds one)",
+                     db->header.robot_count ? "" : " none");
+        c->pose.params.robot = -1;
+        return -1;
+    }
+    hp_db_robot(db, c->pose.params.robot, &r);
+    snprintf(what, sizeof what, "robot %s's joint names", r.name);
+    return resolve_joints(c, r.joint_names, r.joints, what);
+}
+
 /* what cannot be checked key by key */
 static int check_channels(parse_t *p)
 {
@@ -362,7 +415,7 @@ static int check_channels(parse_t *p)
         const wr_channel_cfg *ch = &c->ch[k];
         const char *why = NULL;
         p->line = p->ch_line[k];
-        if (!ch->nterms)
+        if (!c->joints_text[k][0])
             why = "has no joints";
         else if (!(ch->min < ch->max))
             why = "wants min < max";
@@ -398,6 +451,7 @@ int wr_config_load(wr_config *c, const char *path)
         snprintf(c->err, sizeof c->err, "%s: %s", path, strerror(errno));
         return -1;
     }
+    snprintf(c->path, sizeof c->path, "%s", path);
     r = ini_parse_stream(reader, &p, handler, &p);
     fclose(p.fp);
     if (r != 0) {
@@ -405,5 +459,8 @@ int wr_config_load(wr_config *c, const char *path)
             snprintf(c->err, sizeof c->err, "%s:%d: not a 'key = value' line or a [section]", path, r);
         return -1;
     }
-    return check_channels(&p);
+    if (check_channels(&p) < 0)
+        return -1;
+    /* the spec's joint names now; a robot's once its database is open */
+    return c->robot.name[0] ? 0 : resolve_joints(c, hp_joint_names, HP_JOINTS, "the spec's joint names");
 }

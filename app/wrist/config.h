@@ -43,6 +43,7 @@ typedef struct {
 typedef struct {
     int enabled;
     char target[128];                /* "-" (stdout) or host:port (UDP) */
+    int silhouette;                  /* each line carries the 64x64 silhouette (base64 of its rows) */
 } wr_json_cfg;
 
 typedef struct {
@@ -53,6 +54,10 @@ typedef struct {
 } wr_gpio_cfg;
 
 typedef struct {
+    char name[HP_ROBOT_NAME_LEN];    /* a robot section of the database; "" = the human joints */
+} wr_robot_cfg;
+
+typedef struct {
     wr_camera_cfg camera;
     wr_pose_cfg pose;
     wr_safety_cfg safety;
@@ -60,19 +65,32 @@ typedef struct {
     wr_maestro_cfg maestro;
     wr_json_cfg json;
     wr_gpio_cfg gpio;
+    wr_robot_cfg robot;
     int nch;
     wr_channel_cfg ch[WR_MAX_CHANNELS];
-    char err[320];                   /* "file:line: what" after a failed load */
+    char joints_text[WR_MAX_CHANNELS][512]; /* each channel's joints, resolved once the names are known */
+    int joints_line[WR_MAX_CHANNELS];
+    char path[256];                  /* the file loaded */
+    char err[1024];                  /* "file:line: what" after a failed load */
 } wr_config;
 
 /* Defaults: camera /dev/video0 YUYV 720x480 at 30 fps with 4 buffers, no
  * outputs, no GPIO, no channels. */
 void wr_config_default(wr_config *c);
 
-/* Defaults, then the file. 0, or -1 with c->err set. */
+/* Defaults, then the file. 0, or -1 with c->err set. With [robot], the
+ * channels' joints wait for wr_config_use_robot. */
 int wr_config_load(wr_config *c, const char *path);
 
 /* Parse a joint list "name[*weight], ..." into ch (for tools and tests). */
 int wr_config_parse_joints(wr_channel_cfg *ch, const char *text);
+
+/* The same against n other joint names (a robot's). */
+int wr_config_parse_joint_names(wr_channel_cfg *ch, const char *text, const char *const *names, int n);
+
+/* With [robot] name: find that robot in db (c->pose.params.robot) and read
+ * every channel's joints as its joint names. 0 (also without [robot]), or
+ * -1 with c->err set. */
+int wr_config_use_robot(wr_config *c, const hp_db *db);
 
 #endif

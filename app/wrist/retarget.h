@@ -22,7 +22,7 @@
 typedef struct {
     char name[32];
     int nterms;
-    int joint[WR_MAX_TERMS];         /* joint index in the spec's order */
+    int joint[WR_MAX_TERMS];         /* joint index in the spec's order, or the robot's ([robot] name) */
     double weight[WR_MAX_TERMS];
     double gain, offset;
     double min, max;                 /* degrees, after gain and offset */
@@ -53,8 +53,8 @@ typedef struct {
  * output starts at its neutral value, ramping. */
 void wr_retarget_init(wr_retarget *r, const wr_channel_cfg *cfg, int n, double ramp_speed, double hold_ramp_s);
 
-/* One step at time t (seconds): pose = 20 angles in degrees, or NULL to
- * hold; enabled = the deadman is held. */
+/* One step at time t (seconds): pose = the 20 angles (or with [robot], the
+ * robot's joints) in degrees, or NULL to hold; enabled = the deadman is held. */
 void wr_retarget_step(wr_retarget *r, double t, const double *pose, int enabled);
 
 /* Move every output towards its safe value at its max_speed (on exit).

@@ -44,6 +44,10 @@ int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, c
         return -1;
     }
     hp_pose_workspace_init(a->pose_ws, a->pose_ws_size);
+    if (cfg->pose.params.robot >= 0 && hp_db_robot(db, cfg->pose.params.robot, &a->robot) != HP_OK) {
+        fprintf(stderr, "hp_wrist: the database has no robot %d\n", cfg->pose.params.robot);
+        return -1;
+    }
     wr_retarget_init(&a->rt, cfg->ch, cfg->nch, cfg->safety.ramp_speed, cfg->safety.hold_ramp_s);
     a->last_frame = a->last_valid = src->now(src);
     a->reopen_backoff = 0.25;
@@ -161,6 +165,7 @@ static int estimate(wr_app *a, const hp_frame *f)
     hp_features ft;
     int st, j;
     st = hp_features_extract(f, &a->params, a->ws, a->ws_size, &ft);
+    a->silhouette = ft.silhouette;
     if (st == HP_NO_HAND)
         return ST_NO_HAND;
     if (st != HP_OK) {
@@ -176,6 +181,8 @@ static int estimate(wr_app *a, const hp_frame *f)
     a->match = a->est.match; /* the runner-up is kept whatever k: the confidence test below has it */
     for (j = 0; j < HP_JOINTS; j++)
         a->pose[j] = a->est.joint_cdeg[j] / 100.0;
+    for (j = 0; j < a->est.robot_joints; j++)
+        a->robot_pose[j] = a->est.robot_cdeg[j] / 100.0;
     /* ambiguous: the runner-up is about as good as the best (E in Q8; a
      * perfect match, E = 0, is measured against E = 1) */
     if (a->cfg->pose.min_margin > 0 && a->match.runner_up >= 0 &&
@@ -239,7 +246,7 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
                                now);
     }
     if (a->json && have_frame) {
-        char line[4096];
+        char line[16384];
         json_line jl;
         int n;
         jl_begin(&jl, line, sizeof line);
@@ -251,7 +258,15 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
         if (a->have_pose) {
             jl_joints_array(&jl, "pose", a->est.joint_cdeg);
             jl_joints_array(&jl, "spread", a->est.spread_cdeg);
+            if (a->est.robot_joints) {
+                jl_printf(&jl, ",\"robot_name\":\"%s\"", a->robot.name);
+                jl_named_object(&jl, "robot", a->robot.joint_names, a->est.robot_joints, a->est.robot_cdeg);
+                jl_named_object(&jl, "robot_spread", a->robot.joint_names, a->est.robot_joints,
+                                a->est.robot_spread_cdeg);
+            }
         }
+        if (c->json.silhouette)
+            jl_bitmap64_base64(&jl, "silhouette", &a->silhouette);
         jl_printf(&jl, ",\"channels\":{");
         for (k = 0; k < c->nch; k++)
             jl_printf(&jl, "%s\"%s\":%.2f", k ? "," : "", c->ch[k].name, wr_retarget_out(&a->rt, k));
@@ -407,7 +422,7 @@ int wr_app_step(wr_app *a)
         a->flags = (uint8_t)((a->flags & ~(WR_FLAG_TRACKING | WR_FLAG_NO_HAND)) | WR_FLAG_SAFE);
         wr_retarget_to_safe(&a->rt, now);
     } else {
-        wr_retarget_step(&a->rt, now, valid ? a->pose : NULL, enabled);
+        wr_retarget_step(&a->rt, now, !valid ? NULL : c->pose.params.robot >= 0 ? a->robot_pose : a->pose, enabled);
     }
     send_all(a, now, t_capture, have_frame, t_proc0);
     if (a->gpio)

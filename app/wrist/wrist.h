@@ -46,7 +46,10 @@ typedef struct {
     int camera_lost, lost_logged, ended;
     uint8_t seq, flags;
     uint32_t frame;
-    double pose[HP_JOINTS];          /* the last pose, degrees (what the retargeting follows) */
+    double pose[HP_JOINTS];          /* the last pose, degrees (what the channels follow) */
+    double robot_pose[HP_ROBOT_MAX_JOINTS]; /* with [robot]: the robot's joints, degrees (what they follow then) */
+    hp_robot robot;                  /* with [robot]: the database's robot section */
+    hp_bitmap64 silhouette;          /* the last frame's 64x64 silhouette ([json] silhouette) */
     hp_pose est;                     /* the library's answer for the last frame: with each joint's spread */
     int parts;                       /* per-part answers: [pose] parts resolved against the database */
     int have_pose;                   /* the last frame gave a pose */

@@ -198,7 +198,7 @@ def test_every_option_and_key_is_documented():
     src = (ROOT / "app" / "wrist" / "config.c").read_text()
     for key in sorted(set(re.findall(r'strcmp\(n, "([a-z_0-9]+)"\)', src))):
         assert f"`{key}`" in doc, key
-    for sec in ("camera", "pose", "safety", "can", "maestro", "json", "gpio", "channel NAME"):
+    for sec in ("camera", "pose", "safety", "can", "maestro", "json", "gpio", "robot", "channel NAME"):
         assert f"[{sec}]" in doc, sec
 
 
@@ -372,3 +372,61 @@ def test_light_change_advises_calibrating_again(data, tmp_path):
 
 
 WINDOW = 60  # WR_DRIFT_WINDOW
+
+
+def test_robot_channels_take_the_robots_blended_joints(data, tmp_path):
+    """[robot] name: the channels read a robot section's joints, which the
+    library blends like the human ones (a robot whose joints copy human
+    joints answers them); the JSON lines carry the robot's joints and, with
+    [json] silhouette, the 64x64 silhouette; the same as hp_sim --robot."""
+    import base64
+    import json
+    from db_tools import hpdb
+    d, db, frames, truth = data
+    rdb = tmp_path / "robot.hpdb"
+    _, sec = hpdb.read(db)
+    j = np.array(sec["joints"])
+    robot = hpdb.Robot("copyhand", ["pip", "mcp", "abd", "wrist"], [-3000] * 4, [12000] * 4,
+                       [1, 1, 0, hpdb.WHOLE_HAND], np.clip(j[:, [6, 4, 1, 0]], -3000, 12000), "test: copies")
+    hpdb.set_robots(db, [robot], out=rdb)
+    cfg = tmp_path / "robot.ini"
+    cfg.write_text("[robot]\nname = copyhand\n[json]\nenabled = yes\nsilhouette = yes\n"
+                   "[channel a]\njoints = pip\nmin = -30\nmax = 120\n[channel b]\njoints = mcp * 0.5 + abd\n"
+                   "min = -30\nmax = 120\n")
+    r = run("--config", cfg, "--db", rdb, "--source", f"file:{frames}", "--no-gpio", "--frames", 30)
+    assert r.returncode == 0, r.stderr
+    lines = [json.loads(x) for x in r.stdout.splitlines() if x.startswith("{")]
+    sim = subprocess.run([str(ROOT / os.environ.get("HP_BUILD", "build") / "hp_sim"), "--db", str(rdb), "--robot",
+                          "copyhand", "--json", str(frames)], capture_output=True, text=True, check=True)
+    sim_lines = [json.loads(x) for x in sim.stdout.splitlines()][:30]
+    posed = [(w, s) for w, s in zip(lines, sim_lines) if "robot" in w]
+    assert len(posed) >= 20
+    for w, s in posed:
+        assert w["robot_name"] == "copyhand" and w["robot"] == s["robot"]
+        assert w["robot"]["pip"] == s["joints"]["index_pip_flex"]  # index's list, index's column
+        assert w["robot"]["abd"] == s["joints"]["thumb_cmc_abd"]
+        sil = np.unpackbits(np.frombuffer(base64.b64decode(w["silhouette"]), np.uint8), bitorder="little")
+        assert sil.size == 64 * 64 and sil.sum() > 100
+    # the last channel targets follow the robot's joints (speed-limited, filtered: within a few degrees)
+    last = posed[-1][0]
+    assert abs(last["channels"]["a"] - last["robot"]["pip"]) < 15
+    bad = tmp_path / "bad.ini"
+    bad.write_text("[robot]\nname = nohand\n[channel a]\njoints = pip\n")
+    r = run("--config", bad, "--db", rdb, "--source", f"file:{frames}", "--no-gpio", "--frames", 2)
+    assert r.returncode != 0 and "no such robot (it has: copyhand" in r.stderr
+
+
+@pytest.mark.parametrize("ini,urdf", [("allegro-can.ini", "allegro_hand/allegro_hand_right.urdf"),
+                                      ("leap-json.ini", "leap_hand/leap_hand_right.urdf"),
+                                      ("shadow-can.ini", "shadow_hand/shadow_hand_right.urdf")])
+def test_robot_examples_name_the_urdfs_joints_within_their_limits(ini, urdf):
+    import math
+    import xml.etree.ElementTree as ET
+    joints = {j.get("name"): j.find("limit") for j in ET.parse(ROOT / "db_tools" / "robots" / urdf).getroot()
+              .iter("joint") if j.get("type") == "revolute"}
+    chans = config_channels(ROOT / "board" / ini)
+    assert [c["joints"] for c in chans] == list(joints)  # every joint once, in the URDF's order
+    for c in chans:
+        lim = joints[c["joints"]]
+        assert float(c["min"]) == pytest.approx(math.degrees(float(lim.get("lower"))), abs=0.01)
+        assert float(c["max"]) == pytest.approx(math.degrees(float(lim.get("upper"))), abs=0.01)

@@ -5,6 +5,8 @@
 
 #include "wrist/config.h"
 
+#include "db_util.h"
+
 static void examples_load(void **state)
 {
     static wr_config c;
@@ -27,6 +29,14 @@ static void examples_load(void **state)
     assert_int_equal(c.pose.params.k, 256);
     assert_int_equal(c.pose.params.blend, HP_POSE_MEDIAN);
     assert_int_equal(c.pose.params.paper, 0);
+    /* the robot hands': their joints wait for the database (wr_config_use_robot) */
+    assert_int_equal(wr_config_load(&c, "board/shadow-can.ini"), 0);
+    assert_string_equal(c.robot.name, "shadow_hand_right");
+    assert_int_equal(c.nch, 24);
+    assert_string_equal(c.joints_text[23], "THJ1");
+    assert_int_equal(wr_config_load(&c, "board/allegro-can.ini"), 0);
+    assert_int_equal(wr_config_load(&c, "board/leap-json.ini"), 0);
+    assert_true(c.json.enabled);
 }
 
 static void keys_land(void **state)
@@ -109,12 +119,54 @@ static void mistakes_name_the_line(void **state)
     assert_non_null(strstr(c.err, "No such file"));
 }
 
+/* [robot] name: the channels' joints are the robot's, read once its
+ * database is open; a robot the database has not, or a joint the robot
+ * has not, is refused naming it; without [robot] a robot's joint name is
+ * a mistake at its line. */
+static void robot_channels_read_the_robots_joints(void **state)
+{
+    static wr_config c;
+    static const uint8_t parts[3] = {0, 1, HP_ROBOT_WHOLE_HAND};
+    tdb t = tdb_make(6, 31, 0);
+    static const char good[] = "[robot]\nname = arm\n[channel a]\njoints = arm_j2*0.5 + arm_j0\n"
+                               "[channel b]\njoints = arm_j1\n";
+    static const char wrong[] = "[robot]\nname = arm\n[channel a]\njoints = arm_j0\n"
+                                "[channel b]\n\njoints = index_pip_flex\n";
+    (void)state;
+    assert_int_equal(wr_config_load(&c, tmp_file("robot.ini", good)), 0);
+    assert_string_equal(c.robot.name, "arm");
+    assert_int_equal(wr_config_use_robot(&c, &t.db), -1); /* a database without robots */
+    assert_non_null(strstr(c.err, "[robot] name = arm: the database has no such robot (it has: none"));
+    tdb_add_robot(&t, "hand", 3, parts, NULL);
+    tdb_add_robot(&t, "arm", 3, parts, NULL);
+    assert_int_equal(wr_config_load(&c, tmp_file("robot.ini", good)), 0);
+    assert_int_equal(wr_config_use_robot(&c, &t.db), 0);
+    assert_int_equal(c.pose.params.robot, 1);
+    assert_int_equal(c.ch[0].nterms, 2);
+    assert_int_equal(c.ch[0].joint[0], 2);
+    assert_near(c.ch[0].weight[0], 0.5, 0);
+    assert_int_equal(c.ch[0].joint[1], 0);
+    assert_int_equal(c.ch[1].joint[0], 1);
+    assert_int_equal(wr_config_load(&c, tmp_file("robot-wrong.ini", wrong)), 0);
+    assert_int_equal(wr_config_use_robot(&c, &t.db), -1);
+    assert_non_null(strstr(c.err, "robot-wrong.ini:7: joints: 'index_pip_flex' is not a list of joint[*weight] "
+                                  "with robot arm's joint names"));
+    assert_int_equal(wr_config_load(&c, tmp_file("robot-none.ini", "[channel a]\njoints = arm_j0\n")), -1);
+    assert_non_null(strstr(c.err, "robot-none.ini:2: joints: 'arm_j0' is not a list of joint[*weight] with the "
+                                  "spec's joint names"));
+    assert_int_equal(wr_config_load(&c, "board/can-hand-16.ini"), 0);
+    assert_int_equal(wr_config_use_robot(&c, &t.db), 0); /* no [robot]: nothing to do */
+    assert_int_equal(c.pose.params.robot, -1);
+    tdb_free(&t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(examples_load),
         cmocka_unit_test(keys_land),
         cmocka_unit_test(mistakes_name_the_line),
+        cmocka_unit_test(robot_channels_read_the_robots_joints),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
