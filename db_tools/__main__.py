@@ -81,6 +81,31 @@ def cmd_retarget(a):
         sys.exit(f"db_tools retarget: {e}")
 
 
+def cmd_view(a):
+    from . import paths, view
+    try:
+        if a.udp:
+            msgs = view.udp_lines(a.udp, a.frames, a.timeout)
+        elif a.log:
+            msgs = view.log_lines(a.log, a.hp_wrist or paths.program("hp_wrist"), a.config)
+        else:
+            msgs = view.json_lines(a.json)
+        v = view.Viewer(a.robot, save=a.save, spawn=not a.save and a.web is None, web_port=a.web,
+                        usage_data=a.usage_data)
+        n = 0
+        for m in msgs:
+            v.frame(m)
+            n += 1
+            if a.frames and n >= a.frames:
+                break
+        v.close()
+    except (view.ViewerError, OSError, ValueError) as e:
+        sys.exit(f"db_tools view: {e}")
+    if a.save and a.png:
+        view.render_png(a.save, a.png)
+    print(f"db_tools view: {n} frames" + (f" in {a.save}" if a.save else ""), file=sys.stderr)
+
+
 def cmd_render(a):
     from . import build, poses, render
     rng = np.random.default_rng(a.seed)
@@ -438,6 +463,23 @@ def main(argv=None):
     rt.add_argument("--out", help="write the result here instead")
     rt.add_argument("--jobs", type=int, help="processes (default: every core)")
     rt.set_defaults(fn=cmd_retarget)
+    vw = sub.add_parser("view", help="a live 3D view of the estimated hand, its confidence, the robot hand and "
+                                     "the silhouette in Rerun (needs the viewer extra; docs/viewer.md)")
+    src = vw.add_mutually_exclusive_group(required=True)
+    src.add_argument("--udp", metavar="[HOST]:PORT", help="hp_wrist's JSON lines as UDP datagrams ([json] target)")
+    src.add_argument("--log", metavar="FILE", help="a session log (read with hp_wrist --replay)")
+    src.add_argument("--json", metavar="FILE", help="a file of hp_wrist's JSON lines, or - for stdin")
+    vw.add_argument("--robot", metavar="CONFIG.yml", help="the robot hand to draw (a db_tools retarget config)")
+    vw.add_argument("--config", help="with --log: hp_wrist's configuration, for its channel names")
+    vw.add_argument("--hp-wrist", help="with --log: the hp_wrist program (default: the build's or installed)")
+    vw.add_argument("--save", metavar="FILE.rrd", help="write a Rerun recording instead of showing it (headless)")
+    vw.add_argument("--png", help="with --save: also draw its last frame to this PNG")
+    vw.add_argument("--web", type=int, metavar="PORT", help="serve a web viewer on this port instead")
+    vw.add_argument("--frames", type=int, help="stop after this many frames")
+    vw.add_argument("--timeout", type=float, help="with --udp: stop after this many seconds without a line")
+    vw.add_argument("--usage-data", action="store_true",
+                    help="let the Rerun viewer send its anonymous usage data (off by default)")
+    vw.set_defaults(fn=cmd_view)
     r = sub.add_parser("render", help="render a test sequence: PPM frames and truth.csv")
     r.add_argument("--out", required=True)
     r.add_argument("--shape", default="heldout", help="'heldout' (not in the database) or an index of build shapes")

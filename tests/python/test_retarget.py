@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-pytest.importorskip("pinocchio", reason="the retarget extra is not installed (make check-retarget runs this)")
-pytest.importorskip("nlopt", reason="the retarget extra is not installed (make check-retarget runs this)")
-pytest.importorskip("yaml", reason="the retarget extra is not installed (make check-retarget runs this)")
+pytest.importorskip("pinocchio", reason="the retarget extra is not installed (make check-extras runs this)")
+pytest.importorskip("nlopt", reason="the retarget extra is not installed (make check-extras runs this)")
+pytest.importorskip("yaml", reason="the retarget extra is not installed (make check-extras runs this)")
 
 from db_tools import hpdb  # noqa: E402
 from db_tools import keypoints as kpts  # noqa: E402
