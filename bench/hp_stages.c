@@ -2,7 +2,7 @@
  * on held-out frames (the board benchmark runs it under -icount shift=0,
  * where its microseconds are thousands of instructions).
  *
- *   hp_stages --db FILE [--write-queries FILE] DIR...
+ *   hp_stages --db FILE [--robot NAME] [--write-queries FILE] DIR...
  *
  * For each .ppm/.pgm of each DIR (in name order; each DIR a sequence of
  * its own, the tracking started again): the features
@@ -16,6 +16,8 @@
  * frame by frame) and estimate, and the mean share of the entries reaching
  * each of the search's bounds:
  *     reached <s0> .. <s4> evaluated <e> frames <n>
+ * --robot answers in that robot section's joints too (its blend is in the
+ * blend stage: what a robot adds to the frame).
  * --write-queries writes each searched frame's 1600 HLAC counts (bytes, in
  * frame order), for other libraries to be timed on the same queries.
  */
@@ -111,7 +113,7 @@ int main(int argc, char **argv)
 {
     static const char *stage[5] = {"features", "search", "rank", "blend", "estimate"};
     static run_t c;
-    const char *dbpath = NULL, *usage = "hp_stages --db FILE [--write-queries FILE] DIR...";
+    const char *dbpath = NULL, *robot = NULL, *usage = "hp_stages --db FILE [--robot NAME] [--write-queries FILE] DIR...";
     char err[512], **names;
     size_t n, total = 0;
     int a, first = 0, s, d;
@@ -119,6 +121,8 @@ int main(int argc, char **argv)
     for (a = 1; a < argc && !first; a++) {
         if (!strcmp(argv[a], "--db") && a + 1 < argc)
             dbpath = argv[++a];
+        else if (!strcmp(argv[a], "--robot") && a + 1 < argc)
+            robot = argv[++a];
         else if (!strcmp(argv[a], "--write-queries") && a + 1 < argc)
             c.qpath = argv[++a];
         else if (argv[a][0] != '-')
@@ -145,6 +149,8 @@ int main(int argc, char **argv)
         die("memory", "out of memory");
     hp_params_default(&c.fp);
     hp_pose_params_default(&c.pp);
+    if (robot && (c.pp.robot = hp_db_find_robot(&c.dm.db, robot)) < 0)
+        die(robot, "no such robot in the database");
     for (d = first; d < argc; d++)
         run_sequence(&c, argv[d]);
     if (!c.frames)

@@ -44,7 +44,7 @@ cd /test
 echo "BENCH-BEGIN $(uname -m)"
 {answers}
 /test/hp_stages --db /usr/share/handpose/hand.hpdb /test/frames | sed 's/^/BENCH stages /'
-hp_wrist --config /test/hand.ini --source file:/test/frames --no-gpio --can-log /tmp/can.log 2> /tmp/wrist.err
+{robots}hp_wrist --config /test/hand.ini --source file:/test/frames --no-gpio --can-log /tmp/can.log 2> /tmp/wrist.err
 echo "BENCH wrist $(tail -n 1 /tmp/wrist.err)"
 hp_calibrate --db /usr/share/handpose/hand.hpdb --out /tmp/me.ini /test/calibration 2> /tmp/cal.err
 echo "BENCH calibrate $(grep ' s$' /tmp/cal.err | tail -n 1)"
@@ -116,6 +116,9 @@ def parse(console):
         m = re.match(r"BENCH stages stage (\w+) median_us ([-\d.]+)", line)
         if m:  # thousands of instructions -> millions
             out.setdefault("product stages", {})[m.group(1)] = round(float(m.group(2)) / 1000, 3)
+        m = re.match(r"BENCH robot (\S+) stage (\w+) median_us ([-\d.]+)", line)
+        if m:
+            out.setdefault("robots", {}).setdefault(m.group(1), {})[m.group(2)] = round(float(m.group(3)) / 1000, 3)
         m = re.match(r"BENCH calibrate hp_calibrate: .* from (\d+) still frames.*; ([\d.]+) s$", line)
         if m:
             out["hp_calibrate"] = {"still_frames": int(m.group(1)), "seconds": float(m.group(2))}
@@ -133,6 +136,11 @@ def table(r):
         lines.append("| product, stage by stage (bench/hp_stages, medians): " +
                      ", ".join(f"{k} {st[k]:.2f}" for k in ("features", "search", "rank", "blend") if k in st) +
                      f" | {st.get('features', 0) + st.get('estimate', 0):.2f} |")
+    base = r.get("robots", {}).get("none")
+    for name, st in sorted(r.get("robots", {}).items()):
+        if name != "none" and base:
+            lines.append(f"| product with robot {name}'s joints: blend {st['blend']:.2f} (without: {base['blend']:.2f}) "
+                         f"| {st['features'] + st['estimate']:.2f} (+{st['estimate'] - base['estimate']:.2f}) |")
     if "product" in r:
         lines.append(f"| opening the database (hp_db_open: CRC and derived checks) | {r['product']['open']:.0f} once |")
     if "hp_wrist" in r:
@@ -156,6 +164,9 @@ def main():
     ap.add_argument("--cross", default="build/aarch64-linux-gnu")
     ap.add_argument("--work", default="build/board-bench")
     ap.add_argument("--db", default="build/hand.hpdb")
+    ap.add_argument("--robots-db", default="build/hand-robots.hpdb",
+                    help="a database with robot sections (db_tools retarget): the blend each robot adds; "
+                         "skipped when the file is not there")
     ap.add_argument("--json", default="bench/board.json")
     ap.add_argument("--timeout", type=int, default=3600)
     ap.add_argument("--keep-up", type=int, default=60, help="seconds of guest time hp_wrist runs from the camera")
@@ -170,7 +181,17 @@ def main():
     answers = "\n".join(f'hp_sim --db /usr/share/handpose/hand.hpdb {" ".join(flags)} /test/frames > /dev/null '
                         f'2> /tmp/sim.err; echo "BENCH answer {name}: $(tail -n 1 /tmp/sim.err)"'
                         for name, flags in ANSWERS.items())
-    (t / "run").write_text(RUN.format(answers=answers, keepup=a.keep_up))
+    robots = ""
+    rdb = ROOT / a.robots_db
+    if rdb.is_file():  # the same frames on the database with robots, without one and with each
+        from db_tools import hpdb
+        shutil.copy2(rdb, t / "hand-robots.hpdb")
+        names = ["none"] + [r.name for r in hpdb.read(rdb, verify=False)[1]["robots"]]
+        robots = "".join(f"/test/hp_stages --db /test/hand-robots.hpdb {'' if n == 'none' else '--robot ' + n} "
+                         f"/test/frames | sed 's/^/BENCH robot {n} /'\n" for n in names)
+    else:
+        print(f"board-bench: no {rdb}: the robots' blend is not measured (docs/retargeting.md makes one)")
+    (t / "run").write_text(RUN.format(answers=answers, keepup=a.keep_up, robots=robots))
     shutil.copy2(cross / "hp_stages", t / "hp_stages")
     shutil.copy2(cross / "board" / "v4l2_feed", t / "v4l2_feed")
     module_subset(kdir, ver, ["vivid"], extra)
