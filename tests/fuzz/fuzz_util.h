@@ -103,6 +103,16 @@ static inline void fuzz_search(const hp_db *db, const hp_features *q)
         hp_pose_estimate(db, &pp, q, w, wsz, &pose); /* tracked: seeded with the first */
         pp.paper = 1;
         hp_pose_estimate(db, &pp, q, w, wsz, &pose);
+        for (pp.robot = 0; pp.robot < (int)db->header.robot_count; pp.robot++) { /* each robot's blend */
+            hp_robot rb;
+            hp_db_robot(db, pp.robot, &rb);
+            hp_db_find_robot(db, rb.name);
+            pp.paper = 0;
+            hp_pose_estimate(db, &pp, q, w, wsz, &pose);
+            pp.parts = 0;
+            hp_pose_estimate(db, &pp, q, w, wsz, &pose);
+            pp.parts = -1;
+        }
     }
 }
 

@@ -11,6 +11,7 @@ and build/hp_wrist, deterministically.
 """
 import argparse
 import shutil
+import sys
 import struct
 import subprocess
 import tempfile
@@ -70,6 +71,17 @@ def main():
         db = (tmp / "db").read_bytes()
         for mode in (0, 1, 3):
             write("db_open", f"db3-mode{mode}", bytes([mode]) + db)
+        # and the same with two robot sections (a wrist joint, fingers' joints)
+        sys.path.insert(0, str(ROOT))
+        from db_tools import hpdb
+        h, sec = hpdb.read(tmp / "db")
+        j = np.array(sec["joints"])
+        robots = [hpdb.Robot("r1", ["a", "b", "w"], [-9000] * 3, [12000] * 3, [1, 4, hpdb.WHOLE_HAND],
+                             np.clip(j[:, [6, 18, 0]], -9000, 12000)),
+                  hpdb.Robot("r2", ["c"], [-3000], [3000], [0], np.clip(j[:, [1]], -3000, 3000))]
+        hpdb.set_robots(tmp / "db", robots, tmp / "dbr")
+        for mode in (0, 1, 3):
+            write("db_open", f"db3-robots-mode{mode}", bytes([mode]) + (tmp / "dbr").read_bytes())
         # chain: format, width, height, stride padding, flags; then the pixels
         g = hand(40, 30)
         for fmt, px, name in ((1, g.tobytes(), "grey"), (2, rgb(g).tobytes(), "rgb"), (3, yuyv(g).tobytes(), "yuyv")):
