@@ -8,7 +8,7 @@ DB_SRC := $(addprefix db_tools/,hand_model.py render.py poses.py build.py hpdb.p
   $(addprefix $(BUILD)/obj/lib/,frame.o binarize.o otsu.o mask.o label.o downscale.o contour.o hlac.o \
     hilditch_table.o thin.o features.o)
 
-.PHONY: db demo bench
+.PHONY: db db-robots demo bench
 
 # make db PROFILE=op.ini: the operator's personal database instead,
 # build/hand-op.hpdb, rendered through the profile's camera at its mount
@@ -26,6 +26,16 @@ endif
 $(DB): $(DB_SRC) | $(VENV)/.demo-installed $(BUILD)/libhandpose.so
 	@echo "db: building the default database ($@: 20,448 entries, 3 hand shapes x 3 mounts; about 2 minutes on 2 cores)"
 	HP_BUILD=$(BUILD) $(PY) -m db_tools build --out $@
+
+# The default database with the vendored robot hands' sections (Allegro,
+# LEAP, Shadow: docs/retargeting.md), every entry retargeted once; needs the
+# retarget extra (build/venv-extras). About 4 minutes on 2 cores.
+ROBOTS_DB := build/hand-robots.hpdb
+ROBOT_CONFIGS := $(addprefix db_tools/robots/,allegro_hand_right.yml leap_hand_right.yml shadow_hand_right.yml)
+db-robots: $(ROBOTS_DB)
+$(ROBOTS_DB): $(DB) $(ROBOT_CONFIGS) db_tools/retarget.py db_tools/keypoints.py | $(EXTRAS_VENV)/.installed
+	HP_BUILD=$(BUILD) $(EXTRAS_VENV)/bin/python -m db_tools retarget $(addprefix --robot ,$(ROBOT_CONFIGS)) \
+	  --db $(DB) --out $@
 
 # The main job: the held-out suite (six motions of hands not in the
 # database) through hp_sim's default answer, the product's; its table; a

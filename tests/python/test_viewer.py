@@ -85,22 +85,24 @@ def test_udp_lines_arrive(tmp_path):
 
 
 def test_session_log_through_replay(tmp_path):
-    frames = sorted((ROOT / "build" / "accuracy" / "grasp").glob("*.ppm"))[:5] if \
-        (ROOT / "build" / "accuracy" / "grasp").is_dir() else []
-    if not frames:
-        pytest.skip("no rendered suite in build/accuracy (make accuracy renders it)")
+    from db_tools import build, poses, render
     d = tmp_path / "frames"
     d.mkdir()
-    for f in frames:
-        (d / f.name).write_bytes(f.read_bytes())
+    rng = np.random.default_rng(2)
+    for i, p in enumerate(poses.motion("grasp", 5, rng)):
+        rgb, _ = render.render_frame(p, build.shapes(1)[0], render.Camera(), "medium", "checks", 3.0, rng)
+        render.write_ppm(d / f"f{i:03d}.ppm", rgb)
+    db = tmp_path / "small.hpdb"
+    subprocess.run([str(HP_WRIST.parent / "hp_dbgen"), "--entries", "200", "--seed", "3", "--out", str(db)],
+                   check=True, capture_output=True)
     log = tmp_path / "s.hplog"
     cfg = ROOT / "board" / "joints-json.ini"
     r = subprocess.run([str(HP_WRIST), "--config", str(cfg), "--source", f"file:{d}", "--no-gpio", "--record",
-                        str(log), "--db", str(ROOT / "build" / "hand.hpdb")], capture_output=True, text=True)
+                        str(log), "--db", str(db)], capture_output=True, text=True)
     assert r.returncode == 0, r.stderr
     got = list(view.log_lines(log, HP_WRIST, cfg))
     assert [g["frame"] for g in got] == list(range(5))
-    assert all(len(g["pose"]) == 20 for g in got if g["status"] == "ok")
+    assert any(g["status"] == "ok" for g in got) and all(len(g["pose"]) == 20 for g in got if "pose" in g)
     assert "index_pip_flex" in got[0]["channels"]
     v = view.Viewer(save=tmp_path / "log.rrd")
     for g in got:
