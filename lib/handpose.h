@@ -30,7 +30,10 @@
  *
  * The answer: hp_pose_estimate() (pose.c) gives a frame's 20 joint angles
  * from its features, the way the product does (tracked search, the 256
- * best, per-part ranking, kernel-weighted median), in one call.
+ * best, per-part ranking, kernel-weighted median), in one call; with
+ * hp_pose_params.robot (hp_db_find_robot), also a robot hand's joints,
+ * blended from the robot section db_tools retarget stored with the
+ * database (hp_db_robot; docs/retargeting.md).
  *
  * Typical use:
  *

@@ -25,6 +25,13 @@
  * HP_POSE_MEAN is the earlier estimate (the mean, weighted by the poses
  * alone), kept for comparison.
  *
+ * A robot hand's joints (hp_pose_params.robot, a robot section of the
+ * database: every entry's pose retargeted at build time) are blended the
+ * same way from the same lists and weights: each robot joint over the list
+ * of the part it belongs to (its finger), a joint of several fingers (a
+ * wrist) over the whole hand's k best. So the robot's answer costs the
+ * frame only its blend, not an optimisation (docs/retargeting.md).
+ *
  * Everything is integer, so every machine gives the same bytes: weights
  * below 2^32, a joint below 2^16 in 0.01 degree, 1024 entries at most -
  * sums below 2^58.
