@@ -268,14 +268,16 @@ def check_v4l2(console, truth, dbc):
     return fails
 
 
-def check(console, truth):
+def check(console, truth, unit_tests=True):
+    """The console's verdicts (unit_tests: the unit tests must have run: not
+    on the Raspberry Pi, board_test_rpi.py)."""
     import cantools
     fails = []
     results = re.findall(r"^HPTEST (\S+) (PASS|FAIL)\r?$", console, re.M)
     units = [r for r in results if r[0].startswith("unit:")]
     if "HPTEST-BEGIN" not in console or "HPTEST-END" not in console:
         fails.append("the test did not run to its end")
-    if len(units) < 20:
+    if unit_tests and len(units) < 20:
         fails.append(f"only {len(units)} unit tests ran")
     fails += [f"{n} failed" for n, r in results if r != "PASS"]
     m = re.search(r"HPTEST-WRIST-EXIT (\d+)", console)

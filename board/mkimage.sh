@@ -86,9 +86,17 @@ install -m 0644 "$HERE/rootfs/mdev.conf" "$ROOT/etc/mdev.conf"
 # the same bytes every time: owners, modes, times
 find "$ROOT" -type d -exec chmod 0755 {} +
 find "$ROOT" -exec touch -h -d "@$EPOCH" {} +
-(cd "$ROOT" && find . | LC_ALL=C sort | cpio --quiet -o -H newc -R 0:0 --reproducible) | gzip -9 -n > "$OUT/initramfs.cpio.gz"
+# (SQUASHFS_ONLY: the Raspberry Pi's card has its own small initramfs, board/rpi_image.py)
+if [ -z "${SQUASHFS_ONLY:-}" ]; then
+    (cd "$ROOT" && find . | LC_ALL=C sort | cpio --quiet -o -H newc -R 0:0 --reproducible) | gzip -9 -n > "$OUT/initramfs.cpio.gz"
+fi
 rm -f "$OUT/rootfs.squashfs"
 env -u SOURCE_DATE_EPOCH mksquashfs "$ROOT" "$OUT/rootfs.squashfs" -quiet -noappend -all-root -comp xz \
     -mkfs-time "$EPOCH" -all-time "$EPOCH" -processors 1 >/dev/null
-(cd "$OUT" && sha256sum initramfs.cpio.gz rootfs.squashfs > SHA256SUMS)
-say "$OUT/initramfs.cpio.gz $(stat -c %s "$OUT/initramfs.cpio.gz") bytes, $OUT/rootfs.squashfs $(stat -c %s "$OUT/rootfs.squashfs") bytes"
+if [ -z "${SQUASHFS_ONLY:-}" ]; then
+    (cd "$OUT" && sha256sum initramfs.cpio.gz rootfs.squashfs > SHA256SUMS)
+    say "$OUT/initramfs.cpio.gz $(stat -c %s "$OUT/initramfs.cpio.gz") bytes, $OUT/rootfs.squashfs $(stat -c %s "$OUT/rootfs.squashfs") bytes"
+else
+    (cd "$OUT" && sha256sum rootfs.squashfs > SHA256SUMS)
+    say "$OUT/rootfs.squashfs $(stat -c %s "$OUT/rootfs.squashfs") bytes"
+fi

@@ -2,15 +2,30 @@
 
 CROSS_BUILD := build/aarch64-linux-gnu
 IMAGE_DB ?= build/hand.hpdb
+# BOARD: virt (QEMU's generic machine: an initramfs and a squashfs) or
+# rpi-zero2w (an SD card image for the Raspberry Pi Zero 2 W, docs/board.md)
+BOARD ?= virt
+ifeq ($(BOARD),rpi-zero2w)
+IMAGE_CONFIG ?= board/rpi-zero2w.ini
+else ifeq ($(BOARD),virt)
 IMAGE_CONFIG ?= board/can-hand-16.ini
+else
+$(error BOARD=$(BOARD): virt or rpi-zero2w)
+endif
 
 .PHONY: image board-test board-bench board-powercut board-soak board-test-programs
 
-# build/image/: initramfs.cpio.gz and rootfs.squashfs, reproducible
+# build/image/: initramfs.cpio.gz and rootfs.squashfs (virt), or
+# rpi-zero2w.img (BOARD=rpi-zero2w); reproducible
 image: deps
 	$(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- all
 	@[ -f $(IMAGE_DB) ] || $(MAKE) --no-print-directory db
+ifeq ($(BOARD),rpi-zero2w)
+	HP_LIB=$(abspath $(BUILD))/libhandpose.so $(PY) board/rpi_image.py --cross $(CROSS_BUILD) --db $(IMAGE_DB) \
+	  --config $(IMAGE_CONFIG) --out build/image/rpi-zero2w.img
+else
 	sh board/mkimage.sh build/image $(CROSS_BUILD) $(IMAGE_DB) $(IMAGE_CONFIG)
+endif
 
 # Boots the image with its test in qemu-system-aarch64 (board/board_test.py).
 board-test-programs: deps lib
@@ -18,8 +33,14 @@ board-test-programs: deps lib
 	  $(CROSS_BUILD)/board/v4l2_feed $(CROSS_BUILD)/board/maestro_gadget \
 	  $(patsubst build/%,$(CROSS_BUILD)/%,$(TEST_BIN) $(WRIST_TEST_BIN))
 
+ifeq ($(BOARD),rpi-zero2w)
+board-test: board-test-programs
+	@[ -f $(IMAGE_DB) ] || $(MAKE) --no-print-directory db
+	HP_LIB=$(abspath $(BUILD))/libhandpose.so $(PY) board/board_test_rpi.py --cross $(CROSS_BUILD) --db $(IMAGE_DB)
+else
 board-test: board-test-programs
 	HP_LIB=$(abspath $(BUILD))/libhandpose.so $(PY) board/board_test.py --cross $(CROSS_BUILD)
+endif
 
 # hp_wrist for MINUTES with every output live and faults every 20 s
 # (board/board_soak.py).

@@ -14,7 +14,8 @@ APT_DEMO := gcc make
 APT_HOST := $(APT_DEMO) pkg-config libcmocka-dev valgrind libinih-dev libgpiod-dev libusb-1.0-0-dev
 APT_CROSS := gcc-aarch64-linux-gnu libc6-dev-arm64-cross \
   libcmocka-dev:arm64 libinih-dev:arm64 libgpiod-dev:arm64 libusb-1.0-0-dev:arm64 \
-  qemu-user-static qemu-system-arm cpio squashfs-tools kmod
+  qemu-user-static qemu-system-arm cpio squashfs-tools kmod \
+  device-tree-compiler mtools fdisk dosfstools e2fsprogs
 SUDO := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
 
 # $(call apt_install,PACKAGES): install those not installed yet

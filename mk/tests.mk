@@ -84,7 +84,7 @@ check-python: lib programs $(VENV)/.installed
 
 # The optional extras' tests (retargeting, the viewer) in their own environment;
 # in make check's they skip, saying why.
-check-extras: lib programs $(EXTRAS_VENV)/.installed
+check-extras: lib programs $(BUILD)/hp_dbgen $(EXTRAS_VENV)/.installed
 	HP_LIB=$(abspath $(BUILD))/libhandpose.so HP_BUILD=$(BUILD) $(EXTRAS_VENV)/bin/python -m pytest -q -rs \
 	  tests/python/test_retarget.py tests/python/test_viewer.py
 

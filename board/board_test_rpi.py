@@ -1,0 +1,151 @@
+#!/usr/bin/env python3
+"""make board-test BOARD=rpi-zero2w: the Raspberry Pi Zero 2 W card on the
+emulated Pi (qemu-system-aarch64 -M raspi3b, the BCM2837 family).
+
+A test card is built as make image BOARD=rpi-zero2w builds the real one
+(board/rpi_image.py; the full default database and board/rpi-zero2w.ini),
+with the virt board's test files added to its root (board_test.test_files:
+frames, a 3,000-entry database, the virtual drivers' modules, gpio-sim). QEMU
+cannot run the Pi's boot firmware (start.elf), so the kernel, the device
+tree and the initramfs are taken out of the card's FAT partition (mtools)
+and given to QEMU, with the card on the SD controller; the console is the
+mini UART (ttyS1, the second -serial). Two boots:
+
+1. the card's devices (board/test/run-rpi): the root, boot and log
+   partitions mounted from the card, the GPIO line names of the card's tree,
+   the LED line driven by hp_wrist through libgpiod on the bcm2835 driver and
+   read back, a USB device enumerated on the DWC2 host, the CAN overlay's
+   MCP2515 probed on SPI0; then the virt board's checks of the virtual
+   drivers on this kernel (vcan, vivid, the FunctionFS Maestro on dummy_hcd,
+   gpio-sim; board/test/run without its unit tests);
+2. under -icount shift=0,sleep=off (1 guest instruction = 1 ns): hp_wrist
+   at 30 fps from the camera (vivid, looped back) on the full default
+   database for KEEPUP seconds of guest time; the frames the driver had to
+   drop because hp_wrist had not taken the previous one are counted.
+"""
+import argparse
+import os
+import re
+import shutil
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import board_test as bt  # noqa: E402
+import rpi_image  # noqa: E402
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def boot_files(card, dest):
+    """vmlinuz, initrd.img, the tree and cmdline.txt out of the card's FAT
+    partition (at sector 2048), as the firmware would load them."""
+    dest.mkdir(parents=True, exist_ok=True)
+    env = {**os.environ, "MTOOLS_SKIP_CHECK": "1"}
+    for f in ("vmlinuz", "initrd.img", rpi_image.DTB, "cmdline.txt"):
+        bt.sh("mcopy", "-o", "-i", f"{card}@@{2048 * 512}", f"::{f}", dest / f, env=env)
+    return dest
+
+
+def boot(files, card, extra_args, timeout, log, icount=False):
+    cmd = ["qemu-system-aarch64", "-M", "raspi3b", "-m", "1024", "-nographic", "-monitor", "none", "-no-reboot",
+           "-kernel", str(files / "vmlinuz"), "-dtb", str(files / rpi_image.DTB), "-initrd",
+           str(files / "initrd.img"), "-append", (files / "cmdline.txt").read_text().strip() + " hp.test " +
+           extra_args, "-drive", f"if=sd,format=raw,file={card}", "-serial", "null", "-serial", "stdio",
+           "-usb", "-device", "usb-kbd"]
+    if icount:
+        cmd += ["-icount", "shift=0,sleep=off"]
+    print("board-test: booting " + " ".join(cmd[:4]) + (" -icount shift=0,sleep=off" if icount else "") + " ...",
+          flush=True)
+    t0 = time.monotonic()
+    with open(log, "w") as f:
+        try:
+            p = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, timeout=timeout)
+            code = p.returncode
+        except subprocess.TimeoutExpired:
+            code = None
+    print(f"board-test: the Pi {'rebooted' if code is not None else 'timed out'} after "
+          f"{time.monotonic() - t0:.0f} s (console: {log})", flush=True)
+    return code, Path(log).read_text(errors="replace")
+
+
+def check_rpi(console):
+    fails = []
+    if "RPI-BEGIN" not in console or "RPI-END" not in console:
+        fails.append("the Pi's checks did not run to their end")
+    want = ["rpi:root-squashfs-ro", "rpi:boot-partition", "rpi:log-partition-writable", "rpi:gpio-line-names",
+            "rpi:gpiochip0-bcm2835", "rpi:led-by-hp_wrist", "rpi:usb-device-on-dwc2", "rpi:can-overlay-mcp2515"]
+    got = dict(re.findall(r"^HPTEST (rpi:\S+) (PASS|FAIL)\r?$", console, re.M))
+    for w in want:
+        if got.get(w) != "PASS":
+            fails.append(f"{w} {got.get(w, 'did not run')}")
+    m = re.search(r"^RPI-BEGIN (.*?)\r?$", console, re.M)
+    print(f"board-test: {m.group(1) if m else 'no model'}; the Pi's own checks: "
+          f"{sum(v == 'PASS' for v in got.values())} of {len(want)} passed", flush=True)
+    return fails
+
+
+def check_keepup(console, seconds):
+    m = re.search(r"KEEPUP hp_wrist: (\d+) frames .*processing median ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms; "
+                  r"capture to command median ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms; "
+                  r"camera (\d+) frames taken, (\d+) dropped", console)
+    if not m:
+        return ["the 30 fps run reported nothing (see the console)"], None
+    g = m.groups()
+    r = {"frames": int(g[0]), "processing": [float(v) for v in g[1:4]], "capture to command": [float(v) for v in g[4:7]],
+         "taken": int(g[7]), "dropped": int(g[8])}
+    print(f"board-test: 30 fps for {seconds} s of guest time (-icount shift=0: ms = million instructions), full "
+          f"database: {r['frames']} frames; processing median {g[1]}, p99 {g[2]}, max {g[3]}; capture to command "
+          f"median {g[4]}, p99 {g[5]}, max {g[6]}; camera frames {r['taken']} taken, {r['dropped']} dropped",
+          flush=True)
+    fails = []
+    if r["taken"] + r["dropped"] < 20 * seconds:
+        fails.append(f"the camera gave only {r['taken'] + r['dropped']} frames in {seconds} s at 30 fps")
+    return fails, r
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--cross", default="build/aarch64-linux-gnu")
+    ap.add_argument("--work", default="build/board-rpi")
+    ap.add_argument("--db", default="build/hand.hpdb")
+    ap.add_argument("--timeout", type=int, default=1200)
+    ap.add_argument("--keep-up", type=int, default=20, help="seconds of guest time of the 30 fps run")
+    a = ap.parse_args()
+    work, cross = ROOT / a.work, ROOT / a.cross
+    kdir, ver = bt.kernel(ROOT / "build" / "board")
+    extra = work / "extra"
+    shutil.rmtree(extra, ignore_errors=True)
+    extra.mkdir(parents=True)
+    bt.module_subset(kdir, ver, bt.MODULES, extra)
+    truth = bt.test_files(ROOT / "build" / "board", cross, extra)
+    t = extra / "test"
+    shutil.copy2(bt.gpio_sim(ROOT / "build" / "board", ver), t / "gpio-sim.ko")
+    shutil.move(t / "run", t / "run-board")
+    shutil.copy2(ROOT / "board" / "test" / "run-rpi", t / "run")
+    (t / "run").chmod(0o755)
+    for b in (t / "bin").glob("test_*"):  # the unit tests run on the virt board, not here
+        b.unlink()
+    cfg = (ROOT / "board" / "rpi-zero2w.ini").read_text()
+    (t / "keepup.ini").write_text(cfg.replace("interface = can0", "interface = vcan9"))
+    (t / "keepup-seconds").write_text(f"{a.keep_up}\n")
+    card = work / "card.img"
+    rpi_image.build(card, cross, ROOT / a.db, ROOT / "board" / "rpi-zero2w.ini", work / "build", extra=extra)
+    files = boot_files(card, work / "boot")
+    _, console = boot(files, card, "", a.timeout, work / "console.log")
+    fails = check_rpi(console)
+    board = bt.check(console, truth, unit_tests=False)
+    fails += board
+    _, console2 = boot(files, card, "hp.keepup", a.timeout, work / "console-keepup.log", icount=True)
+    kf, _ = check_keepup(console2, a.keep_up)
+    fails += kf
+    for f in fails:
+        print(f"board-test: FAILED: {f}")
+    print("board-test: " + ("all passed" if not fails else f"{len(fails)} failures"))
+    return 1 if fails else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
