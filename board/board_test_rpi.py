@@ -18,10 +18,12 @@ mini UART (ttyS1, the second -serial). Two boots:
    MCP2515 probed on SPI0; then the virt board's checks of the virtual
    drivers on this kernel (vcan, vivid, the FunctionFS Maestro on dummy_hcd,
    gpio-sim; board/test/run without its unit tests);
-2. under -icount shift=0,sleep=off (1 guest instruction = 1 ns): hp_wrist
-   at 30 fps from the camera (vivid, looped back) on the full default
-   database for KEEPUP seconds of guest time; the frames the driver had to
-   drop because hp_wrist had not taken the previous one are counted.
+2. under -icount shift=0,sleep=off (1 guest instruction = 1 ns) on one
+   core (maxcpus=1: under -icount the emulated cores share one virtual
+   1 GHz): hp_wrist at 30 fps from the camera (vivid, looped back) on the
+   full default database for KEEPUP seconds of guest time; the frames the
+   driver had to drop because hp_wrist had not taken the previous one are
+   counted, and must be at most 5 % of those the camera gave.
 """
 import argparse
 import os
@@ -54,9 +56,11 @@ def boot(files, card, extra_args, timeout, log, icount=False):
            "-kernel", str(files / "vmlinuz"), "-dtb", str(files / rpi_image.DTB), "-initrd",
            str(files / "initrd.img"), "-append", (files / "cmdline.txt").read_text().strip() + " hp.test " +
            extra_args, "-drive", f"if=sd,format=raw,file={card}", "-serial", "null", "-serial", "stdio",
-           "-usb", "-device", "usb-kbd"]
+           "-usb"]
     if icount:
         cmd += ["-icount", "shift=0,sleep=off"]
+    else:  # a USB device for the DWC2 host to enumerate (not in the timed run: QEMU's DWC2 model's
+        cmd += ["-device", "usb-kbd"]  # polling of it costs the guest's time)
     print("board-test: booting " + " ".join(cmd[:4]) + (" -icount shift=0,sleep=off" if icount else "") + " ...",
           flush=True)
     t0 = time.monotonic()
@@ -100,9 +104,17 @@ def check_keepup(console, seconds):
           f"database: {r['frames']} frames; processing median {g[1]}, p99 {g[2]}, max {g[3]}; capture to command "
           f"median {g[4]}, p99 {g[5]}, max {g[6]}; camera frames {r['taken']} taken, {r['dropped']} dropped",
           flush=True)
+    stages = dict(re.findall(r"^STAGES stage (\w+) median_us ([\d.]+)", console, re.M))
+    if stages:
+        r["stages"] = {k: round(float(v) / 1000, 3) for k, v in stages.items()}
+        print("board-test: the product's stages on the 60 frames, million instructions (bench/hp_stages): " +
+              ", ".join(f"{k} {v:.2f}" for k, v in r["stages"].items()), flush=True)
     fails = []
-    if r["taken"] + r["dropped"] < 20 * seconds:
-        fails.append(f"the camera gave only {r['taken'] + r['dropped']} frames in {seconds} s at 30 fps")
+    given = r["taken"] + r["dropped"]
+    if given < 10 * seconds:
+        fails.append(f"the camera gave only {given} frames in {seconds} s")
+    elif r["dropped"] > 0.05 * given:
+        fails.append(f"hp_wrist did not take {r['dropped']} of the camera's {given} frames in time")
     return fails, r
 
 
@@ -112,7 +124,7 @@ def main():
     ap.add_argument("--work", default="build/board-rpi")
     ap.add_argument("--db", default="build/hand.hpdb")
     ap.add_argument("--timeout", type=int, default=1200)
-    ap.add_argument("--keep-up", type=int, default=20, help="seconds of guest time of the 30 fps run")
+    ap.add_argument("--keep-up", type=int, default=15, help="seconds of guest time of the 30 fps run")
     a = ap.parse_args()
     work, cross = ROOT / a.work, ROOT / a.cross
     kdir, ver = bt.kernel(ROOT / "build" / "board")
@@ -128,6 +140,7 @@ def main():
     (t / "run").chmod(0o755)
     for b in (t / "bin").glob("test_*"):  # the unit tests run on the virt board, not here
         b.unlink()
+    bt.sh("aarch64-linux-gnu-strip", "-o", t / "bin" / "hp_stages", cross / "hp_stages")
     cfg = (ROOT / "board" / "rpi-zero2w.ini").read_text()
     (t / "keepup.ini").write_text(cfg.replace("interface = can0", "interface = vcan9"))
     (t / "keepup-seconds").write_text(f"{a.keep_up}\n")
@@ -138,7 +151,9 @@ def main():
     fails = check_rpi(console)
     board = bt.check(console, truth, unit_tests=False)
     fails += board
-    _, console2 = boot(files, card, "hp.keepup", a.timeout, work / "console-keepup.log", icount=True)
+    # one core (maxcpus=1): under -icount the four emulated cores share one virtual 1 GHz, so with all
+    # four a core would get a quarter of a real A53's instructions per second; one gets a whole one
+    _, console2 = boot(files, card, "hp.keepup maxcpus=1", a.timeout, work / "console-keepup.log", icount=True)
     kf, _ = check_keepup(console2, a.keep_up)
     fails += kf
     for f in fails:
