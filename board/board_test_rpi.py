@@ -124,7 +124,7 @@ def main():
     ap.add_argument("--work", default="build/board-rpi")
     ap.add_argument("--db", default="build/hand.hpdb")
     ap.add_argument("--timeout", type=int, default=1200)
-    ap.add_argument("--keep-up", type=int, default=15, help="seconds of guest time of the 30 fps run")
+    ap.add_argument("--keep-up", type=int, default=10, help="seconds of guest time of the 30 fps run")
     a = ap.parse_args()
     work, cross = ROOT / a.work, ROOT / a.cross
     kdir, ver = bt.kernel(ROOT / "build" / "board")

@@ -34,7 +34,6 @@ from pathlib import Path
 
 import numpy as np
 
-from . import hand_model as hm
 from . import hpdb
 from . import keypoints as kpts
 
