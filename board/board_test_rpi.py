@@ -3,7 +3,8 @@
 emulated Pi (qemu-system-aarch64 -M raspi3b, the BCM2837 family).
 
 A test card is built as make image BOARD=rpi-zero2w builds the real one
-(board/rpi_image.py; the full default database and board/rpi-zero2w.ini),
+(board/rpi_image.py; the full default database and board/rpi-zero2w.ini;
+its root compressed with gzip rather than xz, to be made sooner),
 with the virt board's test files added to its root (board_test.test_files:
 frames, a 3,000-entry database, the virtual drivers' modules, gpio-sim). QEMU
 cannot run the Pi's boot firmware (start.elf), so the kernel, the device
@@ -18,12 +19,12 @@ mini UART (ttyS1, the second -serial). Two boots:
    MCP2515 probed on SPI0; then the virt board's checks of the virtual
    drivers on this kernel (vcan, vivid, the FunctionFS Maestro on dummy_hcd,
    gpio-sim; board/test/run without its unit tests);
-2. under -icount shift=0,sleep=off (1 guest instruction = 1 ns) on one
-   core (maxcpus=1: under -icount the emulated cores share one virtual
-   1 GHz): hp_wrist at 30 fps from the camera (vivid, looped back) on the
-   full default database for KEEPUP seconds of guest time; the frames the
-   driver had to drop because hp_wrist had not taken the previous one are
-   counted, and must be at most 5 % of those the camera gave.
+2. under -icount shift=0,sleep=off (1 guest instruction = 1 ns; the four
+   emulated cores share that one virtual 1 GHz): hp_wrist at 30 fps from
+   the camera (vivid, looped back) on the full default database for KEEPUP
+   seconds of guest time; the frames the driver had to drop because
+   hp_wrist had not taken the previous one are counted, and must be at most
+   5 % of those the camera gave.
 """
 import argparse
 import os
@@ -104,11 +105,6 @@ def check_keepup(console, seconds):
           f"database: {r['frames']} frames; processing median {g[1]}, p99 {g[2]}, max {g[3]}; capture to command "
           f"median {g[4]}, p99 {g[5]}, max {g[6]}; camera frames {r['taken']} taken, {r['dropped']} dropped",
           flush=True)
-    stages = dict(re.findall(r"^STAGES stage (\w+) median_us ([\d.]+)", console, re.M))
-    if stages:
-        r["stages"] = {k: round(float(v) / 1000, 3) for k, v in stages.items()}
-        print("board-test: the product's stages on the 60 frames, million instructions (bench/hp_stages): " +
-              ", ".join(f"{k} {v:.2f}" for k, v in r["stages"].items()), flush=True)
     fails = []
     given = r["taken"] + r["dropped"]
     if given < 10 * seconds:
@@ -140,20 +136,18 @@ def main():
     (t / "run").chmod(0o755)
     for b in (t / "bin").glob("test_*"):  # the unit tests run on the virt board, not here
         b.unlink()
-    bt.sh("aarch64-linux-gnu-strip", "-o", t / "bin" / "hp_stages", cross / "hp_stages")
     cfg = (ROOT / "board" / "rpi-zero2w.ini").read_text()
     (t / "keepup.ini").write_text(cfg.replace("interface = can0", "interface = vcan9"))
     (t / "keepup-seconds").write_text(f"{a.keep_up}\n")
     card = work / "card.img"
-    rpi_image.build(card, cross, ROOT / a.db, ROOT / "board" / "rpi-zero2w.ini", work / "build", extra=extra)
+    rpi_image.build(card, cross, ROOT / a.db, ROOT / "board" / "rpi-zero2w.ini", work / "build", extra=extra,
+                    comp="gzip")
     files = boot_files(card, work / "boot")
     _, console = boot(files, card, "", a.timeout, work / "console.log")
     fails = check_rpi(console)
     board = bt.check(console, truth, unit_tests=False)
     fails += board
-    # one core (maxcpus=1): under -icount the four emulated cores share one virtual 1 GHz, so with all
-    # four a core would get a quarter of a real A53's instructions per second; one gets a whole one
-    _, console2 = boot(files, card, "hp.keepup maxcpus=1", a.timeout, work / "console-keepup.log", icount=True)
+    _, console2 = boot(files, card, "hp.keepup", min(a.timeout, 300), work / "console-keepup.log", icount=True)
     kf, _ = check_keepup(console2, a.keep_up)
     fails += kf
     for f in fails:

@@ -91,7 +91,8 @@ if [ -z "${SQUASHFS_ONLY:-}" ]; then
     (cd "$ROOT" && find . | LC_ALL=C sort | cpio --quiet -o -H newc -R 0:0 --reproducible) | gzip -9 -n > "$OUT/initramfs.cpio.gz"
 fi
 rm -f "$OUT/rootfs.squashfs"
-env -u SOURCE_DATE_EPOCH mksquashfs "$ROOT" "$OUT/rootfs.squashfs" -quiet -noappend -all-root -comp xz \
+# (SQUASHFS_COMP: the emulated Pi's test card takes gzip, faster to make than xz)
+env -u SOURCE_DATE_EPOCH mksquashfs "$ROOT" "$OUT/rootfs.squashfs" -quiet -noappend -all-root -comp "${SQUASHFS_COMP:-xz}" \
     -mkfs-time "$EPOCH" -all-time "$EPOCH" -processors 1 >/dev/null
 if [ -z "${SQUASHFS_ONLY:-}" ]; then
     (cd "$OUT" && sha256sum initramfs.cpio.gz rootfs.squashfs > SHA256SUMS)

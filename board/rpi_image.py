@@ -180,8 +180,9 @@ def card(parts, out):
     return total
 
 
-def build(out, cross, db, config, work, extra=None):
-    """The card image at out; returns its SHA256."""
+def build(out, cross, db, config, work, extra=None, comp="xz"):
+    """The card image at out; returns its SHA256. comp: the root's squashfs
+    compression (the test card's gzip is quicker to make)."""
     work.mkdir(parents=True, exist_ok=True)
     t = epoch()
     kdir, ver = kernel(ROOT / "build" / "board")  # the virt board's download, shared
@@ -193,7 +194,7 @@ def build(out, cross, db, config, work, extra=None):
     if extra:
         shutil.copytree(extra, root_extra, dirs_exist_ok=True, symlinks=True)
     module_subset(kdir, ver, BOOT_MODULES + ROOT_MODULES, root_extra)
-    env = {**os.environ, "SQUASHFS_ONLY": "1"}
+    env = {**os.environ, "SQUASHFS_ONLY": "1", "SQUASHFS_COMP": comp}
     sh("sh", ROOT / "board" / "mkimage.sh", work / "root", cross, db, config, root_extra, env=env)
     squash = work / "root" / "rootfs.squashfs"
     dtb, dts = device_tree(kdir, ver, work)
