@@ -397,7 +397,11 @@ def main():
     same = (work / "image" / "SHA256SUMS").read_text() == (work / "image-again" / "SHA256SUMS").read_text()
     print(f"board-test: the image built twice is {'byte for byte the same' if same else 'DIFFERENT'}")
     code, console = boot(kdir, ver, work / "image" / "initramfs.cpio.gz", a.timeout, work / "console.log")
-    fails = check(console, truth) + ([] if same else ["the image is not reproducible"])
+    return report(check(console, truth) + ([] if same else ["the image is not reproducible"]))
+
+
+def report(fails):
+    """Print the failures and the verdict; the exit status."""
     for f in fails:
         print(f"board-test: FAILED: {f}")
     print("board-test: " + ("all passed" if not fails else f"{len(fails)} failures"))

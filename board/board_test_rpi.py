@@ -145,16 +145,10 @@ def main():
                     comp="gzip")
     files = boot_files(card, work / "boot")
     _, console = boot(files, card, "", a.timeout, work / "console.log")
-    fails = check_rpi(console)
-    board = bt.check(console, truth, unit_tests=False)
-    fails += board
+    fails = check_rpi(console) + bt.check(console, truth, unit_tests=False)
     _, console2 = boot(files, card, "hp.keepup", min(a.timeout, 300), work / "console-keepup.log", icount=True)
     kf, _ = check_keepup(console2, a.keep_up)
-    fails += kf
-    for f in fails:
-        print(f"board-test: FAILED: {f}")
-    print("board-test: " + ("all passed" if not fails else f"{len(fails)} failures"))
-    return 1 if fails else 0
+    return bt.report(fails + kf)
 
 
 if __name__ == "__main__":

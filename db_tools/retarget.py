@@ -263,8 +263,7 @@ def retarget_poses(cfg, poses_cdeg, jobs=None, chunk=64):
     else:
         with Pool(jobs, initializer=_init, initargs=(cfg,)) as pool:
             parts = list(pool.imap(_retarget_chunk, chunks))
-    rt = VectorRetargeting(cfg)
-    return np.concatenate(parts) if parts else np.zeros((0, len(rt.names)), np.int16)
+    return np.concatenate(parts) if parts else np.zeros((0, len(urdf_joint_order(cfg.urdf))), np.int16)
 
 
 def robot_section(cfg, poses_cdeg, jobs=None):
