@@ -10,8 +10,9 @@
 
 .PHONY: deps deps-demo deps-host deps-cross deps-venv deps-fuzz
 
-APT_DEMO := gcc make
-APT_HOST := $(APT_DEMO) pkg-config libcmocka-dev valgrind libinih-dev libgpiod-dev libusb-1.0-0-dev
+# the demo builds the library and hp_sim (which reads INI files with inih)
+APT_DEMO := gcc libc6-dev make pkg-config libinih-dev
+APT_HOST := $(APT_DEMO) libcmocka-dev valgrind libgpiod-dev libusb-1.0-0-dev
 APT_CROSS := gcc-aarch64-linux-gnu libc6-dev-arm64-cross \
   libcmocka-dev:arm64 libinih-dev:arm64 libgpiod-dev:arm64 libusb-1.0-0-dev:arm64 \
   qemu-user-static qemu-system-arm cpio squashfs-tools kmod \
@@ -31,7 +32,7 @@ deps: deps-host deps-cross deps-venv deps-fuzz
 
 # clang and its libFuzzer runtime (make fuzz, and its part of make check)
 deps-fuzz:
-	$(call apt_install,clang libclang-rt-14-dev)
+	$(call apt_install,clang libclang-rt-dev)
 
 deps-demo:
 	$(call apt_install,$(APT_DEMO))

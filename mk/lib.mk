@@ -9,6 +9,7 @@ DEPFILES += $(LIB_OBJ:.o=.d)
 lib: $(BUILD)/libhandpose.a $(BUILD)/libhandpose.so $(BUILD)/libhandpose.pc
 
 $(BUILD)/obj/lib/%.o: lib/%.c
+	$(call need_pkgs,,)
 	@mkdir -p $(@D)
 	$(call say,CC,$<)
 	$(Q)$(CC) $(ALL_CFLAGS) -c $< -o $@

@@ -44,12 +44,18 @@ WRAP_test_can_out := socket ioctl bind setsockopt fcntl write read close
 WRAP_test_maestro := libusb_init libusb_exit libusb_get_device_list libusb_free_device_list \
   libusb_get_device_descriptor libusb_open libusb_close libusb_control_transfer libusb_alloc_transfer \
   libusb_free_transfer libusb_submit_transfer libusb_cancel_transfer libusb_handle_events_timeout_completed
-WRAP_test_gpio := gpiod_chip_open_lookup gpiod_chip_close gpiod_chip_get_line gpiod_chip_find_line \
+WRAP_test_gpio := wr_gpio_chip_open wr_gpio_chip_close wr_gpio_line_request wr_gpio_line_get wr_gpio_line_set \
+  wr_gpio_line_release
+# the line layer over the installed libgpiod's own calls (1.x or 2.x)
+WRAP_test_gpio_lines_v1 := gpiod_chip_open_lookup gpiod_chip_close gpiod_chip_get_line gpiod_chip_find_line \
   gpiod_line_request_input_flags gpiod_line_request_output_flags gpiod_line_get_value gpiod_line_set_value \
   gpiod_line_release
+WRAP_test_gpio_lines_v2 := gpiod_chip_open gpiod_chip_close gpiod_chip_get_info gpiod_chip_info_get_label \
+  gpiod_chip_info_free gpiod_chip_get_line_offset_from_name gpiod_chip_request_lines gpiod_line_request_get_value \
+  gpiod_line_request_set_value gpiod_line_request_release
+WRAP_test_gpio_lines := $(WRAP_test_gpio_lines_$(GPIOD_API))
 WRAP_test_capture_v4l2 := open ioctl mmap munmap poll close
-WRAP_test_wrist := gpiod_chip_open_lookup gpiod_chip_close gpiod_chip_find_line gpiod_line_request_input_flags \
-  gpiod_line_get_value gpiod_line_release
+WRAP_test_wrist := wr_gpio_chip_open wr_gpio_chip_close wr_gpio_line_request wr_gpio_line_get wr_gpio_line_release
 $(BUILD)/tests/wrist/%: tests/wrist/%.c $(WRIST_OBJ) $(APP_OBJ) $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
 	$(call say,CC,$@)

@@ -59,14 +59,33 @@ int wr_led_level(wr_led_state s, double t)
     }
 }
 
-static struct gpiod_line *get_line(struct gpiod_chip *chip, const char *spec)
+int wr_gpio_line_offset(const char *line, unsigned *offset)
 {
-    const char *p = spec;
+    const char *p = line;
+    unsigned long v;
     while (isdigit((unsigned char)*p))
         p++;
-    if (*spec && !*p)
-        return gpiod_chip_get_line(chip, (unsigned)strtoul(spec, NULL, 10));
-    return gpiod_chip_find_line(chip, spec);
+    if (!*line || *p || p - line > 9)
+        return 0;
+    v = strtoul(line, NULL, 10);
+    *offset = (unsigned)v;
+    return 1;
+}
+
+/* line of g->chip, or NULL with a message */
+static wr_gpio_line *request(wr_gpio *g, const char *chip, const char *what, const char *line, int output,
+                             int active_low)
+{
+    wr_gpio_line_cfg cfg = {0, 0, 0, NULL};
+    wr_gpio_line *l;
+    cfg.output = output;
+    cfg.active_low = active_low;
+    cfg.consumer = output ? "hp_wrist led" : "hp_wrist deadman";
+    errno = 0;
+    if (!(l = wr_gpio_line_request(g->chip, line, &cfg)))
+        fprintf(stderr, "hp_wrist: GPIO %s line %s on %s: %s\n", what, line, chip,
+                errno == ENOENT ? "no such line" : strerror(errno ? errno : EIO));
+    return l;
 }
 
 int wr_gpio_open(wr_gpio *g, const char *chip, const char *deadman, int deadman_active_low, double debounce_s,
@@ -75,58 +94,47 @@ int wr_gpio_open(wr_gpio *g, const char *chip, const char *deadman, int deadman_
     memset(g, 0, sizeof *g);
     wr_debounce_init(&g->db, debounce_s, 0);
     (void)now;
-    if (!(g->chip = gpiod_chip_open_lookup(chip))) {
-        fprintf(stderr, "hp_wrist: GPIO chip %s: %s\n", chip, strerror(errno));
+    errno = 0;
+    if (!(g->chip = wr_gpio_chip_open(chip))) {
+        fprintf(stderr, "hp_wrist: GPIO chip %s: %s\n", chip, strerror(errno ? errno : ENOENT));
         return -1;
     }
     if (deadman && *deadman) {
-        if (!(g->deadman = get_line(g->chip, deadman)) ||
-            gpiod_line_request_input_flags(g->deadman, "hp_wrist deadman",
-                                           deadman_active_low ? GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW : 0) < 0) {
-            fprintf(stderr, "hp_wrist: GPIO deadman line %s on %s: %s\n", deadman, chip, strerror(errno));
-            g->deadman = NULL;
+        if (!(g->deadman = request(g, chip, "deadman", deadman, 0, deadman_active_low))) {
             wr_gpio_close(g);
             return -1;
         }
         g->has_deadman = 1;
     }
-    if (led && *led) {
-        if (!(g->led = get_line(g->chip, led)) ||
-            gpiod_line_request_output_flags(g->led, "hp_wrist led",
-                                            led_active_low ? GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW : 0, 0) < 0) {
-            fprintf(stderr, "hp_wrist: GPIO LED line %s on %s: %s\n", led, chip, strerror(errno));
-            g->led = NULL;
-            wr_gpio_close(g);
-            return -1;
-        }
+    if (led && *led && !(g->led = request(g, chip, "LED", led, 1, led_active_low))) {
+        wr_gpio_close(g);
+        return -1;
     }
     return 0;
 }
 
 int wr_gpio_enabled(wr_gpio *g, double t)
 {
-    int v;
     if (!g->has_deadman)
         return 1;
-    v = gpiod_line_get_value(g->deadman);
-    return wr_debounce_update(&g->db, v == 1, t);
+    return wr_debounce_update(&g->db, wr_gpio_line_get(g->deadman) == 1, t);
 }
 
 void wr_gpio_led(wr_gpio *g, wr_led_state s, double t)
 {
     if (g->led)
-        gpiod_line_set_value(g->led, wr_led_level(s, t));
+        wr_gpio_line_set(g->led, wr_led_level(s, t));
 }
 
 void wr_gpio_close(wr_gpio *g)
 {
     if (g->led) {
-        gpiod_line_set_value(g->led, 0);
-        gpiod_line_release(g->led);
+        wr_gpio_line_set(g->led, 0);
+        wr_gpio_line_release(g->led);
     }
     if (g->deadman)
-        gpiod_line_release(g->deadman);
+        wr_gpio_line_release(g->deadman);
     if (g->chip)
-        gpiod_chip_close(g->chip);
+        wr_gpio_chip_close(g->chip);
     memset(g, 0, sizeof *g);
 }

@@ -1,6 +1,8 @@
 /* gpio.h - the deadman (enable) switch and the status LED through the
- * GPIO character device, with libgpiod 1.6 (Debian bookworm, Raspberry Pi
- * OS). Lines by name or by offset on a chip (name, path or number).
+ * GPIO character device, with libgpiod 1.6 (Debian 12, Raspberry Pi OS
+ * bookworm) or 2.x (Debian 13) through gpio_lines.h. Lines by name or by
+ * offset on a chip (name, path, number or label). The deadman's input is
+ * pulled towards released.
  *
  * The deadman's press is debounced in software (it counts once it has
  * held for debounce_ms); a release counts at once. A read that fails
@@ -9,9 +11,7 @@
 #ifndef WR_GPIO_H
 #define WR_GPIO_H
 
-#include <time.h> /* gpiod.h uses struct timespec */
-
-#include <gpiod.h>
+#include "gpio_lines.h"
 
 typedef struct {
     int stable, pending;             /* debounced level, level being timed */
@@ -37,8 +37,8 @@ typedef enum {
 int wr_led_level(wr_led_state s, double t);
 
 typedef struct {
-    struct gpiod_chip *chip;
-    struct gpiod_line *deadman, *led;
+    wr_gpio_chip *chip;
+    wr_gpio_line *deadman, *led;
     wr_debounce db;
     int has_deadman;
 } wr_gpio;

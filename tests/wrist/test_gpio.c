@@ -1,119 +1,135 @@
-/* test_gpio.c - deadman and LED with libgpiod replaced: lines by name or
- * offset, active-low requested from the library, debounce, a failing read
- * counts as released, LED patterns, everything released at the end. */
+/* test_gpio.c - deadman and LED over the line layer (gpio_lines.h
+ * replaced): lines by name or offset, active-low and the pull passed down,
+ * debounce, a failing read counts as released, LED patterns, everything
+ * released at the end, a clear message for a missing chip or line. The
+ * layer itself is tested over libgpiod in test_gpio_lines.c. */
 #include "wrist_test.h"
+
+#include <errno.h>
 
 #include "wrist/gpio.h"
 
 static int chip_dummy, line_dummy[2];
-static int deadman_value, led_value, requested_flags_in, requested_flags_out, n_release, chip_closed;
-static unsigned got_offset;
-static char found_name[64];
+static int deadman_value, led_value, n_release, chip_closed, n_lines;
+static wr_gpio_line_cfg got_cfg[2];
+static char got_line[2][64];
 
-struct gpiod_chip *__wrap_gpiod_chip_open_lookup(const char *d);
-void __wrap_gpiod_chip_close(struct gpiod_chip *c);
-struct gpiod_line *__wrap_gpiod_chip_get_line(struct gpiod_chip *c, unsigned int off);
-struct gpiod_line *__wrap_gpiod_chip_find_line(struct gpiod_chip *c, const char *name);
-int __wrap_gpiod_line_request_input_flags(struct gpiod_line *l, const char *consumer, int flags);
-int __wrap_gpiod_line_request_output_flags(struct gpiod_line *l, const char *consumer, int flags, int v);
-int __wrap_gpiod_line_get_value(struct gpiod_line *l);
-int __wrap_gpiod_line_set_value(struct gpiod_line *l, int v);
-void __wrap_gpiod_line_release(struct gpiod_line *l);
+wr_gpio_chip *__wrap_wr_gpio_chip_open(const char *chip);
+void __wrap_wr_gpio_chip_close(wr_gpio_chip *chip);
+wr_gpio_line *__wrap_wr_gpio_line_request(wr_gpio_chip *chip, const char *line, const wr_gpio_line_cfg *cfg);
+int __wrap_wr_gpio_line_get(wr_gpio_line *line);
+int __wrap_wr_gpio_line_set(wr_gpio_line *line, int level);
+void __wrap_wr_gpio_line_release(wr_gpio_line *line);
 
-struct gpiod_chip *__wrap_gpiod_chip_open_lookup(const char *d)
+wr_gpio_chip *__wrap_wr_gpio_chip_open(const char *chip)
 {
-    return strcmp(d, "gpiochip0") ? NULL : (struct gpiod_chip *)(void *)&chip_dummy;
+    if (strcmp(chip, "gpiochip0")) {
+        errno = ENOENT;
+        return NULL;
+    }
+    return (wr_gpio_chip *)(void *)&chip_dummy;
 }
 
-void __wrap_gpiod_chip_close(struct gpiod_chip *c)
+void __wrap_wr_gpio_chip_close(wr_gpio_chip *chip)
 {
-    assert_ptr_equal(c, &chip_dummy);
+    assert_ptr_equal(chip, &chip_dummy);
     chip_closed = 1;
 }
 
-struct gpiod_line *__wrap_gpiod_chip_get_line(struct gpiod_chip *c, unsigned int off)
+wr_gpio_line *__wrap_wr_gpio_line_request(wr_gpio_chip *chip, const char *line, const wr_gpio_line_cfg *cfg)
 {
-    (void)c;
-    got_offset = off;
-    return (struct gpiod_line *)(void *)&line_dummy[off == 27];
+    int k = cfg->output;
+    assert_ptr_equal(chip, &chip_dummy);
+    assert_non_null(cfg->consumer);
+    if (!strcmp(line, "NOPE")) {
+        errno = ENOENT;
+        return NULL;
+    }
+    got_cfg[k] = *cfg;
+    snprintf(got_line[k], sizeof got_line[k], "%s", line);
+    if (k)
+        led_value = cfg->initial;
+    n_lines++;
+    return (wr_gpio_line *)(void *)&line_dummy[k];
 }
 
-struct gpiod_line *__wrap_gpiod_chip_find_line(struct gpiod_chip *c, const char *name)
+int __wrap_wr_gpio_line_get(wr_gpio_line *line)
 {
-    (void)c;
-    snprintf(found_name, sizeof found_name, "%s", name);
-    if (!strcmp(name, "DEADMAN"))
-        return (struct gpiod_line *)(void *)&line_dummy[0];
-    if (!strcmp(name, "LED"))
-        return (struct gpiod_line *)(void *)&line_dummy[1];
-    return NULL;
-}
-
-int __wrap_gpiod_line_request_input_flags(struct gpiod_line *l, const char *consumer, int flags)
-{
-    assert_ptr_equal(l, &line_dummy[0]);
-    assert_non_null(consumer);
-    requested_flags_in = flags;
-    return 0;
-}
-
-int __wrap_gpiod_line_request_output_flags(struct gpiod_line *l, const char *consumer, int flags, int v)
-{
-    assert_ptr_equal(l, &line_dummy[1]);
-    (void)consumer;
-    requested_flags_out = flags;
-    led_value = v;
-    return 0;
-}
-
-int __wrap_gpiod_line_get_value(struct gpiod_line *l)
-{
-    assert_ptr_equal(l, &line_dummy[0]);
+    assert_ptr_equal(line, &line_dummy[0]);
     return deadman_value;
 }
 
-int __wrap_gpiod_line_set_value(struct gpiod_line *l, int v)
+int __wrap_wr_gpio_line_set(wr_gpio_line *line, int level)
 {
-    assert_ptr_equal(l, &line_dummy[1]);
-    led_value = v;
+    assert_ptr_equal(line, &line_dummy[1]);
+    led_value = level;
     return 0;
 }
 
-void __wrap_gpiod_line_release(struct gpiod_line *l)
+void __wrap_wr_gpio_line_release(wr_gpio_line *line)
 {
-    (void)l;
+    (void)line;
     n_release++;
 }
 
 static int reset(void **state)
 {
     (void)state;
-    deadman_value = led_value = requested_flags_in = requested_flags_out = n_release = chip_closed = 0;
-    got_offset = 0;
-    found_name[0] = 0;
+    deadman_value = led_value = n_release = chip_closed = n_lines = 0;
+    memset(got_cfg, 0, sizeof got_cfg);
+    memset(got_line, 0, sizeof got_line);
     return 0;
 }
 
-static void lines_by_name_and_offset(void **state)
+static void lines_requested_as_configured(void **state)
 {
     wr_gpio g;
     (void)state;
     assert_int_equal(wr_gpio_open(&g, "gpiochip0", "DEADMAN", 1, 0.02, "LED", 0, 0), 0);
-    assert_string_equal(found_name, "LED");
-    assert_int_equal(requested_flags_in, GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW);
-    assert_int_equal(requested_flags_out, 0);
+    assert_string_equal(got_line[0], "DEADMAN");
+    assert_string_equal(got_line[1], "LED");
+    assert_int_equal(got_cfg[0].output, 0);
+    assert_int_equal(got_cfg[0].active_low, 1);
+    assert_int_equal(got_cfg[1].output, 1);
+    assert_int_equal(got_cfg[1].active_low, 0);
+    assert_int_equal(got_cfg[1].initial, 0); /* the LED starts off */
     wr_gpio_close(&g);
     assert_int_equal(n_release, 2);
     assert_true(chip_closed);
     assert_int_equal(led_value, 0); /* switched off before release */
     assert_int_equal(wr_gpio_open(&g, "gpiochip0", "17", 0, 0.02, "27", 1, 0), 0);
-    assert_int_equal(got_offset, 27);
-    assert_int_equal(requested_flags_in, 0);
-    assert_int_equal(requested_flags_out, GPIOD_LINE_REQUEST_FLAG_ACTIVE_LOW);
+    assert_string_equal(got_line[0], "17");
+    assert_string_equal(got_line[1], "27");
+    assert_int_equal(got_cfg[0].active_low, 0);
+    assert_int_equal(got_cfg[1].active_low, 1);
     wr_gpio_close(&g);
+}
+
+static void missing_chip_or_line_is_refused_and_released(void **state)
+{
+    wr_gpio g;
+    (void)state;
     assert_int_equal(wr_gpio_open(&g, "gpiochip0", "NOPE", 1, 0.02, "", 0, 0), -1);
     assert_true(chip_closed);
+    assert_int_equal(wr_gpio_open(&g, "gpiochip0", "DEADMAN", 1, 0.02, "NOPE", 0, 0), -1);
+    assert_int_equal(n_release, 1); /* the deadman, already requested */
     assert_int_equal(wr_gpio_open(&g, "gpiochip9", "DEADMAN", 1, 0.02, "", 0, 0), -1);
+    assert_int_equal(n_lines, 1);
+}
+
+static void offsets_are_digit_strings(void **state)
+{
+    unsigned off = 99;
+    (void)state;
+    assert_true(wr_gpio_line_offset("27", &off));
+    assert_int_equal(off, 27);
+    assert_true(wr_gpio_line_offset("0", &off));
+    assert_int_equal(off, 0);
+    assert_false(wr_gpio_line_offset("", &off));
+    assert_false(wr_gpio_line_offset("GPIO27", &off));
+    assert_false(wr_gpio_line_offset("27a", &off));
+    assert_false(wr_gpio_line_offset("-1", &off));
+    assert_false(wr_gpio_line_offset("12345678901", &off)); /* no wrap-around */
 }
 
 static void deadman_is_debounced_and_fails_safe(void **state)
@@ -171,7 +187,9 @@ static void led_patterns(void **state)
 int main(void)
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test_setup(lines_by_name_and_offset, reset),
+        cmocka_unit_test_setup(lines_requested_as_configured, reset),
+        cmocka_unit_test_setup(missing_chip_or_line_is_refused_and_released, reset),
+        cmocka_unit_test_setup(offsets_are_digit_strings, reset),
         cmocka_unit_test_setup(deadman_is_debounced_and_fails_safe, reset),
         cmocka_unit_test_setup(led_patterns, reset),
     };

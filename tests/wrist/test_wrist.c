@@ -1,6 +1,6 @@
 /* test_wrist.c - the loop (wrist.c) on a scripted source and a database
  * made from the source's own frames: poses followed, no-hand frames and
- * low confidence hold, the watchdog, the deadman (libgpiod replaced)
+ * low confidence hold, the watchdog, the deadman (the GPIO line layer replaced)
  * holding and ramping back, a lost camera reopened with backoff while the
  * heartbeat goes on, and the exit to the safe pose. */
 #include "wrist_test.h"
@@ -68,42 +68,35 @@ static void src_close(wr_source *s)
 
 /* GPIO: one deadman line whose level the test sets */
 static int chip_dummy, line_dummy, deadman;
-struct gpiod_chip *__wrap_gpiod_chip_open_lookup(const char *d);
-void __wrap_gpiod_chip_close(struct gpiod_chip *c);
-struct gpiod_line *__wrap_gpiod_chip_find_line(struct gpiod_chip *c, const char *name);
-int __wrap_gpiod_line_request_input_flags(struct gpiod_line *l, const char *consumer, int flags);
-int __wrap_gpiod_line_get_value(struct gpiod_line *l);
-void __wrap_gpiod_line_release(struct gpiod_line *l);
-struct gpiod_chip *__wrap_gpiod_chip_open_lookup(const char *d)
+wr_gpio_chip *__wrap_wr_gpio_chip_open(const char *chip);
+void __wrap_wr_gpio_chip_close(wr_gpio_chip *chip);
+wr_gpio_line *__wrap_wr_gpio_line_request(wr_gpio_chip *chip, const char *line, const wr_gpio_line_cfg *cfg);
+int __wrap_wr_gpio_line_get(wr_gpio_line *line);
+void __wrap_wr_gpio_line_release(wr_gpio_line *line);
+wr_gpio_chip *__wrap_wr_gpio_chip_open(const char *chip)
 {
-    (void)d;
-    return (struct gpiod_chip *)(void *)&chip_dummy;
+    (void)chip;
+    return (wr_gpio_chip *)(void *)&chip_dummy;
 }
-void __wrap_gpiod_chip_close(struct gpiod_chip *c)
+void __wrap_wr_gpio_chip_close(wr_gpio_chip *chip)
 {
-    (void)c;
+    (void)chip;
 }
-struct gpiod_line *__wrap_gpiod_chip_find_line(struct gpiod_chip *c, const char *name)
+wr_gpio_line *__wrap_wr_gpio_line_request(wr_gpio_chip *chip, const char *line, const wr_gpio_line_cfg *cfg)
 {
-    (void)c;
-    (void)name;
-    return (struct gpiod_line *)(void *)&line_dummy;
+    (void)chip;
+    (void)line;
+    (void)cfg;
+    return (wr_gpio_line *)(void *)&line_dummy;
 }
-int __wrap_gpiod_line_request_input_flags(struct gpiod_line *l, const char *consumer, int flags)
+int __wrap_wr_gpio_line_get(wr_gpio_line *line)
 {
-    (void)l;
-    (void)consumer;
-    (void)flags;
-    return 0;
-}
-int __wrap_gpiod_line_get_value(struct gpiod_line *l)
-{
-    (void)l;
+    (void)line;
     return deadman;
 }
-void __wrap_gpiod_line_release(struct gpiod_line *l)
+void __wrap_wr_gpio_line_release(wr_gpio_line *line)
 {
-    (void)l;
+    (void)line;
 }
 
 typedef struct {
