@@ -66,7 +66,6 @@ insmod /test/gpio-sim.ko && mkdir $sim && mkdir $sim/gpio-bank0 && echo 8 > $sim
     echo LED > $sim/gpio-bank0/line1/name && echo 1 > $sim/live || echo "SOAK-FAIL gpio-sim"
 chip=$(cat $sim/gpio-bank0/chip_name)
 lines=/sys/devices/platform/$(cat $sim/dev_name)/$chip
-echo pull-down > $lines/sim_gpio0/pull # pressed (active low)
 sed -e "s/^chip = .*/chip = $chip/" /test/soak.ini > /tmp/soak.ini
 /test/bin/can_sniff vcan0 > /tmp/can.log &
 sniff=$!
@@ -75,6 +74,10 @@ feeder=$!
 sleep 1
 hp_wrist --config /tmp/soak.ini --source "v4l2:$(node vid-cap)" --record /tmp/soak.hplog 2> /tmp/wrist.err &
 wrist=$!
+# pressed (active low) once hp_wrist holds the line: its request pulls the
+# input up, towards released, as a real switch's pull-up would
+sleep 0.5
+echo pull-down > $lines/sim_gpio0/pull
 fault() { echo "SOAK-FAULT $(cut -d' ' -f1 /proc/uptime) $1"; }
 cycles=$(( {seconds} / {cycle} ))
 c=0
