@@ -178,7 +178,8 @@ def pose_settings(a):
 
 def cmd_estimate(a):
     from . import evaluate
-    frames = sorted(Path(a.frames).glob("*.ppm"))
+    from .inputs import frame_files
+    frames = frame_files(a.frames)
     evaluate.estimate(a.db, frames, a.out, **pose_settings(a))
     print(f"{a.out}: {len(frames)} frames")
 
@@ -552,11 +553,29 @@ def main(argv=None):
         accuracy.SCHEDULER = a.scheduler  # where every suite of the command renders
     try:
         a.fn(a)
-    except RuntimeError as e:  # cluster.ClusterError: the scheduler
-        if type(e).__name__ != "ClusterError":
+    except Exception as e:  # what a user gave, said in one line; anything else is a bug and keeps its traceback
+        msg = user_error(e)
+        if msg is None:
             raise
-        sys.exit(f"db_tools {a.cmd}: {e}")
+        sys.exit(f"db_tools {a.cmd}: {msg}")
     return 0
+
+
+def user_error(e):
+    """The one-line message for an error in what the user gave (a file, a
+    folder, a database, a scheduler), or None for anything else."""
+    import configparser
+    from .inputs import InputError
+    from .hpdb import DatabaseError
+    from .camera import CameraFileError
+    name = type(e).__name__
+    if isinstance(e, (InputError, DatabaseError, CameraFileError)) or name in ("ClusterError", "HandposeError"):
+        return str(e)
+    if isinstance(e, configparser.Error):
+        return f"not an INI file: {str(e).splitlines()[0]}"
+    if isinstance(e, OSError) and e.filename is not None:
+        return f"{e.filename}: {e.strerror or e}"
+    return None
 
 
 if __name__ == "__main__":

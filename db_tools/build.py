@@ -139,14 +139,37 @@ class Views:
         return self.pose_sum[:self.n] / self.count[:self.n, None]
 
 
-def progress(done, total, t0, what="build"):
-    el = time.time() - t0
-    eta = el / done * (total - done) if done else 0
-    sys.stderr.write(f"\r{what}: {done}/{total} ({100 * done // max(total, 1)}%) "
-                     f"{el:6.1f} s, ETA {int(eta) // 60}m{int(eta) % 60:02d}s ")
-    if done == total:
-        sys.stderr.write("\n")
-    sys.stderr.flush()
+class Progress:
+    """A progress line on stderr: rewritten in place (\\r) on a terminal;
+    otherwise one newline-terminated line every tenth of the work, so that a
+    log reads line by line. The ETA is the rate since the first report (the
+    workers' start-up is not work)."""
+
+    def __init__(self, total, what="build", stream=None):
+        self.total, self.what = total, what
+        self.stream = stream or sys.stderr
+        self.tty = self.stream.isatty()
+        self.t0 = time.time()
+        self.first = None  # (time, done) of the first report
+        self.last_tenth = 0
+
+    def __call__(self, done):
+        now = time.time()
+        if self.first is None:
+            self.first = (now, done)
+        t1, d1 = self.first
+        eta = (now - t1) / (done - d1) * (self.total - done) if done > d1 else None
+        line = (f"{self.what}: {done}/{self.total} ({100 * done // max(self.total, 1)}%) {now - self.t0:6.1f} s"
+                + (f", ETA {int(eta) // 60}m{int(eta) % 60:02d}s" if eta is not None and done < self.total else ""))
+        if self.tty:
+            self.stream.write("\r" + line + " " + ("\n" if done == self.total else ""))
+        else:
+            tenth = 10 * done // max(self.total, 1)
+            if tenth == self.last_tenth and done != self.total:
+                return
+            self.last_tenth = tenth
+            self.stream.write(line + "\n")
+        self.stream.flush()
 
 
 def read_profile(path):
@@ -229,6 +252,7 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
     ('tcp://host:8786', 'local:N') or Client: the rendering on that cluster
     (db_tools.cluster), the same bytes."""
     t0 = time.time()
+    progress = Progress(entries)
     rng = np.random.default_rng(seed)
     shp, mnt = shapes(n_shapes), mounts(n_mounts)
     model, corr, stamp = None, (0.0, 0.0, 0.0), ""
@@ -281,7 +305,7 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
                 if views.add(r[0], r[1], r[2], p):
                     no_hand += r[3] != hp.HP_OK
                     if not quiet and (views.n % 256 == 0 or views.n == entries):
-                        progress(views.n, entries, t0)
+                        progress(views.n)
         views.flush()
         work.close()
         work = None

@@ -48,11 +48,9 @@ def estimate(db_path, frame_paths, out_csv, **pose_kw):
 
 
 def read_csv(path):
-    rows = list(csv.DictReader(open(path)))
-    frames = np.array([int(r["frame"]) for r in rows])
-    ok = np.array([r.get("status", "ok") == "ok" for r in rows])
-    ang = np.array([[float(r[j]) if r[j] != "" else np.nan for j in hm.JOINTS] for r in rows])
-    return frames, ok, ang
+    """(frames, ok, angles) of a truth or estimate CSV (inputs.read_pose_csv)."""
+    from .inputs import read_pose_csv
+    return read_pose_csv(path, hm.JOINTS)
 
 
 def stats(err):
@@ -64,7 +62,12 @@ def score(truth_csv, est_csv):
     tf, _, truth = read_csv(truth_csv)
     ef, ok, est = read_csv(est_csv)
     tmap = {f: i for i, f in enumerate(tf)}
-    idx = np.array([tmap[f] for f in ef])
+    lost = [f for f in ef if f not in tmap]
+    if lost:
+        from .inputs import InputError
+        raise InputError(f"{est_csv}: frame {lost[0]} is not in {truth_csv} ({len(lost)} such frames): "
+                         f"is it the truth of another sequence?")
+    idx = np.array([tmap[f] for f in ef], dtype=int)
     t, e = truth[idx][ok], est[ok]
     half = len(t) // 2
     res = {"frames": int(len(ef)), "with_pose": float(ok.mean()) if len(ok) else 0.0, "joints": {}}

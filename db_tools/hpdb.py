@@ -570,9 +570,17 @@ def read(source, verify=True):
     """(Header, {section: numpy array, "robots": [Robot]}) of a database
     file path or bytes."""
     if isinstance(source, (str, Path)):
+        if Path(source).is_file() and Path(source).stat().st_size == 0:
+            raise DatabaseError("HP_ERR_DB_TRUNCATED", f"{source}: empty file")
         data = np.memmap(source, dtype=np.uint8, mode="r")
-    else:
-        data = np.frombuffer(source, dtype=np.uint8)
+        try:
+            return _read(data, verify)
+        except DatabaseError as e:  # say which file
+            raise DatabaseError(e.code, f"{source}: {str(e).split(': ', 1)[1]}") from None
+    return _read(np.frombuffer(source, dtype=np.uint8), verify)
+
+
+def _read(data, verify):
     h = read_header(data)
     if h.file_size > len(data):
         raise DatabaseError("HP_ERR_DB_TRUNCATED", f"{len(data)} bytes of {h.file_size}")

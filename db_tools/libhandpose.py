@@ -444,7 +444,10 @@ class Database:
 
     @classmethod
     def from_file(cls, path, trusted=False):
-        return cls(np.fromfile(path, dtype=np.uint8), trusted)
+        try:
+            return cls(np.fromfile(path, dtype=np.uint8), trusted)
+        except HandposeError as e:  # say which file
+            raise HandposeError(e.status, f"{path}") from None
 
     def find_robot(self, name):
         """hp_db_find_robot: the index of the robot section named name."""

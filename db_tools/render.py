@@ -260,21 +260,7 @@ class Y4MWriter:
 
 
 def read_ppm(path):
-    data = open(path, "rb").read()
-    parts, pos = [], 0
-    while len(parts) < 4:  # magic, width, height, maxval, skipping comments
-        while data[pos:pos + 1].isspace():
-            pos += 1
-        if data[pos:pos + 1] == b"#":
-            pos = data.index(b"\n", pos) + 1
-            continue
-        end = pos
-        while not data[end:end + 1].isspace():
-            end += 1
-        parts.append(data[pos:end])
-        pos = end
-    pos += 1
-    if parts[0] != b"P6" or parts[3] != b"255":
-        raise ValueError(f"{path}: not an 8-bit binary PPM")
-    w, h = int(parts[1]), int(parts[2])
-    return np.frombuffer(data[pos:pos + w * h * 3], dtype=np.uint8).reshape(h, w, 3)
+    """An RGB frame from a binary PPM (inputs.read_ppm: malformed, empty and
+    truncated files are refused with InputError)."""
+    from .inputs import read_ppm as read
+    return read(path)

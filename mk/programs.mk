@@ -3,14 +3,15 @@
 
 APP_SRC := app/frame_io.c app/png.c app/db_map.c app/binarize_spec.c app/json_line.c app/profile.c app/calibrate.c
 APP_OBJ := $(patsubst app/%.c,$(BUILD)/obj/app/%.o,$(APP_SRC))
-# The wrist app's GPIO layer for the installed libgpiod: 1.x or 2.x.
+# The wrist app's GPIO layer for the installed libgpiod: 1.x or 2.x. The flags
+# are looked up when used (deps-... may have installed the libraries since).
 GPIOD_API := $(if $(filter 1.%,$(call pc,--modversion libgpiod)),v1,v2)
 WRIST_SRC := $(filter-out app/wrist/gpio_lines_v%.c,$(wildcard app/wrist/*.c)) app/wrist/gpio_lines_$(GPIOD_API).c
 WRIST_OBJ := $(patsubst app/%.c,$(BUILD)/obj/app/%.o,$(WRIST_SRC))
 WRIST_PKGS := inih libgpiod libusb-1.0
-WRIST_LIBS := $(call pc,--libs $(WRIST_PKGS)) -lpthread $(LDLIBS_M)
-WRIST_CFLAGS := $(call pc,--cflags $(WRIST_PKGS))
-INIH_LIBS := $(call pc,--libs inih)
+WRIST_LIBS = $(call pc,--libs $(WRIST_PKGS)) -lpthread $(LDLIBS_M)
+WRIST_CFLAGS = $(call pc,--cflags $(WRIST_PKGS))
+INIH_LIBS = $(call pc,--libs inih)
 BENCH_BIN := $(patsubst bench/%.c,$(BUILD)/%,$(wildcard bench/*.c))
 DEPFILES += $(APP_OBJ:.o=.d) $(WRIST_OBJ:.o=.d) $(BUILD)/obj/app/hp_sim.d $(BUILD)/obj/app/hp_wrist.d $(BUILD)/obj/app/hp_calibrate.d \
   $(BENCH_BIN:=.d)
