@@ -554,6 +554,12 @@ int cal_fit_recording(const hp_db *db, const hp_camera *cam, cal_recording *r, c
     hp_skin_fit bf;
     int k, found = 0, boot;
     memset(&bf, 0, sizeof bf);
+    if (cap)
+        err[0] = '\0';
+    if (r->n == 0) {
+        snprintf(err, cap, "the recording has no frames");
+        return -1;
+    }
     boot = bootstrap_segmentation(db, cam, r, &bf);
     for (k = 0; k < CAL_SEGMENTATIONS; k++) {
         cal_result res;
@@ -574,6 +580,8 @@ int cal_fit_recording(const hp_db *db, const hp_camera *cam, cal_recording *r, c
     if (!found && boot > 0 && (bf.hand_kept_permille < CAL_ALIKE_PERMILLE ||
                                bf.background_rejected_permille < CAL_ALIKE_PERMILLE))
         overlap_message(&bf, err, cap); /* the likelier reason: nothing tells the hand from its background */
+    if (!found && cap && !err[0])
+        snprintf(err, cap, "no frame of the recording gave a hand to fit (%d frames)", r->n);
     return found ? 0 : -1;
 }
 

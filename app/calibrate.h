@@ -1,5 +1,5 @@
 /* calibrate.h - the mount correction from a calibration recording
- * (shared/spec/hand-model.md, "The calibration recording"), by
+ * (docs/hand-model.md, "The calibration recording"), by
  * analysis-by-synthesis against the database's own views of the flat
  * hand (docs/calibration.md). hp_calibrate wires files around it. */
 #ifndef APP_CALIBRATE_H

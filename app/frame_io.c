@@ -87,7 +87,7 @@ int fio_open(fio_reader *r, const char *path, int yuyv_width, int yuyv_height)
             return fail(r, "Y4M 4:2:0 with an odd width is not supported");
         return FIO_OK;
     }
-    return fail(r, "unknown file type (PGM, PPM, Y4M, or raw YUYV with --size)");
+    return fail(r, "unknown file type (not a PGM, PPM or YUV4MPEG2 file)");
 }
 
 /* A PNM header token (number), skipping white space and # comments. */

@@ -79,6 +79,10 @@ static int read_inputs(rec_t *r, int first, int argc, char **argv, int yw, int y
                 fprintf(stderr, "hp_calibrate: %s: %s\n", argv[a], strerror(errno));
                 return -1;
             }
+            if (n == 0) {
+                fprintf(stderr, "hp_calibrate: %s: no .pgm or .ppm files\n", argv[a]);
+                rc = -1;
+            }
             for (i = 0; i < n && !rc; i++)
                 rc = read_input(r, names[i], yw, yh);
             fio_free_list(names, n);

@@ -303,7 +303,8 @@ static int run_file(sim_t *s, const char *path, int in_dir)
     hp_frame f;
     int st;
     if (fio_open(&r, path, s->yuyv_w, s->yuyv_h) != FIO_OK) {
-        fprintf(stderr, "hp_sim: %s: %s%s\n", path, r.err, in_dir ? ", skipped" : "");
+        fprintf(stderr, "hp_sim: %s: %s%s%s\n", path, r.err,
+                strncmp(r.err, "unknown file type", 17) ? "" : "; raw YUYV needs --size WxH", in_dir ? ", skipped" : "");
         fio_close(&r);
         s->skipped += in_dir;
         return in_dir ? 0 : -1;
@@ -335,8 +336,10 @@ static int run_dir(sim_t *s, const char *path)
     for (i = 0; i < n && !rc; i++)
         rc = run_file(s, names[i], 1);
     fio_free_list(names, n);
-    if (!rc && n == 0)
+    if (!rc && n == 0) {
         fprintf(stderr, "hp_sim: %s: no .pgm or .ppm files\n", path);
+        rc = -1;
+    }
     return rc;
 }
 

@@ -25,6 +25,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "clock.h"
 #include "db_map.h"
 #include "profile.h"
 #include "wrist/capture_v4l2.h"
@@ -51,12 +52,12 @@ static void usage(FILE *out)
             "                     file:PATH (a PGM/PPM/Y4M file or a directory of .pgm/.ppm)\n"
             "  --realtime         with file:, deliver frames at the camera's fps on the real clock\n"
             "                     (default: as fast as they are processed, on a virtual clock)\n"
-            "  --db FILE          the database (default: [pose] db)\n"
+            "  --db FILE          the database (default: [pose] db, else the installed or build tree's)\n"
             "  --record FILE      append every frame to a session log (docs/session-log.md)\n"
             "  --can-log FILE     also write every CAN frame to FILE in candump -l format\n"
-            "  --json TARGET      JSON lines to - (stdout) or host:port (UDP), whatever [json] says\n"
+            "  --json TARGET      JSON lines to - (stdout), host:port or :port (UDP), whatever [json] says\n"
             "  --no-gpio          ignore [gpio]: deadman always held, no LED\n"
-            "  --frames N         stop after N frames\n"
+            "  --frames N         stop after N frames (or when a camera gives none for that long)\n"
             "  --calibrate SECONDS  first record SECONDS of the strap-on calibration (outputs held\n"
             "                     safe), fit the mount and write it into [camera] profile\n"
             "  --dbc              print the DBC for this configuration's CAN frames and exit\n"
@@ -75,7 +76,7 @@ static void resolve(char *out, size_t cap, const char *config_path, const char *
         snprintf(out, cap, "%.*s/%s", (int)(slash - config_path), config_path, p);
 }
 
-enum { EXIT_USAGE = 2 };
+enum { EXIT_USAGE = 2, EXIT_SKIPPED = 3 };
 
 typedef struct {
     const char *config_path, *source, *db, *record, *can_log, *json, *replay;
@@ -109,7 +110,16 @@ static int parse_args(args_t *o, int argc, char **argv)
         case 'd': o->db = optarg; break;
         case 'r': o->record = optarg; break;
         case 'l': o->can_log = optarg; break;
-        case 'j': o->json = optarg; break;
+        case 'j': {
+            char host[128];
+            const char *port;
+            if (strcmp(optarg, "-") && wr_json_split_target(optarg, host, sizeof host, &port) < 0) {
+                fprintf(stderr, "hp_wrist: --json wants -, host:port or :port (port 1..65535), not '%s'\n", optarg);
+                return -1;
+            }
+            o->json = optarg;
+            break;
+        }
         case 'R': o->replay = optarg; break;
         case 'n':
             errno = 0;
@@ -342,9 +352,16 @@ static void close_outputs(run_t *r)
         wr_can_close(&r->can);
 }
 
-/* The loop, until the source ends, a signal or --frames; then the safe pose. */
-static void run_loop(run_t *r, long max_frames)
+/* The loop, until the source ends, a signal or --frames; then the safe
+ * pose. With --frames N, a camera that gives no frame for as long as N
+ * frames would take plus its timeout ends the run too (else a missing
+ * camera would be waited for forever). 0, or -1 when it so ended. */
+static int run_loop(run_t *r, long max_frames, const wr_config *cfg)
 {
+    double wait_s = max_frames > 0 ? max_frames / cfg->camera.fps + cfg->camera.timeout_ms / 1e3 : 0;
+    double last_t = clock_mono_s();
+    unsigned long last_n = 0;
+    int rc = 0;
     struct sigaction sa;
     memset(&sa, 0, sizeof sa);
     sa.sa_handler = on_signal;
@@ -352,11 +369,22 @@ static void run_loop(run_t *r, long max_frames)
     sigaction(SIGINT, &sa, NULL);
     sigaction(SIGTERM, &sa, NULL);
     signal(SIGPIPE, SIG_IGN);
-    while (!stop_requested && (max_frames < 0 || (long)r->app.frames < max_frames))
+    while (!stop_requested && (max_frames < 0 || (long)r->app.frames < max_frames)) {
         if (wr_app_step(&r->app))
             break;
+        if (r->app.frames != last_n) {
+            last_n = r->app.frames;
+            last_t = clock_mono_s();
+        } else if (r->camera && max_frames > 0 && clock_mono_s() - last_t > wait_s) {
+            fprintf(stderr, "hp_wrist: --frames %ld: no frame from the camera for %.1f s, stopping\n", max_frames,
+                    clock_mono_s() - last_t);
+            rc = -1;
+            break;
+        }
+    }
     wr_app_shutdown(&r->app, r->mono_src);
     print_summary(&r->app, r->mono_src, r->camera ? &r->v4l2 : NULL);
+    return rc;
 }
 
 /* Open everything in order, run, close in reverse what was opened. The
@@ -369,10 +397,17 @@ static int run(const args_t *o, wr_config *cfg)
     size_t ws_size;
     int rc = 1;
 
+    /* --db, the config's db (relative to the config file), the installed
+     * share/handpose/hand.hpdb beside the program, the build tree's */
     if (o->db)
         snprintf(db_path, sizeof db_path, "%s", o->db);
-    else
+    else if (cfg->pose.db[0])
         resolve(db_path, sizeof db_path, o->config_path, cfg->pose.db);
+    else if (db_map_default_path(db_path, sizeof db_path)) {
+        fprintf(stderr, "hp_wrist: no --db given, no db in %s, and no default database at %s (make db; make "
+                        "install)\n", o->config_path, db_path);
+        return 1;
+    }
     if (db_map_open(&r.dbm, db_path, 0, err, sizeof err)) {
         fprintf(stderr, "hp_wrist: %s\n", err);
         return 1;
@@ -416,8 +451,10 @@ static int run(const args_t *o, wr_config *cfg)
         fprintf(stderr, "hp_wrist: %s: %u entries, %s answers (%s of %d)\n", db_path, r.dbm.db.count,
                 r.app.parts ? "per-part" : "whole-hand", pp->blend == HP_POSE_MEAN ? "mean" : "median", pp->k);
     if (open_outputs(&r, o, cfg) == 0) {
-        run_loop(&r, o->max_frames);
-        rc = 0;
+        if (run_loop(&r, o->max_frames, cfg) < 0)
+            rc = 1;
+        else /* file: frames of a directory that did not read */
+            rc = r.fsrc.bad_files ? EXIT_SKIPPED : 0;
     }
     close_outputs(&r);
 free_app:

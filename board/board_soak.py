@@ -120,8 +120,7 @@ echo "SOAK-END"
 def soak_config():
     """can-hand-16 on vcan0, its first six channels also on the Maestro, the gpio-sim lines."""
     ini = (ROOT / "board" / "can-hand-16.ini").read_text()
-    ini = ini.replace("interface = can0", "interface = vcan0").replace(
-        "db = /usr/share/handpose/hand.hpdb", "db = /test/test.hpdb")
+    ini = ini.replace("interface = can0", "interface = vcan0").replace("[pose]\n", "[pose]\ndb = /test/test.hpdb\n")
     out, k = [], 0
     for line in ini.splitlines():
         out.append(line)

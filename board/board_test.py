@@ -135,11 +135,10 @@ def test_files(work, cross, extra):
     for ini in (ROOT / "board").glob("*.ini"):
         shutil.copy2(ini, t / "board" / ini.name)
     cfg = (ROOT / "board" / "can-hand-16.ini").read_text()
-    cfg = cfg.replace("interface = can0", "interface = vcan0").replace("db = /usr/share/handpose/hand.hpdb",
-                                                                      "db = /test/test.hpdb")
+    cfg = cfg.replace("interface = can0", "interface = vcan0").replace("[pose]\n", "[pose]\ndb = /test/test.hpdb\n")
     (t / "hand.ini").write_text(cfg)
     cfg = (ROOT / "board" / "inmoov-maestro.ini").read_text()
-    cfg = cfg.replace("db = /usr/share/handpose/hand.hpdb", "db = /test/test.hpdb").replace("fps = 30", "fps = 5")
+    cfg = cfg.replace("[pose]\n", "[pose]\ndb = /test/test.hpdb\n").replace("fps = 30", "fps = 5")
     (t / "maestro.ini").write_text(cfg)
     db = work / "test.hpdb"
     if not db.exists():

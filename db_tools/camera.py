@@ -1,4 +1,4 @@
-"""Cameras as shared/spec/hand-model.md describes them ("Other cameras"):
+"""Cameras as docs/hand-model.md describes them ("Other cameras"):
 the files users already have - OpenCV FileStorage YAML (`%YAML:1.0`, or
 `%YAML 1.2` from OpenCV 5) and ROS
 camera_info YAML, both read with cv2.FileStorage as the spec says - and

@@ -1,4 +1,4 @@
-"""Hand model of shared/spec/hand-model.md: forward kinematics of the 20
+"""Hand model of docs/hand-model.md: forward kinematics of the 20
 joints and the hand's geometry as tapered capsules (phalanges) and spheres
 (palm), for a hand shape given by per-bone length and radius scales.
 

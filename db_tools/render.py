@@ -1,4 +1,4 @@
-"""The back-of-hand camera of shared/spec/hand-model.md and a renderer of
+"""The back-of-hand camera of docs/hand-model.md and a renderer of
 hand silhouettes and test frames.
 
 Camera: pinhole, 720 x 480, 90 deg horizontal field of view, principal

@@ -1,4 +1,4 @@
-/* camera.c - the camera models of shared/spec/hand-model.md ("Other
+/* camera.c - the camera models of docs/hand-model.md ("Other
  * cameras"): OpenCV's pinhole with radial-tangential distortion (ROS
  * plumb_bob) and OpenCV's fisheye (Kannala-Brandt, ROS equidistant), in
  * OpenCV's coefficient order and pixel convention (integer values at pixel

@@ -347,7 +347,7 @@ int hp_downscale(const hp_mask *m, const hp_rect *src, hp_bitmap64 *out);
 
 /* ---- camera models (camera.c) ----------------------------------------- */
 
-/* shared/spec/hand-model.md, "Other cameras": OpenCV's models, coefficient
+/* docs/hand-model.md, "Other cameras": OpenCV's models, coefficient
  * order and pixel convention (integer values at pixel centres). Camera
  * coordinates: x image right, y image down, z along the optical axis. */
 typedef enum hp_camera_model {
@@ -520,7 +520,7 @@ uint32_t hp_crc32(uint32_t crc, const void *data, size_t size);
 #define HP_DB_TEXT_LEN 1024           /* description field, NUL-padded */
 #define HP_DB_MAX_ENTRIES 16777216u   /* 2^24 */
 
-/* Joint names, in the order of shared/spec/hand-model.md. */
+/* Joint names, in the order of docs/hand-model.md. */
 extern const char *const hp_joint_names[HP_JOINTS];
 
 /* Parts of the hand a camera fixed to it sees in their own regions of the

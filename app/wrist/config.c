@@ -33,7 +33,7 @@ void wr_config_default(wr_config *c)
     c->camera.buffers = 4;
     c->camera.timeout_ms = 1000;
     c->camera.format = HP_FORMAT_YUYV;
-    snprintf(c->pose.db, sizeof c->pose.db, "hand.hpdb");
+    c->pose.db[0] = '\0'; /* the default database (hp_wrist.c) */
     snprintf(c->pose.binarize, sizeof c->pose.binarize, "auto");
     hp_pose_params_default(&c->pose.params);
     c->pose.min_margin = 0;

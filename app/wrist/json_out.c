@@ -6,30 +6,59 @@
 #include <fcntl.h>
 #include <netdb.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 #include <sys/socket.h>
 #include <unistd.h>
 
+int wr_json_split_target(const char *target, char *host, size_t cap, const char **port)
+{
+    const char *colon = strrchr(target, ':'), *h = target, *p;
+    size_t n;
+    char *end;
+    long v;
+    if (!colon || !colon[1])
+        return -1;
+    n = (size_t)(colon - target);
+    if (n >= 2 && target[0] == '[' && target[n - 1] == ']') { /* [v6 address]:port */
+        h++;
+        n -= 2;
+    }
+    if (n >= cap)
+        return -1;
+    if (n == 0) { /* :PORT is this machine, as db_tools view --udp :PORT listens */
+        h = "localhost";
+        n = strlen(h);
+    }
+    p = colon + 1;
+    errno = 0;
+    v = strtol(p, &end, 10);
+    if (*end || errno || v < 1 || v > 65535)
+        return -1;
+    memcpy(host, h, n);
+    host[n] = 0;
+    *port = p;
+    return 0;
+}
+
 int wr_json_open(wr_json *j, const char *target)
 {
     char host[128];
-    const char *colon = strrchr(target, ':');
+    const char *port;
     struct addrinfo hints, *ai = NULL;
     int r;
     memset(j, 0, sizeof *j);
     j->fd = -1;
     if (!strcmp(target, "-"))
         return 0;
-    if (!colon || colon == target || (size_t)(colon - target) >= sizeof host || !colon[1]) {
-        fprintf(stderr, "hp_wrist: JSON target '%s': want - or host:port\n", target);
+    if (wr_json_split_target(target, host, sizeof host, &port) < 0) {
+        fprintf(stderr, "hp_wrist: JSON target '%s': want -, host:port or :port (port 1..65535)\n", target);
         return -1;
     }
-    memcpy(host, target, (size_t)(colon - target));
-    host[colon - target] = 0;
     memset(&hints, 0, sizeof hints);
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_DGRAM;
-    if ((r = getaddrinfo(host, colon + 1, &hints, &ai)) != 0) {
+    if ((r = getaddrinfo(host, port, &hints, &ai)) != 0) {
         fprintf(stderr, "hp_wrist: JSON target '%s': %s\n", target, gai_strerror(r));
         return -1;
     }

@@ -10,8 +10,13 @@ typedef struct {
     unsigned long sent, dropped;
 } wr_json;
 
-/* target: "-" (stdout) or host:port. 0, or -1 with a message on stderr. */
+/* target: "-" (stdout), host:port, [v6 address]:port or :port (this
+ * machine). 0, or -1 with a message on stderr. */
 int wr_json_open(wr_json *j, const char *target);
+
+/* The host (into host, cap bytes) and port of a UDP target; ":port" is
+ * localhost. 0, or -1 when it is not of those forms. */
+int wr_json_split_target(const char *target, char *host, size_t cap, const char **port);
 void wr_json_send(wr_json *j, const char *line, size_t len);
 void wr_json_close(wr_json *j);
 

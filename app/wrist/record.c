@@ -236,7 +236,12 @@ void wr_recorder_close(wr_recorder *r)
     pthread_cond_destroy(&r->cv);
 }
 
-static const char *const status_name[4] = {"ok", "no_hand", "low_confidence", "camera_lost"};
+const char *wr_status_name(int status)
+{
+    static const char *const name[WR_STATUS_COUNT] = {"ok", "no_hand", "low_confidence", "camera_lost",
+                                                      "calibrating"};
+    return status >= 0 && status < WR_STATUS_COUNT ? name[status] : "?";
+}
 
 long wr_record_replay(const char *path, FILE *out, const char *const *channel_names)
 {
@@ -274,9 +279,9 @@ long wr_record_replay(const char *path, FILE *out, const char *const *channel_na
         }
         fprintf(out, "%.6f,%.6f,%.3f,%u,%s,%u,%d,%u,%u", (double)rec.t_capture_ns / 1e9,
                 (double)rec.t_command_ns / 1e9, (double)(rec.t_command_ns - rec.t_capture_ns) / 1e6, rec.frame,
-                rec.status < 4 ? status_name[rec.status] : "?", rec.flags, rec.db_index, rec.e, rec.e_runner_up);
+                wr_status_name(rec.status), rec.flags, rec.db_index, rec.e, rec.e_runner_up);
         for (k = 0; k < HP_JOINTS; k++)
-            if (rec.status == 0 || rec.status == 2)
+            if (rec.status == WR_STATUS_OK || rec.status == WR_STATUS_LOW_CONFIDENCE)
                 fprintf(out, ",%.2f", rec.pose[k] / 100.0);
             else
                 fputc(',', out);

@@ -5,8 +5,8 @@
  *   u32 magic 0x52534848 ("HHSR"), u16 payload bytes, u16 0,
  *   payload, u32 CRC-32 (IEEE, as zlib) of the payload.
  * Payload (little-endian): i64 capture time and i64 command time (ns,
- * CLOCK_MONOTONIC), u32 frame, u8 status (0 ok, 1 no hand, 2 low
- * confidence, 3 camera lost), u8 flags (the CAN status flags), u8 joint
+ * CLOCK_MONOTONIC), u32 frame, u8 status (wr_status: 0 ok, 1 no hand, 2
+ * low confidence, 3 camera lost, 4 calibrating), u8 flags (the CAN status flags), u8 joint
  * count (20), u8 channel count, i32 database index (-1 none), u32 E and u32
  * runner-up E (whole units, saturated), 20 x i16 pose (0.01 deg), then per
  * channel i16 command (0.01 deg).
@@ -26,6 +26,16 @@
 #include "handpose.h"
 
 #define WR_REC_MAX_CHANNELS 32
+
+/* A frame's status: the session log's status byte, JSON's "status". */
+typedef enum {
+    WR_STATUS_OK, WR_STATUS_NO_HAND, WR_STATUS_LOW_CONFIDENCE, WR_STATUS_CAMERA_LOST, WR_STATUS_CALIBRATING,
+    WR_STATUS_COUNT
+} wr_status;
+
+/* "ok", "no_hand", "low_confidence", "camera_lost", "calibrating"; "?"
+ * for anything else. */
+const char *wr_status_name(int status);
 
 typedef struct {
     int64_t t_capture_ns, t_command_ns;

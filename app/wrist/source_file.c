@@ -31,6 +31,8 @@ static int open_next_file(wr_file_source *fs)
     }
     if (fio_open(&fs->r, p, 0, 0) != FIO_OK) {
         fprintf(stderr, "hp_wrist: %s: %s\n", p, fs->r.err);
+        fio_close(&fs->r);
+        fs->bad_files++;
         return WR_SRC_ERROR;
     }
     fs->open = 1;
@@ -50,6 +52,7 @@ static int file_next(wr_source *s, hp_frame *f, double *t_capture, double timeou
             break;
         if (r == FIO_ERR) {
             fprintf(stderr, "hp_wrist: %s\n", fs->r.err);
+            fs->bad_files++;
             fio_close(&fs->r);
             fs->open = 0;
             return WR_SRC_ERROR;
@@ -111,8 +114,18 @@ int wr_file_source_open(wr_file_source *fs, wr_source *s, const char *path, doub
         }
         if (!fs->nnames) {
             fprintf(stderr, "hp_wrist: %s: no .pgm or .ppm files\n", path);
+            fio_free_list(fs->names, fs->nnames);
+            fs->names = NULL;
             return -1;
         }
+    } else { /* one file: it must open now, not end the run at its first frame */
+        if (fio_open(&fs->r, path, 0, 0) != FIO_OK) {
+            fprintf(stderr, "hp_wrist: %s: %s\n", path, fs->r.err);
+            fio_close(&fs->r);
+            return -1;
+        }
+        fs->open = 1;
+        fs->next_name = 1;
     }
     s->next = file_next;
     s->reopen = file_reopen;

@@ -21,9 +21,11 @@ typedef struct {
     double fps, t, t0;
     int realtime;
     long frames;
+    long bad_files;                  /* files of a directory that did not read (each reported) */
 } wr_file_source;
 
-/* 0, or -1 with a message on stderr. */
+/* 0, or -1 with a message on stderr (a path that does not exist, an
+ * empty directory, a file that does not open as frames). */
 int wr_file_source_open(wr_file_source *fs, wr_source *s, const char *path, double fps, int realtime);
 
 #endif

@@ -13,7 +13,7 @@
 #include <string.h>
 #include <time.h>
 
-enum { ST_OK, ST_NO_HAND, ST_LOW_CONF, ST_CAMERA_LOST };
+enum { ST_OK = WR_STATUS_OK, ST_NO_HAND = WR_STATUS_NO_HAND, ST_LOW_CONF = WR_STATUS_LOW_CONFIDENCE };
 
 
 int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, const hp_db *db, void *ws,
@@ -204,6 +204,12 @@ static uint32_t sat32(uint64_t v)
     return v > 0xffffffffu ? 0xffffffffu : (uint32_t)v;
 }
 
+/* the status a frame is recorded and sent with */
+static wr_status frame_status(const wr_app *a)
+{
+    return a->cal.state == WR_CAL_RUNNING ? WR_STATUS_CALIBRATING : (wr_status)a->last_status;
+}
+
 /* status, targets, Maestro, JSON, record: everything for this step */
 static void send_all(wr_app *a, double now, double t_capture, int have_frame, double t_proc0)
 {
@@ -252,8 +258,7 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
         jl_begin(&jl, line, sizeof line);
         jl_printf(&jl, "{\"t\":%.6f,\"frame\":%u,\"status\":\"%s\",\"flags\":%u,\"db_index\":%d", t_capture,
                   a->frame - 1,
-                  a->cal.state == WR_CAL_RUNNING ? "calibrating" : a->last_status == ST_OK ? "ok"
-                  : a->last_status == ST_NO_HAND ? "no_hand" : "low_confidence",
+                  wr_status_name(frame_status(a)),
                   a->flags, a->have_pose ? a->match.index : -1);
         if (a->have_pose) {
             jl_joints_array(&jl, "pose", a->est.joint_cdeg);
@@ -289,7 +294,7 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
         r.t_capture_ns = (int64_t)llround(t_capture * 1e9);
         r.t_command_ns = (int64_t)llround((t_capture + lat_s) * 1e9);
         r.frame = a->frame - 1;
-        r.status = (uint8_t)a->last_status;
+        r.status = (uint8_t)frame_status(a);
         r.flags = a->flags;
         r.db_index = a->have_pose ? a->match.index : -1;
         r.e = a->have_pose ? sat32(a->match.e_q8 >> 8) : 0;
@@ -414,7 +419,7 @@ int wr_app_step(wr_app *a)
         a->flags |= WR_FLAG_CAMERA_LOST;
     if (now - a->last_valid > c->safety.watchdog_ms / 1e3) {
         a->flags |= WR_FLAG_WATCHDOG;
-        a->watchdog_holds += have_frame;
+        a->watchdog_holds += have_frame && a->cal.state != WR_CAL_RUNNING; /* calibration holds by design */
     }
     /* only a fresh valid pose moves the outputs; anything else holds;
      * while calibrating they go to the safe pose at their speed limit */
