@@ -36,7 +36,7 @@ typedef struct {
 
 static void usage(FILE *to)
 {
-    fprintf(to, "usage: hp_calibrate --db FILE [--camera PROFILE] --out PROFILE [--binarize SPEC] [--size WxH]\n"
+    fprintf(to, "usage: hp_calibrate [--db FILE] [--camera PROFILE] --out PROFILE [--binarize SPEC] [--size WxH]\n"
                 "                    [--no-skin] [--no-majority] INPUT...\n"
                 "  the mount correction from a calibration recording (the flat hand held still for 1 s,\n"
                 "  a fist, a spread; docs/calibration.md) and the operator's skin under this light\n"
@@ -143,11 +143,19 @@ int main(int argc, char **argv)
             return 2;
         }
     }
-    if (!db_path || !out || optind >= argc) {
-        fprintf(stderr, "hp_calibrate: %s\n", !db_path ? "--db FILE is needed" : !out ? "--out PROFILE is needed"
-                                                                                      : "no INPUT given");
+    if (!out || optind >= argc) {
+        fprintf(stderr, "hp_calibrate: %s\n", !out ? "--out PROFILE is needed" : "no INPUT given");
         usage(stderr);
         return 2;
+    }
+    if (!db_path) { /* the installed database, or the build tree's, as hp_sim's */
+        static char default_db[4200];
+        if (db_map_default_path(default_db, sizeof default_db)) {
+            fprintf(stderr, "hp_calibrate: no --db given, and no default database at %s (make db; make install)\n",
+                    default_db);
+            return 1;
+        }
+        db_path = default_db;
     }
     if (cam_path) {
         if (profile_load(&cam_prof, cam_path)) {

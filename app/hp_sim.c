@@ -50,6 +50,8 @@ typedef struct {
     int json;
     FILE *out;
     const char *dump_dir;
+    char input_name[256];            /* the current input's file name without its extension, for --dump */
+    int input_frame;                 /* the frame's index within that input */
     int yuyv_w, yuyv_h;
     void *ws, *pose_ws;
     size_t ws_size, pose_ws_size;
@@ -234,7 +236,10 @@ static void dump(sim_t *s, const hp_frame *f, const hp_features *ft, int ok, con
             put(img, W, 2 * f->width + side + x, y, erid ? 40 : (uint8_t)(esil * 200), erid ? 220 : (uint8_t)(esil * 200),
                 erid ? 40 : (uint8_t)(esil * 200));
         }
-    snprintf(path, sizeof path, "%s/frame%05d.png", s->dump_dir, s->frame);
+    if (s->input_frame) /* a file of several frames: its name and the frame's index in it */
+        snprintf(path, sizeof path, "%s/%s-%05d.png", s->dump_dir, s->input_name, s->input_frame);
+    else
+        snprintf(path, sizeof path, "%s/%s.png", s->dump_dir, s->input_name);
     if (png_write_rgb(path, img, W, H))
         fprintf(stderr, "hp_sim: --dump: cannot write %s\n", path);
 out:
@@ -296,12 +301,29 @@ static int process(sim_t *s, const hp_frame *f)
     return 0;
 }
 
+/* --dump names its pictures by the input: its file name without the
+ * directory and extension ("stdin" for -). */
+static void input_name(sim_t *s, const char *path)
+{
+    const char *base = strrchr(path, '/'), *dot;
+    size_t n;
+    base = strcmp(path, "-") ? (base ? base + 1 : path) : "stdin";
+    dot = strrchr(base, '.');
+    n = dot && dot != base ? (size_t)(dot - base) : strlen(base);
+    if (n >= sizeof s->input_name)
+        n = sizeof s->input_name - 1;
+    memcpy(s->input_name, base, n);
+    s->input_name[n] = '\0';
+    s->input_frame = 0;
+}
+
 /* All frames of one file; in_dir: errors are reported and skipped. */
 static int run_file(sim_t *s, const char *path, int in_dir)
 {
     fio_reader r;
     hp_frame f;
     int st;
+    input_name(s, path);
     if (fio_open(&r, path, s->yuyv_w, s->yuyv_h) != FIO_OK) {
         fprintf(stderr, "hp_sim: %s: %s%s%s\n", path, r.err,
                 strncmp(r.err, "unknown file type", 17) ? "" : "; raw YUYV needs --size WxH", in_dir ? ", skipped" : "");
@@ -309,11 +331,13 @@ static int run_file(sim_t *s, const char *path, int in_dir)
         s->skipped += in_dir;
         return in_dir ? 0 : -1;
     }
-    while ((st = fio_next(&r, &f)) == FIO_OK)
+    while ((st = fio_next(&r, &f)) == FIO_OK) {
         if (process(s, &f)) {
             fio_close(&r);
             return -1;
         }
+        s->input_frame++;
+    }
     if (st == FIO_ERR) {
         fprintf(stderr, "hp_sim: %s: %s%s\n", path, r.err, in_dir ? ", skipped" : "");
         s->skipped += in_dir;

@@ -1,4 +1,7 @@
-"""python -m db_tools build|render|estimate|eval|info - see --help of each."""
+"""db_tools (or python -m db_tools): libhandpose's host tools - build and
+check databases, render hands with known joint angles, run and score the
+library on them, the demo, camera profiles, robot retargeting and the
+viewer (docs/db-tools.md). `db_tools COMMAND --help` says more of each."""
 import argparse
 import configparser
 import csv
@@ -295,6 +298,11 @@ def cmd_picture(a):
             print(f"{path}: {m} frame {f}, mean error {mae:.1f} deg (true hand left, estimate right; from the side and from above)")
 
 
+def cmd_demo(a):
+    from . import demo
+    print(demo.main(a.db, a.suite or str(paths.build_dir() / "accuracy"), a.hp_sim, a.out, pose_settings(a)))
+
+
 def evaluate_mae(d):
     from . import evaluate
     return evaluate.score(d / "truth.csv", d / "est.csv")["mae_all"]
@@ -427,7 +435,8 @@ def add_accuracy(sub):
 
 
 def main(argv=None):
-    ap = argparse.ArgumentParser(prog="python -m db_tools", description=__doc__)
+    prog = "db_tools" if Path(sys.argv[0]).name in ("db_tools", "hp-db-tools") else "python -m db_tools"
+    ap = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0].replace("\n", " "))
     sub = ap.add_subparsers(dest="cmd", required=True)
     b = sub.add_parser("build", help="build a database")
     b.add_argument("--out", default=str(paths.default_db()))
@@ -513,8 +522,8 @@ def main(argv=None):
     v.add_argument("--json")
     v.set_defaults(fn=cmd_eval)
     add_accuracy(sub)
-    g = sub.add_parser("picture", help="the estimated hand beside the true one, from the side, for a few frames "
-                                       "of an estimated suite motion (PNG)")
+    g = sub.add_parser("picture", help="the estimated hand beside the true one, from the side and from above, "
+                                       "for a few frames of an estimated suite motion (PNG)")
     g.add_argument("--suite", help="an estimated accuracy suite (default BUILD/accuracy)")
     g.add_argument("--motion", help="which motion (default: the hardest, by --json or by its estimates)")
     g.add_argument("--json", help="db_tools accuracy --json output, to pick the hardest motion")
@@ -525,6 +534,14 @@ def main(argv=None):
     g.add_argument("--profile", help="with --calibration: the profile hp_calibrate fitted from it")
     g.add_argument("--db", default=str(paths.default_db()), help="with --calibration: the database fitted against")
     g.set_defaults(fn=cmd_picture)
+    dm = sub.add_parser("demo", help="make demo's report: the held-out suite in plain words, pictures of a good, a "
+                                      "median and a hard frame, one motion's plots over time")
+    dm.add_argument("--db", default=str(paths.default_db()))
+    dm.add_argument("--suite", help="where the suite is rendered (default BUILD/accuracy)")
+    dm.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
+    dm.add_argument("--out", default=str(paths.build_dir() / "demo"))
+    add_pose_options(dm)
+    dm.set_defaults(fn=cmd_demo)
     cp = sub.add_parser("camera-profile", help="an OpenCV or ROS camera YAML file -> the INI profile the C "
                                               "programs read (docs/calibration.md)")
     cp.add_argument("camera", help="OpenCV FileStorage YAML (calibrateCamera's) or ROS camera_info YAML")

@@ -287,8 +287,9 @@ def table(res, p):
                  f"curled behind the knuckles ({100 * p['fingers_hidden_share']:.0f} % of finger-frames): "
                  f"MAE {p['fingers_hidden_mae']:.2f} deg; index PIP while the index is in sight "
                  f"{p['index_pip_seen_bias']:+.2f} +- {p['index_pip_seen_sd']:.2f}")
-    lines.append("targets (MAE <= 6.0, index PIP |bias| <= 1.7 and SD <= 6.0, thumb CMC SD <= 6.0, pose >= 98 %): "
-                 + ("all met" if not misses else "MISSED: " + "; ".join(misses)))
+    lines.append("this project's goals (MAE <= 6.0, index PIP |bias| <= 1.7 and SD <= 6.0, thumb CMC SD <= 6.0, "
+                 "pose >= 98 %; the paper: index PIP -1.73 +- 8.21): "
+                 + ("all reached" if not misses else "not yet reached: " + "; ".join(misses)))
     return "\n".join(lines)
 
 
@@ -322,15 +323,27 @@ def validation_dirs(suite_dir):
     return dirs
 
 
+def estimate_tag(pose=None, via="hp_sim"):
+    """The estimate files' name in each sequence: est.csv for the product's
+    answer through hp_sim (what make demo and db_tools picture read), else
+    one of its own (est-paper.csv, est-k32.csv, ...), so that another answer
+    never overwrites it."""
+    parts = [f"{k}{'' if v is True else v}" for k, v in sorted((pose or {}).items())]
+    if via != "hp_sim":
+        parts.append(via)
+    return "-".join(["est"] + parts)
+
+
 def main_accuracy(db, suite_dir, hp_sim="build/hp_sim", pose=None, out_json=None, validation=False, via="hp_sim"):
+    tag = estimate_tag(pose, via)
     if validation:
         dirs = validation_dirs(suite_dir)
         for d in dirs:
-            run(db, d, hp_sim, pose, via=via)
-        res = pool_suites(dirs, Path(suite_dir) / "pooled")
+            run(db, d, hp_sim, pose, via=via, tag=tag)
+        res = pool_suites(dirs, Path(suite_dir) / "pooled", tag=tag)
     else:
         render_suite(suite_dir)
-        res = run(db, suite_dir, hp_sim, pose, via=via)
+        res = run(db, suite_dir, hp_sim, pose, via=via, tag=tag)
     p = pooled(res)
     text = table(res, p)
     if out_json:

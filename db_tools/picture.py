@@ -53,22 +53,39 @@ def _circle(xy, r, colour, alpha):
     return Circle(xy, r, color=colour, alpha=alpha, lw=0)
 
 
-def side_by_side(truth, estimate, path, title, shape=None):
+def side_by_side(truth, estimate, path, title, shape=None, camera=None):
     """One PNG: the true pose (degrees, the spec's joint order) on the
     left, the estimate on the right, the same hand shape; from the side
     (top row) and from above (bottom row). The thumb is blue, the fingers
-    shades of the hand's colour, darkest the little finger."""
+    shades of the hand's colour, darkest the little finger. camera: the
+    frame the camera saw (a PPM path), shown first, and a legend."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     t, e = np.asarray(truth, float), np.asarray(estimate, float)
-    fig, axes = plt.subplots(2, 2, figsize=(8, 6))
+    if camera is None:
+        fig, axes = plt.subplots(2, 2, figsize=(8, 6))
+        hands = axes
+    else:
+        from . import render
+        fig = plt.figure(figsize=(12, 6))
+        grid = fig.add_gridspec(2, 3, width_ratios=(1.5, 1, 1))
+        cam = fig.add_subplot(grid[:, 0])
+        cam.imshow(render.read_ppm(camera))
+        cam.set_title("what the camera saw (on the back of the hand, looking at the fingers)", fontsize=9)
+        cam.set_xticks([])
+        cam.set_yticks([])
+        hands = np.array([[fig.add_subplot(grid[r, c]) for c in (1, 2)] for r in (0, 1)])
     for row, (plane, view) in enumerate((((0, 2), "from the side"), ((0, 1), "from above"))):
         box = _box((t, e), shape, plane)
-        _draw(axes[row, 0], t, shape, "#3f8f3f", f"true hand, {view}", plane, box)
-        _draw(axes[row, 1], e, shape, "#d0641e", f"estimate, {view}", plane, box)
+        _draw(hands[row, 0], t, shape, "#3f8f3f", f"true hand, {view}", plane, box)
+        _draw(hands[row, 1], e, shape, "#d0641e", f"estimate, {view}", plane, box)
+    if camera is not None:
+        fig.text(0.5, 0.01, "green: the true hand; orange: the estimate; blue: the thumb; the fingers darker from "
+                 "index to little; black triangle: the camera. Side views: fingertips to the right, the back of "
+                 "the hand up.", ha="center", fontsize=9)
     fig.suptitle(title, fontsize=10)
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.04, 1, 1) if camera is not None else (0, 0, 1, 1))
     fig.savefig(path, dpi=80)
     plt.close(fig)
     return path

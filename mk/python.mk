@@ -38,20 +38,21 @@ $(ROBOTS_DB): $(DB) $(ROBOT_CONFIGS) db_tools/retarget.py db_tools/keypoints.py 
 	  --db $(DB) --out $@
 
 # The main job: the held-out suite (six motions of hands not in the
-# database) through hp_sim's default answer, the product's; its table; a
-# side view of the estimated hand beside the true one for a few frames of
-# the hardest motion.
+# database) through hp_sim's default answer, the product's, said for a
+# newcomer (db_tools demo): the table, a good, a median and a hard frame
+# beside what the camera saw, one motion's plots over time. Its own time is
+# measured and printed (the installs before it are not counted).
 DEMO := build/demo
 demo: deps-demo lib $(BUILD)/hp_sim
-	@$(MAKE) --no-print-directory db
-	@echo "demo: rendering six held-out motions (90 frames each: hands not in the database, every skin tone,"
-	@echo "      textured backgrounds, the mount a few mm and degrees off) and running build/hp_sim on every frame"
-	@echo "      (its default: the product's answer, hp_pose_estimate)"
-	@mkdir -p $(DEMO)
-	@HP_BUILD=$(BUILD) $(PY) -m db_tools accuracy --db $(DB) --json $(DEMO)/accuracy.json | tee $(DEMO)/accuracy.md
-	@HP_BUILD=$(BUILD) $(PY) -m db_tools picture --suite build/accuracy --json $(DEMO)/accuracy.json --out $(DEMO)/pictures
-	@echo "demo: the table is in $(DEMO)/accuracy.md; the paper's rule for comparison:"
-	@echo "      build/venv/bin/python -m db_tools accuracy --paper (docs/accuracy.md)"
+	@t0=$$(date +%s); $(MAKE) --no-print-directory db && t1=$$(date +%s) && \
+	echo "demo: rendering six held-out motions (90 frames each: hands not in the database, every skin tone," && \
+	echo "      textured backgrounds, the mount a few mm and degrees off) and running build/hp_sim on every frame" && \
+	echo "      (its default: the product's answer, hp_pose_estimate)" && \
+	HP_BUILD=$(BUILD) $(PY) -m db_tools demo --db $(DB) --suite build/accuracy --out $(DEMO) && \
+	t2=$$(date +%s) && \
+	echo "demo: its own work took $$((t2 - t0)) s on this machine ($$((t1 - t0)) s of it the database, when it" && \
+	echo "      had to be built); the table is in $(DEMO)/accuracy.md. The paper's rule (the best entry alone)" && \
+	echo "      for comparison: build/venv/bin/python -m db_tools accuracy --paper (docs/accuracy.md)"
 
 bench: deps $(VENV)/.bench-installed all
 	$(PY) bench/bench.py --hp-bench $(BUILD)/hp_bench --json $(BUILD)/bench.json

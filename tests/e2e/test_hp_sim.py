@@ -161,10 +161,15 @@ def test_dump_writes_readable_pngs(data):
     d, db, frames, _ = data
     out = d / "dump"
     out.mkdir()
-    r = run("--db", db, "--dump", out, frames / "f000.ppm", frames / "f005.ppm")
+    # named by their inputs, not by the order they were processed in
+    r = run("--db", db, "--dump", out, frames / "f005.ppm", frames / "f000.ppm")
     assert r.returncode == 0, r.stderr
     pngs = sorted(out.glob("*.png"))
-    assert [p.name for p in pngs] == ["frame00000.png", "frame00001.png"]
+    assert [p.name for p in pngs] == ["f000.png", "f005.png"]
+    two = d / "two.ppm"
+    two.write_bytes((frames / "f000.ppm").read_bytes() + (frames / "f005.ppm").read_bytes())
+    assert run("--db", db, "--dump", out, two).returncode == 0
+    assert (out / "two.png").exists() and (out / "two-00001.png").exists()
     img = cv2.imread(str(pngs[0]))
     assert img is not None and img.shape == (480, 2 * 720 + 2 * 448, 3)
     assert (img[:, 720:1440] > 0).any()  # the mask panel shows the hand
