@@ -10,6 +10,7 @@
 #   make install PREFIX=/usr/local DESTDIR=   library, headers, programs, database, docs
 #   make CROSS_COMPILE=aarch64-linux-gnu-   the same for the board, in build/aarch64-linux-gnu
 #   make image / board-test   the board's firmware image; booted in qemu-system-aarch64
+#   make fresh-test      make demo and make check on fresh Debian 13 and 12 roots (mmdebstrap)
 #   make deps            install what the above need (apt packages, build/venv)
 
 .DEFAULT_GOAL := all
@@ -23,6 +24,7 @@ include mk/deps.mk       # apt packages and the Python environment, per job
 include mk/python.mk     # db_tools: the database, the demo, benchmarks
 include mk/board.mk      # the firmware image and the emulated board
 include mk/install.mk    # make install
+include mk/fresh.mk      # make fresh-test: the two commands on fresh Debian roots
 
 .PHONY: all clean
 all: lib programs $(BENCH_BIN)

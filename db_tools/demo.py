@@ -69,6 +69,7 @@ def pictures(suite, out):
     if not frames:
         return []
     done = []
+    Path(out).mkdir(parents=True, exist_ok=True)
     for label, q in (("good", 0.10), ("median", 0.50), ("hard", 0.90)):
         err, m, f, t, e = frames[int(round(q * (len(frames) - 1)))]
         shape = accuracy.suite_sequence(motions.index(m), frames=1)[0]

@@ -68,7 +68,7 @@ def test_hand_model_page_agrees_with_the_model():
     joints = md_table(text, "## The 20 joints, in this order")
     named = {}
     for cells in joints:
-        names = re.findall(r"`([a-z_.]+)`", cells[1])
+        names = [n for n in re.findall(r"`([a-z_.]+)`", cells[1]) if not n.endswith("...")]
         idx = [int(v) for v in re.findall(r"\d+", cells[0])]
         if len(idx) == 1 and names:
             named[idx[0]] = names[0]

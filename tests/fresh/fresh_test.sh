@@ -23,6 +23,7 @@ repo=$(git rev-parse --show-toplevel)
 mkdir -p "$work"
 work=$(cd "$work" && pwd)
 failed=0
+passed=0
 summary=""
 
 # the variables of the host's package clients, with CA bundle files copied
@@ -64,7 +65,7 @@ for spec in "$@"; do
     if ! mmdebstrap --quiet --variant=minbase --include=make,git,ca-certificates "$rel" "$root" \
         > "$work/$rel-mmdebstrap.log" 2>&1; then
         echo "fresh-test: $rel: mmdebstrap failed:"; tail -n 20 "$work/$rel-mmdebstrap.log"
-        failed=1; summary="$summary\n  $rel: root FAILED"; continue
+        failed=$((failed + 1)); summary="$summary\n  $rel: root FAILED"; continue
     fi
     cp /etc/resolv.conf "$root/etc/resolv.conf"
     mkdir -p "$root/etc/fresh-test"
@@ -75,14 +76,18 @@ for spec in "$@"; do
         log=$work/$rel-$c.log
         echo "fresh-test: $rel: make $c (log: $log)"
         t0=$(date +%s)
-        if run_in_root "$root" "$log" "make $c"; then r=ok; else r=FAILED; failed=1; fi
+        if run_in_root "$root" "$log" "make $c"; then r=ok; passed=$((passed + 1)); else r=FAILED; failed=$((failed + 1)); fi
         dt=$(( $(date +%s) - t0 ))
         echo "fresh-test: $rel: make $c $r in $(( dt / 60 )) min $(( dt % 60 )) s; its last lines:"
         tail -n 40 "$log" | sed 's/^/    /'
         summary="$summary\n  $rel: make $c $r ($(( dt / 60 )) min $(( dt % 60 )) s)"
     done
-    [ "$failed" = 0 ] && [ -z "${FRESH_KEEP:-}" ] && rm -rf "$root"
+    # the database a root built, for the board tests on the host (the same
+    # commit's; they build one only when build/hand.hpdb is missing)
+    [ -f "$root/root/libhandpose/build/hand.hpdb" ] && [ ! -f "$work/hand.hpdb" ] &&
+        cp "$root/root/libhandpose/build/hand.hpdb" "$work/hand.hpdb"
+    if [ "$failed" = 0 ] && [ -z "${FRESH_KEEP:-}" ]; then rm -rf "$root"; fi
 done
 printf "fresh-test:$summary\n"
-[ "$failed" = 0 ] && echo "fresh-test: passed" || echo "fresh-test: FAILED"
-exit $failed
+echo "fresh-test: $passed passed, $failed failed"
+[ "$failed" = 0 ]
