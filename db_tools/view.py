@@ -235,7 +235,9 @@ def _last(batches, column):
 def render_png(rrd, png, title=None):
     """The .rrd's last frame drawn as the viewer shows it: the hand
     skeleton coloured by spread, the robot hand, the silhouette and the
-    spreads (matplotlib; no viewer, no GPU)."""
+    spreads (matplotlib; no viewer, no GPU). Returns which of those the
+    recording had ({"hand": bool, "robot": ..., "silhouette": ..., "spread":
+    ...}); a panel without is labelled with what would fill it."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -256,12 +258,16 @@ def render_png(rrd, png, title=None):
     ax.legend(loc="upper left", fontsize=7)
     ax.view_init(elev=20, azim=-60)
     ax2 = fig.add_subplot(2, 3, (2, 5), projection="3d")
-    for strip in _last(e.get("/robot/links", []), "LineStrips3D:strips") or []:
+    links = _last(e.get("/robot/links", []), "LineStrips3D:strips") or []
+    for strip in links:
         p = np.array(strip)
         ax2.plot(p[:, 0], p[:, 1], p[:, 2], color="0.35", lw=2.5)
+    if not links:  # say why the panel is empty rather than draw nothing
+        ax2.text2D(0.5, 0.5, "no robot in this recording\n(--robot CONFIG.yml draws one)", ha="center",
+                   va="center", transform=ax2.transAxes)
     ax2.set_title("robot hand at the commanded joints (URDF)")
     ax2.view_init(elev=20, azim=-60)
-    for a in (ax, ax2):
+    for a in (ax, ax2) if links else (ax,):
         lim = np.array([a.get_xlim3d(), a.get_ylim3d(), a.get_zlim3d()])
         c, r = lim.mean(axis=1), (lim[:, 1] - lim[:, 0]).max() / 2
         a.set_xlim3d(c[0] - r, c[0] + r), a.set_ylim3d(c[1] - r, c[1] + r), a.set_zlim3d(c[2] - r, c[2] + r)
@@ -269,6 +275,9 @@ def render_png(rrd, png, title=None):
     buf = _last(e.get("/silhouette", []), "Image:buffer")
     if buf is not None:
         ax3.imshow(np.array(buf, np.uint8).reshape(64, 64), cmap="gray", interpolation="nearest")
+    else:
+        ax3.text(0.5, 0.5, "no silhouette in this recording\n(hp_wrist sends it with\n[json] silhouette = yes)",
+                 ha="center", va="center", transform=ax3.transAxes)
     ax3.set_title("64x64 silhouette")
     ax3.axis("off")
     ax4 = fig.add_subplot(2, 3, 6)
@@ -283,6 +292,8 @@ def render_png(rrd, png, title=None):
     status = _last(e.get("/status", []), "TextLog:text")
     status = status[0] if isinstance(status, list) and status else status
     fig.suptitle(title or f"db_tools view: {Path(rrd).name}" + (f" - {status}" if status else ""))
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.95))  # room for the title
     fig.savefig(png, dpi=90)
     plt.close(fig)
+    return {"hand": bool(strips), "robot": bool(links), "silhouette": buf is not None,
+            "spread": all(x is not None for x in spread)}

@@ -65,7 +65,7 @@ endif
 # $(call need_pkgs,PACKAGES,TARGET): in a recipe, stop with the make target
 # that installs them when the compiler, the C library's headers, pkg-config
 # or one of PACKAGES is missing, instead of a compiler error later.
-need_pkgs = $(if $(CC_OK),,$(error $(CC) cannot compile a C program here (no compiler or no C library headers): run 'make $(DEPS_DEMO)' (installs them)))$(if $(1),$(if $(shell command -v pkg-config),,$(error pkg-config is missing: run 'make $(2)' (installs it)))$(foreach p,$(1),$(if $(shell $(PKG_CONFIG) --exists $(p) 2>/dev/null && echo y),,$(error $@ needs the $(p) library (pkg-config cannot find $(p).pc): run 'make $(2)' (installs it)))))
+need_pkgs = $(if $(CC_OK),,$(error $(CC) cannot compile a C program here (no compiler or no C library headers): run 'make $(DEPS_DEMO)' (installs them)))$(if $(1),$(if $(shell command -v pkg-config),,$(error pkg-config is missing: run 'make $(2)' (installs it)))$(foreach p,$(1),$(if $(shell $(PKG_CONFIG) --exists $(p) 2>/dev/null && echo y),,$(error $< needs the $(p) library (pkg-config cannot find $(p).pc): run 'make $(2)' (installs it)))))
 # computed once, on first use
 CC_OK = $(eval CC_OK := $(shell printf '#include <string.h>\nint main(void){return 0;}\n' | $(CC) -x c -fsyntax-only - 2>/dev/null && echo y))$(CC_OK)
 

@@ -62,6 +62,17 @@ def test_json_lines_to_an_rrd_and_back(tmp_path):
     spreads = [row for b in e["/spread_deg/index_pip_flex"] for row in b.column("Scalars:scalars").to_pylist()]
     assert np.allclose(np.array(spreads).reshape(-1), [m["spread"][6] for m in msgs])
     assert png.stat().st_size > 10000 and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    # the picture shows what the recording holds: every panel drawn
+    assert view.render_png(rrd, tmp_path / "again.png") == {"hand": True, "robot": True, "silhouette": True,
+                                                           "spread": True}
+    bare = tmp_path / "bare.jsonl"
+    bare.write_text("".join(json.dumps({k: v for k, v in m.items() if k not in ("silhouette", "robot")}) + "\n"
+                            for m in msgs))
+    r = subprocess.run([sys.executable, "-m", "db_tools", "view", "--json", str(bare), "--save", str(tmp_path / "b.rrd")],
+                       capture_output=True, text=True, cwd=ROOT)
+    assert r.returncode == 0, r.stderr
+    assert view.render_png(tmp_path / "b.rrd", tmp_path / "b.png") == {"hand": True, "robot": False,
+                                                                      "silhouette": False, "spread": True}
 
 
 def test_udp_lines_arrive(tmp_path):
