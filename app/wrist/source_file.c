@@ -51,7 +51,7 @@ static int file_next(wr_source *s, hp_frame *f, double *t_capture, double timeou
         if (r == FIO_OK)
             break;
         if (r == FIO_ERR) {
-            fprintf(stderr, "hp_wrist: %s\n", fs->r.err);
+            fprintf(stderr, "hp_wrist: %s: %s\n", fs->names ? fs->names[fs->next_name - 1] : fs->path, fs->r.err);
             fs->bad_files++;
             fio_close(&fs->r);
             fs->open = 0;

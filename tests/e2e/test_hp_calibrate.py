@@ -76,6 +76,11 @@ def test_refusals_write_nothing(db, tmp_path):
     # bad usage
     r = subprocess.run([str(BUILD / "hp_calibrate"), "--db", str(db), str(tmp_path / "moving")], capture_output=True)
     assert r.returncode == 2
+    # an empty folder is said, with the reason, and nothing is written
+    (tmp_path / "empty").mkdir()
+    r = calibrate(db, tmp_path / "empty", tmp_path / "e.ini")
+    assert r.returncode == 1 and "empty: no .pgm or .ppm files" in r.stderr, r.stderr
+    assert not (tmp_path / "e.ini").exists()
 
 
 def test_personal_database(tmp_path):

@@ -280,3 +280,11 @@ def test_profile(data, tmp_path):
     (tmp_path / "bad.ini").write_text("[camera]\nmodel = lens\n")
     assert one_error_line(r := run("--db", db, "--profile", tmp_path / "bad.ini", frames)) and b"bad.ini:2" in r.stderr
     assert one_error_line(run("--db", db, "--profile", tmp_path / "none.ini", frames))
+
+
+def test_an_empty_folder_is_an_error(data, tmp_path):
+    d, db, frames, _ = data
+    (tmp_path / "empty").mkdir()
+    r = run("--db", db, tmp_path / "empty")
+    assert one_error_line(r) and b"no .pgm or .ppm files" in r.stderr, r.stderr
+

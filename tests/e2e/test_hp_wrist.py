@@ -310,9 +310,17 @@ def test_calibrate_at_strap_on(data, tmp_path):
     for name, frames in (("good", good), ("moving", moving)):
         before = (tmp_path / "me.ini").read_bytes() if name == "moving" else None
         log = tmp_path / f"{name}.log"
+        rec = tmp_path / f"{name}.hplog"
         r = run("--config", cfg, "--db", db, "--source", f"file:{frames}", "--no-gpio", "--can-log", log,
-                "--calibrate", 3)
+                "--calibrate", 3, "--record", rec)
         assert r.returncode == 0, r.stderr
+        # the calibration's frames are recorded as such, and holding the
+        # outputs while it records is not a watchdog hold
+        replay = run("--config", cfg, "--replay", rec)
+        statuses = [line.split(",")[4] for line in replay.stdout.splitlines()[1:]]
+        assert statuses.count("calibrating") >= 85 and "no_hand" not in statuses[:85], statuses[:90]
+        holds = int(re.search(r"watchdog holds (\d+)", r.stderr).group(1))
+        assert holds < 10, r.stderr
         rows = [x for x in decoded(log, dbc) if x["status"]["frame"] or x["status"]["calibration"]]
         cal = [x["status"]["calibration"] for x in rows]
         assert cal[0] == 1 and cal.count(1) >= 85, cal
@@ -430,3 +438,35 @@ def test_robot_examples_name_the_urdfs_joints_within_their_limits(ini, urdf):
         lim = joints[c["joints"]]
         assert float(c["min"]) == pytest.approx(math.degrees(float(lim.get("lower"))), abs=0.01)
         assert float(c["max"]) == pytest.approx(math.degrees(float(lim.get("upper"))), abs=0.01)
+
+
+def test_sources_and_targets_that_cannot_work_are_said(data, tmp_path):
+    """A file source that does not open fails at start (exit 1), as does an
+    empty folder; a bad file inside a folder is reported and the run exits
+    3; a malformed --json is bad usage (2), :PORT is this machine; --frames
+    ends the wait for a camera that is not there (exit 1)."""
+    d, db, frames, _ = data
+    cfg = ROOT / "board" / "inmoov-maestro.ini"
+    (tmp_path / "junk.ppm").write_text("not a picture\n")
+    (tmp_path / "empty").mkdir()
+    r = run("--config", cfg, "--db", db, "--source", f"file:{tmp_path / 'junk.ppm'}", "--no-gpio", "--json", "-")
+    assert r.returncode == 1 and "junk.ppm: unknown file type" in r.stderr, r.stderr
+    r = run("--config", cfg, "--db", db, "--source", f"file:{tmp_path / 'empty'}", "--no-gpio", "--json", "-")
+    assert r.returncode == 1 and "no .pgm or .ppm files" in r.stderr, r.stderr
+    mixed = tmp_path / "mixed"
+    mixed.mkdir()
+    for f in sorted(frames.glob("*.ppm"))[:3]:
+        (mixed / f.name).write_bytes(f.read_bytes())
+    (mixed / "f001b.ppm").write_bytes(b"P6\n720 480\n255\n")  # truncated
+    r = run("--config", cfg, "--db", db, "--source", f"file:{mixed}", "--no-gpio", "--json", "-")
+    assert r.returncode == 3 and "f001b.ppm" in r.stderr and len(r.stdout.splitlines()) == 3, r.stderr
+    for bad in ("localhost", "host:", "host:0", "host:99999", "a:b:c"):
+        r = run("--config", cfg, "--db", db, "--source", f"file:{frames}", "--no-gpio", "--json", bad)
+        assert r.returncode == 2 and "--json wants" in r.stderr, (bad, r.stderr)
+    r = run("--config", cfg, "--db", db, "--source", f"file:{mixed}", "--no-gpio", "--json", ":9", "--frames", "2")
+    assert r.returncode == 0, r.stderr  # :PORT accepted (UDP to this machine; nothing need listen)
+    t0 = time.time()
+    r = run("--config", cfg, "--db", db, "--source", "v4l2:/dev/no-such-camera", "--no-gpio", "--frames", "5",
+            timeout=30)
+    assert r.returncode == 1 and "no frame from the camera" in r.stderr, r.stderr
+    assert time.time() - t0 < 10
