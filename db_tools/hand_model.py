@@ -7,6 +7,8 @@ A left hand is the mirror image (y negated), with the same joint angles.
 """
 from dataclasses import dataclass, field
 
+import math
+
 import numpy as np
 
 JOINTS = [
@@ -165,6 +167,17 @@ def palm_spheres(shape=None):
     return out
 
 
+def _unit(x):
+    """x clamped to 0..1 (np.clip's answer, without its cost on a scalar)."""
+    return min(max(float(x), 0.0), 1.0)
+
+
+def _norm(v):
+    """np.linalg.norm of a 3-vector, as it computes it (the square root of
+    v @ v), without its overhead."""
+    return math.sqrt(float(v @ v))
+
+
 def segment_distance(p1, q1, p2, q2):
     """Shortest distance between segments p1q1 and p2q2 (closest points by
     clamped parameters, as in Ericson's Real-Time Collision Detection 5.1.9)."""
@@ -172,23 +185,23 @@ def segment_distance(p1, q1, p2, q2):
     a, e, f = d1 @ d1, d2 @ d2, d2 @ r
     eps = 1e-12
     if a <= eps and e <= eps:
-        return float(np.linalg.norm(r))
+        return _norm(r)
     if a <= eps:
-        s, t = 0.0, float(np.clip(f / e, 0, 1))
+        s, t = 0.0, _unit(f / e)
     else:
         c = d1 @ r
         if e <= eps:
-            s, t = float(np.clip(-c / a, 0, 1)), 0.0
+            s, t = _unit(-c / a), 0.0
         else:
             b = d1 @ d2
             den = a * e - b * b
-            s = float(np.clip((b * f - c * e) / den, 0, 1)) if den > eps else 0.0
+            s = _unit((b * f - c * e) / den) if den > eps else 0.0
             t = (b * s + f) / e
             if t < 0:
-                s, t = float(np.clip(-c / a, 0, 1)), 0.0
+                s, t = _unit(-c / a), 0.0
             elif t > 1:
-                s, t = float(np.clip((b - c) / a, 0, 1)), 1.0
-    return float(np.linalg.norm((p1 + s * d1) - (p2 + t * d2)))
+                s, t = _unit((b - c) / a), 1.0
+    return _norm((p1 + s * d1) - (p2 + t * d2))
 
 
 def fingers_intersect(pose, shape=None, margin=0.5):

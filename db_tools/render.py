@@ -11,6 +11,7 @@ radius apart along its axis, each sphere as the disc of its projected
 outline (radius f r / sqrt(z^2 - r^2)); the palm is a grid of spheres.
 Numpy, one bounding box per disc.
 """
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -164,13 +165,15 @@ def render_silhouette(pose, shape=None, camera=None, part=None):
     ok = z > radii + 1.0  # in front of the lens (the camera sits above the hand)
     rho = np.zeros_like(z)
     rho[ok] = cam.f * radii[ok] / np.sqrt(z[ok] ** 2 - radii[ok] ** 2)
-    for (u, v), r in zip(uv[ok], rho[ok]):
-        x0, x1 = max(int(np.floor(u - r)), 0), min(int(np.ceil(u + r)) + 1, cam.width)
-        y0, y1 = max(int(np.floor(v - r)), 0), min(int(np.ceil(v + r)) + 1, cam.height)
+    xc = np.arange(cam.width) + 0.5  # pixel centres, made once per frame
+    yc = (np.arange(cam.height) + 0.5)[:, None]
+    for (u, v), r in zip(uv[ok].tolist(), rho[ok].tolist()):
+        x0, x1 = max(math.floor(u - r), 0), min(math.ceil(u + r) + 1, cam.width)
+        y0, y1 = max(math.floor(v - r), 0), min(math.ceil(v + r) + 1, cam.height)
         if x0 >= x1 or y0 >= y1:
             continue
-        xs = np.arange(x0, x1) + 0.5 - u  # pixel centres
-        ys = np.arange(y0, y1)[:, None] + 0.5 - v
+        xs = xc[x0:x1] - u
+        ys = yc[y0:y1] - v
         img[y0:y1, x0:x1] |= xs * xs + ys * ys <= r * r
     return img
 

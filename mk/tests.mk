@@ -10,7 +10,9 @@ DEPFILES += $(TEST_BIN:=.d)
 .PHONY: check check-c check-config check-python check-cross check-extras
 
 # Test binaries link the static library plus the shared test helpers.
-$(BUILD)/tests/%: tests/%.c $(BUILD)/libhandpose.a
+# (Static pattern rules: GNU make 4.4 would otherwise take this rule for a
+# wrist test whose objects are not built yet.)
+$(TEST_BIN): $(BUILD)/tests/%: tests/%.c $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
 	$(call say,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) -Itests $< -o $@ $(BUILD)/libhandpose.a -lcmocka $(LDLIBS_M)
@@ -56,7 +58,7 @@ WRAP_test_gpio_lines_v2 := gpiod_chip_open gpiod_chip_close gpiod_chip_get_info 
 WRAP_test_gpio_lines := $(WRAP_test_gpio_lines_$(GPIOD_API))
 WRAP_test_capture_v4l2 := open ioctl mmap munmap poll close
 WRAP_test_wrist := wr_gpio_chip_open wr_gpio_chip_close wr_gpio_line_request wr_gpio_line_get wr_gpio_line_release
-$(BUILD)/tests/wrist/%: tests/wrist/%.c $(WRIST_OBJ) $(APP_OBJ) $(BUILD)/libhandpose.a
+$(WRIST_TEST_BIN): $(BUILD)/tests/wrist/%: tests/wrist/%.c $(WRIST_OBJ) $(APP_OBJ) $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
 	$(call say,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) $(WRIST_CFLAGS) -Iapp -Itests $< $(WRIST_OBJ) $(APP_OBJ) -o $@ \
