@@ -14,6 +14,7 @@ import configparser
 import contextlib
 import hashlib
 import json
+import os
 import subprocess
 from pathlib import Path
 
@@ -63,6 +64,18 @@ def _render_sequence(task):
     return cal, out, rows
 
 
+@contextlib.contextmanager
+def local_pool(n):
+    """A process pool of up to n workers, one per core."""
+    import multiprocessing
+    pool = multiprocessing.Pool(max(1, min(n, os.cpu_count() or 1)))
+    try:
+        yield pool
+    finally:
+        pool.terminate()
+        pool.join()
+
+
 def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["shape_seed"], offspec=None,
                  scheduler=None):
     """Render the suite into out/<motion>/ (once per MOTION_VERSION; kept for later runs).
@@ -91,8 +104,8 @@ def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["sha
             client = stack.enter_context(cluster.using(scheduler))
             results = stack.enter_context(contextlib.closing(
                 cluster.ordered_map(client, _render_sequence, tasks, chunk=1)))
-        else:
-            results = map(_render_sequence, tasks)
+        else:  # the sequences on this machine's cores (each is drawn from its own seed: the same files)
+            results = stack.enter_context(local_pool(len(tasks))).imap(_render_sequence, tasks)
         for (k, d, stamp), (cal, frames_b, rows) in zip(todo, results):
             d.mkdir(parents=True, exist_ok=True)
             if offspec:
@@ -202,9 +215,10 @@ def run(db, suite_dir, hp_sim="build/hp_sim", pose=None, tag="est", via="hp_sim"
         from . import cluster
         with cluster.using(SCHEDULER) as client:
             list(cluster.ordered_map(client, _run_sequence, tasks, chunk=1))
-    else:
-        for t in tasks:
-            _run_sequence(t)
+    elif tasks:  # hp_sim processes, one per core at a time
+        from concurrent.futures import ThreadPoolExecutor
+        with ThreadPoolExecutor(max(1, min(len(tasks), os.cpu_count() or 1))) as ex:
+            list(ex.map(_run_sequence, tasks))
     for motion, *_ in SUITE:
         d = Path(suite_dir) / motion
         res[motion] = evaluate.score(d / "truth.csv", d / f"{tag}.csv")

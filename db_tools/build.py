@@ -65,12 +65,25 @@ def turned(mount, correction):
 
 def _work(task):
     pose, shape, mount, norm, rect, model = task
-    if hm.fingers_intersect(pose, shape):
+    caps = hm.capsules(pose, shape)  # once, for the check and the rendering
+    if hm.fingers_intersect(pose, shape, caps=caps[0]):
         return None
-    sil = rd.render_silhouette(pose, shape, rd.Camera(mount, model=model))
+    sil = rd.render_silhouette(pose, shape, rd.Camera(mount, model=model), caps=caps)
     st, f = features_of_silhouette_frame(sil, norm, rect)
     return (hp.bitmap_words(f.silhouette), hp.bitmap_words(f.ridge),
             np.frombuffer(bytes(f.hlac), dtype=np.uint8).copy(), st)
+
+
+def _part_hits(task):
+    """Where each part, rendered alone, falls in the silhouette of one pose."""
+    pose, shape, mount, rect, model = task
+    cam = rd.Camera(mount, model=model)
+    out = np.zeros((len(rd.PARTS), 64, 64))
+    for p, part in enumerate(rd.PARTS):
+        st, f = features_of_silhouette_frame(rd.render_silhouette(pose, shape, cam, part), "fixed", rect)
+        if st == hp.HP_OK:
+            out[p] = hp.from_bitmap(f.silhouette)
+    return out
 
 
 def part_regions(poses, shp, mnt, norm="fixed", rect=(0, 0, 0, 0), samples=600, share=0.02, model=None):
@@ -83,14 +96,11 @@ def part_regions(poses, shp, mnt, norm="fixed", rect=(0, 0, 0, 0), samples=600, 
     if norm != "fixed" or not len(poses):
         return ()
     pick = np.linspace(0, len(poses) - 1, min(samples, len(poses))).astype(int)
+    tasks = [(poses[i], shp[n % len(shp)], mnt[(n // len(shp)) % len(mnt)], rect, model) for n, i in enumerate(pick)]
     hits = np.zeros((len(rd.PARTS), 64, 64))
-    for n, i in enumerate(pick):
-        cam = rd.Camera(mnt[(n // len(shp)) % len(mnt)], model=model)
-        for p, part in enumerate(rd.PARTS):
-            sil = rd.render_silhouette(poses[i], shp[n % len(shp)], cam, part)
-            st, f = features_of_silhouette_frame(sil, norm, rect)
-            if st == hp.HP_OK:
-                hits[p] += hp.from_bitmap(f.silhouette)
+    with Pool(min(os.cpu_count() or 1, len(tasks))) as pool:  # counts add up the same in any order
+        for h in pool.imap_unordered(_part_hits, tasks, chunksize=16):
+            hits += h
     seen = hits > share * len(pick)
     blocks = seen.reshape(len(rd.PARTS), 8, 8, 8, 8).any(axis=(2, 4)).reshape(len(rd.PARTS), 64)
     masks = tuple(sum(1 << int(b) for b in np.nonzero(m)[0]) for m in blocks)  # Python ints: block 63 is bit 63

@@ -204,15 +204,25 @@ def segment_distance(p1, q1, p2, q2):
     return _norm((p1 + s * d1) - (p2 + t * d2))
 
 
-def fingers_intersect(pose, shape=None, margin=0.5):
+def fingers_intersect(pose, shape=None, margin=0.5, caps=None):
     """Do the capsules of two different fingers (or a finger and the thumb)
-    overlap by more than margin mm?"""
-    caps, _ = capsules(pose, shape)
-    per_finger = [caps[3 * f:3 * f + 3] for f in range(5)]
+    overlap by more than margin mm? caps: capsules(pose, shape)'s, when
+    the caller has them."""
+    if caps is None:
+        caps, _ = capsules(pose, shape)
+    # each bone's midpoint and half length: no point of two bones is closer
+    # than their midpoints' distance less both half lengths, so the exact
+    # distance is needed only where that bound does not already clear them
+    mid = [(0.5 * (a + b), 0.5 * _norm(b - a)) for a, b, _, _ in caps]
     for f in range(5):
         for g in range(f + 1, 5):
-            for a0, a1, ra, rb in per_finger[f]:
-                for b0, b1, sa, sb in per_finger[g]:
-                    if segment_distance(a0, a1, b0, b1) < min(ra, rb) + min(sa, sb) - margin:
+            for i in range(3 * f, 3 * f + 3):
+                a0, a1, ra, rb = caps[i]
+                for j in range(3 * g, 3 * g + 3):
+                    b0, b1, sa, sb = caps[j]
+                    reach = min(ra, rb) + min(sa, sb) - margin
+                    if _norm(mid[i][0] - mid[j][0]) - mid[i][1] - mid[j][1] > reach + 1e-6:
+                        continue
+                    if segment_distance(a0, a1, b0, b1) < reach:
                         return True
     return False

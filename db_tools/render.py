@@ -81,10 +81,11 @@ class Camera:
 PARTS = ["thumb"] + hm.FINGERS  # the library's parts, in its order (HP_PARTS)
 
 
-def hand_spheres(pose, shape=None, part=None):
+def hand_spheres(pose, shape=None, part=None, caps=None):
     """Centres (N, 3) and radii (N,) of the spheres that make up the hand,
-    or only those of one part (a name of PARTS: its three bones, no palm)."""
-    caps, palm = hm.capsules(pose, shape)
+    or only those of one part (a name of PARTS: its three bones, no palm).
+    caps: hm.capsules(pose, shape)'s (capsules, palm), when the caller has them."""
+    caps, palm = caps if caps is not None else hm.capsules(pose, shape)
     if part is not None:
         k = (hm.FINGERS + ["thumb"]).index(part)  # capsules() lists the fingers, then the thumb
         caps, palm = caps[3 * k:3 * k + 3], []
@@ -153,13 +154,14 @@ def _render_through_model(pose, shape, cam, part):
     return img
 
 
-def render_silhouette(pose, shape=None, camera=None, part=None):
+def render_silhouette(pose, shape=None, camera=None, part=None, caps=None):
     """Bool (height, width) image of the hand as the camera sees it (or of
-    one part alone, unoccluded: where that part can be in the image)."""
+    one part alone, unoccluded: where that part can be in the image).
+    caps: hm.capsules(pose, shape)'s, when the caller has them."""
     cam = camera or Camera()
     if cam.model is not None:
         return _render_through_model(pose, shape, cam, part)
-    centres, radii = hand_spheres(pose, shape, part)
+    centres, radii = hand_spheres(pose, shape, part, caps)
     uv, z = cam.project(centres)
     img = np.zeros((cam.height, cam.width), dtype=bool)
     ok = z > radii + 1.0  # in front of the lens (the camera sits above the hand)
