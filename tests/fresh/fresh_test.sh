@@ -59,7 +59,7 @@ for spec in "$@"; do
     rel=${spec%%:*}
     cmds=$(echo "${spec#*:}" | tr , ' ')
     root=$work/$rel
-    rm -rf "$root"
+    rm -rf --one-file-system "$root" # never into a file system mounted there
     echo "fresh-test: $rel: a minimal root (mmdebstrap --variant=minbase, with make git ca-certificates)"
     t0=$(date +%s)
     if ! mmdebstrap --quiet --variant=minbase --include=make,git,ca-certificates "$rel" "$root" \
@@ -86,7 +86,7 @@ for spec in "$@"; do
     # commit's; they build one only when build/hand.hpdb is missing)
     [ -f "$root/root/libhandpose/build/hand.hpdb" ] && [ ! -f "$work/hand.hpdb" ] &&
         cp "$root/root/libhandpose/build/hand.hpdb" "$work/hand.hpdb"
-    if [ "$failed" = 0 ] && [ -z "${FRESH_KEEP:-}" ]; then rm -rf "$root"; fi
+    if [ "$failed" = 0 ] && [ -z "${FRESH_KEEP:-}" ]; then rm -rf --one-file-system "$root"; fi
 done
 printf "fresh-test:$summary\n"
 echo "fresh-test: $passed passed, $failed failed"
