@@ -488,7 +488,7 @@ static void med_max(const double *v, unsigned long n, double *med, double *p99, 
     if (m) {
         qsort(s, m, sizeof *s, cmp_d);
         *med = m % 2 ? s[m / 2] : 0.5 * (s[m / 2 - 1] + s[m / 2]);
-        *p99 = s[(m - 1) * 99 / 100];
+        *p99 = s[(m * 99 + 99) / 100 - 1]; /* nearest rank: never below the median */
         *mx = s[m - 1];
     }
     free(s);

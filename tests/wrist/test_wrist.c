@@ -5,6 +5,8 @@
  * heartbeat goes on, and the exit to the safe pose. */
 #include "wrist_test.h"
 
+#include <math.h>
+
 #include <time.h>
 
 #include "wrist/wrist.h"
@@ -377,6 +379,33 @@ static void low_confidence_holds(void **state)
     free_fixture(x);
 }
 
+/* The summary's p99 is the nearest-rank 99th percentile: with two frames
+ * the slower one (it once came out as the faster, below the median). */
+static void latency_percentiles_by_nearest_rank(void **state)
+{
+    static wr_app a;
+    wr_latency p, e;
+    unsigned long k;
+    (void)state;
+    memset(&a, 0, sizeof a);
+    a.proc_ms[0] = 1.0;
+    a.proc_ms[1] = 1.7;
+    a.e2e_ms[0] = a.e2e_ms[1] = NAN;
+    a.nlat = 2;
+    assert_int_equal(wr_app_latency(&a, &p, &e), 2);
+    assert_near(p.median, 1.35, 1e-12);
+    assert_near(p.p99, 1.7, 1e-12);
+    assert_near(p.max, 1.7, 1e-12);
+    assert_true(isnan(e.median));
+    for (k = 0; k < 200; k++) /* 1..200 ms: the 198th value is the 99th percentile */
+        a.proc_ms[k] = a.e2e_ms[k] = (double)(k + 1);
+    a.nlat = 200;
+    wr_app_latency(&a, &p, &e);
+    assert_near(p.median, 100.5, 1e-12);
+    assert_near(p.p99, 198.0, 1e-12);
+    assert_near(e.max, 200.0, 1e-12);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -386,6 +415,7 @@ int main(void)
         cmocka_unit_test(failing_camera_does_not_spin),
         cmocka_unit_test(exit_ramps_to_the_safe_pose),
         cmocka_unit_test(low_confidence_holds),
+        cmocka_unit_test(latency_percentiles_by_nearest_rank),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
