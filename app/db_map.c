@@ -97,6 +97,14 @@ int db_map_default_path(char *out, size_t cap)
     return -1;
 }
 
+int db_map_default_or_say(const char *prog, char *out, size_t cap)
+{
+    if (db_map_default_path(out, cap) == 0)
+        return 0;
+    fprintf(stderr, "%s: no --db given, and no default database at %s (make db; make install)\n", prog, out);
+    return -1;
+}
+
 void db_map_close(db_map *d)
 {
     if (d->map)

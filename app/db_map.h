@@ -29,6 +29,11 @@ int db_map_open(db_map *d, const char *path, unsigned flags, char *err, size_t c
  * bytes); 0, or -1 with out naming the first place looked at. */
 int db_map_default_path(char *out, size_t cap);
 
+/* The database a program reads without --db: db_map_default_path's, or
+ * -1 after the line "PROG: no --db given, and no default database at ..."
+ * on stderr. */
+int db_map_default_or_say(const char *prog, char *out, size_t cap);
+
 /* Unmap (a db_map that never opened, or already closed, is fine). */
 void db_map_close(db_map *d);
 

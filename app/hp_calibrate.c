@@ -150,11 +150,8 @@ int main(int argc, char **argv)
     }
     if (!db_path) { /* the installed database, or the build tree's, as hp_sim's */
         static char default_db[4200];
-        if (db_map_default_path(default_db, sizeof default_db)) {
-            fprintf(stderr, "hp_calibrate: no --db given, and no default database at %s (make db; make install)\n",
-                    default_db);
+        if (db_map_default_or_say("hp_calibrate", default_db, sizeof default_db))
             return 1;
-        }
         db_path = default_db;
     }
     if (cam_path) {

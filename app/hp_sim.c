@@ -530,11 +530,8 @@ int main(int argc, char **argv)
         return st > 0 ? 0 : EXIT_USAGE;
     }
     if (!db_path) { /* the installed database, or the build tree's */
-        if (db_map_default_path(default_db, sizeof default_db)) {
-            fprintf(stderr, "hp_sim: no --db given, and no default database at %s (make db; make install)\n",
-                    default_db);
+        if (db_map_default_or_say("hp_sim", default_db, sizeof default_db))
             return 1;
-        }
         db_path = default_db;
     }
     s.open_ms = now_ms();

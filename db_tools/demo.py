@@ -90,8 +90,8 @@ def main(db, suite, hp_sim, out, pose=None):
     table = accuracy.main_accuracy(db, str(suite), hp_sim, pose or {}, str(out / "accuracy.json"))
     (out / "accuracy.md").write_text(table + "\n")
     t_suite = time.time() - t0
-    p = json.loads((out / "accuracy.json").read_text())["pooled"]
-    p["frames"] = sum(r["frames"] for r in json.loads((out / "accuracy.json").read_text())["by_motion"].values())
+    res = json.loads((out / "accuracy.json").read_text())
+    p = dict(res["pooled"], frames=sum(r["frames"] for r in res["by_motion"].values()))
     lines = intro(p) + table.split("\n")[:-1] + [""] + goals(p) + [""]
     t1 = time.time()
     pics = pictures(suite, out / "pictures")

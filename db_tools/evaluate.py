@@ -13,6 +13,7 @@ from . import hand_model as hm
 from . import hpdb
 from . import libhandpose as hp
 from . import render as rd
+from .inputs import InputError, read_pose_csv
 
 HEADER = ["frame", "status", "db_index", "score"] + hm.JOINTS
 
@@ -49,7 +50,6 @@ def estimate(db_path, frame_paths, out_csv, **pose_kw):
 
 def read_csv(path):
     """(frames, ok, angles) of a truth or estimate CSV (inputs.read_pose_csv)."""
-    from .inputs import read_pose_csv
     return read_pose_csv(path, hm.JOINTS)
 
 
@@ -64,7 +64,6 @@ def score(truth_csv, est_csv):
     tmap = {f: i for i, f in enumerate(tf)}
     lost = [f for f in ef if f not in tmap]
     if lost:
-        from .inputs import InputError
         raise InputError(f"{est_csv}: frame {lost[0]} is not in {truth_csv} ({len(lost)} such frames): "
                          f"is it the truth of another sequence?")
     idx = np.array([tmap[f] for f in ef], dtype=int)

@@ -17,6 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from . import hand_model as hm
+from .inputs import read_ppm  # noqa: F401  (render.read_ppm: frames are read where they are written)
 
 WIDTH, HEIGHT, HFOV = 720, 480, 90.0
 
@@ -262,10 +263,3 @@ class Y4MWriter:
 
     def close(self):
         self.f.close()
-
-
-def read_ppm(path):
-    """An RGB frame from a binary PPM (inputs.read_ppm: malformed, empty and
-    truncated files are refused with InputError)."""
-    from .inputs import read_ppm as read
-    return read(path)
