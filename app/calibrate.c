@@ -461,6 +461,7 @@ int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const h
     out->first = first;
     out->frames = run;
     out->references = f.nref;
+    memcpy(out->database, db->header.build_id, sizeof out->database);
     out->hand_entry = nearest_hand(&f, &out->mount);
     free(f.rays);
     if (out->residual > CAL_MAX_RESIDUAL) {
@@ -808,9 +809,14 @@ int cal_write_profile(const char *path, const hp_camera *c, const cal_result *re
     fprintf(fp, "\n\n[mount]\nyaw = %.17g\npitch = %.17g\nroll = %.17g\n\n[fit]\nresidual = %.4f\n"
                 "residual_uncorrected = %.4f\nfirst_frame = %d\nframes = %d\nreferences = %d\n"
                 "# the database's flat hand (its atlas, docs/calibration.md) the still hand matched best\n"
-                "hand_entry = %d\ndate = %s\n",
+                "hand_entry = %d\n"
+                "# the build id of that database (db_tools build --profile renders this hand if it is its own)\n"
+                "database = ",
             res->mount.yaw, res->mount.pitch, res->mount.roll, res->residual, res->residual_uncorrected, res->first,
-            res->frames, res->references, (int)res->hand_entry, date);
+            res->frames, res->references, (int)res->hand_entry);
+    for (k = 0; k < (int)sizeof res->database; k++)
+        fprintf(fp, "%02x", res->database[k]);
+    fprintf(fp, "\ndate = %s\n", date);
     if (res->has_skin)
         profile_write_skin(fp, &res->skin, &res->skin_fit);
     bad = ferror(fp);

@@ -29,6 +29,7 @@ typedef struct {
     double residual;                 /* silhouette pixels still differing at the fit, over the hand's */
     double residual_uncorrected;     /* the same without a correction */
     int first, frames;               /* the still flat-hand frames: the first's index and how many */
+    uint8_t database[16];            /* the build id of the database fitted against (hand_entry is its entry) */
     int references;                  /* the database's flat-hand entries compared with */
     const char *edge;                /* the frame's edge the flat hand reaches ("left", ...), or NULL */
     int32_t hand_entry;              /* the flat hand of the database (its atlas) nearest the still hand at

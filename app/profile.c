@@ -129,7 +129,7 @@ static int handler(void *user, const char *section, const char *n, const char *v
     }
     if (!strcmp(section, "fit")) { /* hp_calibrate's record of the fit: for people, not used */
         static const char *const keys[] = {"residual", "residual_uncorrected", "first_frame", "frames",
-                                           "references", "hand_entry", "date"};
+                                           "references", "hand_entry", "database", "date"};
         size_t k;
         for (k = 0; k < sizeof keys / sizeof keys[0]; k++)
             if (!strcmp(n, keys[k]))

@@ -271,6 +271,19 @@ def cmd_personal(a):
         sys.exit(f"db_tools accuracy personal: {e}")
 
 
+def cmd_personal_families(a):
+    from . import accuracy
+    fams = named(a, "personal-families", accuracy.FAMILIES) or list(accuracy.FAMILIES)
+    out = a.suite or str(paths.build_dir() / ("accuracy-families-val" if a.validation else "accuracy-families"))
+    try:
+        text, figs = accuracy.personal_families(a.db, out, fams, a.name, a.hp_sim, a.entries)
+    except (FileNotFoundError, ValueError) as e:
+        sys.exit(f"db_tools accuracy personal-families: {e}")
+    if a.json:
+        Path(a.json).write_text(json.dumps(figs, indent=2))
+    print(text)
+
+
 def cmd_lighting(a):
     from . import accuracy
     names = named(a, "lighting", accuracy.LIGHTS)
@@ -452,6 +465,16 @@ def add_accuracy(sub):
     s.add_argument("--names", required=True, help="comma-separated suites of accuracy.OFFSPEC")
     s.add_argument("--entries", type=int, default=20448, help="entries of each personal database")
     s.set_defaults(fn=cmd_personal)
+    s = what.add_parser("personal-families", help="family suites already calibrated (families): each hand's own "
+                                                  "database (the fitted hand) against the default one (builds)")
+    suite_options(s, answer=False)
+    s.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
+    s.add_argument("--name", default="default", help="the --dbs name families calibrated with (default: default)")
+    s.add_argument("--names", help="comma-separated families of accuracy.FAMILIES (default: all)")
+    s.add_argument("--validation", action="store_true", help="the first validation suite's seeds")
+    s.add_argument("--entries", type=int, default=20448, help="entries of each personal database")
+    s.add_argument("--json")
+    s.set_defaults(fn=cmd_personal_families)
     s = what.add_parser("lighting", help="the suite and its calibration recordings under other exposure, light "
                                          "colour, contrast and noise: the skin box against the learned skin")
     suite_options(s, answer=False)

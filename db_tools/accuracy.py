@@ -855,6 +855,46 @@ def personal(db, out_dir, names, hp_sim="build/hp_sim", entries=20448, jobs=None
     return "\n".join(head + rows), figs
 
 
+def personal_families(db, out_dir, suite_families=FAMILIES, name="default", hp_sim="build/hp_sim", entries=20448,
+                      jobs=None):
+    """The operator's own database against the default one, on the family
+    suites families() rendered and calibrated under out_dir (database
+    `name`): for each held-out hand, the database db_tools build --profile
+    makes from its calibrated profile (the hand the fit matched, at
+    build.PERSONAL_SIZES, through its camera and mount; kept as
+    personal-<name>.hpdb), read through that profile, against the default
+    database through the same profile (the correction and the learned
+    skin for both). Returns the markdown table and {family: {"calibrated",
+    "personal", "by_motion": {motion: (calibrated, personal)}}}."""
+    rows, figs = [], {}
+    for fam in suite_families:
+        d = Path(out_dir) / fam
+        res_p, res_c = {}, {}
+        for motion, *_ in SUITE:
+            seq = d / motion
+            prof = seq / f"cal-{name}-profile.ini"
+            if not (seq / f"est-{name}-cal.csv").exists():
+                raise FileNotFoundError(f"{seq}: not calibrated with {name}: run accuracy families first")
+            pdb = seq / f"personal-{name}.hpdb"
+            if not pdb.exists():
+                build.build(pdb, entries, jobs=jobs, quiet=True, profile=prof, family="mix")
+            est = seq / f"est-{name}-personal.csv"
+            subprocess.run([hp_sim, "--db", str(pdb), "--profile", str(prof), "--csv", str(est), str(seq)],
+                           check=True, capture_output=True)
+            res_p[motion] = evaluate.score(seq / "truth.csv", est)
+            res_c[motion] = evaluate.score(seq / "truth.csv", seq / f"est-{name}-cal.csv")
+        p, c = pooled(res_p), pooled(res_c)
+        by = {m: (res_c[m]["mae_all"], res_p[m]["mae_all"]) for m in res_p}
+        figs[fam] = {"calibrated": c["mae"], "personal": p["mae"], "by_motion": by}
+        rows.append(f"| {fam} | {c['mae']:.2f} | {p['mae']:.2f} | " +
+                    " / ".join(f"{a:.1f} -> {b:.1f}" for a, b in by.values()) +
+                    f" | {sum(b > a for a, b in by.values())} |")
+    head = ["| held-out hands (6 x 90 frames, each calibrated from its recording) | default database, calibrated | "
+            "operator's own database | by motion: " + " / ".join(m for m, *_ in SUITE) + " | hands worse |",
+            "|---|---:|---:|---|---:|"]
+    return "\n".join(head + rows), figs
+
+
 # Lighting suites: the reported suite's frames and calibration recordings
 # (the on-spec off-spec suite's, rendered once) under ordinary camera and
 # light changes: name -> (gains per R, G, B; contrast factor about 128;

@@ -72,6 +72,43 @@ def atlas_shapes(family, seed=13):
     return out
 
 
+def scaled(shape, f, name):
+    """The same hand f times as large (every length and thickness)."""
+    import copy
+    out = copy.deepcopy(shape)
+    out.name = name
+    if rd.family(shape) == "capsule":
+        out.length, out.radius = shape.length * f, shape.radius * f
+        out.palm_width, out.palm_length = shape.palm_width * f, shape.palm_length * f
+    else:
+        out.scale = shape.scale * f
+    return out
+
+
+PERSONAL_SIZES = (0.96, 1.0, 1.04)  # the fitted hand and its neighbours: the size the fit tells least
+
+
+def fitted_hand(fit, n_shapes, family, database_id):
+    """The hand hp_calibrate matched (a profile's [fit] hand_entry) among
+    the calibration hands of a database built with these n_shapes and
+    family, whose build id is database_id; ValueError when the profile was
+    fitted against another database or names no such hand; None when the
+    fit matched none (hand_entry -1). The calibration hands are the
+    database's first entries in this order (build()), one flat view each:
+    no two are alike, so none is merged into another."""
+    hands = shapes(n_shapes, family=family) + atlas_shapes(family)
+    entry = int(fit.get("hand_entry", -1))
+    if entry == -1:
+        return None
+    if fit.get("database", database_id.hex()) != database_id.hex():
+        raise ValueError(f"the profile was fitted against another database (build id {fit['database']}, this "
+                         f"build's default {database_id.hex()}): its hand_entry names that one's hand; build with "
+                         "the --family, --shapes, --entries and --seed of that database")
+    if not 0 <= entry < len(hands):
+        raise ValueError(f"the profile's hand_entry {entry} is none of this database's {len(hands)} calibration hands")
+    return hands[entry]
+
+
 def mounts(n, seed=12):
     """The nominal mount and n - 1 offsets of a few mm and degrees."""
     rng = np.random.default_rng(seed)
@@ -228,17 +265,22 @@ class Progress:
 
 
 def read_profile(path):
-    """(CameraModel, (yaw, pitch, roll)) of an operator profile, for a
-    personal database; ValueError with the reason when it is not one."""
+    """(CameraModel, (yaw, pitch, roll), its [fit] as a dict) of an
+    operator profile, for a personal database; ValueError with the reason
+    when it is not one."""
+    import configparser
     from . import camera
     try:
         model = camera.read_profile(path)
         corr = camera.read_mount(path)
-    except (camera.CameraFileError, ValueError, KeyError) as e:
+        cp = configparser.ConfigParser()
+        cp.read(path)
+        fit = dict(cp["fit"]) if "fit" in cp else {}
+    except (camera.CameraFileError, ValueError, KeyError, configparser.Error) as e:
         raise ValueError(f"{path}: not an operator profile: {e}") from e
     if abs(corr[0]) > 90 or abs(corr[1]) > 90 or abs(corr[2]) > 180:
         raise ValueError(f"{path}: [mount] out of range (yaw, pitch within 90 deg, roll within 180)")
-    return model, corr
+    return model, corr, fit
 
 
 class _PoolMap:
@@ -294,8 +336,13 @@ def _header(views, shp, mnt, model, corr, stamp, entries, n_shapes, n_mounts, se
     return hpdb.Header(norm_mode=hpdb.NORM[norm], fixed_rect=tuple(rect), description=desc[:hpdb.TEXT_LEN - 1],
                        frame_width=width, frame_height=height, camera=cam, mount=tuple(float(v) for v in corr),
                        part_blocks=part_regions(poses, shp, mnt, norm, rect, model=model),
-                       build_id=hashlib.sha256(f"db_tools v2 {entries} {n_shapes} {n_mounts} {seed} {norm} "
-                                                f"{tuple(rect)}{stamp}".encode()).digest()[:16])
+                       build_id=build_id(entries, n_shapes, n_mounts, seed, norm, rect, stamp))
+
+
+def build_id(entries, n_shapes, n_mounts, seed, norm, rect, stamp):
+    """The header's build id of a build with these arguments (stamp: its family and profile)."""
+    return hashlib.sha256(f"db_tools v2 {entries} {n_shapes} {n_mounts} {seed} {norm} {tuple(rect)}{stamp}".encode()
+                          ).digest()[:16]
 
 
 def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=False, norm="fixed",
@@ -316,7 +363,12 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
     shp, mnt = shapes(n_shapes, family=family), mounts(n_mounts)
     model, corr, stamp = None, (0.0, 0.0, 0.0), f" family {family}"
     if profile is not None:
-        model, corr = read_profile(profile)
+        model, corr, fit = read_profile(profile)
+        hand = fitted_hand(fit, n_shapes, family, build_id(entries, n_shapes, n_mounts, seed, norm, rect, stamp)) \
+            if "hand_entry" in fit else None
+        if hand is not None:
+            shp = [scaled(hand, f, f"{hand.name}x{f:g}") for f in PERSONAL_SIZES]
+            stamp += " hand " + hand.describe()
         mnt = [turned(m, corr) for m in mnt]
         stamp += f" profile {model.model} {model.width}x{model.height} {model.fx!r} {model.fy!r} {model.cx!r} " \
                 f"{model.cy!r} {model.coeffs()!r} {tuple(corr)!r}"

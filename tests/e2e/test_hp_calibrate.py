@@ -162,6 +162,29 @@ def test_personal_database(tmp_path):
     assert b.returncode == 1 and "not an operator profile" in b.stderr and not (tmp_path / "bad.hpdb").exists()
 
 
+def test_personal_database_of_the_fitted_hand(db, tmp_path):
+    # the profile names the database it was fitted against and the hand it
+    # matched there; db_tools build --profile with that database's
+    # arguments renders that hand at PERSONAL_SIZES, with others refuses
+    import configparser
+    from db_tools import hpdb
+    frames = recording(tmp_path / "rec", poses.calibration_recording(90), (0.0, 3.0, 0.0), shape_index=1)
+    r = calibrate(db, frames, tmp_path / "me.ini")
+    assert r.returncode == 0, r.stderr
+    prof = configparser.ConfigParser()
+    prof.read(tmp_path / "me.ini")
+    assert prof["fit"]["database"] == bytes(hpdb.read(db)[0].build_id).hex()
+    hand = (build.shapes(2) + build.atlas_shapes("capsule"))[int(prof["fit"]["hand_entry"])]
+    path = tmp_path / "me.hpdb"
+    build.build(path, entries=1500, n_shapes=2, n_mounts=2, seed=4, jobs=2, quiet=True, profile=tmp_path / "me.ini")
+    desc = hpdb.read(path)[0].description
+    assert all(f"{hand.name}x{f:g}: " in desc for f in build.PERSONAL_SIZES), desc
+    with pytest.raises(ValueError, match="fitted against another database"):
+        build.build(tmp_path / "other.hpdb", entries=1500, n_shapes=2, n_mounts=2, seed=5, jobs=2, quiet=True,
+                    profile=tmp_path / "me.ini")
+    assert not (tmp_path / "other.hpdb").exists()
+
+
 def relit_recording(out, motion_poses, light, background=None, seed=3):
     """A recording of the database's first hand at the nominal mount under
     one of accuracy.LIGHTS; background: an RGB colour painted (with noise)
