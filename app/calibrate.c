@@ -1,790 +1,80 @@
-/* calibrate.c - see calibrate.h.
- *
- * 1. Every frame's hand read through the camera's sampler without a
- *    correction; the longest stretch of frames that barely change (each
- *    within 2 % of its hand's pixels of the stretch's first) is the flat
- *    hand held still, the only pose the recording holds.
- * 2. The database's flat hand: its entries within 10 deg of the spec's
- *    flat pose on every joint, the nearest CAL_MAX_REFERENCES.
- * 3. For a correction c, the still frames read through the sampler of c;
- *    each frame's cost is its silhouette's distance (pixels differing) to
- *    the nearest reference; the fit minimizes their mean: a coarse grid
- *    (yaw and pitch -12..12 in steps of 3, roll -9..9), then a descent in
- *    steps of 1, 0.5 and 0.25 deg on each axis. The rays of the database
- *    camera's pixels are computed once; a correction costs a rotation and
- *    a projection per point.
- */
+/* calibrate.c - see calibrate.h. */
 #define _POSIX_C_SOURCE 200809L /* gmtime_r, posix_memalign */
 #include "calibrate.h"
 #include "profile.h"
 
 #include <errno.h>
-#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
 
-#define MAX_USED 9                   /* still frames the fit reads: spread over the stretch */
-
-typedef struct {
-    const hp_db *db;
-    const hp_camera *cam;
-    double (*rays)[3];               /* the database camera's ray of each silhouette point */
-    const hp_mask *used[MAX_USED];
-    int nused;
-    int32_t ref[CAL_MAX_REFERENCES];
-    int nref;
-} fit_t;
-
-static int popcount64(uint64_t v)
+int cal_recording_add(cal_recording *r, int max_frames, const hp_camera *cam, const hp_params *p, const hp_frame *f,
+                      char *err, size_t cap)
 {
-    int n = 0;
-    while (v) {
-        v &= v - 1;
-        n++;
-    }
-    return n;
-}
-
-static int distance(const hp_bitmap64 *a, const uint64_t *b)
-{
-    int y, d = 0;
-    for (y = 0; y < HP_SIL_SIZE; y++)
-        d += popcount64(a->row[y] ^ b[y]);
-    return d;
-}
-
-/* Pixels differing where the camera sees (cov), and the reference's pixels there. */
-static void covered_distance(const hp_bitmap64 *a, const uint64_t *b, const hp_bitmap64 *cov, int *d, int *ref)
-{
-    int y;
-    *d = *ref = 0;
-    for (y = 0; y < HP_SIL_SIZE; y++) {
-        *d += popcount64((a->row[y] ^ b[y]) & cov->row[y]);
-        *ref += popcount64(b[y] & cov->row[y]);
-    }
-}
-
-static int area(const hp_bitmap64 *a)
-{
-    int y, n = 0;
-    for (y = 0; y < HP_SIL_SIZE; y++)
-        n += popcount64(a->row[y]);
-    return n;
-}
-
-/* The sampler of correction c from the precomputed rays. */
-static int sampler_of(const fit_t *f, const hp_mount_correction *c, hp_sampler *s)
-{
-    double r[9];
-    int k;
-    if (hp_mount_rotation(c, r) != HP_OK)
-        return -1;
-    s->width = f->cam->width;
-    s->height = f->cam->height;
-    for (k = 0; k < HP_SAMPLER_POINTS; k++) {
-        const double *v = f->rays[k];
-        double w[3], uv[2];
-        int x, y;
-        s->x[k] = s->y[k] = -1;
-        if (v[2] == 0 && v[0] == 0 && v[1] == 0)
-            continue; /* no ray */
-        w[0] = r[0] * v[0] + r[1] * v[1] + r[2] * v[2];
-        w[1] = r[3] * v[0] + r[4] * v[1] + r[5] * v[2];
-        w[2] = r[6] * v[0] + r[7] * v[1] + r[8] * v[2];
-        if (hp_camera_project(f->cam, w, uv) != HP_OK)
-            continue;
-        x = (int)floor(uv[0] + 0.5);
-        y = (int)floor(uv[1] + 0.5);
-        if (x >= 0 && x < s->width && y >= 0 && y < s->height) {
-            s->x[k] = (int16_t)x;
-            s->y[k] = (int16_t)y;
-        }
-    }
-    return 0;
-}
-
-/* The mean over the used frames of the share of the nearest reference's
- * pixels that differ, counted where the worn camera sees (a turned camera
- * loses an edge of the view: what it cannot see is not held against it);
- * a large cost for a correction out of range or one that loses more than
- * a third of a reference. */
-static double cost(const fit_t *f, const hp_mount_correction *c)
-{
-    static hp_sampler s;
-    hp_bitmap64 cov;
-    double total = 0;
-    int i, e, k;
-    if (fabs(c->yaw) > CAL_MAX_TURN_DEG || fabs(c->pitch) > CAL_MAX_TURN_DEG || fabs(c->roll) > CAL_MAX_TURN_DEG ||
-        sampler_of(f, c, &s))
-        return 1e30; /* further turned is a strap to put back, not a correction */
-    memset(&cov, 0, sizeof cov);
-    for (k = 0; k < HP_SAMPLER_POINTS; k++)
-        if (s.x[k] >= 0)
-            cov.row[k / HP_SIL_SIZE] |= 1ull << (k % HP_SIL_SIZE);
-    for (i = 0; i < f->nused; i++) {
-        hp_bitmap64 sil;
-        double best = 1e30;
-        if (hp_sample(f->used[i], &s, &sil) != HP_OK)
-            return 1e30;
-        for (e = 0; e < f->nref; e++) {
-            const uint64_t *r = f->db->silhouettes + (size_t)f->ref[e] * HP_SIL_SIZE;
-            int d, seen, whole = 0, y;
-            covered_distance(&sil, r, &cov, &d, &seen);
-            for (y = 0; y < HP_SIL_SIZE; y++)
-                whole += popcount64(r[y]);
-            if (seen * 3 < whole * 2 || seen == 0)
-                continue;
-            if ((double)d / seen < best)
-                best = (double)d / seen;
-        }
-        total += best;
-    }
-    return total / f->nused;
-}
-
-/* The reference entry nearest most of the used frames at correction c
- * (the first of them on a tie), or -1. */
-static int32_t nearest_hand(const fit_t *f, const hp_mount_correction *c)
-{
-    static hp_sampler s;
-    int votes[CAL_MAX_REFERENCES] = {0}, i, e, best = -1;
-    if (sampler_of(f, c, &s))
-        return -1;
-    for (i = 0; i < f->nused; i++) {
-        hp_bitmap64 sil;
-        int bd = 1 << 30, be = -1;
-        if (hp_sample(f->used[i], &s, &sil) != HP_OK)
-            continue;
-        for (e = 0; e < f->nref; e++) {
-            int d = distance(&sil, f->db->silhouettes + (size_t)f->ref[e] * HP_SIL_SIZE);
-            if (d < bd) {
-                bd = d;
-                be = e;
-            }
-        }
-        if (be >= 0)
-            votes[be]++;
-    }
-    for (e = 0; e < f->nref; e++)
-        if (votes[e] && (best < 0 || votes[e] > votes[best]))
-            best = e;
-    return best < 0 ? -1 : f->ref[best];
-}
-
-/* The longest stretch of still frames - each within 2 % of its hand's
- * pixels of the stretch's first, so that a slow motion is not still -
- * *first and its length. */
-static int still_stretch(const hp_mask *masks, int n, const hp_sampler *s, int *first)
-{
-    hp_bitmap64 head, cur;
-    int i, run = 0, best = 0, start = 0;
-    *first = 0;
-    for (i = 0; i < n; i++) {
-        int a;
-        if (hp_sample(&masks[i], s, &cur) != HP_OK) {
-            run = 0;
-            continue;
-        }
-        a = area(&cur);
-        if (run > 0 && a >= 100 && distance(&cur, head.row) * 50 <= a) {
-            run++;
-        } else {
-            run = a >= 100 ? 1 : 0;
-            start = i;
-            head = cur;
-        }
-        if (run > best) {
-            best = run;
-            *first = start;
-        }
-    }
-    return best;
-}
-
-/* Which edge a flat hand is cut off at, or NULL: more than a tenth of the
- * frame's height along the left or right edge, or a fiftieth of its
- * width along the top (the hand enters from the bottom; a fingertip
- * grazing a side is not a cut). */
-static const char *cut_off(const hp_mask *m, const hp_region *h)
-{
-    int y, x, left = 0, right = 0, top = 0;
-    if (h->area == 0)
-        return NULL;
-    for (y = 0; y < m->height; y++) {
-        left += hp_mask_get(m, 0, y);
-        right += hp_mask_get(m, m->width - 1, y);
-    }
-    for (x = 0; x < m->width; x++)
-        top += hp_mask_get(m, x, 0);
-    if (top * 50 > m->width)
-        return "top";
-    if (left * 10 > m->height)
-        return "left";
-    if (right * 10 > m->height)
-        return "right";
-    return NULL;
-}
-
-/* The database's entries nearest the spec's flat hand (every joint 0 but
- * thumb_cmc_abd 15), within CAL_FLAT_TOLERANCE_CDEG on every joint; when
- * it holds the flat hand itself (db_tools renders it for every hand shape
- * at the nominal mount), those alone: a near pose would pull the fit
- * towards the rotation that makes it look flat. */
-static int flat_references(const hp_db *db, int32_t *ref)
-{
-    static int32_t dist[CAL_MAX_REFERENCES];
-    uint32_t e;
-    int n = 0, j;
-    for (e = 0; e < db->count; e++) {
-        int32_t d = 0;
-        int at;
-        for (j = 0; j < HP_JOINTS; j++) {
-            int32_t v = db->joints[(size_t)e * HP_JOINTS + (size_t)j] - (j == 1 ? 1500 : 0);
-            if (v < 0)
-                v = -v;
-            if (v > d)
-                d = v;
-        }
-        if (d > CAL_FLAT_TOLERANCE_CDEG || (n == CAL_MAX_REFERENCES && d >= dist[n - 1]))
-            continue;
-        at = n < CAL_MAX_REFERENCES ? n++ : n - 1; /* insertion into the sorted list */
-        for (; at > 0 && dist[at - 1] > d; at--) {
-            dist[at] = dist[at - 1];
-            ref[at] = ref[at - 1];
-        }
-        dist[at] = d;
-        ref[at] = (int32_t)e;
-    }
-    if (n && dist[0] <= CAL_EXACT_CDEG) {
-        int exact = 0;
-        while (exact < n && dist[exact] <= CAL_EXACT_CDEG)
-            exact++;
-        return exact;
-    }
-    return n;
-}
-
-static void refine(const fit_t *f, hp_mount_correction *c, double *best)
-{
-    static const double steps[] = {1.0, 0.5, 0.25};
-    size_t s;
-    for (s = 0; s < sizeof steps / sizeof steps[0]; s++) {
-        int moved = 1, guard = 0;
-        while (moved && guard++ < 40) {
-            int axis, sign;
-            moved = 0;
-            for (axis = 0; axis < 3; axis++)
-                for (sign = -1; sign <= 1; sign += 2) {
-                    hp_mount_correction t = *c;
-                    double *v = axis == 0 ? &t.yaw : axis == 1 ? &t.pitch : &t.roll, x;
-                    *v += sign * steps[s];
-                    if ((x = cost(f, &t)) < *best) {
-                        *best = x;
-                        *c = t;
-                        moved = 1;
-                    }
-                }
-        }
-    }
-}
-
-/* The database camera's ray of each silhouette point, in the nominal
- * camera's axes (a personal database's camera is turned by its mount):
- * of the pixel the downscale reads (hp_sampler_identity's table), as
- * hp_sampler_make takes it (zero: none). */
-static double (*db_rays(const hp_db_header *h))[3]
-{
-    static hp_sampler id;
-    double (*rays)[3] = (double(*)[3])calloc(HP_SAMPLER_POINTS, sizeof *rays);
-    double rd[9];
-    hp_rect rect;
-    int k, a;
-    if (!rays)
-        return NULL;
-    hp_sampler_db_view(h, &rect);
-    if (hp_mount_rotation(&h->mount, rd) != HP_OK || /* hp_db_open checked both */
-        hp_sampler_identity(&id, &rect, (int)h->frame_width, (int)h->frame_height) != HP_OK) {
-        free(rays);
-        return NULL;
-    }
-    for (k = 0; k < HP_SAMPLER_POINTS; k++) {
-        double uv[2], v[3];
-        if (id.x[k] < 0)
-            continue; /* outside the database's frame: it reads background there */
-        uv[0] = id.x[k];
-        uv[1] = id.y[k];
-        if (hp_camera_unproject(&h->camera, uv, v) != HP_OK)
-            continue;
-        for (a = 0; a < 3; a++) /* rd transposed: rd's rows are the database camera's axes */
-            rays[k][a] = rd[a] * v[0] + rd[3 + a] * v[1] + rd[6 + a] * v[2];
-    }
-    return rays;
-}
-
-/* The coarse grid: the best correction into *c, its cost returned. */
-static double grid_search(const fit_t *f, hp_mount_correction *c)
-{
-    double best = 1e30, yaw, pitch, roll;
-    for (yaw = -12; yaw <= 12; yaw += 3)
-        for (pitch = -12; pitch <= 12; pitch += 3)
-            for (roll = -9; roll <= 9; roll += 3) {
-                hp_mount_correction t;
-                double x;
-                t.yaw = yaw;
-                t.pitch = pitch;
-                t.roll = roll;
-                if ((x = cost(f, &t)) < best) {
-                    best = x;
-                    *c = t;
-                }
-            }
-    return best;
-}
-
-/* The CAL_ATLAS_NEAREST of the flat hands ref[0..n) nearest the still
- * hand read without a correction, moved to the front; how many are kept.
- * The atlas holds flat hands of many shapes: the ones unlike the
- * operator's cannot win the fit, and every one kept costs a comparison
- * per frame and correction tried. */
-static int nearest_references(const hp_db *db, const hp_bitmap64 *sil, int32_t *ref, int n)
-{
-    int d[CAL_MAX_REFERENCES], i, j;
-    if (n <= CAL_ATLAS_NEAREST)
-        return n;
-    for (i = 0; i < n; i++)
-        d[i] = distance(sil, db->silhouettes + (size_t)ref[i] * HP_SIL_SIZE);
-    for (i = 0; i < CAL_ATLAS_NEAREST; i++) /* selection: n is at most 64 */
-        for (j = i + 1; j < n; j++)
-            if (d[j] < d[i]) {
-                int td = d[i];
-                int32_t tr = ref[i];
-                d[i] = d[j];
-                ref[i] = ref[j];
-                d[j] = td;
-                ref[j] = tr;
-            }
-    return CAL_ATLAS_NEAREST;
-}
-
-/* The mean MCP and PIP flexion of the four fingers of entry e, in degrees. */
-static double finger_bend(const hp_db *db, uint32_t e)
-{
-    const int16_t *j = db->joints + (size_t)e * HP_JOINTS;
-    int f;
-    double sum = 0;
-    for (f = 0; f < 4; f++)
-        sum += j[4 + 4 * f] + j[6 + 4 * f];
-    return sum / 800.0;
-}
-
-/* Is the still hand another pose than the flat hand? Its silhouette (read
- * without a correction) is compared with every entry's: when the nearest
- * is a hand whose fingers bend more than CAL_BENT_DEG on average and no
- * flat hand comes within CAL_BENT_RATIO of it, the operator held another
- * pose still (measured: a fist 66 deg and 24 times nearer, a pose of the
- * random motion 14 deg and 2.8 times). A flat hand unlike the database's
- * is still about as near the flat hands as anything (at most 1.70 times,
- * bent 11 deg, on the families' 36 held-out hands), which is why this,
- * not the fit's residual, tells the two apart. */
-static int bent_hand(const hp_db *db, const hp_bitmap64 *sil, const int32_t *ref, int nref, double *bend)
-{
-    uint32_t e, best_e = 0;
-    int best = 1 << 30, flat = 1 << 30, i;
-    for (e = 0; e < db->count; e++) {
-        int d = distance(sil, db->silhouettes + (size_t)e * HP_SIL_SIZE);
-        if (d < best) {
-            best = d;
-            best_e = e;
-        }
-    }
-    for (i = 0; i < nref; i++) {
-        int d = distance(sil, db->silhouettes + (size_t)ref[i] * HP_SIL_SIZE);
-        if (d < flat)
-            flat = d;
-    }
-    *bend = finger_bend(db, best_e);
-    return *bend > CAL_BENT_DEG && flat > CAL_BENT_RATIO * best;
-}
-
-int cal_fit(const hp_db *db, const hp_camera *cam, const hp_mask *masks, const hp_region *hands, int n,
-            cal_result *out, char *err, size_t cap)
-{
-    static hp_sampler plain;
-    static const hp_mount_correction none = {0, 0, 0};
-    fit_t f;
-    hp_bitmap64 still;
-    int i, st, run, first, still_ok;
-    double best, bend;
-
-    memset(out, 0, sizeof *out);
-    memset(&f, 0, sizeof f);
-    if (db->header.norm_mode != HP_NORM_FIXED) {
-        snprintf(err, cap, "the database is not of the fixed normalization: calibration reads its whole-frame view");
-        return -1;
-    }
-    if ((st = hp_sampler_for_db(&plain, &db->header, cam, NULL)) != HP_OK) {
-        snprintf(err, cap, "no sampler for this camera: %s", hp_strerror(st));
-        return -1;
-    }
-    run = still_stretch(masks, n, &plain, &first);
-    if (run < CAL_MIN_STILL) {
-        snprintf(err, cap, "no still flat hand: the longest still stretch is %d frames, %d are needed; hold the flat "
-                 "hand still for 1 s at the start of the recording", run, CAL_MIN_STILL);
-        return -1;
-    }
-    for (i = first; i < first + run && !out->edge; i++)
-        out->edge = cut_off(&masks[i], &hands[i]); /* fitted on what is in view: said, not refused */
-    f.db = db;
-    f.cam = cam;
-    if ((f.nref = flat_references(db, f.ref)) == 0) {
-        snprintf(err, cap, "the database has no flat hand (no entry within %d deg of it): build it with db_tools",
-                 CAL_FLAT_TOLERANCE_CDEG / 100);
-        return -1;
-    }
-    /* the still hand read as the database's entries were rendered, without
-     * a correction (the fit's can turn a fist towards a flat hand's outline) */
-    still_ok = hp_sample(&masks[first], &plain, &still) == HP_OK;
-    if (still_ok)
-        f.nref = nearest_references(db, &still, f.ref, f.nref);
-    for (i = 0; i < MAX_USED && i < run; i++)
-        f.used[f.nused++] = &masks[first + (int)((long)i * (run - 1) / (MAX_USED - 1 > 0 ? MAX_USED - 1 : 1))];
-    if (!(f.rays = db_rays(&db->header))) {
-        snprintf(err, cap, "no memory");
-        return -1;
-    }
-    out->residual_uncorrected = cost(&f, &none);
-    best = grid_search(&f, &out->mount);
-    refine(&f, &out->mount, &best);
-    out->residual = best;
-    out->first = first;
-    out->frames = run;
-    out->references = f.nref;
-    memcpy(out->database, db->header.build_id, sizeof out->database);
-    out->hand_entry = nearest_hand(&f, &out->mount);
-    free(f.rays);
-    if (out->residual > CAL_MAX_RESIDUAL) {
-        snprintf(err, cap, "the still frames are not a flat hand in view: they differ from every flat hand of the "
-                 "database by %.0f %% of its pixels or more (a hand of another shape differs by at most %.0f %%): "
-                 "hold the flat hand - fingers straight and together, thumb beside the palm - still in view; if you "
-                 "did, the camera has turned on its strap: put it back over the back of the hand",
-                 100 * out->residual, 100 * CAL_MAX_RESIDUAL);
-        return -1;
-    }
-    if (still_ok && bent_hand(db, &still, f.ref, f.nref, &bend)) {
-        snprintf(err, cap, "the hand held still is not the flat hand: it looks like the database's hands with the "
-                 "fingers bent %.0f deg; start the recording with the flat hand - fingers straight and together, "
-                 "thumb beside the palm - held still for 1 s", bend);
-        return -1;
-    }
-    return 0;
-}
-
-int cal_recording_add(cal_recording *r, const hp_camera *cam, const hp_params *p, const hp_frame *f, char *err,
-                      size_t cap)
-{
-    size_t mbytes;
-    int st, k;
-    if (f->width != cam->width || f->height != cam->height) {
-        snprintf(err, cap, "%dx%d frames, the camera gives %dx%d", f->width, f->height, cam->width, cam->height);
-        return -1;
-    }
-    if (r->n == CAL_MAX_FRAMES) {
-        snprintf(err, cap, "more than %d frames: a calibration recording is a few seconds", CAL_MAX_FRAMES);
-        return -1;
-    }
-    if (!r->lws) {
-        r->lws_size = hp_label_workspace_size(f->width, f->height);
-        if (posix_memalign(&r->lws, 64, r->lws_size)) {
-            r->lws = NULL;
-            snprintf(err, cap, "no memory");
+    int st;
+    if (!r->ws) {
+        if (max_frames > HP_CALIBRATE_MAX_FRAMES)
+            max_frames = HP_CALIBRATE_MAX_FRAMES;
+        r->size = hp_calibrate_workspace_size(cam->width, cam->height, f->format, max_frames);
+        if (!r->size) {
+            snprintf(err, cap, "no recording of %dx%d frames", cam->width, cam->height);
             return -1;
         }
-    }
-    mbytes = hp_mask_size(f->width, f->height);
-    r->edge_min_area = p->edge_min_area;
-    r->majority = p->majority;
-    for (k = 0; k < CAL_SEGMENTATIONS - 1; k++) {
-        hp_binarize_params b = p->binarize;
-        hp_mask *m = &r->masks[k][r->n];
-        if (k > 0) { /* the hand brighter, then darker, than its background */
-            b.method = HP_BINARIZE_OTSU;
-            b.invert = k == 2;
+        if (posix_memalign(&r->ws, 64, r->size)) {
+            r->ws = NULL;
+            snprintf(err, cap, "no memory for a recording of %d frames (%zu MB)", max_frames, r->size >> 20);
+            return -1;
         }
-        if (posix_memalign(&r->bufs[k][r->n], 64, mbytes)) {
-            r->bufs[k][r->n] = NULL;
-            snprintf(err, cap, "no memory");
-            goto undo;
+        if ((st = hp_calibrate_begin(r->ws, r->size, cam, f->format, max_frames)) != HP_OK) {
+            cal_recording_free(r);
+            snprintf(err, cap, "the camera: %s", hp_strerror(st));
+            return -1;
         }
-        if ((st = hp_mask_init(m, r->bufs[k][r->n], mbytes, f->width, f->height)) != HP_OK ||
-            (st = hp_binarize(f, &b, m, NULL)) != HP_OK || (p->majority && (st = hp_mask_majority(m)) != HP_OK) ||
-            (st = hp_label_hand(m, m, r->lws, r->lws_size, p->edge_min_area, &r->hands[k][r->n], NULL)) != HP_OK) {
-            snprintf(err, cap, "frame %d: %s", r->n, hp_strerror(st));
-            k++;
-            goto undo;
-        }
+        r->max_frames = max_frames;
     }
-    if (r->n < CAL_KEEP_FRAMES) {
-        size_t bytes = (size_t)f->stride * (size_t)(f->height - 1) +
-                       (size_t)f->width * (size_t)hp_format_bytes_per_pixel(f->format);
-        if (!(r->pixels[r->n] = malloc(bytes))) {
-            snprintf(err, cap, "no memory");
-            goto undo;
-        }
-        memcpy(r->pixels[r->n], f->data, bytes);
-        r->frames[r->n] = *f;
-        r->frames[r->n].data = (const uint8_t *)r->pixels[r->n];
-        r->frames[r->n].size = bytes;
+    if ((st = hp_calibrate_add(r->ws, r->size, p, f)) == HP_OK)
+        return 0;
+    if (st == HP_ERR_SIZE)
+        snprintf(err, cap, "%dx%d frames, the camera gives %dx%d", f->width, f->height, cam->width, cam->height);
+    else if (st == HP_ERR_FORMAT)
+        snprintf(err, cap, "a frame of another pixel format than the recording's first");
+    else if (st == HP_ERR_BUFFER)
+        snprintf(err, cap, "more than %d frames: a calibration recording is a few seconds", r->max_frames);
+    else
+        snprintf(err, cap, "frame %d: %s", hp_calibrate_frames(r->ws, r->size), hp_strerror(st));
+    return -1;
+}
+
+int cal_recording_frames(const cal_recording *r)
+{
+    return r->ws ? hp_calibrate_frames(r->ws, r->size) : 0;
+}
+
+int cal_recording_fit(const cal_recording *r, const hp_db *db, unsigned flags, hp_calibration *out, char *err,
+                      size_t cap)
+{
+    int st;
+    if (!r->ws) {
+        snprintf(err, cap, "the recording has no frames");
+        return -1;
     }
-    r->n++;
-    return 0;
-undo:
-    while (k-- > 0) {
-        free(r->bufs[k][r->n]);
-        r->bufs[k][r->n] = NULL;
-    }
+    if ((st = hp_calibrate_fit(r->ws, r->size, db, flags, out, err, cap)) == HP_OK)
+        return 0;
+    if (st != HP_ERR_RECORDING)
+        snprintf(err, cap, "%s", hp_strerror(st));
     return -1;
 }
 
 void cal_recording_free(cal_recording *r)
 {
-    int i, k;
-    for (i = 0; i < r->n; i++) {
-        for (k = 0; k < CAL_SEGMENTATIONS; k++) {
-            free(r->bufs[k][i]);
-            r->bufs[k][i] = NULL;
-        }
-        if (i < CAL_KEEP_FRAMES) {
-            free(r->pixels[i]);
-            r->pixels[i] = NULL;
-        }
-    }
-    free(r->lws);
-    r->lws = NULL;
-    r->lws_size = 0;
-    r->n = 0;
+    free(r->ws);
+    r->ws = NULL;
+    r->size = 0;
+    r->max_frames = 0;
 }
 
-static void overlap_message(const hp_skin_fit *fit, char *err, size_t cap)
-{
-    snprintf(err, cap, "the hand and the background look alike in colour under this light (%.1f %% of the hand's "
-             "pixels and %.1f %% of the background's told apart, %.0f %% needed): use a background of another "
-             "colour than the skin, light the hand evenly without clipping highlights, and cover the sleeve or "
-             "wrist band", fit->hand_kept_permille / 10.0, fit->background_rejected_permille / 10.0,
-             CAL_MIN_SKIN_PERMILLE / 10.0);
-}
-
-/* Every point of the (2 rad + 1)^2 neighbourhood of (i, j) in rows is v
- * (outside the silhouette counts as background). */
-static int all_near(const uint64_t *rows, int i, int j, int rad, int v)
-{
-    int di, dj;
-    for (dj = -rad; dj <= rad; dj++)
-        for (di = -rad; di <= rad; di++) {
-            int x = i + di, y = j + dj;
-            int b = x >= 0 && y >= 0 && x < HP_SIL_SIZE && y < HP_SIL_SIZE ? (int)((rows[y] >> x) & 1u) : 0;
-            if (b != v)
-                return 0;
-        }
-    return 1;
-}
-
-/* The fourth segmentation: a skin model from the first CAL_MIN_STILL kept
- * frames, hand where every flat-hand reference at the nominal mount has
- * hand 3 points around, background where none has hand 6 points around
- * (a strap a few degrees off and another hand's proportions stay inside
- * those margins), then each kept frame binarized with it. 0, or -1 (no
- * colour, no model: the segmentation is left out). */
-static int bootstrap_segmentation(const hp_db *db, const hp_camera *cam, cal_recording *r, hp_skin_fit *fit)
-{
-    static hp_skin_counts counts;
-    static hp_skin_lut lut;
-    static hp_sampler s;
-    int32_t ref[CAL_MAX_REFERENCES];
-    hp_bitmap64 inner, outer;
-    hp_skin_model m;
-    hp_binarize_params b;
-    int nref, i, k, e, j, kept = r->n < CAL_KEEP_FRAMES ? r->n : CAL_KEEP_FRAMES;
-    if (!kept || r->frames[0].format == HP_FORMAT_GREY || hp_sampler_for_db(&s, &db->header, cam, NULL) != HP_OK ||
-        (nref = flat_references(db, ref)) == 0)
-        return -1;
-    for (j = 0; j < HP_SIL_SIZE; j++) {
-        inner.row[j] = ~0ull;
-        outer.row[j] = 0;
-    }
-    for (e = 0; e < nref; e++) { /* hand in every reference, background in none */
-        const uint64_t *rr = db->silhouettes + (size_t)ref[e] * HP_SIL_SIZE;
-        for (k = 0; k < HP_SAMPLER_POINTS; k++) {
-            int x = k % HP_SIL_SIZE, y = k / HP_SIL_SIZE;
-            if (!all_near(rr, x, y, 3, 1))
-                inner.row[y] &= ~(1ull << x);
-            if (!all_near(rr, x, y, 6, 0))
-                outer.row[y] |= 1ull << x;
-        }
-    }
-    hp_skin_counts_clear(&counts);
-    for (i = 0; i < kept && i < CAL_MIN_STILL; i++)
-        for (k = 0; k < HP_SAMPLER_POINTS; k++) {
-            int x = k % HP_SIL_SIZE, y = k / HP_SIL_SIZE, hand = (int)((inner.row[y] >> x) & 1u);
-            if (s.x[k] >= 0 && (hand || !((outer.row[y] >> x) & 1u)))
-                hp_skin_counts_add(&counts, &r->frames[i], s.x[k], s.y[k], hand);
-        }
-    if (hp_skin_model_fit(&m, &counts, fit) != HP_OK)
-        return -1;
-    hp_skin_lut_compile(&lut, &m);
-    hp_binarize_params_default(&b);
-    b.method = HP_BINARIZE_LEARNED;
-    b.lut = &lut;
-    for (i = 0; i < kept; i++) {
-        const hp_frame *f = &r->frames[i];
-        size_t mbytes = hp_mask_size(f->width, f->height);
-        hp_mask *mk = &r->masks[CAL_SEGMENTATIONS - 1][i];
-        if (!r->bufs[CAL_SEGMENTATIONS - 1][i] && posix_memalign(&r->bufs[CAL_SEGMENTATIONS - 1][i], 64, mbytes)) {
-            r->bufs[CAL_SEGMENTATIONS - 1][i] = NULL;
-            return -1;
-        }
-        if (hp_mask_init(mk, r->bufs[CAL_SEGMENTATIONS - 1][i], mbytes, f->width, f->height) != HP_OK ||
-            hp_binarize(f, &b, mk, NULL) != HP_OK || (r->majority && hp_mask_majority(mk) != HP_OK) ||
-            hp_label_hand(mk, mk, r->lws, r->lws_size, r->edge_min_area, &r->hands[CAL_SEGMENTATIONS - 1][i],
-                          NULL) != HP_OK)
-            return -1;
-    }
-    return kept;
-}
-
-int cal_fit_recording(const hp_db *db, const hp_camera *cam, cal_recording *r, cal_result *out, char *err,
-                      size_t cap)
-{
-    hp_skin_fit bf;
-    int k, found = 0, boot;
-    memset(&bf, 0, sizeof bf);
-    if (cap)
-        err[0] = '\0';
-    if (r->n == 0) {
-        snprintf(err, cap, "the recording has no frames");
-        return -1;
-    }
-    boot = bootstrap_segmentation(db, cam, r, &bf);
-    for (k = 0; k < CAL_SEGMENTATIONS; k++) {
-        cal_result res;
-        char why[600];
-        int n = k == CAL_SEGMENTATIONS - 1 ? boot : r->n;
-        if (n <= 0)
-            continue;
-        if (cal_fit(db, cam, r->masks[k], r->hands[k], n, &res, why, sizeof why)) {
-            if (k == 0)
-                snprintf(err, cap, "%s", why);
-            continue;
-        }
-        res.segmentation = k;
-        /* the recording starts with the flat hand: a segmentation whose still
-         * stretch starts later found another pose held (its skin could not
-         * be learned either), however well it fits */
-        if (!found || (res.first < CAL_KEEP_FRAMES) > (out->first < CAL_KEEP_FRAMES) ||
-            ((res.first < CAL_KEEP_FRAMES) == (out->first < CAL_KEEP_FRAMES) && res.residual < out->residual))
-            *out = res;
-        found = 1;
-    }
-    if (!found && boot > 0 && (bf.hand_kept_permille < CAL_ALIKE_PERMILLE ||
-                               bf.background_rejected_permille < CAL_ALIKE_PERMILLE))
-        overlap_message(&bf, err, cap); /* the likelier reason: nothing tells the hand from its background */
-    if (!found && cap && !err[0])
-        snprintf(err, cap, "no frame of the recording gave a hand to fit (%d frames)", r->n);
-    return found ? 0 : -1;
-}
-
-/* Every point of the 5 x 5 neighbourhood of (i, j) in rows is v. */
-static int interior(const uint64_t *rows, int i, int j, int v)
-{
-    int di, dj;
-    if (i < 2 || j < 2 || i > HP_SIL_SIZE - 3 || j > HP_SIL_SIZE - 3)
-        return 0;
-    for (dj = -2; dj <= 2; dj++)
-        for (di = -2; di <= 2; di++)
-            if ((int)((rows[j + dj] >> (i + di)) & 1u) != v)
-                return 0;
-    return 1;
-}
-
-/* Count the pixels of frame f near each interior point whose class the
- * reference and the captured silhouette agree on. */
-static void count_frame(hp_skin_counts *c, const hp_frame *f, const hp_sampler *s, const uint64_t *ref,
-                        const hp_bitmap64 *sil)
-{
-    int k;
-    for (k = 0; k < HP_SAMPLER_POINTS; k++) {
-        int i = k % HP_SIL_SIZE, j = k / HP_SIL_SIZE, v = (int)((ref[j] >> i) & 1u), dx, dy;
-        if (s->x[k] < 0 || v != (int)((sil->row[j] >> i) & 1u) || !interior(ref, i, j, v))
-            continue;
-        for (dy = -2; dy <= 2; dy++) /* a few pixels about the point: well inside its class */
-            for (dx = -3; dx <= 3; dx++) {
-                int x = s->x[k] + dx, y = s->y[k] + dy;
-                if (x >= 0 && y >= 0 && x < f->width && y < f->height)
-                    hp_skin_counts_add(c, f, x, y, v);
-            }
-    }
-}
-
-int cal_learn_skin(const hp_db *db, const hp_camera *cam, const cal_recording *r, cal_result *out, char *err,
-                   size_t cap)
-{
-    static hp_skin_counts counts;
-    static hp_sampler s;
-    int32_t ref[CAL_MAX_REFERENCES];
-    int nref, i, e, used = 0, seg = out->segmentation, last;
-    hp_skin_model m;
-    hp_skin_fit fit;
-    out->has_skin = 0;
-    if (r->n == 0 || r->frames[0].format == HP_FORMAT_GREY)
-        return 0; /* no colour to learn */
-    if (hp_sampler_for_db(&s, &db->header, cam, &out->mount) != HP_OK || (nref = flat_references(db, ref)) == 0) {
-        snprintf(err, cap, "no skin model: the database gives no flat hand to place it");
-        return -1;
-    }
-    hp_skin_counts_clear(&counts);
-    last = out->first + out->frames < CAL_KEEP_FRAMES ? out->first + out->frames : CAL_KEEP_FRAMES;
-    for (i = out->first; i < last; i++) {
-        hp_bitmap64 sil;
-        const uint64_t *best = NULL;
-        int bestd = 1 << 30;
-        if (hp_sample(&r->masks[seg][i], &s, &sil) != HP_OK)
-            continue;
-        for (e = 0; e < nref; e++) {
-            const uint64_t *rr = db->silhouettes + (size_t)ref[e] * HP_SIL_SIZE;
-            int d = distance(&sil, rr);
-            if (d < bestd) {
-                bestd = d;
-                best = rr;
-            }
-        }
-        count_frame(&counts, &r->frames[i], &s, best, &sil);
-        used++;
-    }
-    if (!used) {
-        snprintf(err, cap, "no skin model: the still flat hand is not among the first %d frames of the recording: "
-                 "start the recording with it", CAL_KEEP_FRAMES);
-        return -1;
-    }
-    if (hp_skin_model_fit(&m, &counts, &fit) != HP_OK) {
-        /* too few pixels where this hand and the database's flat hands agree
-         * (a hand unlike all of them): the correction stands, the skin is not
-         * learned */
-        snprintf(err, cap, "no skin learned: the hand's outline and the database's flat hands agree too little to "
-                 "tell its pixels from the background's; the fixed binarization stays");
-        return 1;
-    }
-    if (fit.hand_kept_permille < CAL_MIN_SKIN_PERMILLE || fit.background_rejected_permille < CAL_MIN_SKIN_PERMILLE) {
-        overlap_message(&fit, err, cap);
-        return -1;
-    }
-    out->skin = m;
-    out->skin_fit = fit;
-    out->has_skin = 1;
-    return 0;
-}
-
-int cal_write_profile(const char *path, const hp_camera *c, const cal_result *res, char *err, size_t cap)
+int cal_write_profile(const char *path, const hp_camera *c, const hp_calibration *res, char *err, size_t cap)
 {
     char tmp[4200], date[32];
     time_t now = time(NULL);
@@ -812,7 +102,7 @@ int cal_write_profile(const char *path, const hp_camera *c, const cal_result *re
                 "hand_entry = %d\n"
                 "# the build id of that database (db_tools build --profile renders this hand if it is its own)\n"
                 "database = ",
-            res->mount.yaw, res->mount.pitch, res->mount.roll, res->residual, res->residual_uncorrected, res->first,
+            res->mount.yaw, res->mount.pitch, res->mount.roll, res->residual, res->residual_uncorrected, res->first_frame,
             res->frames, res->references, (int)res->hand_entry);
     for (k = 0; k < (int)sizeof res->database; k++)
         fprintf(fp, "%02x", res->database[k]);

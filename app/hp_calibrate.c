@@ -32,6 +32,7 @@ typedef struct {
     hp_params params;
     hp_camera cam;
     cal_recording rec;
+    int max_frames;                  /* what the inputs can hold, at most */
 } rec_t;
 
 static void usage(FILE *to)
@@ -55,7 +56,7 @@ static int read_input(rec_t *r, const char *path, int yw, int yh)
     }
     while (!rc && (st = fio_next(&fr, &f)) == FIO_OK) {
         char err[300];
-        if ((rc = cal_recording_add(&r->rec, &r->cam, &r->params, &f, err, sizeof err)) != 0)
+        if ((rc = cal_recording_add(&r->rec, r->max_frames, &r->cam, &r->params, &f, err, sizeof err)) != 0)
             fprintf(stderr, "hp_calibrate: %s: %s\n", path, err);
     }
     if (!rc && st == FIO_ERR) {
@@ -64,6 +65,32 @@ static int read_input(rec_t *r, const char *path, int yw, int yh)
     }
     fio_close(&fr);
     return rc;
+}
+
+/* At most how many frames the inputs hold, for the recording's workspace:
+ * a directory's frame files, a file's bytes over a grey frame's (every
+ * format is at least that), HP_CALIBRATE_MAX_FRAMES for stdin. */
+static int frames_at_most(int first, int argc, char **argv, const hp_camera *cam)
+{
+    long total = 0;
+    int a;
+    for (a = first; a < argc && total <= HP_CALIBRATE_MAX_FRAMES; a++) {
+        struct stat sb;
+        if (!strcmp(argv[a], "-") || stat(argv[a], &sb) != 0) {
+            total += HP_CALIBRATE_MAX_FRAMES; /* stdin, or a file read_input will name */
+        } else if (S_ISDIR(sb.st_mode)) {
+            char **names;
+            size_t n;
+            if (fio_list_frames(argv[a], &names, &n) == 0) {
+                total += (long)n;
+                fio_free_list(names, n);
+            }
+        } else {
+            long n = (long)(sb.st_size / ((off_t)cam->width * cam->height));
+            total += n > 1 ? n : 1;
+        }
+    }
+    return total > HP_CALIBRATE_MAX_FRAMES ? HP_CALIBRATE_MAX_FRAMES : total < 1 ? 1 : (int)total;
 }
 
 static int read_inputs(rec_t *r, int first, int argc, char **argv, int yw, int yh)
@@ -108,8 +135,7 @@ int main(int argc, char **argv)
     const char *db_path = NULL, *cam_path = NULL, *out = NULL;
     char err[600];
     db_map dbm;
-    cal_result res;
-    int skin = 0;
+    hp_calibration res;
     int c, yw = 0, yh = 0, rc = 1, no_skin = 0;
     clock_t t0 = clock();
 
@@ -166,22 +192,22 @@ int main(int argc, char **argv)
         fprintf(stderr, "hp_calibrate: %s\n", err);
         return 1;
     }
+    r.max_frames = frames_at_most(optind, argc, argv, &r.cam);
     if (read_inputs(&r, optind, argc, argv, yw, yh))
         goto done;
-    if (cal_fit_recording(&dbm.db, &r.cam, &r.rec, &res, err, sizeof err) ||
-        (!no_skin && (skin = cal_learn_skin(&dbm.db, &r.cam, &r.rec, &res, err, sizeof err)) < 0)) {
+    if (cal_recording_fit(&r.rec, &dbm.db, no_skin ? HP_CALIBRATE_NO_SKIN : 0, &res, err, sizeof err)) {
         fprintf(stderr, "hp_calibrate: refused, nothing written: %s\n", err);
         goto done;
     }
-    if (skin > 0)
-        fprintf(stderr, "hp_calibrate: %s\n", err);
+    if (res.skin_note)
+        fprintf(stderr, "hp_calibrate: %s\n", res.skin_note);
     if (cal_write_profile(out, &r.cam, &res, err, sizeof err)) {
         fprintf(stderr, "hp_calibrate: %s\n", err);
         goto done;
     }
     fprintf(stderr, "hp_calibrate: %s: yaw %+.2f pitch %+.2f roll %+.2f deg from %d still frames (from frame %d), "
                     "%d reference entries; residual %.1f %% (uncorrected %.1f %%); %.2f s\n", out, res.mount.yaw,
-            res.mount.pitch, res.mount.roll, res.frames, res.first, res.references, 100 * res.residual,
+            res.mount.pitch, res.mount.roll, res.frames, res.first_frame, res.references, 100 * res.residual,
             100 * res.residual_uncorrected, (double)(clock() - t0) / CLOCKS_PER_SEC);
     if (res.edge)
         fprintf(stderr, "hp_calibrate: the flat hand reaches out of the view at the frame's %s edge: fitted on what "

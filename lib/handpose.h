@@ -35,6 +35,11 @@
  * blended from the robot section db_tools retarget stored with the
  * database (hp_db_robot; docs/retargeting.md).
  *
+ * The operator's calibration: hp_calibrate_begin(), _add() per frame of a
+ * calibration recording and hp_calibrate_fit() (calibrate.c) give the
+ * worn camera's mount correction and the skin under this light, in the
+ * caller's workspace (docs/calibration.md).
+ *
  * Typical use:
  *
  *   hp_params p;  hp_params_default(&p);
@@ -109,7 +114,8 @@ enum {
     HP_ERR_DB_VERSION = -10, /* database format version not supported */
     HP_ERR_DB_TRUNCATED = -11, /* database shorter than its header says */
     HP_ERR_DB_CORRUPT = -12, /* database header or sections inconsistent */
-    HP_ERR_DB_CRC = -13      /* database checksum mismatch */
+    HP_ERR_DB_CRC = -13,     /* database checksum mismatch */
+    HP_ERR_RECORDING = -14   /* a calibration recording that cannot be fitted: the reason says what to redo */
 };
 
 /* A static, human-readable sentence for a status code (never NULL). */
@@ -843,6 +849,87 @@ int hp_pose_workspace_init(void *workspace, size_t size);
  * Allocates nothing: about 7.5 KiB of stack (the search's). */
 int hp_pose_estimate(const hp_db *db, const hp_pose_params *p, const hp_features *ft, void *workspace,
                      size_t workspace_size, hp_pose *out);
+
+/* ---- the operator's calibration (calibrate.c, docs/calibration.md) ------ */
+
+#define HP_CALIBRATE_MAX_FRAMES 1800 /* a minute at 30 fps: a calibration recording takes a few seconds */
+#define HP_CALIBRATE_KEEP_FRAMES 48  /* the first frames' pixels are kept: the still flat hand's, for the skin */
+#define HP_CALIBRATE_NO_SKIN 1u      /* hp_calibrate_fit: the mount correction alone */
+
+typedef struct hp_calibration {
+    hp_mount_correction mount;       /* the fitted correction (hp_sampler_for_db takes it) */
+    int has_skin;                    /* skin and skin_fit learned from the still flat hand */
+    hp_skin_model skin;
+    hp_skin_fit skin_fit;
+    const char *skin_note;           /* a colour recording without a learned skin: why (a static sentence; the
+                                        correction stands), else NULL */
+    int segmentation;                /* which segmentation it was fitted on: 0 the given binarization, 1 luma
+                                        above Otsu's level, 2 below it, 3 a colour model from the flat hand */
+    double residual;                 /* share of the still hand's pixels differing from the database's flat
+                                        hand at the fit */
+    double residual_uncorrected;     /* the same without a correction */
+    int first_frame, frames;         /* the still flat-hand frames: the first's index and how many */
+    int references;                  /* the database's flat-hand entries compared with */
+    const char *edge;                /* the frame's edge the flat hand reaches ("left", "right", "top"; static),
+                                        or NULL: fitted on what is in view */
+    int32_t hand_entry;              /* the database's flat hand (its atlas) nearest the still hand at the fit,
+                                        or -1: the operator's hand as far as the atlas tells */
+    uint8_t database[16];            /* the build id of the database fitted against */
+} hp_calibration;
+
+/* Bytes of the workspace a calibration recording of up to max_frames
+ * frames of this size and format is kept in (every frame's masks, the
+ * first HP_CALIBRATE_KEEP_FRAMES frames' pixels, the fit's tables): about
+ * width * height / 2 bytes a frame plus width * height * bytes per pixel
+ * per kept frame (16 MB for 90 frames of 720 x 480 YUYV). 0 for a size,
+ * format or max_frames (1..HP_CALIBRATE_MAX_FRAMES) that is not valid. */
+size_t hp_calibrate_workspace_size(int width, int height, hp_format format, int max_frames);
+
+/* Start a recording in workspace (caller-owned, 8-byte aligned, at least
+ * hp_calibrate_workspace_size(cam->width, cam->height, format,
+ * max_frames) bytes) for frames of camera cam (its size) in this format.
+ * The workspace holds the recording until the caller reuses it (begin
+ * again to start over); it holds no pointer, so it may be moved between
+ * calls. HP_OK, HP_ERR_NULL, HP_ERR_ALIGN, HP_ERR_BUFFER, HP_ERR_FORMAT,
+ * HP_ERR_PARAM (max_frames) or hp_camera_check's status. */
+int hp_calibrate_begin(void *workspace, size_t size, const hp_camera *cam, hp_format format, int max_frames);
+
+/* Add frame f to the recording: its hand's mask under p's binarization
+ * (p NULL: hp_params_default; p->sampler is not used; its skin table, for
+ * HP_BINARIZE_LEARNED, is read during the call), under luma above and
+ * below Otsu's level, after hp_mask_majority when p->majority, each
+ * labelled by hp_label_hand with p->edge_min_area; its pixels too while
+ * fewer than HP_CALIBRATE_KEEP_FRAMES are kept. HP_OK, HP_ERR_SIZE (not
+ * the camera's size), HP_ERR_FORMAT (not the recording's format),
+ * HP_ERR_BUFFER (max_frames already added: the frame is not), HP_ERR_PARAM
+ * (a workspace hp_calibrate_begin did not set up), or the frame's or the
+ * stages' error (the frame is not added). */
+int hp_calibrate_add(void *workspace, size_t size, const hp_params *p, const hp_frame *f);
+
+/* Frames in the recording so far (>= 0), or HP_ERR_NULL / HP_ERR_ALIGN /
+ * HP_ERR_PARAM for a workspace hp_calibrate_begin did not set up. */
+int hp_calibrate_frames(const void *workspace, size_t size);
+
+/* The calibration from the recording, on database db (of the fixed
+ * normalization, with the calibration flat hands db_tools renders): the
+ * mount correction fitted on the still flat hand against the database's
+ * flat hands on four segmentations, then (unless flags has
+ * HP_CALIBRATE_NO_SKIN) the skin under this light from the still frames'
+ * pixels. HP_OK with *out filled (out->skin_note when a colour recording
+ * gave no skin), or HP_ERR_RECORDING with one sentence in why (why_size
+ * bytes, NUL-terminated; may be NULL if why_size is 0) saying what to
+ * redo: no still flat hand, still frames that are no flat hand in view (or
+ * a camera turned on its strap), another pose held still, a hand and
+ * background alike in colour, no frame with a hand. A hand of another
+ * shape than the database's, and one reaching out of the view at an edge,
+ * are fitted on what is in view (out->edge says which edge), never
+ * refused. HP_ERR_NULL, HP_ERR_PARAM (unknown flags, a database without
+ * entries, a workspace hp_calibrate_begin did not set up). The library
+ * keeps no pointer to db, out or why. Allocates nothing; the workspace
+ * keeps the recording (fit again, or add more frames and fit again). About
+ * 1 s for 90 frames on a desktop core. */
+int hp_calibrate_fit(void *workspace, size_t size, const hp_db *db, unsigned flags, hp_calibration *out, char *why,
+                     size_t why_size);
 
 #ifdef __cplusplus
 }

@@ -20,6 +20,7 @@ const char *hp_strerror(int status)
     case HP_ERR_DB_TRUNCATED: return "database truncated: shorter than its header says";
     case HP_ERR_DB_CORRUPT: return "database corrupt: header or sections inconsistent";
     case HP_ERR_DB_CRC: return "database checksum mismatch";
+    case HP_ERR_RECORDING: return "the calibration recording cannot be fitted";
     default: return "unknown status code";
     }
 }

@@ -6,7 +6,7 @@
 
 #include <stdint.h>
 
-static uint32_t synth_rng(uint32_t *s)
+static inline uint32_t synth_rng(uint32_t *s)
 {
     *s ^= *s << 13;
     *s ^= *s >> 17;
@@ -14,7 +14,7 @@ static uint32_t synth_rng(uint32_t *s)
     return *s;
 }
 
-static int synth_in_capsule(int px, int py, int ax, int ay, int bx, int by, int r)
+static inline int synth_in_capsule(int px, int py, int ax, int ay, int bx, int by, int r)
 {
     long dx = bx - ax, dy = by - ay, qx = px - ax, qy = py - ay;
     long len2 = dx * dx + dy * dy, t = qx * dx + qy * dy;
@@ -33,7 +33,7 @@ static int synth_in_capsule(int px, int py, int ax, int ay, int bx, int by, int 
 }
 
 /* Is (x, y) on the hand, for a frame of w x h (geometry scales with it)? */
-static int synth_hand_at(int x, int y, int w, int h)
+static inline int synth_hand_at(int x, int y, int w, int h)
 {
     static const int fingers[5][5] = {
         /* base x, base y, tip x, tip y, radius: per mille of the frame */
@@ -51,7 +51,7 @@ static int synth_hand_at(int x, int y, int w, int h)
 }
 
 /* RGB24 frame; tone 0 light .. 2 dark skin. */
-static void synth_hand_rgb(uint8_t *rgb, int w, int h, int stride, uint32_t seed, int tone)
+static inline void synth_hand_rgb(uint8_t *rgb, int w, int h, int stride, uint32_t seed, int tone)
 {
     static const uint8_t skin[3][3] = {{224, 172, 140}, {190, 130, 95}, {120, 75, 52}};
     uint32_t s = seed ? seed : 1;
@@ -80,7 +80,7 @@ static void synth_hand_rgb(uint8_t *rgb, int w, int h, int stride, uint32_t seed
 }
 
 /* RGB24 -> YUYV (BT.601 full range, chroma of the pair averaged). */
-static void synth_rgb_to_yuyv(const uint8_t *rgb, int w, int h, int rgb_stride, uint8_t *yuyv,
+static inline void synth_rgb_to_yuyv(const uint8_t *rgb, int w, int h, int rgb_stride, uint8_t *yuyv,
                               int yuyv_stride)
 {
     int x, y;

@@ -75,6 +75,9 @@ int wr_app_calibrate(wr_app *a, double seconds, const hp_camera *cam, const char
     }
     a->cal.state = WR_CAL_RUNNING;
     a->cal.until = a->src->now(a->src) + seconds;
+    /* frames past a 60 fps camera's are dropped (and said); the workspace's
+     * pages no frame reaches are never touched */
+    a->cal.max_frames = seconds * 60 + 1 < HP_CALIBRATE_MAX_FRAMES ? (int)(seconds * 60) + 1 : HP_CALIBRATE_MAX_FRAMES;
     a->cal.path = path;
     a->cal.cam = *cam;
     a->cal.sampler = sampler;
@@ -91,7 +94,7 @@ static void calibration_frame(wr_app *a, const hp_frame *f)
     char err[300];
     hp_params p = a->params;
     p.majority = 1; /* as hp_calibrate records */
-    if (cal_recording_add(a->cal.rec, &a->cal.cam, &p, f, err, sizeof err) && !a->cal.dropped++)
+    if (cal_recording_add(a->cal.rec, a->cal.max_frames, &a->cal.cam, &p, f, err, sizeof err) && !a->cal.dropped++)
         fprintf(stderr, "hp_wrist: calibration: %s\n", err);
 }
 
@@ -129,11 +132,10 @@ static void drift_frame(wr_app *a, int hand)
 static void calibration_end(wr_app *a)
 {
     char err[600];
-    cal_result res;
+    hp_calibration res;
     hp_sampler s;
-    int st, skin = 0;
-    if (cal_fit_recording(a->db, &a->cal.cam, a->cal.rec, &res, err, sizeof err) ||
-        (skin = cal_learn_skin(a->db, &a->cal.cam, a->cal.rec, &res, err, sizeof err)) < 0) {
+    int st;
+    if (cal_recording_fit(a->cal.rec, a->db, 0, &res, err, sizeof err)) {
         fprintf(stderr, "hp_wrist: calibration refused, the previous profile stays in use: %s\n", err);
         a->cal.state = WR_CAL_FAILED;
     } else if ((st = hp_sampler_for_db(&s, &a->db->header, &a->cal.cam, &res.mount)) != HP_OK) {
@@ -147,12 +149,12 @@ static void calibration_end(wr_app *a)
         a->params.sampler = a->cal.sampler;
         if (res.has_skin)
             profile_use_skin(&res.skin, a->cal.lut, &a->params);
-        else if (skin > 0)
-            fprintf(stderr, "hp_wrist: calibration: %s\n", err);
+        else if (res.skin_note)
+            fprintf(stderr, "hp_wrist: calibration: %s\n", res.skin_note);
         a->cal.state = WR_CAL_DONE;
         memset(&a->drift, 0, sizeof a->drift);
         fprintf(stderr, "hp_wrist: calibrated from %d of %d frames: yaw %+.2f pitch %+.2f roll %+.2f deg, residual "
-                        "%.1f %%; %s written and in use\n", res.frames, a->cal.rec->n, res.mount.yaw, res.mount.pitch,
+                        "%.1f %%; %s written and in use\n", res.frames, cal_recording_frames(a->cal.rec), res.mount.yaw, res.mount.pitch,
                 res.mount.roll, 100 * res.residual, a->cal.path);
     }
     cal_recording_free(a->cal.rec);

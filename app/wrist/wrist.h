@@ -63,6 +63,7 @@ typedef struct {
         const char *path;            /* the profile written */
         hp_camera cam;
         cal_recording *rec;          /* while recording */
+        int max_frames;              /* its workspace's: the seconds at 60 fps */
         hp_sampler *sampler;         /* the caller's: filled and used once fitted */
         hp_skin_lut *lut;            /* the caller's: the learned skin's table, once fitted */
         unsigned long dropped;       /* frames the recording could not take */

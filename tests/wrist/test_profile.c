@@ -10,7 +10,7 @@
 
 static void written_profile_reads_back(void **state)
 {
-    cal_result res;
+    hp_calibration res;
     profile p;
     hp_camera cam;
     char err[300], path[256];
