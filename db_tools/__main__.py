@@ -284,6 +284,17 @@ def cmd_personal_families(a):
     print(text)
 
 
+def cmd_shape_fit(a):
+    from . import accuracy
+    fams = named(a, "shape-fit", accuracy.FAMILIES) or list(accuracy.FAMILIES)
+    out = a.suite or str(paths.build_dir() / ("accuracy-families-val" if a.validation else "accuracy-families"))
+    seeds = accuracy.VALIDATION[0] if a.validation else accuracy.REPORTED
+    text, figs = accuracy.shape_fit(out, a.name, fams, **seeds)
+    if a.json:
+        Path(a.json).write_text(json.dumps(figs, indent=2))
+    print(text)
+
+
 def cmd_lighting(a):
     from . import accuracy
     names = named(a, "lighting", accuracy.LIGHTS)
@@ -475,6 +486,14 @@ def add_accuracy(sub):
     s.add_argument("--entries", type=int, default=20448, help="entries of each personal database")
     s.add_argument("--json")
     s.set_defaults(fn=cmd_personal_families)
+    s = what.add_parser("shape-fit", help="family suites already calibrated (families): the fitted hand's "
+                                          "segments (mm) and mount (deg) against the true ones")
+    suite_options(s, answer=False)
+    s.add_argument("--name", default="default", help="the --dbs name families calibrated with (default: default)")
+    s.add_argument("--names", help="comma-separated families of accuracy.FAMILIES (default: all)")
+    s.add_argument("--validation", action="store_true", help="the first validation suite's seeds")
+    s.add_argument("--json")
+    s.set_defaults(fn=cmd_shape_fit)
     s = what.add_parser("lighting", help="the suite and its calibration recordings under other exposure, light "
                                          "colour, contrast and noise: the skin box against the learned skin")
     suite_options(s, answer=False)

@@ -895,6 +895,78 @@ def personal_families(db, out_dir, suite_families=FAMILIES, name="default", hp_s
     return "\n".join(head + rows), figs
 
 
+def joints_at_rest(shape):
+    """The flat hand's joint positions in H (mm), any family: {'thumb':
+    [CMC, MCP, IP, tip], 'index': [MCP, PIP, DIP, tip], ...}."""
+    fam = render.family(shape)
+    if fam == "capsule":
+        return hm.forward_kinematics(poses.FLAT_HAND, shape)
+    if fam == "mesh":
+        return mesh_hand.forward_kinematics(poses.FLAT_HAND, shape)
+    mcp, lengths, cmc = ellipsoid_hand.skeleton(shape)
+    return mesh_hand.chain_kinematics(poses.FLAT_HAND, mcp, lengths, cmc, shape.scale)[0]
+
+
+def hand_measures(shape):
+    """(15 segment lengths, mm: each finger's three phalanges then the
+    thumb's metacarpal and two phalanges, joint to joint; the middle
+    finger's length, MCP to tip; knuckle breadth, index MCP to little
+    MCP), of the flat hand."""
+    j = joints_at_rest(shape)
+    seg = [np.linalg.norm(np.subtract(j[c][i + 1], j[c][i])) for c in hm.FINGERS + ["thumb"] for i in range(3)]
+    return (np.array(seg), float(np.linalg.norm(j["middle"][3])),
+            float(np.linalg.norm(np.subtract(j["index"][0], j["little"][0]))))
+
+
+def shape_fit(out_dir, name="default", suite_families=FAMILIES, seed=REPORTED["seed"],
+              shape_seed=REPORTED["shape_seed"]):
+    """The fitted hand against the true one on the family suites families()
+    calibrated under out_dir (database `name`, the default database's
+    calibration hands): per family, the mean absolute error of the 15
+    segments (mm), its largest, and the errors of the middle finger's
+    length and the knuckle breadth (fitted - true, mm, mean and largest magnitude); the fitted
+    mount's error per axis (deg, fitted - the sequence's true rotation).
+    Returns the markdown table and {family: {...}}."""
+    import configparser
+    hands = build.shapes(3, family="mix") + build.atlas_shapes("mix")
+    rows, figs = [], {}
+    for fam in suite_families:
+        seg, length, breadth, mount, fams = [], [], [], [], []
+        for k, (motion, *_) in enumerate(SUITE):
+            seq = Path(out_dir) / fam / motion
+            cp = configparser.ConfigParser()
+            cp.read(seq / f"cal-{name}-profile.ini")
+            if "fit" not in cp or int(cp["fit"].get("hand_entry", -1)) < 0:
+                continue  # refused, or no hand matched
+            got = hands[int(cp["fit"]["hand_entry"])]
+            true = held_out_hand(k, shape_seed, fam)
+            (sg, lg, bg), (st, lt, bt) = hand_measures(got), hand_measures(true)
+            seg.append(sg - st)
+            length.append(lg - lt)
+            breadth.append(bg - bt)
+            fams.append(render.family(got))
+            mount.append(np.subtract(camera.read_mount(seq / f"cal-{name}-profile.ini"),
+                                     camera.read_mount(seq / "truth-profile.ini")))
+        if not seg:
+            continue
+        seg, mount = np.abs(np.array(seg)), np.abs(np.array(mount))
+        f = {"hands": len(length), "segment_mae_mm": float(seg.mean()), "segment_max_mm": float(seg.max()),
+             "length_mean_mm": float(np.mean(length)), "length_max_mm": float(np.max(np.abs(length))),
+             "breadth_mean_mm": float(np.mean(breadth)), "breadth_max_mm": float(np.max(np.abs(breadth))),
+             "mount_mae_deg": mount.mean(axis=0).tolist(), "mount_max_deg": mount.max(axis=0).tolist(),
+             "matched_families": fams}
+        figs[fam] = f
+        rows.append(f"| {fam} | {f['hands']} | {f['segment_mae_mm']:.1f} ({f['segment_max_mm']:.1f}) | "
+                    f"{f['length_mean_mm']:+.1f} ({f['length_max_mm']:.1f}) | "
+                    f"{f['breadth_mean_mm']:+.1f} ({f['breadth_max_mm']:.1f}) | " +
+                    " / ".join(f"{a:.1f} ({b:.1f})" for a, b in zip(f["mount_mae_deg"], f["mount_max_deg"])) +
+                    f" | {', '.join(sorted(set(fams)))} |")
+    head = ["| held-out hands | calibrated | 15 segments: mean abs error, mm (largest) | middle finger: mean error, mm "
+            "(largest) | knuckle breadth: mean error, mm (largest) | mount: mean abs error yaw / pitch / roll, deg "
+            "(largest) | atlas family matched |", "|---|---:|---:|---:|---:|---|---|"]
+    return "\n".join(head + rows), figs
+
+
 # Lighting suites: the reported suite's frames and calibration recordings
 # (the on-spec off-spec suite's, rendered once) under ordinary camera and
 # light changes: name -> (gains per R, G, B; contrast factor about 128;

@@ -119,7 +119,14 @@ def test_a_hand_unlike_the_database_is_fitted_not_refused(mix_db, tmp_path, fami
         prof = configparser.ConfigParser()
         prof.read(tmp_path / "me.ini")
         flats = build.shapes(2, family="mix") + build.atlas_shapes("mix")
-        assert flats[int(prof["fit"]["hand_entry"])].family == "mesh", prof["fit"]["hand_entry"]
+        matched = flats[int(prof["fit"]["hand_entry"])]
+        assert matched.family == "mesh", prof["fit"]["hand_entry"]
+        # its segments near the hand's own: within 3 mm on average over the
+        # 15, the middle finger within 9 mm (on the validation suite's mesh
+        # hands: 1.7 mm and at most 8.9, docs/calibration.md)
+        from db_tools import accuracy
+        (sg, lg, _), (st, lt, _) = accuracy.hand_measures(matched), accuracy.hand_measures(shape)
+        assert np.abs(sg - st).mean() <= 3.0 and abs(lg - lt) <= 9.0, (sg - st, lg - lt)
     if size > 1.1:
         assert "reaches out of the view" in r.stderr
 
