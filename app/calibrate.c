@@ -66,6 +66,15 @@ int cal_recording_fit(const cal_recording *r, const hp_db *db, unsigned flags, h
     return -1;
 }
 
+void cal_say_own_database(FILE *stream, const char *prog, const char *path, const hp_calibration *res)
+{
+    if (res->hand_entry < 0)
+        return;
+    fprintf(stream, "%s: this hand's own database answers better than the default one (docs/calibration.md, "
+                    "section 5); build it on the host, about 3 minutes on 2 cores: make db PROFILE=%s (in the "
+                    "source tree), or python3 -m db_tools build --profile %s --out hand-me.hpdb\n", prog, path, path);
+}
+
 void cal_recording_free(cal_recording *r)
 {
     free(r->ws);

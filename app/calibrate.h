@@ -6,6 +6,7 @@
 #define APP_CALIBRATE_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "handpose.h"
 
@@ -41,5 +42,11 @@ void cal_recording_free(cal_recording *r);
  * so an existing profile is never left half written. 0, or -1 with err
  * (nothing is left behind). */
 int cal_write_profile(const char *path, const hp_camera *cam, const hp_calibration *res, char *err, size_t cap);
+
+/* One line on stream saying how to build the operator's own database
+ * from the profile at path (on the host: db_tools build --profile), when
+ * the fit matched a hand of the database (res->hand_entry >= 0); prog
+ * names the program. docs/calibration.md, section 5, says what it buys. */
+void cal_say_own_database(FILE *stream, const char *prog, const char *path, const hp_calibration *res);
 
 #endif

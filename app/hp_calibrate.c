@@ -218,6 +218,7 @@ int main(int argc, char **argv)
                 res.segmentation == 0 ? "the given" : res.segmentation == 1 ? "a bright-hand"
                 : res.segmentation == 2 ? "a dark-hand" : "a bootstrapped colour",
                 res.skin_fit.hand_kept_permille / 10.0, res.skin_fit.background_rejected_permille / 10.0);
+    cal_say_own_database(stderr, "hp_calibrate", out, &res);
     rc = 0;
 done:
     cal_recording_free(&r.rec);

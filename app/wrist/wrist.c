@@ -156,6 +156,7 @@ static void calibration_end(wr_app *a)
         fprintf(stderr, "hp_wrist: calibrated from %d of %d frames: yaw %+.2f pitch %+.2f roll %+.2f deg, residual "
                         "%.1f %%; %s written and in use\n", res.frames, cal_recording_frames(a->cal.rec), res.mount.yaw, res.mount.pitch,
                 res.mount.roll, 100 * res.residual, a->cal.path);
+        cal_say_own_database(stderr, "hp_wrist", a->cal.path, &res);
     }
     cal_recording_free(a->cal.rec);
     free(a->cal.rec);

@@ -178,6 +178,8 @@ def test_personal_database_of_the_fitted_hand(db, tmp_path):
     frames = recording(tmp_path / "rec", poses.calibration_recording(90), (0.0, 3.0, 0.0), shape_index=1)
     r = calibrate(db, frames, tmp_path / "me.ini")
     assert r.returncode == 0, r.stderr
+    # and it says how to build that database
+    assert f"db_tools build --profile {tmp_path / 'me.ini'} --out" in r.stderr, r.stderr
     prof = configparser.ConfigParser()
     prof.read(tmp_path / "me.ini")
     assert prof["fit"]["database"] == bytes(hpdb.read(db)[0].build_id).hex()

@@ -334,6 +334,8 @@ def test_calibrate_at_strap_on(data, tmp_path):
         after = [x["status"]["calibration"] for x in rows if x["status"]["calibration"] != 1]
         if name == "good":
             assert "calibrated from" in r.stderr and set(after) == {2}, r.stderr
+            assert "db_tools build --profile " in r.stderr, r.stderr  # the hand's own database: how
+
             got = np.array(camera_mount(tmp_path / "me.ini"))
             assert np.abs(got - [0.0, 6.0, 0.0]).max() <= 1.0, got
             assert sum(x["status"]["tracking"] for x in rows if x["status"]["calibration"] == 2) >= 20
