@@ -85,7 +85,8 @@ static void mask_views_are_checked(void **state)
 static void every_status_has_its_own_sentence(void **state)
 {
     int codes[] = {HP_OK, HP_NO_HAND, HP_ERR_NULL, HP_ERR_SIZE, HP_ERR_STRIDE, HP_ERR_TOO_LARGE,
-                   HP_ERR_ALIGN, HP_ERR_BUFFER, HP_ERR_FORMAT, HP_ERR_PARAM};
+                   HP_ERR_ALIGN, HP_ERR_BUFFER, HP_ERR_FORMAT, HP_ERR_PARAM, HP_NO_MATCH, HP_ERR_DB_MAGIC,
+                   HP_ERR_DB_VERSION, HP_ERR_DB_TRUNCATED, HP_ERR_DB_CORRUPT, HP_ERR_DB_CRC, HP_ERR_RECORDING};
     size_t i, j, n = sizeof codes / sizeof codes[0];
     (void)state;
     for (i = 0; i < n; i++) {
