@@ -575,9 +575,10 @@ size_t hp_calibrate_workspace_size(int width, int height, hp_format format, int 
     return layout(&h, width, height, format, max_frames);
 }
 
-/* The recording in workspace ws: HP_OK with *r made from its offsets (the
- * views on its masks and kept frames too), or why not. */
-static int bind(void *ws, size_t size, cal_rec *r)
+/* The recording in workspace ws: HP_OK with *r made from its offsets (with
+ * views, the views on its masks and kept frames too: the fit's, not each
+ * added frame's), or why not. */
+static int bind(void *ws, size_t size, cal_rec *r, int views)
 {
     cal_head *h = (cal_head *)ws;
     uint8_t *b = (uint8_t *)ws;
@@ -597,6 +598,8 @@ static int bind(void *ws, size_t size, cal_rec *r)
     r->mask_buf = b + h->off_masks;
     r->pixels = b + h->off_pixels;
     r->label = b + h->off_label;
+    if (!views)
+        return HP_OK;
     for (k = 0; k < CAL_SEGMENTATIONS; k++)
         for (i = 0; i < h->n; i++) {
             size_t at = (size_t)k * (size_t)h->max_frames + (size_t)i;
@@ -667,7 +670,7 @@ int hp_calibrate_add(void *workspace, size_t size, const hp_params *p, const hp_
     cal_rec r;
     cal_head *h;
     int st, k, y;
-    if ((st = bind(workspace, size, &r)) != HP_OK)
+    if ((st = bind(workspace, size, &r, 0)) != HP_OK)
         return st;
     h = r.h;
     if (!f)
@@ -948,7 +951,7 @@ int hp_calibrate_fit(void *workspace, size_t size, const hp_db *db, unsigned fla
     }
     why[0] = '\0';
     memset(out, 0, sizeof *out);
-    if ((st = bind(workspace, size, &r)) != HP_OK)
+    if ((st = bind(workspace, size, &r, 1)) != HP_OK)
         return st;
     if (flags & ~(unsigned)HP_CALIBRATE_NO_SKIN)
         return HP_ERR_PARAM;
