@@ -25,4 +25,12 @@ static inline double median(double *v, int n)
     return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
+/* The q-quantile of v[0..n) (0..1; nearest rank, 1 the largest), sorting v. */
+static inline double quantile(double *v, int n, double q)
+{
+    int r = (int)(q * n + 0.999999);
+    qsort(v, (size_t)n, sizeof v[0], cmp_double);
+    return v[r < 1 ? 0 : r > n ? n - 1 : r - 1];
+}
+
 #endif /* BENCH_UTIL_H */

@@ -2,7 +2,7 @@
  * on held-out frames (the board benchmark runs it under -icount shift=0,
  * where its microseconds are thousands of instructions).
  *
- *   hp_stages --db FILE [--robot NAME] [--write-queries FILE] DIR...
+ *   hp_stages --db FILE [--robot NAME] [--budget N] [--write-queries FILE] DIR...
  *
  * For each .ppm/.pgm of each DIR (in name order; each DIR a sequence of
  * its own, the tracking started again): the features
@@ -16,6 +16,9 @@
  * frame by frame) and estimate, and the mean share of the entries reaching
  * each of the search's bounds:
  *     reached <s0> .. <s4> evaluated <e> frames <n>
+ * and the estimate's search work in the budget's units (docs/search.md):
+ *     work median <m> p99 <p> max <x> cut <frames cut by the budget>
+ * --budget N sets hp_pose_params.budget (default: the product's).
  * --robot answers in that robot section's joints too (its blend is in the
  * blend stage: what a robot adds to the frame).
  * --write-queries writes each searched frame's 1600 HLAC counts (bytes, in
@@ -46,7 +49,8 @@ typedef struct {
     FILE *qf;
     const char *qpath;
     double *t[5], reached[5], evaluated;
-    int frames;
+    double *work;                    /* the estimate's search: budget units a frame */
+    int frames, cut;
 } run_t;
 
 /* The frames of dir, as one sequence. */
@@ -83,7 +87,7 @@ static void run_sequence(run_t *c, const char *dir)
         if (st != HP_OK)
             continue; /* no hand: nothing searched */
         /* seeded with the previous frame's list, as hp_pose_estimate is */
-        st = hp_search_seeded_k(&c->dm.db, &ft, cand, nseeds, c->pp.candidates, &m, cand, NULL);
+        st = hp_search_seeded_k(&c->dm.db, &ft, cand, nseeds, c->pp.candidates, c->pp.budget, &m, cand, NULL);
         nseeds = c->pp.candidates;
         t2 = now_us();
         if (st != HP_OK)
@@ -104,6 +108,8 @@ static void run_sequence(run_t *c, const char *dir)
         for (s = 0; s < 5; s++)
             c->reached[s] += (double)m.reached[s] / c->dm.db.count;
         c->evaluated += (double)m.evaluated / c->dm.db.count;
+        c->work[c->frames] = pose.match.work;
+        c->cut += pose.match.cut;
         c->frames++;
     }
     fio_free_list(names, n);
@@ -113,7 +119,8 @@ int main(int argc, char **argv)
 {
     static const char *stage[5] = {"features", "search", "rank", "blend", "estimate"};
     static run_t c;
-    const char *dbpath = NULL, *robot = NULL, *usage = "hp_stages --db FILE [--robot NAME] [--write-queries FILE] DIR...";
+    const char *dbpath = NULL, *robot = NULL, *usage = "hp_stages --db FILE [--robot NAME] [--budget N] [--write-queries FILE] DIR...";
+    long budget = -1;
     char err[512], **names;
     size_t n, total = 0;
     int a, first = 0, s, d;
@@ -123,7 +130,12 @@ int main(int argc, char **argv)
             dbpath = argv[++a];
         else if (!strcmp(argv[a], "--robot") && a + 1 < argc)
             robot = argv[++a];
-        else if (!strcmp(argv[a], "--write-queries") && a + 1 < argc)
+        else if (!strcmp(argv[a], "--budget") && a + 1 < argc) {
+            char *end;
+            budget = strtol(argv[++a], &end, 10);
+            if (*end || budget < 0 || budget > 0xffffffffL)
+                die("--budget", "not a count of units (0: no bound)");
+        } else if (!strcmp(argv[a], "--write-queries") && a + 1 < argc)
             c.qpath = argv[++a];
         else if (argv[a][0] != '-')
             first = a;
@@ -145,10 +157,14 @@ int main(int argc, char **argv)
     for (s = 0; s < 5; s++)
         if (!(c.t[s] = malloc(total * sizeof(double))))
             die("memory", "out of memory");
+    if (!(c.work = malloc(total * sizeof(double))))
+        die("memory", "out of memory");
     if (posix_memalign(&c.pws, 64, hp_pose_workspace_size()))
         die("memory", "out of memory");
     hp_params_default(&c.fp);
     hp_pose_params_default(&c.pp);
+    if (budget >= 0)
+        c.pp.budget = (uint32_t)budget;
     if (robot && (c.pp.robot = hp_db_find_robot(&c.dm.db, robot)) < 0)
         die(robot, "no such robot in the database");
     for (d = first; d < argc; d++)
@@ -160,10 +176,13 @@ int main(int argc, char **argv)
     printf("reached %.4f %.4f %.4f %.4f %.4f evaluated %.4f frames %d\n", c.reached[0] / c.frames,
            c.reached[1] / c.frames, c.reached[2] / c.frames, c.reached[3] / c.frames, c.reached[4] / c.frames,
            c.evaluated / c.frames, c.frames);
+    printf("work median %.0f p99 %.0f max %.0f cut %d\n", median(c.work, c.frames), quantile(c.work, c.frames, 0.99),
+           quantile(c.work, c.frames, 1.0), c.cut);
     if (c.qf && fclose(c.qf))
         die(c.qpath, "cannot write");
     for (s = 0; s < 5; s++)
         free(c.t[s]);
+    free(c.work);
     free(c.fws);
     free(c.pws);
     db_map_close(&c.dm);

@@ -104,7 +104,7 @@ class Match(C.Structure):
     _fields_ = [("index", C.c_int32), ("e_q8", C.c_uint64), ("p1", C.c_uint32), ("p2", C.c_uint32),
                 ("runner_up", C.c_int32), ("runner_up_e_q8", C.c_uint64), ("dropped_p1", C.c_uint32),
                 ("dropped_p2", C.c_uint32), ("pruned", C.c_uint32), ("evaluated", C.c_uint32),
-                ("reached", C.c_uint32 * 5)]
+                ("reached", C.c_uint32 * 5), ("work", C.c_uint32), ("scanned", C.c_uint32), ("cut", C.c_int)]
 
 
 
@@ -117,7 +117,8 @@ class Sampler(C.Structure):
 
 class PoseParams(C.Structure):
     _fields_ = [("k", C.c_int), ("parts", C.c_int), ("candidates", C.c_int), ("parts_mix_q8", C.c_uint32),
-                ("blend", C.c_int), ("track", C.c_int), ("paper", C.c_int), ("robot", C.c_int)]
+                ("blend", C.c_int), ("track", C.c_int), ("paper", C.c_int), ("robot", C.c_int),
+                ("budget", C.c_uint32)]
 
 
 class Pose(C.Structure):

@@ -712,6 +712,11 @@ typedef struct hp_match {
     uint32_t reached[5];         /* hp_search: entries reaching each bound after the first
                                     (block masks in full, cell masks, block sums, exact
                                     P1/P2, HLAC distance); docs/search.md */
+    uint32_t work;               /* the budget's units the search spent (docs/search.md, "The budget") */
+    uint32_t scanned;            /* how far it got: the entries its index-order scan ruled on (every
+                                    entry, count, unless cut) */
+    int cut;                     /* 1: the budget ran out before every entry was ruled on; the answer
+                                    is exact over the seeds and the first scanned entries only */
 } hp_match;
 
 /* Exact search: the entry minimising E among those with P1 <= th1 and
@@ -743,9 +748,14 @@ int hp_search_exhaustive_k(const hp_db *db, const hp_features *q, int k, hp_matc
  * frame's k best, so that the k-th best is near its final value from the
  * first entry on and the bounds prune from the start. The answer is the
  * same whatever the seeds; HP_ERR_PARAM for a seed outside the database.
- * The caller owns seeds, read only during the call. */
+ * budget (0: none) bounds the work: at most that many units (about 200
+ * operations each: docs/search.md, "The budget"); a search that needs
+ * more stops there and answers from what it has ruled on - exact over the
+ * seeds visited and the first m->scanned entries - with m->cut set. Below
+ * the budget the answer is the exact one. The caller owns seeds, read
+ * only during the call. */
 int hp_search_seeded_k(const hp_db *db, const hp_features *q, const int32_t *seeds, int nseeds, int k,
-                       hp_match *m, int32_t *index, uint64_t *e_q8);
+                       uint32_t budget, hp_match *m, int32_t *index, uint64_t *e_q8);
 
 /* Per-part ranking (parts.c): among candidates cand[0..n) (entries, in
  * the order a search gave them, stopping at the first -1), the k best for
@@ -800,11 +810,15 @@ typedef struct hp_pose_params {
     int robot;               /* -1 (default): the human angles only; else also the joints of the
                                 database's robot of this index (hp_db_find_robot), each blended from
                                 the same entries and weights as the human joints of its part */
+    uint32_t budget;         /* the search's work a frame at most, in its units (hp_search_seeded_k;
+                                docs/search.md, "The budget"); a frame that needs more is answered
+                                from what was searched, with match.cut set. 0: no bound. Default
+                                HP_CONFIG_POSE_BUDGET */
 } hp_pose_params;
 
 /* The product's settings: k HP_CONFIG_POSE_K, parts -1, candidates
  * HP_CONFIG_PARTS_CANDIDATES, parts_mix_q8 HP_CONFIG_PARTS_OTHERS_Q8,
- * HP_POSE_MEDIAN, tracking on, paper 0, robot -1. */
+ * HP_POSE_MEDIAN, tracking on, paper 0, robot -1, budget HP_CONFIG_POSE_BUDGET. */
 void hp_pose_params_default(hp_pose_params *p);
 
 /* Check p against db: HP_OK, HP_ERR_NULL, or HP_ERR_PARAM for a value out

@@ -83,6 +83,14 @@
 #define HP_CONFIG_PARTS_OTHERS_Q8 20
 #endif
 
+/* The search's work a frame at most (hp_pose_params.budget), in its units
+ * of about 200 operations (docs/search.md, "The budget"), 0 (no bound) or
+ * 1000..10000000: chosen so that the board's worst frame fits 30 fps with
+ * margin (docs/benchmarks.md) at a measured accuracy cost (docs/accuracy.md). */
+#ifndef HP_CONFIG_POSE_BUDGET
+#define HP_CONFIG_POSE_BUDGET 0
+#endif
+
 /* ---- range checks ------------------------------------------------------- */
 
 #if HP_CONFIG_MAX_WIDTH < 16 || HP_CONFIG_MAX_WIDTH > 8192
@@ -114,6 +122,9 @@
 #endif
 #if HP_CONFIG_PARTS_CANDIDATES < 1 || HP_CONFIG_PARTS_CANDIDATES > HP_CONFIG_SEARCH_MAX_K
 #error "HP_CONFIG_PARTS_CANDIDATES must be 1..HP_CONFIG_SEARCH_MAX_K"
+#endif
+#if HP_CONFIG_POSE_BUDGET != 0 && (HP_CONFIG_POSE_BUDGET < 1000 || HP_CONFIG_POSE_BUDGET > 10000000)
+#error "HP_CONFIG_POSE_BUDGET must be 0 or 1000..10000000"
 #endif
 #if HP_CONFIG_PARTS_OTHERS_Q8 < 0 || HP_CONFIG_PARTS_OTHERS_Q8 > 256
 #error "HP_CONFIG_PARTS_OTHERS_Q8 must be 0..256"

@@ -95,6 +95,7 @@ void hp_pose_params_default(hp_pose_params *p)
     p->track = 1;
     p->paper = 0;
     p->robot = -1;
+    p->budget = HP_CONFIG_POSE_BUDGET;
 }
 
 size_t hp_pose_workspace_size(void)
@@ -317,9 +318,10 @@ int hp_pose_estimate(const hp_db *db, const hp_pose_params *p, const hp_features
         for (q = 0; q < ws->nseeds; q++) /* a list from another database seeds nothing */
             if (ws->seeds[q] < -1 || (ws->seeds[q] >= 0 && (uint32_t)ws->seeds[q] >= db->count))
                 ws->seeds[q] = -1;
-        st = hp_search_seeded_k(db, ft, ws->seeds, ws->nseeds, n, &out->match, list, score);
+        st = hp_search_seeded_k(db, ft, ws->seeds, ws->nseeds, n, p->budget, &out->match, list, score);
     } else {
-        st = hp_search_k(db, ft, -1, n, &out->match, list, score);
+        static const int32_t none = -1;
+        st = hp_search_seeded_k(db, ft, &none, 1, n, p->budget, &out->match, list, score);
     }
     if (st != HP_OK)
         return st; /* HP_NO_MATCH (the pose is zero, index -1) or an error */

@@ -273,6 +273,7 @@ int hp_search_exhaustive_k(const hp_db *db, const hp_features *q, int k, hp_matc
         m->evaluated++;
         topk_add(&t, 256 * d + qq.c3 * p1 + qq.c4 * p2, (int32_t)i, p1, p2);
     }
+    m->scanned = db->count;
     finish(&t, m, k, index, e_q8);
     return m->index < 0 ? HP_NO_MATCH : HP_OK;
 }
@@ -329,11 +330,36 @@ const char *hp_search_simd(void)
     return hp_search_kernels_select()->name;
 }
 
-enum { STAGE_DROP_P1, STAGE_DROP_P2, STAGE_PRUNED, STAGE_EVALUATED };
+enum { STAGE_DROP_P1, STAGE_DROP_P2, STAGE_PRUNED, STAGE_EVALUATED, STAGE_CUT };
 
 /* Each entry goes through the bounds, cheapest first; each returns which
  * stage decided it. */
 #define STAGE_PASS (-1)
+
+/* What the search did, and the work it may still do: left counts down the
+ * budget's units (docs/search.md, "The budget"): a candidate's block sums
+ * (stage 2), its exact P1 and P2 (stage 3) and each block row of its
+ * distance (stage 4) are one unit each, about 200 operations; the cheaper
+ * stages before them are bounded by the database's size and not counted. */
+typedef struct {
+    uint32_t dropped_p1, dropped_p2, evaluated, reached[5];
+    uint32_t left, work;
+    uint32_t ruled;              /* entries visited and ruled on */
+    uint32_t pos;                /* the index-order scan's next entry when it was cut */
+    int cut;                     /* the budget ran out: the entry being visited is not ruled on */
+} tally_t;
+
+/* One unit of work, or 0 when none is left (the search is then cut). */
+HP_INLINE int spend(tally_t *n)
+{
+    if (n->left == 0) {
+        n->cut = 1;
+        return 0;
+    }
+    n->left--;
+    n->work++;
+    return 1;
+}
 
 /* 1: 8x8 block masks, for every entry: kept small, it runs inline in the scan. */
 HP_INLINE int stage_blocks(const hp_db *db, const query_t *qq, uint32_t i, const cand_t *lim)
@@ -362,9 +388,10 @@ HP_INLINE int stage_blocks(const hp_db *db, const query_t *qq, uint32_t i, const
 }
 
 /* 1b..4 for an entry that passed stage 1; returns which stage decided it. */
-HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, topk_t *t, uint32_t reached[5],
+HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, topk_t *t, tally_t *n,
                          const hp_search_kernels *kt)
 {
+    uint32_t *const reached = n->reached;
     const cand_t *lim = t->lim;
     uint64_t pen, lb;
     uint32_t lb1 = 0, lb2 = 0, p1, p2, th2 = db->th2[i], d;
@@ -401,6 +428,8 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, topk_t 
 
     /* 2: block sums by order, kept per block row for step 4. Cauchy-Schwarz
      * on each group of 1, 4 and 20 counts: 20 D >= sum 20 d0^2 + 5 d1^2 + d2^2. */
+    if (!spend(n))
+        return STAGE_CUT;
     reached[2]++;
     rest = 0;
     for (r = 0; r < 8; r++) {
@@ -423,6 +452,8 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, topk_t 
         return STAGE_PRUNED;
 
     /* 3: exact P1, P2 */
+    if (!spend(n))
+        return STAGE_CUT;
     reached[3]++;
     p1 = kt->outside(qq->ridge, db->silhouettes + (size_t)i * HP_SIL_SIZE);
     if (p1 > qq->th1)
@@ -439,6 +470,8 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, topk_t 
         lb = 256 * (d + (rest + 19) / 20) + pen;
         if (after(lb, (int32_t)i, lim))
             return STAGE_PRUNED;
+        if (!spend(n))
+            return STAGE_CUT;
         d += sqdiff(qq->hlac + r * 200, hl + r * 200, 200);
         rest -= rowlb[r];
     }
@@ -446,9 +479,6 @@ HP_INLINE int visit_rest(const hp_db *db, const query_t *qq, uint32_t i, topk_t 
     return STAGE_EVALUATED;
 }
 
-typedef struct {
-    uint32_t dropped_p1, dropped_p2, evaluated, reached[5];
-} tally_t;
 
 /* One entry; prunings are not counted here (they are what is left over). */
 HP_INLINE void visit(const hp_db *db, const query_t *qq, uint32_t i, topk_t *t, tally_t *n,
@@ -458,7 +488,10 @@ HP_INLINE void visit(const hp_db *db, const query_t *qq, uint32_t i, topk_t *t, 
     n->reached[0]++;
     st = stage_blocks(db, qq, i, t->lim);
     if (st == STAGE_PASS)
-        st = visit_rest(db, qq, i, t, n->reached, kt);
+        st = visit_rest(db, qq, i, t, n, kt);
+    if (st == STAGE_CUT)
+        return;
+    n->ruled++;
     if (st == STAGE_DROP_P1)
         n->dropped_p1++;
     else if (st == STAGE_DROP_P2)
@@ -503,6 +536,10 @@ HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint3
             k = (uint32_t)hp_ctz64(keep);
             keep &= keep - 1;
             visit(db, qq, base + k, t, n, kt);
+            if (n->cut) {
+                n->pos = base + k;
+                return;
+            }
         }
     }
 }
@@ -584,13 +621,22 @@ static void scan(const hp_db *db, const query_t *qq, const int32_t *seeds, int n
         if (!done[lo]) {
             done[lo] = 1;
             visit(db, qq, order[j], t, n, kt);
+            if (n->cut)
+                return; /* entries ruled on: the n->ruled seeds visited */
         }
     }
     scan_range(db, qq, 0, db->count, t, n, kt, first, m);
+    if (!n->cut) {
+        n->pos = db->count;
+        n->ruled = db->count;
+        return;
+    }
+    for (j = 0, n->ruled = n->pos; j < m; j++) /* and the seeds beyond the cut, visited before it */
+        n->ruled += first[j] >= n->pos;
 }
 
 int hp_search_seeded_k(const hp_db *db, const hp_features *q, const int32_t *seeds, int nseeds, int k,
-                       hp_match *m, int32_t *index, uint64_t *e_q8)
+                       uint32_t budget, hp_match *m, int32_t *index, uint64_t *e_q8)
 {
     query_t qq;
     topk_t t;
@@ -607,11 +653,15 @@ int hp_search_seeded_k(const hp_db *db, const hp_features *q, const int32_t *see
         if (seeds[j] < -1 || (seeds[j] >= 0 && (uint32_t)seeds[j] >= db->count))
             return HP_ERR_PARAM;
     memset(&n, 0, sizeof n);
+    n.left = budget ? budget : UINT32_MAX;
     scan(db, &qq, seeds, nseeds, &t, &n);
     m->dropped_p1 = n.dropped_p1;
     m->dropped_p2 = n.dropped_p2;
     m->evaluated = n.evaluated;
-    m->pruned = db->count - n.dropped_p1 - n.dropped_p2 - n.evaluated;
+    m->pruned = n.ruled - n.dropped_p1 - n.dropped_p2 - n.evaluated;
+    m->work = n.work;
+    m->scanned = n.pos;
+    m->cut = n.cut;
     memcpy(m->reached, n.reached, sizeof m->reached);
 
     finish(&t, m, k, index, e_q8);
@@ -621,7 +671,7 @@ int hp_search_seeded_k(const hp_db *db, const hp_features *q, const int32_t *see
 int hp_search_k(const hp_db *db, const hp_features *q, int32_t seed, int k, hp_match *m, int32_t *index,
                 uint64_t *e_q8)
 {
-    return hp_search_seeded_k(db, q, &seed, 1, k, m, index, e_q8);
+    return hp_search_seeded_k(db, q, &seed, 1, k, 0, m, index, e_q8);
 }
 
 int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m)

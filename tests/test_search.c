@@ -451,7 +451,7 @@ static void seeds_never_change_the_k_best(void **state)
         } else if (q % 4 == 2) {
             nseeds = 0;
         } /* otherwise the previous query's list */
-        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, nseeds, k, &a, ia, ea),
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, nseeds, k, 0, &a, ia, ea),
                          hp_search_exhaustive_k(&t.db, &f, k, &b, ib, eb));
         for (j = 0; j < k; j++) {
             assert_int_equal(ia[j], ib[j]);
@@ -470,15 +470,74 @@ static void seeds_never_change_the_k_best(void **state)
         int32_t idx[2];
         h64_features(&t.sil[0], &f);
         seeds[0] = 600;
-        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, 1, 2, &m, idx, NULL), HP_ERR_PARAM);
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, 1, 2, 0, &m, idx, NULL), HP_ERR_PARAM);
         seeds[0] = -2;
-        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, 1, 2, &m, idx, NULL), HP_ERR_PARAM);
-        assert_int_equal(hp_search_seeded_k(&t.db, &f, NULL, 1, 2, &m, idx, NULL), HP_ERR_NULL);
-        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, -1, 2, &m, idx, NULL), HP_ERR_PARAM);
-        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, HP_SEARCH_MAX_K + 1, 2, &m, idx, NULL), HP_ERR_PARAM);
-        assert_int_equal(hp_search_seeded_k(&t.db, &f, NULL, 0, 2, &m, idx, NULL), HP_OK);
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, 1, 2, 0, &m, idx, NULL), HP_ERR_PARAM);
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, NULL, 1, 2, 0, &m, idx, NULL), HP_ERR_NULL);
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, -1, 2, 0, &m, idx, NULL), HP_ERR_PARAM);
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, seeds, HP_SEARCH_MAX_K + 1, 2, 0, &m, idx, NULL), HP_ERR_PARAM);
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, NULL, 0, 2, 0, &m, idx, NULL), HP_OK);
         assert_int_equal(idx[0], 0);
     }
+    tdb_free(&t);
+}
+
+/* The budget: a search within it is the exact one and spends what an
+ * unbounded one does; below that it stops having spent exactly the budget,
+ * says so, and its k best are the exhaustive reference's over the entries
+ * it ruled on (seeded with entry 0: the first m.scanned entries). */
+static void a_budget_cuts_the_search_and_says_where(void **state)
+{
+    tdb t = tdb_make(600, 43, 0);
+    h64_rng r;
+    int q, cuts = 0;
+    (void)state;
+    r.s = 93;
+    tu_seed(43);
+    for (q = 0; q < 160; q++) {
+        static const int32_t first = 0;
+        hp_features f;
+        hp_match full, a, b;
+        int32_t ia[HP_SEARCH_MAX_K], ib[HP_SEARCH_MAX_K];
+        uint64_t ea[HP_SEARCH_MAX_K], eb[HP_SEARCH_MAX_K];
+        int k = tu_range(1, 64), j, sa, sb;
+        uint32_t budget;
+        hp_db part = t.db;
+        near_or_new_query(&t, &r, q, &f);
+        sa = hp_search_seeded_k(&t.db, &f, &first, 1, k, 0, &full, ia, ea);
+        assert_int_equal(full.cut, 0);
+        assert_int_equal(full.scanned, t.n);
+        assert_int_equal(full.dropped_p1 + full.dropped_p2 + full.pruned + full.evaluated, t.n);
+        /* exactly the work it needs: not cut, the same answer */
+        assert_int_equal(hp_search_seeded_k(&t.db, &f, &first, 1, k, full.work ? full.work : 1, &a, ib, eb), sa);
+        assert_int_equal(a.cut, 0);
+        assert_int_equal(a.work, full.work);
+        for (j = 0; j < k; j++)
+            assert_int_equal(ia[j], ib[j]);
+        if (full.work < 2)
+            continue;
+        budget = 1 + tu_rand() % (full.work - 1);
+        sa = hp_search_seeded_k(&t.db, &f, &first, 1, k, budget, &a, ia, ea);
+        assert_int_equal(a.cut, 1);
+        assert_int_equal(a.work, budget);
+        assert_true(a.scanned < t.n);
+        cuts++;
+        if (a.scanned == 0) { /* cut on the seed itself: nothing ruled on */
+            assert_int_equal(sa, HP_NO_MATCH);
+            assert_int_equal(a.index, -1);
+            continue;
+        }
+        assert_int_equal(a.dropped_p1 + a.dropped_p2 + a.pruned + a.evaluated, a.scanned);
+        part.count = a.scanned;
+        sb = hp_search_exhaustive_k(&part, &f, k, &b, ib, eb);
+        assert_int_equal(sa, sb);
+        for (j = 0; j < k; j++) {
+            assert_int_equal(ia[j], ib[j]);
+            assert_int_equal(ea[j], eb[j]);
+        }
+        assert_int_equal(a.runner_up, b.runner_up);
+    }
+    assert_true(cuts > 100); /* the queries needed work enough to be cut */
     tdb_free(&t);
 }
 
@@ -514,6 +573,7 @@ int main(void)
         cmocka_unit_test(tracker_follows_a_sequence),
         cmocka_unit_test(k_best_equal_reference),
         cmocka_unit_test(seeds_never_change_the_k_best),
+        cmocka_unit_test(a_budget_cuts_the_search_and_says_where),
         cmocka_unit_test(bad_arguments_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
