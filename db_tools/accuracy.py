@@ -928,7 +928,7 @@ def shape_fit(out_dir, name="default", suite_families=FAMILIES, seed=REPORTED["s
     mount's error per axis (deg, fitted - the sequence's true rotation).
     Returns the markdown table and {family: {...}}."""
     import configparser
-    hands = build.shapes(3, family="mix") + build.atlas_shapes("mix")
+    hands = [h for h, _ in build.calibration_views(build.shapes(3, family="mix") + build.atlas_shapes("mix"))]
     rows, figs = [], {}
     for fam in suite_families:
         seg, length, breadth, mount, fams = [], [], [], [], []

@@ -4,6 +4,7 @@ be (the silhouette goes through binarization, labeling and the downscale
 too), written with db_tools.hpdb. Parallel over all cores; the same seed
 gives the same bytes; the file appears only when complete.
 """
+import dataclasses
 import hashlib
 import os
 import sys
@@ -52,6 +53,18 @@ def shapes(n, seed=11, family="capsule"):
 # the hand (docs/calibration.md). Families without: none.
 ATLAS_SIZES = (0.85, 0.92, 1.0, 1.08, 1.15)
 ATLAS_DRAWS = 2
+# Each calibration hand's flat view at the nominal mount and with the
+# camera moved by the spec's "few millimetres" along each axis of H
+# (mm): the fit fits a rotation, and a camera off by a few mm would
+# otherwise be read as turned (docs/calibration.md, "Offsets").
+ATLAS_OFFSETS_MM = ((0, 0, 0), (3, 0, 0), (-3, 0, 0), (0, 3, 0), (0, -3, 0), (0, 0, 3), (0, 0, -3))
+
+
+def calibration_views(hands):
+    """The calibration views of a database of these hands (its shapes,
+    then its atlas's), in entry order: [(hand, render.Mount offset)], each
+    hand's flat hand at every ATLAS_OFFSETS_MM."""
+    return [(s, rd.Mount(f"offset{k}", *o)) for s in hands for k, o in enumerate(ATLAS_OFFSETS_MM)]
 
 
 def atlas_shapes(family, seed=13):
@@ -93,10 +106,10 @@ def fitted_hand(fit, n_shapes, family, database_id):
     the calibration hands of a database built with these n_shapes and
     family, whose build id is database_id; ValueError when the profile was
     fitted against another database or names no such hand; None when the
-    fit matched none (hand_entry -1). The calibration hands are the
-    database's first entries in this order (build()), one flat view each:
-    no two are alike, so none is merged into another."""
-    hands = shapes(n_shapes, family=family) + atlas_shapes(family)
+    fit matched none (hand_entry -1). The calibration views are the
+    database's first entries (calibration_views; build() refuses to merge
+    two of them)."""
+    hands = [h for h, _ in calibration_views(shapes(n_shapes, family=family) + atlas_shapes(family))]
     entry = int(fit.get("hand_entry", -1))
     if entry == -1:
         return None
@@ -105,7 +118,7 @@ def fitted_hand(fit, n_shapes, family, database_id):
                          f"build's default {database_id.hex()}): its hand_entry names that one's hand; build with "
                          "the --family, --shapes, --entries and --seed of that database")
     if not 0 <= entry < len(hands):
-        raise ValueError(f"the profile's hand_entry {entry} is none of this database's {len(hands)} calibration hands")
+        raise ValueError(f"the profile's hand_entry {entry} is none of this database's {len(hands)} calibration views")
     return hands[entry]
 
 
@@ -341,7 +354,7 @@ def _header(views, shp, mnt, model, corr, stamp, entries, n_shapes, n_mounts, se
 
 def build_id(entries, n_shapes, n_mounts, seed, norm, rect, stamp):
     """The header's build id of a build with these arguments (stamp: its family and profile)."""
-    return hashlib.sha256(f"db_tools v2 {entries} {n_shapes} {n_mounts} {seed} {norm} {tuple(rect)}{stamp}".encode()
+    return hashlib.sha256(f"db_tools v3 {entries} {n_shapes} {n_mounts} {seed} {norm} {tuple(rect)}{stamp}".encode()
                           ).digest()[:16]
 
 
@@ -395,13 +408,16 @@ def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=F
     views, no_hand, tried = Views(entries, writer.put), 0, 0
     work = None
     try:
-        # First, the spec's calibration flat hand of every shape at the nominal
-        # mount, and of the atlas's shapes: the views hp_calibrate fits a worn
-        # camera's mount correction against (docs/calibration.md); then the poses.
-        for s in (shp + atlas_shapes(family))[:max(entries, 0)]:
-            r = _work((ps.FLAT_HAND, s, mnt[0], norm, rect, model))
-            if r is not None and views.n < entries:
-                views.add(r[0], r[1], r[2], ps.FLAT_HAND)
+        # First, the spec's calibration flat hand of every shape and of the
+        # atlas's, at the nominal mount and a few mm off it: the views
+        # hp_calibrate fits a worn camera's mount correction against
+        # (docs/calibration.md); then the poses.
+        for s, off in calibration_views(shp + atlas_shapes(family))[:max(entries, 0)]:
+            m = dataclasses.replace(mnt[0], dx=mnt[0].dx + off.dx, dy=mnt[0].dy + off.dy, dz=mnt[0].dz + off.dz)
+            r = _work((ps.FLAT_HAND, s, m, norm, rect, model))
+            if r is not None and views.n < entries and not views.add(r[0], r[1], r[2], ps.FLAT_HAND):
+                raise RuntimeError(f"two calibration views of the database are alike ({s.name}, {off.name}): "
+                                   "a profile's hand_entry would name the wrong hand")
         n_cal = views.n  # not counted in the batch sizes: the poses drawn stay those of a build without them
         work = _PoolMap(jobs) if scheduler is None else _DaskMap(scheduler, quiet)
         while views.n < entries:

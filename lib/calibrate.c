@@ -40,9 +40,14 @@
                                         correction, are not a flat hand in view (a camera turned on its strap) */
 #define CAL_BENT_DEG 10.0            /* a still hand nearest an entry bent more than this, on average ... */
 #define CAL_BENT_RATIO 2.2           /* ... and this much nearer than any flat hand, is not the flat hand */
-#define CAL_MAX_REFERENCES 64        /* database entries of the flat hand compared with */
+#define CAL_MAX_REFERENCES 256       /* database entries of the flat hand compared with (the default database's
+                                        atlas: 26 hands, 7 views each) */
 #define CAL_MAX_TURN_DEG 20.0        /* the largest correction fitted on any axis */
-#define CAL_ATLAS_NEAREST 8          /* of those, the ones nearest the still hand the fit compares with */
+#define CAL_STARTS 3                 /* the coarse grid's best corrections each refined: the atlas's views a few mm
+                                        off can hold a descent from one start away from the true turn */
+#define CAL_ATLAS_NEAREST 16         /* of those, the ones nearest the still hand the fit compares with: two
+                                        hands' views at least (read uncorrected, a turned camera's hand can be
+                                        nearer its own views a few mm off than its nominal one) */
 #define CAL_FLAT_TOLERANCE_CDEG 1000 /* an entry within 10 deg of the flat hand on every joint is one */
 #define CAL_EXACT_CDEG 50            /* within 0.5 deg: the flat hand itself */
 #define CAL_SEGMENTATIONS 4          /* the given binarization, luma above Otsu's level, below it, and a
@@ -369,10 +374,14 @@ static int db_rays(cal_work *w, const hp_db_header *h)
     return 0;
 }
 
-/* The coarse grid: the best correction into *c, its cost returned. */
-static double grid_search(const fit_t *f, hp_mount_correction *c)
+/* The coarse grid: its CAL_STARTS best corrections into c[], best first,
+ * their costs into cost_of[] (1e30 where fewer). */
+static void grid_search(const fit_t *f, hp_mount_correction c[CAL_STARTS], double cost_of[CAL_STARTS])
 {
-    double best = 1e30, yaw, pitch, roll;
+    double yaw, pitch, roll;
+    int j;
+    for (j = 0; j < CAL_STARTS; j++)
+        cost_of[j] = 1e30;
     for (yaw = -12; yaw <= 12; yaw += 3)
         for (pitch = -12; pitch <= 12; pitch += 3)
             for (roll = -9; roll <= 9; roll += 3) {
@@ -381,11 +390,34 @@ static double grid_search(const fit_t *f, hp_mount_correction *c)
                 t.yaw = yaw;
                 t.pitch = pitch;
                 t.roll = roll;
-                if ((x = cost(f, &t)) < best) {
-                    best = x;
-                    *c = t;
+                x = cost(f, &t);
+                for (j = CAL_STARTS; j > 0 && x < cost_of[j - 1]; j--) { /* insertion, best first */
+                    if (j < CAL_STARTS) {
+                        cost_of[j] = cost_of[j - 1];
+                        c[j] = c[j - 1];
+                    }
+                }
+                if (j < CAL_STARTS) {
+                    cost_of[j] = x;
+                    c[j] = t;
                 }
             }
+}
+
+/* The grid's best starts each refined; the best of them into *c. */
+static double fit_rotation(const fit_t *f, hp_mount_correction *c)
+{
+    hp_mount_correction start[CAL_STARTS];
+    double at[CAL_STARTS], best = 1e30;
+    int j;
+    grid_search(f, start, at);
+    for (j = 0; j < CAL_STARTS && at[j] < 1e30; j++) {
+        refine(f, &start[j], &at[j]);
+        if (at[j] < best) {
+            best = at[j];
+            *c = start[j];
+        }
+    }
     return best;
 }
 
@@ -498,15 +530,14 @@ static int fit_masks(cal_work *w, const hp_db *db, const hp_camera *cam, const h
     still_ok = hp_sample(&masks[first], plain, &still) == HP_OK;
     if (still_ok)
         f.nref = nearest_references(db, &still, f.ref, f.nref);
-    for (i = 0; i < MAX_USED && i < run; i++)
-        f.used[f.nused++] = &masks[first + (int)((long)i * (run - 1) / (MAX_USED - 1 > 0 ? MAX_USED - 1 : 1))];
     if (db_rays(w, &db->header)) {
         snprintf(err, cap, "the database's camera or mount is not one a sampler takes");
         return -1;
     }
+    for (i = 0; i < MAX_USED && i < run; i++)
+        f.used[f.nused++] = &masks[first + (int)((long)i * (run - 1) / (MAX_USED - 1 > 0 ? MAX_USED - 1 : 1))];
     out->residual_uncorrected = cost(&f, &none);
-    best = grid_search(&f, &out->mount);
-    refine(&f, &out->mount, &best);
+    best = fit_rotation(&f, &out->mount);
     out->residual = best;
     out->first_frame = first;
     out->frames = run;
