@@ -427,9 +427,11 @@ int hp_sampler_identity(hp_sampler *s, const hp_rect *src, int width, int height
 /* The table for frames of camera cam worn with correction c (NULL: none)
  * to look like the frames of camera db, whose silhouette is rectangle
  * db_rect of its frame (the database's fixed rectangle; the whole frame:
- * 0, 0, width, height). Points whose ray misses cam's frame read
- * background. 4,096 model evaluations: make it once per camera and
- * correction, not per frame. */
+ * 0, 0, width, height). A point whose ray cam sees outside its frame
+ * reads the frame's nearest border pixel (a hand reaching the border
+ * goes on beyond it, as in the database's view); one cam cannot see at
+ * all (behind it, or no ray) reads background. 4,096 model evaluations:
+ * make it once per camera and correction, not per frame. */
 int hp_sampler_make(hp_sampler *s, const hp_camera *db, const hp_rect *db_rect, const hp_camera *cam,
                     const hp_mount_correction *c);
 

@@ -161,12 +161,13 @@ static void make_table(hp_sampler *s, const hp_camera *db, const hp_rect *db_rec
             apply(r, ray, worn);
             if (hp_camera_project(cam, worn, uv) != HP_OK)
                 continue; /* behind the worn camera */
+            /* seen outside the worn camera's frame: the border's nearest pixel (the hand that reaches the
+             * border goes on beyond it, as in the database's view; reading background there made every
+             * corrected frame unlike every entry - search work doubled, calibrated answers worse) */
             x = (int)floor(uv[0] + 0.5);
             y = (int)floor(uv[1] + 0.5);
-            if (x >= 0 && x < cam->width && y >= 0 && y < cam->height) {
-                s->x[k] = (int16_t)x;
-                s->y[k] = (int16_t)y;
-            }
+            s->x[k] = (int16_t)(x < 0 ? 0 : x >= cam->width ? cam->width - 1 : x);
+            s->y[k] = (int16_t)(y < 0 ? 0 : y >= cam->height ? cam->height - 1 : y);
         }
 }
 

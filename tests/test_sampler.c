@@ -161,7 +161,8 @@ static void mount_rotation_has_the_spec_signs(void **state)
 }
 
 /* Each point of a turned camera's table is the nearest pixel to where the
- * worn camera sees the ray of the database camera's pixel. */
+ * worn camera sees the ray of the database camera's pixel; a ray it sees
+ * outside its frame reads the nearest pixel of the frame's border. */
 static void turned_camera_table(void **state)
 {
     hp_camera spec, u = test_uvc_camera();
@@ -188,7 +189,8 @@ static void turned_camera_table(void **state)
             x = (int)floor(uv[0] + 0.5);
             y = (int)floor(uv[1] + 0.5);
             if (x < 0 || x >= 640 || y < 0 || y >= 480) {
-                x = y = -1;
+                x = x < 0 ? 0 : x >= 640 ? 639 : x;
+                y = y < 0 ? 0 : y >= 480 ? 479 : y;
                 outside++;
             }
             if (s.x[k] != x || s.y[k] != y)
