@@ -84,6 +84,8 @@ static void usage(FILE *to)
                 "  --parts-mix W    the whole hand's share of a part's score, 0..256 (default %d)\n"
                 "  --candidates N   per part, the search's N best ranked again, 1..%d (default %d)\n"
                 "  --no-track       search every frame from scratch (same answers, slower)\n"
+                "  --budget N       the search's work a frame at most, in its units (docs/search.md); 0: no\n"
+                "                   bound (default %u); a frame cut by it says \"cut\" in the JSON\n"
                 "  --dump DIR       a PNG per frame: input, mask, silhouette and ridge, matched entry\n"
                 "  --size WxH       the frame size of raw YUYV input\n"
                 "  --profile FILE   an operator profile (docs/calibration.md): frames from its camera, worn\n"
@@ -96,7 +98,7 @@ static void usage(FILE *to)
                 "                   \"robot_spread\"\n"
                 "  --help           this text\n",
             HP_SEARCH_MAX_K, HP_CONFIG_POSE_K, HP_CONFIG_PARTS_OTHERS_Q8, HP_SEARCH_MAX_K,
-            HP_CONFIG_PARTS_CANDIDATES);
+            HP_CONFIG_PARTS_CANDIDATES, (unsigned)HP_CONFIG_POSE_BUDGET);
 }
 
 static void header_row(sim_t *s)
@@ -123,6 +125,9 @@ static void output(sim_t *s, int ok, const hp_pose *pose)
         if (ok) {
             jl_printf(&jl, ",\"db_index\":%d,\"score\":%.2f,\"runner_up_score\":%.2f", pose->match.index,
                       (double)pose->match.e_q8 / 256.0, (double)pose->match.runner_up_e_q8 / 256.0);
+            jl_printf(&jl, ",\"work\":%u", (unsigned)pose->match.work);
+            if (pose->match.cut) /* the budget ended the search: the answer of the entries it reached */
+                jl_printf(&jl, ",\"cut\":true,\"scanned\":%u", (unsigned)pose->match.scanned);
             jl_joints_object(&jl, "joints", pose->joint_cdeg);
             jl_joints_object(&jl, "spread", pose->spread_cdeg);
             if (s->robot_name) {
@@ -397,7 +402,7 @@ static int int_arg(const char *opt, const char *v, long lo, long hi, int *out)
 }
 
 enum { OPT_PAPER = 256, OPT_BLEND_MEAN, OPT_NO_PARTS, OPT_PARTS_MIX, OPT_CANDIDATES, OPT_NO_TRACK, OPT_PROFILE,
-       OPT_MAJORITY, OPT_ROBOT };
+       OPT_MAJORITY, OPT_ROBOT, OPT_BUDGET };
 
 /* The command line into s and the paths; 0, 1 for --help, or -1 (bad usage, reported). */
 static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, const char **csv)
@@ -412,7 +417,7 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
         {"candidates", required_argument, NULL, OPT_CANDIDATES}, {"dump", required_argument, NULL, 'D'},
         {"size", required_argument, NULL, 's'},    {"help", no_argument, NULL, 'h'},
         {"profile", required_argument, NULL, OPT_PROFILE}, {"majority", no_argument, NULL, OPT_MAJORITY},
-        {"robot", required_argument, NULL, OPT_ROBOT},
+        {"robot", required_argument, NULL, OPT_ROBOT}, {"budget", required_argument, NULL, OPT_BUDGET},
         {NULL, 0, NULL, 0}};
     int c, mix;
     opterr = 0;
@@ -451,6 +456,13 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
         case OPT_PROFILE: s->profile_path = optarg; break;
         case OPT_MAJORITY: s->params.majority = 1; break;
         case OPT_ROBOT: s->robot_name = optarg; break;
+        case OPT_BUDGET: {
+            int b;
+            if (int_arg("budget", optarg, 0, 10000000, &b))
+                return -1;
+            s->pose.budget = (uint32_t)b;
+            break;
+        }
         case 's': {
             char tail;
             if (sscanf(optarg, "%dx%d%c", &s->yuyv_w, &s->yuyv_h, &tail) != 2 || s->yuyv_w <= 0 || s->yuyv_h <= 0) {

@@ -235,9 +235,10 @@ static void print_summary(const wr_app *app, int mono_src, const wr_v4l2 *cam)
 {
     wr_latency pl, el;
     unsigned long n = wr_app_latency(app, &pl, &el);
-    fprintf(stderr, "hp_wrist: %lu frames (pose %lu, no hand %lu, low confidence %lu, watchdog holds %lu, "
-                    "camera lost %lu times)",
-            app->frames, app->posed, app->no_hand, app->low_conf, app->watchdog_holds, app->camera_losses);
+    fprintf(stderr, "hp_wrist: %lu frames (pose %lu, no hand %lu, low confidence %lu, of them cut by the search's "
+                    "budget %lu, watchdog holds %lu, camera lost %lu times)",
+            app->frames, app->posed, app->no_hand, app->low_conf, app->cut, app->watchdog_holds,
+            app->camera_losses);
     if (n)
         fprintf(stderr, "; processing median %.3f ms, p99 %.3f ms, max %.3f ms", pl.median, pl.p99, pl.max);
     if (n && mono_src && el.median == el.median)

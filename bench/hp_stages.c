@@ -2,7 +2,7 @@
  * on held-out frames (the board benchmark runs it under -icount shift=0,
  * where its microseconds are thousands of instructions).
  *
- *   hp_stages --db FILE [--robot NAME] [--budget N] [--write-queries FILE] DIR...
+ *   hp_stages --db FILE [--robot NAME] [--budget N] [--profile FILE] [--yuyv] [--each-frame] [--write-queries FILE] DIR...
  *
  * For each .ppm/.pgm of each DIR (in name order; each DIR a sequence of
  * its own, the tracking started again): the features
@@ -10,15 +10,23 @@
  * product's defaults (hp_pose_params_default), the tracked search of the
  * candidates (seeded with the previous frame's), hp_parts_rank of them, and hp_pose_estimate itself, which
  * does both and the blend (its own tracker follows the same frames, so it
- * searches the same way). Prints the medians over the frames:
- *     stage <name> median_us <v>
+ * searches the same way). Prints the medians over the frames, their 99th
+ * percentiles and largest:
+ *     stage <name> median_us <v> p99_us <v> max_us <v>
  * for features, search, rank, blend (the estimate less search and rank,
- * frame by frame) and estimate, and the mean share of the entries reaching
+ * frame by frame), estimate and frame (features and estimate), and the mean share of the entries reaching
  * each of the search's bounds:
  *     reached <s0> .. <s4> evaluated <e> frames <n>
  * and the estimate's search work in the budget's units (docs/search.md):
  *     work median <m> p99 <p> max <x> cut <frames cut by the budget>
  * --budget N sets hp_pose_params.budget (default: the product's).
+ * --profile FILE reads the frames as hp_sim --profile does: through the
+ * operator profile's camera and mount correction, binarized with its
+ * learned skin and the majority filter when it has one.
+ * --each-frame prints every frame's search work and microseconds too:
+ *     frame <n> work <units> cut <0|1> features_us <v> estimate_us <v>
+ * --yuyv gives the library each colour frame as YUYV (BT.601, what the
+ * camera sends; tests/synth.h's conversion) instead of RGB24.
  * --robot answers in that robot section's joints too (its blend is in the
  * blend stage: what a robot adds to the frame).
  * --write-queries writes each searched frame's 1600 HLAC counts (bytes, in
@@ -33,6 +41,8 @@
 #include "db_map.h"
 #include "frame_io.h"
 #include "handpose.h"
+#include "profile.h"
+#include "synth.h"
 
 static void die(const char *what, const char *why)
 {
@@ -48,8 +58,15 @@ typedef struct {
     size_t wsz;
     FILE *qf;
     const char *qpath;
-    double *t[5], reached[5], evaluated;
+    double *t[6], reached[5], evaluated;
     double *work;                    /* the estimate's search: budget units a frame */
+    profile prof;                    /* --profile */
+    hp_sampler sampler;
+    hp_skin_lut lut;
+    int yuyv;                        /* --yuyv */
+    int each;                        /* --each-frame */
+    uint8_t *yuv;
+    size_t yuv_size;
     int frames, cut;
 } run_t;
 
@@ -74,6 +91,18 @@ static void run_sequence(run_t *c, const char *dir)
         int st;
         if (fio_open(&r, names[i], 0, 0) || fio_next(&r, &f) != FIO_OK)
             die(names[i], r.err);
+        if (c->yuyv && f.format == HP_FORMAT_RGB24) {
+            size_t need = (size_t)f.width * (size_t)f.height * 2;
+            if (need > c->yuv_size) {
+                free(c->yuv);
+                if (!(c->yuv = malloc(need)))
+                    die("memory", "out of memory");
+                c->yuv_size = need;
+            }
+            synth_rgb_to_yuyv(f.data, f.width & ~1, f.height, f.stride, c->yuv, (f.width & ~1) * 2);
+            if (hp_frame_init(&f, HP_FORMAT_YUYV, c->yuv, need, f.width & ~1, f.height, (f.width & ~1) * 2))
+                die(names[i], "not a frame YUYV can hold");
+        }
         if (hp_features_workspace_size(f.width, f.height) > c->wsz) {
             free(c->fws);
             c->wsz = hp_features_workspace_size(f.width, f.height);
@@ -105,10 +134,14 @@ static void run_sequence(run_t *c, const char *dir)
         c->t[2][c->frames] = t3 - t2;
         c->t[4][c->frames] = t4 - t3;
         c->t[3][c->frames] = c->t[4][c->frames] - c->t[1][c->frames] - c->t[2][c->frames];
+        c->t[5][c->frames] = c->t[0][c->frames] + c->t[4][c->frames]; /* what the frame costs the product */
         for (s = 0; s < 5; s++)
             c->reached[s] += (double)m.reached[s] / c->dm.db.count;
         c->evaluated += (double)m.evaluated / c->dm.db.count;
         c->work[c->frames] = pose.match.work;
+        if (c->each) /* under -icount: the frame's cost against its search's work */
+            printf("frame %d work %u cut %d features_us %.1f estimate_us %.1f\n", c->frames, pose.match.work,
+                   pose.match.cut, t1 - t0, t4 - t3);
         c->cut += pose.match.cut;
         c->frames++;
     }
@@ -117,9 +150,10 @@ static void run_sequence(run_t *c, const char *dir)
 
 int main(int argc, char **argv)
 {
-    static const char *stage[5] = {"features", "search", "rank", "blend", "estimate"};
+    static const char *stage[6] = {"features", "search", "rank", "blend", "estimate", "frame"};
     static run_t c;
-    const char *dbpath = NULL, *robot = NULL, *usage = "hp_stages --db FILE [--robot NAME] [--budget N] [--write-queries FILE] DIR...";
+    const char *dbpath = NULL, *robot = NULL, *usage = "hp_stages --db FILE [--robot NAME] [--budget N] [--profile FILE] [--yuyv] [--each-frame] [--write-queries FILE] DIR...";
+    const char *prof = NULL;
     long budget = -1;
     char err[512], **names;
     size_t n, total = 0;
@@ -135,7 +169,13 @@ int main(int argc, char **argv)
             budget = strtol(argv[++a], &end, 10);
             if (*end || budget < 0 || budget > 0xffffffffL)
                 die("--budget", "not a count of units (0: no bound)");
-        } else if (!strcmp(argv[a], "--write-queries") && a + 1 < argc)
+        } else if (!strcmp(argv[a], "--profile") && a + 1 < argc)
+            prof = argv[++a];
+        else if (!strcmp(argv[a], "--yuyv"))
+            c.yuyv = 1;
+        else if (!strcmp(argv[a], "--each-frame"))
+            c.each = 1;
+        else if (!strcmp(argv[a], "--write-queries") && a + 1 < argc)
             c.qpath = argv[++a];
         else if (argv[a][0] != '-')
             first = a;
@@ -154,7 +194,7 @@ int main(int argc, char **argv)
         die(c.qpath, "cannot write");
     if (db_map_open(&c.dm, dbpath, 0, err, sizeof err))
         die("database", err);
-    for (s = 0; s < 5; s++)
+    for (s = 0; s < 6; s++)
         if (!(c.t[s] = malloc(total * sizeof(double))))
             die("memory", "out of memory");
     if (!(c.work = malloc(total * sizeof(double))))
@@ -162,6 +202,14 @@ int main(int argc, char **argv)
     if (posix_memalign(&c.pws, 64, hp_pose_workspace_size()))
         die("memory", "out of memory");
     hp_params_default(&c.fp);
+    if (prof) {
+        if (profile_load(&c.prof, prof))
+            die(prof, c.prof.err);
+        if (profile_sampler(&c.prof, &c.dm.db, &c.sampler, err, sizeof err))
+            die(prof, err);
+        c.fp.sampler = &c.sampler;
+        profile_binarize(&c.prof, &c.lut, &c.fp);
+    }
     hp_pose_params_default(&c.pp);
     if (budget >= 0)
         c.pp.budget = (uint32_t)budget;
@@ -171,8 +219,9 @@ int main(int argc, char **argv)
         run_sequence(&c, argv[d]);
     if (!c.frames)
         die(argv[first], "no frame with a hand");
-    for (s = 0; s < 5; s++)
-        printf("stage %s median_us %.1f\n", stage[s], median(c.t[s], c.frames));
+    for (s = 0; s < 6; s++)
+        printf("stage %s median_us %.1f p99_us %.1f max_us %.1f\n", stage[s], median(c.t[s], c.frames),
+               quantile(c.t[s], c.frames, 0.99), quantile(c.t[s], c.frames, 1.0));
     printf("reached %.4f %.4f %.4f %.4f %.4f evaluated %.4f frames %d\n", c.reached[0] / c.frames,
            c.reached[1] / c.frames, c.reached[2] / c.frames, c.reached[3] / c.frames, c.reached[4] / c.frames,
            c.evaluated / c.frames, c.frames);
@@ -180,9 +229,10 @@ int main(int argc, char **argv)
            quantile(c.work, c.frames, 1.0), c.cut);
     if (c.qf && fclose(c.qf))
         die(c.qpath, "cannot write");
-    for (s = 0; s < 5; s++)
+    for (s = 0; s < 6; s++)
         free(c.t[s]);
     free(c.work);
+    free(c.yuv);
     free(c.fws);
     free(c.pws);
     db_map_close(&c.dm);

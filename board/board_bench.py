@@ -44,7 +44,7 @@ cd /test
 echo "BENCH-BEGIN $(uname -m)"
 {answers}
 /test/hp_stages --db /usr/share/handpose/hand.hpdb /test/frames | sed 's/^/BENCH stages /'
-{robots}hp_wrist --config /test/hand.ini --source file:/test/frames --no-gpio --can-log /tmp/can.log 2> /tmp/wrist.err
+{paths}{robots}hp_wrist --config /test/hand.ini --source file:/test/frames --no-gpio --can-log /tmp/can.log 2> /tmp/wrist.err
 echo "BENCH wrist $(tail -n 1 /tmp/wrist.err)"
 hp_calibrate --db /usr/share/handpose/hand.hpdb --out /tmp/me.ini /test/calibration 2> /tmp/cal.err
 echo "BENCH calibrate $(grep ' s$' /tmp/cal.err | tail -n 1)"
@@ -91,9 +91,48 @@ def calibration_frames(dest):
     shutil.copytree(src / accuracy.SUITE[0][0] / "calibration", dest)
 
 
+# Every path a user runs, on the frames of the database's family and of a
+# second one: (family, answer, format, budget) -> hp_stages flags; a
+# family's profile is hp_calibrate's on that hand's own recording.
+FAMILIES = ("capsule", "mesh")
+PATHS = [(fam, how, fmt, budget) for fam in FAMILIES for how in ("box", "profile") for fmt in ("yuyv", "rgb")
+         for budget in ("default", "none")]
+
+
+def path_flags(fam, how, fmt, budget):
+    return ((["--profile", f"/test/{fam}.ini"] if how == "profile" else []) + (["--yuyv"] if fmt == "yuyv" else []) +
+            (["--budget", "0", "--each-frame"] if budget == "none" else []))
+
+
+def family_frames(dest, fam, n=60):
+    """n frames of the family suite's first motion (docs/accuracy.md, "Hand
+    families"), and its hand's calibration recording beside them."""
+    src = accuracy.render_suite(ROOT / "build" / "accuracy-families" / fam, offspec="on-spec", family=fam)
+    seq = src / accuracy.SUITE[0][0]
+    dest.mkdir(parents=True)
+    for f in sorted(seq.glob("frame*.ppm"))[:n]:
+        shutil.copy2(f, dest / f.name)
+    return seq / "calibration"
+
+
 def parse(console):
     out = {}
     for line in console.replace("\r", "").splitlines():
+        m = re.match(r"BENCH path (\w+) (\w+) (\w+) (\w+) stage (\w+) median_us ([-\d.]+) p99_us ([-\d.]+) "
+                     r"max_us ([-\d.]+)", line)
+        if m:  # thousands of instructions -> millions
+            key = " ".join(m.group(1, 2, 3, 4))
+            out.setdefault("paths", {}).setdefault(key, {})[m.group(5)] = {
+                k: round(float(v) / 1000, 3) for k, v in zip(("median", "p99", "max"), m.group(6, 7, 8))}
+        m = re.match(r"BENCH path (\w+) (\w+) (\w+) (\w+) frame \d+ work (\d+) cut \d features_us ([\d.]+) "
+                     r"estimate_us ([\d.]+)", line)
+        if m:  # the unbounded search's frames: what a unit of work costs (fitted below)
+            out.setdefault("_frames", []).append((int(m.group(5)), float(m.group(7))))
+        m = re.match(r"BENCH path (\w+) (\w+) (\w+) (\w+) work median (\d+) p99 (\d+) max (\d+) cut (\d+)", line)
+        if m:
+            key = " ".join(m.group(1, 2, 3, 4))
+            out.setdefault("paths", {}).setdefault(key, {})["work"] = {
+                k: int(v) for k, v in zip(("median", "p99", "max", "cut"), m.group(5, 6, 7, 8))}
         m = re.match(r"BENCH answer (.+?): hp_sim: (\d+) frames, ([\d.]+) ms/frame \(features ([\d.]+) ms, "
                      r"search ([\d.]+) ms\); database opened in ([\d.]+) ms", line)
         if m:
@@ -122,6 +161,13 @@ def parse(console):
         m = re.match(r"BENCH calibrate hp_calibrate: .* from (\d+) still frames.*; ([\d.]+) s$", line)
         if m:
             out["hp_calibrate"] = {"still_frames": int(m.group(1)), "seconds": float(m.group(2))}
+    frames = out.pop("_frames", [])
+    if len(frames) > 10:  # the estimate's instructions against its search's work, every unbounded frame
+        w, t = np.array(frames, dtype=float).T
+        b, a = np.polyfit(w, t / 1000, 1)
+        out["budget unit"] = {"frames": len(frames), "million instructions": round(float(a), 3),
+                              "thousand instructions per unit": round(float(b * 1000), 3),
+                              "largest residual": round(float(np.abs(t / 1000 - (a + b * w)).max()), 3)}
     return out
 
 
@@ -156,6 +202,26 @@ def table(r):
     if "hp_calibrate" in r:
         lines.append(f"| hp_calibrate, a 90-frame recording (mount and skin), process time | "
                      f"{r['hp_calibrate']['seconds'] * 1000:.0f} once |")
+    if "budget unit" in r:
+        u = r["budget unit"]
+        lines.append(f"| the estimate against its search's work ({u['frames']} unbounded frames): a + b units | "
+                     f"{u['million instructions']:.2f} + {u['thousand instructions per unit']:.3f} / 1000 units "
+                     f"(largest residual {u['largest residual']:.2f}) |")
+    return "\n".join(lines) + ("\n\n" + paths_table(r["paths"]) if "paths" in r else "")
+
+
+def paths_table(paths):
+    """Features + estimate per frame on every path: median / p99 / max."""
+    lines = ["| frames | answer | format | budget | features | search, rank and blend | frame: median / p99 / max | "
+             "search work (units): median / max, frames cut |", "|---|---|---|---|---:|---:|---:|---:|"]
+    for fam, how, fmt, budget in PATHS:
+        p = paths.get(f"{fam} {how} {fmt} {budget}")
+        if not p or "features" not in p or "estimate" not in p:
+            continue
+        fe, es, w = p["features"], p["estimate"], p.get("work", {})
+        lines.append(f"| {fam} | {how} | {fmt} | {budget} | {fe['median']:.2f} | {es['median']:.2f} | "
+                     f"{fe['median'] + es['median']:.2f} / {p['frame']['p99']:.2f} / {p['frame']['max']:.2f} | "
+                     f"{w.get('median', 0)} / {w.get('max', 0)}, {w.get('cut', 0)} |")
     return "\n".join(lines)
 
 
@@ -178,6 +244,11 @@ def main():
     t = extra / "test"
     held_out_frames(t / "frames")
     calibration_frames(t / "calibration")
+    for fam in FAMILIES:  # each family's frames and its hand's profile, fitted here against the same database
+        rec = family_frames(t / f"frames-{fam}", fam)
+        sh(str(ROOT / "build" / "hp_calibrate"), "--db", str(ROOT / a.db), "--out", str(t / f"{fam}.ini"), str(rec))
+    paths = "".join(f"/test/hp_stages --db /usr/share/handpose/hand.hpdb {' '.join(path_flags(*p))} "
+                    f"/test/frames-{p[0]} | sed 's/^/BENCH path {' '.join(p)} /'\n" for p in PATHS)
     answers = "\n".join(f'hp_sim --db /usr/share/handpose/hand.hpdb {" ".join(flags)} /test/frames > /dev/null '
                         f'2> /tmp/sim.err; echo "BENCH answer {name}: $(tail -n 1 /tmp/sim.err)"'
                         for name, flags in ANSWERS.items())
@@ -191,7 +262,7 @@ def main():
                          f"/test/frames | sed 's/^/BENCH robot {n} /'\n" for n in names)
     else:
         print(f"board-bench: no {rdb}: the robots' blend is not measured (docs/retargeting.md makes one)")
-    (t / "run").write_text(RUN.format(answers=answers, keepup=a.keep_up, robots=robots))
+    (t / "run").write_text(RUN.format(answers=answers, keepup=a.keep_up, robots=robots, paths=paths))
     shutil.copy2(cross / "hp_stages", t / "hp_stages")
     shutil.copy2(cross / "board" / "v4l2_feed", t / "v4l2_feed")
     module_subset(kdir, ver, ["vivid"], extra)

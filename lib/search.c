@@ -344,8 +344,7 @@ enum { STAGE_DROP_P1, STAGE_DROP_P2, STAGE_PRUNED, STAGE_EVALUATED, STAGE_CUT };
 typedef struct {
     uint32_t dropped_p1, dropped_p2, evaluated, reached[5];
     uint32_t left, work;
-    uint32_t ruled;              /* entries visited and ruled on */
-    uint32_t pos;                /* the index-order scan's next entry when it was cut */
+    uint32_t ruled;              /* entries ruled on: visited, or out of a bound */
     int cut;                     /* the budget ran out: the entry being visited is not ruled on */
 } tally_t;
 
@@ -491,7 +490,6 @@ HP_INLINE void visit(const hp_db *db, const query_t *qq, uint32_t i, topk_t *t, 
         st = visit_rest(db, qq, i, t, n, kt);
     if (st == STAGE_CUT)
         return;
-    n->ruled++;
     if (st == STAGE_DROP_P1)
         n->dropped_p1++;
     else if (st == STAGE_DROP_P2)
@@ -506,41 +504,70 @@ HP_INLINE void visit(const hp_db *db, const query_t *qq, uint32_t i, topk_t *t, 
  * counts at least one pixel) against the runner-up as it was when the batch
  * started (it only ever decreases, so that is looser, never wrong); the
  * survivors, a few in each batch, go through all the stages. */
+/* A pixel count against e / C (C3 = C4 = C), saturated. */
+HP_INLINE uint32_t pixels_of(uint64_t e, uint64_t c)
+{
+    uint64_t q = e / c;
+    return q > 0xffffffffu ? 0xffffffffu : (uint32_t)q;
+}
+
+/* The batch bound of entries [base, base + cnt) against e: bit k set when
+ * entry base + k's is at most e. */
+HP_INLINE uint64_t batch_within(const hp_db *db, const query_t *qq, const hp_search_kernels *kt, uint32_t base,
+                                uint32_t cnt, uint64_t e)
+{
+    uint64_t keep = 0;
+    uint32_t k;
+    if (e == UINT64_MAX)
+        return cnt == 64 ? ~0ull : (1ull << cnt) - 1;
+    if (qq->c3 == qq->c4 && qq->c3 > 0) /* C3 = C4 (the paper's): pen <= e is a pixel count against e / C */
+        return kt->blocks_pass(db->sil_blocks + base, db->ridge_blocks + base, cnt, qq->ridge_blocks,
+                               qq->ridge_blocks2, qq->sil_empty, pixels_of(e, qq->c3));
+    for (k = 0; k < cnt; k++) {
+        uint32_t i = base + k;
+        uint64_t out = ~db->sil_blocks[i];
+        uint64_t pen = qq->c3 * (uint64_t)(hp_popcount64(qq->ridge_blocks & out) +
+                                           hp_popcount64(qq->ridge_blocks2 & out)) +
+                       qq->c4 * (uint64_t)hp_popcount64(db->ridge_blocks[i] & qq->sil_empty);
+        keep |= (uint64_t)(pen <= e) << k;
+    }
+    return keep;
+}
+
+/* One pass over entries [lo, hi): the first (second = 0) visits those
+ * whose batch bound is within near and the k-th best, the second those
+ * above near and within the k-th best (near = UINT64_MAX: one pass, every
+ * entry). Each batch's entries of the pass are then ruled on (visited, or
+ * out of the bound: pruned), counted in n->ruled. */
 HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint32_t hi, topk_t *t, tally_t *n,
-                          const hp_search_kernels *kt, const uint32_t *skip, int nskip)
+                          const hp_search_kernels *kt, const uint32_t *skip, int nskip, uint64_t near, int second)
 {
     uint32_t base;
     int s = 0;
     for (base = lo; base < hi; base += 64) {
         uint32_t k, cnt = hi - base < 64 ? hi - base : 64;
-        uint64_t keep = 0, lim = t->lim->e;
-        if (qq->c3 == qq->c4 && qq->c3 > 0) {
-            /* C3 = C4 (the paper's): pen <= lim is a pixel count against lim / C */
-            uint64_t q = lim / qq->c3;
-            uint32_t most = q > 0xffffffffu ? 0xffffffffu : (uint32_t)q;
-            keep = kt->blocks_pass(db->sil_blocks + base, db->ridge_blocks + base, cnt, qq->ridge_blocks,
-                                   qq->ridge_blocks2, qq->sil_empty, most);
+        uint64_t lim = t->lim->e, mine, keep, seen = 0;
+        if (!second) { /* this pass's entries: within near */
+            mine = batch_within(db, qq, kt, base, cnt, near);
+            keep = lim < near ? batch_within(db, qq, kt, base, cnt, lim) : mine;
         } else {
-            for (k = 0; k < cnt; k++) {
-                uint32_t i = base + k;
-                uint64_t out = ~db->sil_blocks[i];
-                uint64_t pen = qq->c3 * (uint64_t)(hp_popcount64(qq->ridge_blocks & out) +
-                                                   hp_popcount64(qq->ridge_blocks2 & out)) +
-                               qq->c4 * (uint64_t)hp_popcount64(db->ridge_blocks[i] & qq->sil_empty);
-                keep |= (uint64_t)(pen <= lim) << k;
-            }
+            mine = batch_within(db, qq, kt, base, cnt, UINT64_MAX) & ~batch_within(db, qq, kt, base, cnt, near);
+            keep = mine && lim > near ? mine & batch_within(db, qq, kt, base, cnt, lim) : 0;
         }
         for (; s < nskip && skip[s] < base + 64; s++) /* visited already */
-            keep &= ~(1ull << (skip[s] - base));
+            seen |= 1ull << (skip[s] - base);
+        mine &= ~seen;
+        keep &= mine;
         while (keep) {
             k = (uint32_t)hp_ctz64(keep);
             keep &= keep - 1;
             visit(db, qq, base + k, t, n, kt);
-            if (n->cut) {
-                n->pos = base + k;
+            if (n->cut) { /* ruled on: this pass's entries before it */
+                n->ruled += (uint32_t)hp_popcount64(mine & ((1ull << k) - 1));
                 return;
             }
         }
+        n->ruled += (uint32_t)hp_popcount64(mine);
     }
 }
 
@@ -622,17 +649,20 @@ static void scan(const hp_db *db, const query_t *qq, const int32_t *seeds, int n
             done[lo] = 1;
             visit(db, qq, order[j], t, n, kt);
             if (n->cut)
-                return; /* entries ruled on: the n->ruled seeds visited */
+                return;
+            n->ruled++;
         }
     }
-    scan_range(db, qq, 0, db->count, t, n, kt, first, m);
-    if (!n->cut) {
-        n->pos = db->count;
-        n->ruled = db->count;
-        return;
+    {
+        /* the nearest first: entries whose batch bound is within a sixteenth
+         * of the k-th best after the seeds, then the rest; the answer is the
+         * same, and a budget that runs out has spent itself on the likeliest
+         * (measured: docs/search.md, "The budget") */
+        uint64_t near = t->lim->e == UINT64_MAX ? UINT64_MAX : t->lim->e >> 4;
+        scan_range(db, qq, 0, db->count, t, n, kt, first, m, near, 0);
+        if (!n->cut && near != UINT64_MAX)
+            scan_range(db, qq, 0, db->count, t, n, kt, first, m, near, 1);
     }
-    for (j = 0, n->ruled = n->pos; j < m; j++) /* and the seeds beyond the cut, visited before it */
-        n->ruled += first[j] >= n->pos;
 }
 
 int hp_search_seeded_k(const hp_db *db, const hp_features *q, const int32_t *seeds, int nseeds, int k,
@@ -660,7 +690,7 @@ int hp_search_seeded_k(const hp_db *db, const hp_features *q, const int32_t *see
     m->evaluated = n.evaluated;
     m->pruned = n.ruled - n.dropped_p1 - n.dropped_p2 - n.evaluated;
     m->work = n.work;
-    m->scanned = n.pos;
+    m->scanned = n.ruled;
     m->cut = n.cut;
     memcpy(m->reached, n.reached, sizeof m->reached);
 

@@ -39,10 +39,11 @@ $(BUILD)/hp_wrist: $(BUILD)/obj/app/hp_wrist.o $(WRIST_OBJ) $(APP_OBJ) $(BUILD)/
 
 # Benchmark programs (bench/*.c), linked like the tests; hp_stages reads
 # frames and the database as hp_sim does.
-$(BUILD)/hp_stages: bench/hp_stages.c $(BUILD)/obj/app/frame_io.o $(BUILD)/obj/app/db_map.o $(BUILD)/libhandpose.a
+$(BUILD)/hp_stages: bench/hp_stages.c $(BUILD)/obj/app/frame_io.o $(BUILD)/obj/app/db_map.o \
+		$(BUILD)/obj/app/profile.o $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
 	$(call say,CC,$@)
-	$(Q)$(CC) $(ALL_CFLAGS) -Iapp -Ibench $(filter %.c %.o %.a,$^) -o $@ $(LDLIBS_M)
+	$(Q)$(CC) $(ALL_CFLAGS) -Iapp -Ibench -Itests $(filter %.c %.o %.a,$^) -o $@ $(INIH_LIBS) $(LDLIBS_M)
 
 $(BUILD)/hp_%: bench/hp_%.c $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)

@@ -527,8 +527,7 @@ static void a_budget_cuts_the_search_and_says_where(void **state)
             assert_int_equal(a.index, -1);
             continue;
         }
-        assert_int_equal(a.dropped_p1 + a.dropped_p2 + a.pruned + a.evaluated, a.scanned);
-        part.count = a.scanned;
+        part.count = a.scanned; /* one pass, in index order: a seed alone leaves the k-th best unset */
         sb = hp_search_exhaustive_k(&part, &f, k, &b, ib, eb);
         assert_int_equal(sa, sb);
         for (j = 0; j < k; j++) {
@@ -538,6 +537,53 @@ static void a_budget_cuts_the_search_and_says_where(void **state)
         assert_int_equal(a.runner_up, b.runner_up);
     }
     assert_true(cuts > 100); /* the queries needed work enough to be cut */
+    tdb_free(&t);
+}
+
+/* Seeded with a full list, the search takes the entries near the k-th
+ * best first: cut, it has spent exactly the budget and ruled on fewer
+ * than every entry; its list is in (E, index) order, each entry with its
+ * exact E, never better than the exhaustive best. */
+static void a_cut_after_seeds_answers_with_exact_scores(void **state)
+{
+    tdb t = tdb_make(600, 47, 0);
+    h64_rng r;
+    int32_t seeds[HP_SEARCH_MAX_K];
+    int q, nseeds = 0, cuts = 0;
+    (void)state;
+    r.s = 97;
+    tu_seed(47);
+    for (q = 0; q < 120; q++) {
+        hp_features f;
+        hp_match full, a, b;
+        int32_t ia[HP_SEARCH_MAX_K], ib[HP_SEARCH_MAX_K];
+        uint64_t ea[HP_SEARCH_MAX_K], eb[HP_SEARCH_MAX_K];
+        int k = 32, j, i;
+        near_or_new_query(&t, &r, q, &f);
+        hp_search_seeded_k(&t.db, &f, seeds, nseeds, k, 0, &full, ia, ea);
+        hp_search_exhaustive_k(&t.db, &f, HP_SEARCH_MAX_K, &b, ib, eb);
+        if (nseeds == k && full.work > 2) {
+            uint32_t budget = 1 + tu_rand() % (full.work - 1);
+            hp_search_seeded_k(&t.db, &f, seeds, nseeds, k, budget, &a, ia, ea);
+            assert_int_equal(a.cut, 1);
+            assert_int_equal(a.work, budget);
+            assert_true(a.scanned < t.n);
+            for (j = 0; j < k && ia[j] >= 0; j++) {
+                if (j)
+                    assert_true(ea[j] > ea[j - 1] || (ea[j] == ea[j - 1] && ia[j] > ia[j - 1]));
+                for (i = 0; i < HP_SEARCH_MAX_K && ib[i] >= 0; i++)
+                    if (ib[i] == ia[j])
+                        assert_int_equal(ea[j], eb[i]);
+            }
+            if (ia[0] >= 0)
+                assert_true(ea[0] >= eb[0]);
+            cuts++;
+        }
+        hp_search_seeded_k(&t.db, &f, seeds, nseeds, k, 0, &full, ia, ea); /* the next query's seeds */
+        memcpy(seeds, ia, (size_t)k * sizeof ia[0]);
+        nseeds = k;
+    }
+    assert_true(cuts > 60);
     tdb_free(&t);
 }
 
@@ -574,6 +620,7 @@ int main(void)
         cmocka_unit_test(k_best_equal_reference),
         cmocka_unit_test(seeds_never_change_the_k_best),
         cmocka_unit_test(a_budget_cuts_the_search_and_says_where),
+        cmocka_unit_test(a_cut_after_seeds_answers_with_exact_scores),
         cmocka_unit_test(bad_arguments_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

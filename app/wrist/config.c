@@ -250,6 +250,13 @@ static int pose_key(parse_t *p, wr_pose_cfg *c, const char *n, const char *v)
         return 1;
     }
     if (!strcmp(n, "min_margin")) return get_num(p, n, v, 0, 10, &c->min_margin);
+    if (!strcmp(n, "budget")) {
+        int b;
+        if (!get_int(p, n, v, 0, 10000000, &b))
+            return 0;
+        c->params.budget = (uint32_t)b;
+        return 1;
+    }
     if (!strcmp(n, "binarize")) {
         hp_binarize_params b;
         if (binarize_spec_parse(v, &b))

@@ -178,16 +178,24 @@ static int estimate(wr_app *a, const hp_frame *f)
         return ST_NO_HAND;
     }
     st = hp_pose_estimate(a->db, &a->cfg->pose.params, &ft, a->pose_ws, a->pose_ws_size, &a->est);
+    if (st == HP_NO_MATCH && a->est.match.cut) { /* the budget ran out before any entry was ruled on */
+        a->match = a->est.match;
+        a->cut++;
+        return ST_LOW_CONF;
+    }
     if (st != HP_OK) {
         if (st < 0)
             fprintf(stderr, "hp_wrist: frame %u: %s\n", a->frame, hp_strerror(st));
         return ST_NO_HAND;
     }
     a->match = a->est.match; /* the runner-up is kept whatever k: the confidence test below has it */
+    a->cut += a->match.cut;
     for (j = 0; j < HP_JOINTS; j++)
         a->pose[j] = a->est.joint_cdeg[j] / 100.0;
     for (j = 0; j < a->est.robot_joints; j++)
         a->robot_pose[j] = a->est.robot_cdeg[j] / 100.0;
+    if (a->match.cut) /* the search's budget ended it: the answer of what it reached, not trusted */
+        return ST_LOW_CONF;
     /* ambiguous: the runner-up is about as good as the best (E in Q8; a
      * perfect match, E = 0, is measured against E = 1) */
     if (a->cfg->pose.min_margin > 0 && a->match.runner_up >= 0 &&

@@ -45,7 +45,7 @@ static void keys_land(void **state)
     const char *p = tmp_file("keys.ini",
                              "# comment\n[camera]\ndevice = /dev/video7\nformat = grey\nwidth = 640\nheight = 360\n"
                              "fps = 60\nbuffers = 5\n[pose]\nblend = 4\nmin_margin = 0.02\nbinarize = 90\nparts = no\n"
-                             "parts_mix = 100\nestimate = mean\npaper = yes\n"
+                             "parts_mix = 100\nestimate = mean\npaper = yes\nbudget = 12345\n"
                              "[safety]\nwatchdog_ms = 150\n[can]\nenabled = on\ninterface = vcan0\nbase_id = 0x120\n"
                              "[gpio]\nenabled = yes\ndeadman_active = high\n"
                              "[channel a]\njoints = index_pip_flex * 0.5 + index_dip_flex*0.25\ngain = -1\n"
@@ -60,6 +60,7 @@ static void keys_land(void **state)
     assert_int_equal(c.pose.params.k, 4);
     assert_int_equal(c.pose.params.parts, 0);
     assert_int_equal(c.pose.params.parts_mix_q8, 100);
+    assert_int_equal(c.pose.params.budget, 12345);
     assert_int_equal(c.pose.params.blend, HP_POSE_MEAN);
     assert_int_equal(c.pose.params.paper, 1);
     assert_string_equal(c.pose.binarize, "90");
@@ -90,6 +91,7 @@ static void mistakes_name_the_line(void **state)
         {"[pose]\nblend = 0\n", ":2: blend wants an integer 1..256"},
         {"[pose]\nparts = sometimes\n", ":2: parts wants yes or no"},
         {"[pose]\nparts_mix = 257\n", ":2: parts_mix wants an integer 0..256"},
+        {"[pose]\nbudget = -1\n", ":2: budget wants an integer 0..10000000"},
         {"[pose]\nestimate = mode\n", ":2: estimate wants median or mean, not 'mode'"},
         {"[can]\nbase_id = 0x7fc\n", ":2: base_id wants an integer"},
         {"[can]\nenabled = maybe\n", ":2: enabled wants yes or no"},
