@@ -235,8 +235,8 @@ static void print_summary(const wr_app *app, int mono_src, const wr_v4l2 *cam)
 {
     wr_latency pl, el;
     unsigned long n = wr_app_latency(app, &pl, &el);
-    fprintf(stderr, "hp_wrist: %lu frames (pose %lu, no hand %lu, low confidence %lu, of them cut by the search's "
-                    "budget %lu, watchdog holds %lu, camera lost %lu times)",
+    fprintf(stderr, "hp_wrist: %lu frames (pose %lu, no hand %lu, low confidence %lu, cut by the search's budget "
+                    "%lu, watchdog holds %lu, camera lost %lu times)",
             app->frames, app->posed, app->no_hand, app->low_conf, app->cut, app->watchdog_holds,
             app->camera_losses);
     if (n)

@@ -88,7 +88,7 @@
  * 1000..10000000: chosen so that the board's worst frame fits 30 fps with
  * margin (docs/benchmarks.md) at a measured accuracy cost (docs/accuracy.md). */
 #ifndef HP_CONFIG_POSE_BUDGET
-#define HP_CONFIG_POSE_BUDGET 10000
+#define HP_CONFIG_POSE_BUDGET 8000
 #endif
 
 /* ---- range checks ------------------------------------------------------- */

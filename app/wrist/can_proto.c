@@ -69,8 +69,8 @@ static void emit(out_t *o, const char *fmt, ...)
 
 int wr_can_dbc(uint32_t base_id, int nslots, const char *const *names, char *buf, size_t cap)
 {
-    static const char *const flag[7] = {"enabled", "tracking", "no_hand", "camera_lost",
-                                        "watchdog_hold", "low_confidence", "safe_pose"};
+    static const char *const flag[8] = {"enabled", "tracking", "no_hand", "camera_lost",
+                                        "watchdog_hold", "low_confidence", "safe_pose", "budget_cut"};
     out_t o;
     int k, s;
     if (!buf || !cap || nslots < 0 || nslots > WR_CAN_MAX_SLOTS || base_id + (uint32_t)(nslots + 3) / 4 > 0x7ff)
@@ -82,7 +82,7 @@ int wr_can_dbc(uint32_t base_id, int nslots, const char *const *names, char *buf
     emit(&o, "VERSION \"\"\n\nNS_ :\n\nBS_:\n\nBU_: HP_WRIST\n\n");
     emit(&o, "BO_ %u HP_STATUS: 8 HP_WRIST\n", (unsigned)base_id);
     emit(&o, " SG_ sequence : 0|8@1+ (1,0) [0|255] \"\" Vector__XXX\n");
-    for (k = 0; k < 7; k++)
+    for (k = 0; k < 8; k++)
         emit(&o, " SG_ %s : %d|1@1+ (1,0) [0|1] \"\" Vector__XXX\n", flag[k], 8 + k);
     emit(&o, " SG_ latency : 16|16@1+ (0.1,0) [0|6553.5] \"ms\" Vector__XXX\n");
     emit(&o, " SG_ channels : 32|8@1+ (1,0) [0|32] \"\" Vector__XXX\n");

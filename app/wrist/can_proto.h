@@ -22,7 +22,9 @@ enum {
     WR_FLAG_CAMERA_LOST = 1 << 3,    /* no frame from the camera: reopening */
     WR_FLAG_WATCHDOG = 1 << 4,       /* no valid frame for watchdog_ms: holding */
     WR_FLAG_LOW_CONFIDENCE = 1 << 5, /* runner-up too close: holding */
-    WR_FLAG_SAFE = 1 << 6            /* shutting down: going to the safe pose */
+    WR_FLAG_SAFE = 1 << 6,           /* shutting down: going to the safe pose */
+    WR_FLAG_BUDGET_CUT = 1 << 7      /* the search's budget cut this frame's search: its answer is of the
+                                        entries it reached (followed) */
 };
 
 typedef struct {

@@ -194,8 +194,6 @@ static int estimate(wr_app *a, const hp_frame *f)
         a->pose[j] = a->est.joint_cdeg[j] / 100.0;
     for (j = 0; j < a->est.robot_joints; j++)
         a->robot_pose[j] = a->est.robot_cdeg[j] / 100.0;
-    if (a->match.cut) /* the search's budget ended it: the answer of what it reached, not trusted */
-        return ST_LOW_CONF;
     /* ambiguous: the runner-up is about as good as the best (E in Q8; a
      * perfect match, E = 0, is measured against E = 1) */
     if (a->cfg->pose.min_margin > 0 && a->match.runner_up >= 0 &&
@@ -428,6 +426,8 @@ int wr_app_step(wr_app *a)
         a->flags |= WR_FLAG_NO_HAND;
     if (have_frame && a->last_status == ST_LOW_CONF)
         a->flags |= WR_FLAG_LOW_CONFIDENCE;
+    if (have_frame && a->last_status != ST_NO_HAND && a->match.cut)
+        a->flags |= WR_FLAG_BUDGET_CUT;
     if (a->camera_lost)
         a->flags |= WR_FLAG_CAMERA_LOST;
     if (now - a->last_valid > c->safety.watchdog_ms / 1e3) {

@@ -79,7 +79,8 @@ typedef struct {
 
     /* figures */
     unsigned long frames, posed, no_hand, low_conf, watchdog_holds, camera_losses;
-    unsigned long cut;               /* of low_conf: frames the search's budget cut (hp_pose_params.budget) */
+    unsigned long cut;               /* frames the search's budget cut (hp_pose_params.budget): followed, or
+                                        low confidence when it had ruled on no entry */
     double proc_ms[WR_LAT_RING], e2e_ms[WR_LAT_RING];
     unsigned long nlat;
 } wr_app;

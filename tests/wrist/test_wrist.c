@@ -379,35 +379,38 @@ static void low_confidence_holds(void **state)
     free_fixture(x);
 }
 
-/* A frame the search's budget cut is low confidence: the outputs hold,
- * the summary counts it - cut before any entry was ruled on (no answer)
- * or after the first (an answer of what it reached); with the budget the
- * frames need, they track. */
-static void a_frame_the_budget_cut_holds(void **state)
+/* A frame the search's budget cut is flagged and followed when the search
+ * had ruled on an entry (its answer is the best of those), low confidence
+ * and held when it had ruled on none; the summary counts both. */
+static void a_frame_the_budget_cut_is_flagged(void **state)
 {
     fixture *x = setup_fixture(0);
     (void)state;
-    x->cfg.pose.params.budget = 1; /* less than one entry's full evaluation (10 units) */
+    x->cfg.pose.params.budget = 1; /* less than one entry's full evaluation (10 units): no answer */
     run(x, 12, 4);                 /* shape 2: clear, when searched in full */
     assert_int_equal(x->app.match.cut, 1);
     assert_int_equal(x->app.match.index, -1);
     assert_true(x->app.flags & WR_FLAG_LOW_CONFIDENCE);
+    assert_true(x->app.flags & WR_FLAG_BUDGET_CUT);
     assert_false(x->app.flags & WR_FLAG_TRACKING);
     assert_near(out(x), 0, 0);
-    x->cfg.pose.params.budget = 15; /* one entry in full, then cut */
-    run(x, 12, 4);
+    assert_int_equal(x->app.low_conf, 4);
+    x->cfg.pose.params.budget = 15; /* one entry in full, then cut: an answer */
+    run(x, 12, 30);
     assert_int_equal(x->app.match.cut, 1);
     assert_true(x->app.match.index >= 0);
-    assert_true(x->app.flags & WR_FLAG_LOW_CONFIDENCE);
-    assert_near(out(x), 0, 0);
-    assert_int_equal(x->app.low_conf, 8);
-    assert_int_equal(x->app.cut, 8);
+    assert_true(x->app.flags & WR_FLAG_BUDGET_CUT);
+    assert_true(x->app.flags & WR_FLAG_TRACKING);
+    assert_false(x->app.flags & WR_FLAG_LOW_CONFIDENCE);
+    assert_true(out(x) > 0); /* following it */
+    assert_int_equal(x->app.low_conf, 4);
+    assert_int_equal(x->app.cut, 34);
     x->cfg.pose.params.budget = 0;
     run(x, 12, 2);
     assert_int_equal(x->app.match.cut, 0);
-    assert_false(x->app.flags & WR_FLAG_LOW_CONFIDENCE);
+    assert_false(x->app.flags & WR_FLAG_BUDGET_CUT);
     assert_true(x->app.flags & WR_FLAG_TRACKING);
-    assert_int_equal(x->app.cut, 8);
+    assert_int_equal(x->app.cut, 34);
     free_fixture(x);
 }
 
@@ -447,7 +450,7 @@ int main(void)
         cmocka_unit_test(failing_camera_does_not_spin),
         cmocka_unit_test(exit_ramps_to_the_safe_pose),
         cmocka_unit_test(low_confidence_holds),
-        cmocka_unit_test(a_frame_the_budget_cut_holds),
+        cmocka_unit_test(a_frame_the_budget_cut_is_flagged),
         cmocka_unit_test(latency_percentiles_by_nearest_rank),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
