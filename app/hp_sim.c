@@ -121,7 +121,10 @@ static void output(sim_t *s, int ok, const hp_pose *pose)
         char line[16384];
         json_line jl;
         jl_begin(&jl, line, sizeof line);
-        jl_printf(&jl, "{\"frame\":%d,\"status\":\"%s\"", s->frame, ok ? "ok" : "no_hand");
+        jl_printf(&jl, "{\"frame\":%d,\"status\":\"%s\"", s->frame, ok ? "ok" : pose->match.cut ? "cut" : "no_hand");
+        if (!ok && pose->match.cut) /* the budget ended the search before an entry within the rules */
+            jl_printf(&jl, ",\"work\":%u,\"scanned\":%u", (unsigned)pose->match.work,
+                      (unsigned)pose->match.scanned);
         if (ok) {
             jl_printf(&jl, ",\"db_index\":%d,\"score\":%.2f,\"runner_up_score\":%.2f", pose->match.index,
                       (double)pose->match.e_q8 / 256.0, (double)pose->match.runner_up_e_q8 / 256.0);
@@ -141,7 +144,7 @@ static void output(sim_t *s, int ok, const hp_pose *pose)
         return;
     }
     if (!ok) {
-        fprintf(s->out, "%d,no_hand,,", s->frame);
+        fprintf(s->out, "%d,%s,,", s->frame, pose->match.cut ? "cut" : "no_hand");
         for (j = 0; j < HP_JOINTS + (s->robot_name ? s->robot.joints : 0); j++)
             fputc(',', s->out);
         fputc('\n', s->out);

@@ -288,3 +288,26 @@ def test_an_empty_folder_is_an_error(data, tmp_path):
     r = run("--db", db, tmp_path / "empty")
     assert one_error_line(r) and b"no .pgm or .ppm files" in r.stderr, r.stderr
 
+
+
+def test_budget(data):
+    """--budget: within what a frame needs, the unbounded answer; below it
+    the JSON says the frame was cut, and how much was spent and ruled on;
+    a budget out of range is bad usage."""
+    d, db, frames, _ = data
+    rows = {}
+    for b in ("0", "1000000", "1"):
+        r = run("--db", db, "--json", "--budget", b, frames)
+        assert r.returncode == 0, r.stderr
+        rows[b] = [json.loads(line) for line in r.stdout.decode().splitlines()]
+    assert all("cut" not in x and x["work"] > 1 for x in rows["0"])
+    assert [x["joints"] for x in rows["1000000"]] == [x["joints"] for x in rows["0"]]
+    # one unit: cut before the first entry was ruled on, no answer
+    assert all(x["status"] == "cut" and x["work"] == 1 and x["scanned"] == 0 and "joints" not in x for x in rows["1"])
+    r = run("--db", db, "--json", "--budget", "2000", frames)  # about 200 entries in full, then cut: an answer
+    cut = [json.loads(line) for line in r.stdout.decode().splitlines()]
+    assert all(x["status"] == "ok" and x["cut"] is True and x["work"] == 2000 and 0 < x["scanned"] < 1500
+               for x in cut), [(x["status"], x.get("cut"), x.get("work"), x.get("scanned")) for x in cut]
+    for bad in ("-1", "10000001", "many"):
+        r = run("--db", db, "--budget", bad, frames)
+        assert r.returncode == 2 and b"--budget" in r.stderr, (bad, r.stderr)
