@@ -312,7 +312,7 @@ static int open_outputs(run_t *r, const args_t *o, const wr_config *cfg)
         r->app.can = &r->can;
     }
     if (cfg->maestro.enabled) {
-        if (wr_maestro_open(&r->maestro, cfg->maestro.serial_timeout_ms, r->src.now(&r->src)) < 0) {
+        if (wr_maestro_open(&r->maestro, cfg->maestro.serial_timeout_ms) < 0) {
             fprintf(stderr, "hp_wrist: libusb could not start\n");
             return -1;
         }

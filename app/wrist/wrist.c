@@ -52,11 +52,16 @@ int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, c
     a->last_frame = a->last_valid = src->now(src);
     a->reopen_backoff = 0.25;
     a->match.index = -1;
+    pthread_mutex_init(&a->reopen.mu, NULL);
     return 0;
 }
 
 void wr_app_free(wr_app *a)
 {
+    if (a->reopen.running) /* at exit: the reopen's own time, once */
+        pthread_join(a->reopen.th, NULL);
+    a->reopen.running = 0;
+    pthread_mutex_destroy(&a->reopen.mu);
     free(a->pose_ws);
     a->pose_ws = NULL;
     if (a->cal.rec) {
@@ -259,8 +264,7 @@ static void send_all(wr_app *a, double now, double t_capture, int have_frame, do
             if (c->ch[k].maestro_channel >= 0)
                 wr_maestro_set(a->maestro, c->ch[k].maestro_channel,
                                wr_maestro_quarter_us(wr_retarget_out(&a->rt, k), c->ch[k].min, c->ch[k].max,
-                                                     c->ch[k].us_min, c->ch[k].us_max),
-                               now);
+                                                     c->ch[k].us_min, c->ch[k].us_max));
     }
     if (a->json && have_frame) {
         char line[16384];
@@ -337,6 +341,72 @@ static wr_led_state led_state(uint8_t flags, wr_cal_state cal)
     return WR_LED_RUNNING;
 }
 
+static void *reopen_thread(void *arg)
+{
+    wr_app *a = (wr_app *)arg;
+    int r = a->src->reopen(a->src);
+    pthread_mutex_lock(&a->reopen.mu);
+    a->reopen.result = r;
+    a->reopen.done = 1;
+    pthread_mutex_unlock(&a->reopen.mu);
+    return NULL;
+}
+
+/* A camera's reopen is running on its thread (the source is its until it ends). */
+static int reopening(wr_app *a)
+{
+    int done;
+    if (!a->reopen.running)
+        return 0;
+    if (pthread_mutex_trylock(&a->reopen.mu) != 0)
+        return 1;
+    done = a->reopen.done;
+    pthread_mutex_unlock(&a->reopen.mu);
+    return !done;
+}
+
+/* The source's reopen: 0 open, -1 not, 1 still running. A camera's runs
+ * on a thread (started here, its result taken on a later step); a file
+ * source's, quick and on the virtual clock, here. */
+static int reopen_source(wr_app *a)
+{
+    if (!a->src_mono)
+        return a->src->reopen(a->src);
+    if (a->reopen.running) {
+        if (reopening(a))
+            return 1;
+        pthread_join(a->reopen.th, NULL); /* it has ended: no wait */
+        a->reopen.running = 0;
+        return a->reopen.result;
+    }
+    a->reopen.done = 0;
+    if (pthread_create(&a->reopen.th, NULL, reopen_thread, a) != 0)
+        return a->src->reopen(a->src); /* no thread: here, as a file's */
+    a->reopen.running = 1;
+    return 1;
+}
+
+/* The camera is lost and its next try is due: reopen it, with backoff. */
+static void camera_reopen(wr_app *a, double now, int r)
+{
+    int st;
+    if (!a->lost_logged)
+        fprintf(stderr, "hp_wrist: camera lost (%s); reopening with backoff, outputs holding\n",
+                r == WR_SRC_LOST ? "device error" : "no frames");
+    a->lost_logged = 1;
+    if ((st = reopen_source(a)) == 1)
+        return;
+    if (st == 0) { /* lost until a frame comes; give it its timeout */
+        a->last_frame = now;
+        a->next_reopen = now + a->cfg->camera.timeout_ms / 1e3;
+    } else {
+        if (a->reopen_backoff == 0.25 && a->src->last_error && a->src->last_error[0])
+            fprintf(stderr, "hp_wrist: camera: %s\n", a->src->last_error); /* once per outage */
+        a->next_reopen = now + a->reopen_backoff;
+        a->reopen_backoff = a->reopen_backoff < 1.0 ? 2 * a->reopen_backoff : 2.0;
+    }
+}
+
 int wr_app_step(wr_app *a)
 {
     const wr_config *c = a->cfg;
@@ -344,7 +414,7 @@ int wr_app_step(wr_app *a)
     double t_capture = 0, now, t_proc0 = 0, t_step = clock_mono_s();
     int r, enabled, have_frame = 0, valid = 0;
 
-    r = a->src->next(a->src, &f, &t_capture, 0.05);
+    r = reopening(a) ? WR_SRC_LOST : a->src->next(a->src, &f, &t_capture, 0.05);
     if ((r == WR_SRC_LOST || r == WR_SRC_ERROR) && a->src_mono) {
         /* a source that fails at once must not spin the loop: the step
          * still takes its 50 ms, and the heartbeat stays at 20 Hz */
@@ -400,21 +470,8 @@ int wr_app_step(wr_app *a)
         }
         a->camera_lost = 1;
     }
-    if (a->camera_lost && now >= a->next_reopen) {
-        if (!a->lost_logged)
-            fprintf(stderr, "hp_wrist: camera lost (%s); reopening with backoff, outputs holding\n",
-                    r == WR_SRC_LOST ? "device error" : "no frames");
-        a->lost_logged = 1;
-        if (a->src->reopen(a->src) == 0) { /* lost until a frame comes; give it its timeout */
-            a->last_frame = now;
-            a->next_reopen = now + c->camera.timeout_ms / 1e3;
-        } else {
-            if (a->reopen_backoff == 0.25 && a->src->last_error && a->src->last_error[0])
-                fprintf(stderr, "hp_wrist: camera: %s\n", a->src->last_error); /* once per outage */
-            a->next_reopen = now + a->reopen_backoff;
-            a->reopen_backoff = a->reopen_backoff < 1.0 ? 2 * a->reopen_backoff : 2.0;
-        }
-    }
+    if (a->camera_lost && now >= a->next_reopen)
+        camera_reopen(a, now, r);
 
     enabled = a->gpio ? wr_gpio_enabled(a->gpio, now) : 1;
     a->flags = 0;

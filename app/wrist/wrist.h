@@ -4,10 +4,13 @@
  * drive wr_app_step() directly.
  *
  * Every step waits at most 50 ms for a frame, so status frames keep coming
- * (a heartbeat) while the camera is gone; no output ever blocks it. */
+ * (a heartbeat) while the camera is gone; no output ever blocks it, and no
+ * reconnect runs in it: a camera's reopen and the Maestro's look for its
+ * device each run on a thread of their own. */
 #ifndef WR_WRIST_H
 #define WR_WRIST_H
 
+#include <pthread.h>
 #include <stdint.h>
 
 #include "../calibrate.h"
@@ -44,6 +47,14 @@ typedef struct {
     /* state */
     double last_frame, last_valid, next_reopen, reopen_backoff;
     int camera_lost, lost_logged, ended;
+    /* a camera's reopen runs on a thread of its own (open, format, buffers
+     * and stream-on can take seconds after a re-plug): the loop does not
+     * touch the source while it runs, and goes on stepping */
+    struct {
+        pthread_t th;
+        pthread_mutex_t mu;
+        int running, done, result;   /* done and result under mu */
+    } reopen;
     uint8_t seq, flags;
     uint32_t frame;
     double pose[HP_JOINTS];          /* the last pose, degrees (what the channels follow) */

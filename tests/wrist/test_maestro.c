@@ -1,7 +1,8 @@
 /* test_maestro.c - the Maestro output with libusb replaced: the device
  * found by VID/PID, SET_TARGET as the documented vendor control transfer,
  * asynchronous (a busy channel skips, nothing waits), the serial timeout
- * written only when it differs, unplug noticed and re-plug found again. */
+ * written only when it differs, unplug noticed and re-plug found again by
+ * the looker thread, and a slow re-plug never holding the frame loop. */
 #include "wrist_test.h"
 
 #include "wrist/maestro.h"
@@ -13,6 +14,7 @@ static uint16_t param_value, param_index, flash_timeout;
 static struct libusb_transfer *inflight[32];
 static int n_inflight;
 static int n_pool;
+static int open_hold_ms;             /* libusb_open takes this long */
 
 int __wrap_libusb_init(libusb_context **ctx);
 void __wrap_libusb_exit(libusb_context *ctx);
@@ -75,6 +77,10 @@ int __wrap_libusb_open(libusb_device *dev, libusb_device_handle **h)
 {
     assert_ptr_equal(dev, &dummy_dev[1]);
     n_open++;
+    if (open_hold_ms) {
+        struct timespec ts = {open_hold_ms / 1000, (long)(open_hold_ms % 1000) * 1000000L};
+        nanosleep(&ts, NULL);
+    }
     *h = (libusb_device_handle *)(void *)&dummy_handle;
     return 0;
 }
@@ -156,6 +162,7 @@ static int reset(void **state)
     n_open = n_close = n_list = n_set_param = n_submit = n_inflight = n_pool = 0;
     param_value = param_index = 0;
     flash_timeout = 0;
+    open_hold_ms = 0;
     return 0;
 }
 
@@ -169,10 +176,10 @@ static void set_target_is_the_vendor_request(void **state)
     wr_maestro m;
     const struct libusb_control_setup *s;
     (void)state;
-    assert_int_equal(wr_maestro_open(&m, 0, 0), 0);
+    assert_int_equal(wr_maestro_open(&m, 0), 0);
     assert_true(wr_maestro_present(&m));
     assert_int_equal(n_set_param, 0); /* serial timeout 0: left alone */
-    assert_int_equal(wr_maestro_set(&m, 3, 6000, 0), 1);
+    assert_int_equal(wr_maestro_set(&m, 3, 6000), 1);
     assert_int_equal(n_inflight, 1);
     s = setup_of(inflight[0]);
     assert_int_equal(s->bmRequestType, 0x40);
@@ -181,12 +188,12 @@ static void set_target_is_the_vendor_request(void **state)
     assert_int_equal(libusb_le16_to_cpu(s->wIndex), 3);
     assert_int_equal(libusb_le16_to_cpu(s->wLength), 0);
     /* still in flight: the next target for channel 3 is skipped, others go */
-    assert_int_equal(wr_maestro_set(&m, 3, 6100, 0), 0);
-    assert_int_equal(wr_maestro_set(&m, 4, 6100, 0), 1);
+    assert_int_equal(wr_maestro_set(&m, 3, 6100), 0);
+    assert_int_equal(wr_maestro_set(&m, 4, 6100), 1);
     wr_maestro_poll(&m);
     assert_int_equal(m.sent, 2);
-    assert_int_equal(wr_maestro_set(&m, 3, 6100, 0), 1);
-    assert_int_equal(wr_maestro_set(&m, 24, 6100, 0), -1);
+    assert_int_equal(wr_maestro_set(&m, 3, 6100), 1);
+    assert_int_equal(wr_maestro_set(&m, 24, 6100), -1);
     wr_maestro_poll(&m);
     wr_maestro_close(&m);
     assert_int_equal(n_close, 1);
@@ -196,42 +203,102 @@ static void serial_timeout_written_only_when_different(void **state)
 {
     wr_maestro m;
     (void)state;
-    wr_maestro_open(&m, 500, 0);
+    wr_maestro_open(&m, 500);
     assert_int_equal(n_set_param, 1);
     assert_int_equal(param_value, 50);              /* units of 10 ms */
     assert_int_equal(param_index, (2 << 8) | 6);    /* 2 bytes, parameter 6 on the Micro */
     wr_maestro_close(&m);
-    wr_maestro_open(&m, 500, 0); /* already so: flash left alone */
+    wr_maestro_open(&m, 500); /* already so: flash left alone */
     assert_int_equal(n_set_param, 1);
     wr_maestro_close(&m);
     present_pid = 0x008b; /* a Mini Maestro 18 */
-    wr_maestro_open(&m, 1000, 0);
+    wr_maestro_open(&m, 1000);
     assert_int_equal(n_set_param, 2);
     assert_int_equal(param_index, (2 << 8) | 34);
     assert_int_equal(param_value, 100);
     wr_maestro_close(&m);
 }
 
+static double mono_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+/* One frame step's Maestro work (poll, then a target), timed. */
+static double step(wr_maestro *m, int *sent)
+{
+    double t0 = mono_s();
+    wr_maestro_poll(m);
+    *sent = wr_maestro_set(m, 0, 6000);
+    return mono_s() - t0;
+}
+
+/* steps 20 ms apart until a target goes out or `seconds` pass; the
+ * longest step's time in *longest */
+static double steps_until_sent(wr_maestro *m, double seconds, double *longest)
+{
+    double t0 = mono_s(), t;
+    int sent = 0;
+    *longest = 0;
+    while (!sent && mono_s() - t0 < seconds) {
+        struct timespec ts = {0, 20000000};
+        if ((t = step(m, &sent)) > *longest)
+            *longest = t;
+        if (!sent)
+            nanosleep(&ts, NULL);
+    }
+    return sent ? mono_s() - t0 : -1;
+}
+
 static void unplug_and_replug(void **state)
 {
     wr_maestro m;
+    double longest;
+    int sent;
     (void)state;
-    wr_maestro_open(&m, 0, 0);
-    assert_int_equal(wr_maestro_set(&m, 0, 6000, 0.0), 1);
+    wr_maestro_open(&m, 0);
+    assert_int_equal(wr_maestro_set(&m, 0, 6000), 1);
     present_pid = 0; /* unplugged with a transfer in flight */
     wr_maestro_poll(&m);
     assert_false(wr_maestro_present(&m));
     assert_int_equal(n_close, 1);
-    assert_int_equal(wr_maestro_set(&m, 0, 6000, 0.1), 0); /* looks, finds nothing */
-    assert_int_equal(n_list, 2);
-    assert_int_equal(wr_maestro_set(&m, 0, 6000, 0.2), 0); /* backoff: does not look */
-    assert_int_equal(n_list, 2);
-    present_pid = 0x0089; /* plugged back */
-    assert_int_equal(wr_maestro_set(&m, 0, 6000, 0.5), 1);
+    assert_int_equal(wr_maestro_set(&m, 0, 6000), 0); /* nothing to send to */
+    step(&m, &sent);
+    assert_int_equal(sent, 0);
+    present_pid = 0x0089; /* plugged back: the looker finds it within its backoff */
+    assert_true(steps_until_sent(&m, 3.0, &longest) >= 0);
+    assert_true(wr_maestro_present(&m));
     assert_int_equal(n_open, 2);
+    assert_true(n_list >= 2);
     wr_maestro_poll(&m);
     wr_maestro_close(&m);
     assert_int_equal(n_pool, 0); /* every transfer freed */
+}
+
+/* A re-plugged device that takes 2 s to open (as a real one does while
+ * the kernel enumerates it): the frame loop's steps go on at their period
+ * meanwhile, each a moment's work, and the device is used once open. */
+static void a_slow_reconnect_never_holds_the_frame_loop(void **state)
+{
+    wr_maestro m;
+    double longest, took;
+    (void)state;
+    wr_maestro_open(&m, 500);
+    assert_int_equal(wr_maestro_set(&m, 0, 6000), 1);
+    present_pid = 0;
+    wr_maestro_poll(&m);
+    assert_false(wr_maestro_present(&m));
+    open_hold_ms = 2000;
+    present_pid = 0x0089;
+    took = steps_until_sent(&m, 5.0, &longest);
+    assert_true(took >= 2.0);                /* the open took its 2 s ... */
+    assert_true(took < 3.5);                 /* ... and the device was taken at once after it */
+    assert_true(longest < 0.02);             /* no step waited for it: each within the 20 ms period */
+    assert_true(wr_maestro_present(&m));
+    wr_maestro_close(&m);
+    assert_int_equal(n_pool, 0);
 }
 
 static void degrees_to_pulse_widths(void **state)
@@ -251,6 +318,7 @@ int main(void)
         cmocka_unit_test_setup(set_target_is_the_vendor_request, reset),
         cmocka_unit_test_setup(serial_timeout_written_only_when_different, reset),
         cmocka_unit_test_setup(unplug_and_replug, reset),
+        cmocka_unit_test_setup(a_slow_reconnect_never_holds_the_frame_loop, reset),
         cmocka_unit_test_setup(degrees_to_pulse_widths, reset),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

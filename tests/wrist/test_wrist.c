@@ -15,7 +15,7 @@ enum { W = 160, H = 120, NSHAPES = 3, NENTRIES = 4 };
 enum { EV_FRAME, EV_EMPTY, EV_LOST, EV_TIMEOUT };
 
 static uint8_t img[NSHAPES + 1][W * H]; /* the last one is empty */
-static int script[512], nscript, pos, n_reopen, reopen_ok;
+static int script[512], nscript, pos, n_reopen, reopen_ok, reopen_hold_ms, n_reopen_done;
 static double vt;
 
 /* a palm and 1..3 fingers: white on black */
@@ -54,6 +54,11 @@ static int src_reopen(wr_source *s)
 {
     (void)s;
     n_reopen++;
+    if (reopen_hold_ms) { /* a device that takes this long to open again */
+        struct timespec ts = {reopen_hold_ms / 1000, (long)(reopen_hold_ms % 1000) * 1000000L};
+        nanosleep(&ts, NULL);
+    }
+    n_reopen_done++;
     return reopen_ok ? 0 : -1;
 }
 
@@ -193,7 +198,7 @@ static fixture *setup_fixture(int with_gpio)
     x->src.close = src_close;
     x->src.last_error = NULL;
     vt = 0;
-    pos = nscript = n_reopen = reopen_ok = 0;
+    pos = nscript = n_reopen = reopen_ok = reopen_hold_ms = n_reopen_done = 0;
     deadman = 1;
     assert_int_equal(wr_app_init(&x->app, &x->cfg, &x->src, 0, &x->db, x->ws, x->ws_size), 0);
     snprintf(x->log, sizeof x->log, "/tmp/hp_wrist_test_%ld_can.log", (long)getpid());
@@ -333,6 +338,51 @@ static void failing_camera_does_not_spin(void **state)
     free_fixture(x);
 }
 
+static double mono_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + (double)ts.tv_nsec / 1e9;
+}
+
+/* A camera whose reopen takes 2 s: the loop steps on at its 50 ms, a
+ * status frame each step, while the reopen runs on its own thread; the
+ * camera is used again once it is open and a frame comes. */
+static void a_slow_camera_reopen_never_holds_the_loop(void **state)
+{
+    fixture *x = setup_fixture(0);
+    double t0, t, longest = 0;
+    uint8_t seq0;
+    int k;
+    (void)state;
+    x->app.src_mono = 1;
+    run(x, 10, 5);
+    reopen_hold_ms = 2000;
+    reopen_ok = 1;
+    seq0 = x->app.seq;
+    t0 = mono_s();
+    run(x, EV_LOST, 1); /* lost: the reopen starts */
+    for (k = 1; k < 200 && n_reopen_done == 0; k++) {
+        t = mono_s();
+        /* no script: a step that read the source meanwhile would end it (1) */
+        assert_int_equal(wr_app_step(&x->app), 0);
+        if (mono_s() - t > longest)
+            longest = mono_s() - t;
+    }
+    assert_true(mono_s() - t0 >= 2.0);      /* the reopen took its 2 s ... */
+    assert_int_equal(n_reopen, 1);          /* ... as one try, running all along */
+    assert_true(longest < 0.1);             /* no step waited for it */
+    assert_true(k >= 30);                   /* 20 steps a second through it */
+    assert_int_equal((uint8_t)(x->app.seq - seq0), (uint8_t)k); /* a status frame each */
+    assert_true(x->app.flags & WR_FLAG_CAMERA_LOST);
+    reopen_hold_ms = 0;
+    run(x, EV_TIMEOUT, 1);                  /* the result taken; lost until a frame comes */
+    run(x, 11, 1);
+    assert_false(x->app.flags & WR_FLAG_CAMERA_LOST);
+    assert_true(x->app.flags & WR_FLAG_TRACKING);
+    free_fixture(x);
+}
+
 static void exit_ramps_to_the_safe_pose(void **state)
 {
     fixture *x = setup_fixture(0);
@@ -447,6 +497,7 @@ int main(void)
         cmocka_unit_test(follows_ramps_in_and_holds_without_a_hand),
         cmocka_unit_test(deadman_holds_and_reenable_ramps),
         cmocka_unit_test(lost_camera_reopens_with_backoff_and_heartbeat_goes_on),
+        cmocka_unit_test(a_slow_camera_reopen_never_holds_the_loop),
         cmocka_unit_test(failing_camera_does_not_spin),
         cmocka_unit_test(exit_ramps_to_the_safe_pose),
         cmocka_unit_test(low_confidence_holds),
