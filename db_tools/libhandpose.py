@@ -248,7 +248,8 @@ SKIN_BANDS = ("dark", "lit", "clipped")  # the profile's [skin] rows, HP_SKIN_BA
 
 
 class SkinLut(C.Structure):
-    _fields_ = [("rgb", C.c_uint8 * 32768), ("yuv", C.c_uint8 * 32768)]
+    _fields_ = [("rgb", C.c_uint32 * 1024), ("yuv", C.c_uint32 * 1024), ("rgb_any", C.c_uint8 * 128),
+                ("yuv_any", C.c_uint8 * 128)]
 
 
 def skin_lut(profile_path):

@@ -6,7 +6,7 @@
  */
 #include <string.h>
 
-#include "hp_internal.h"
+#include "pixel_kernels.h"
 
 #define CHUNK 256 /* pixels classified per pass: long vector loops, 1 KiB of stack */
 
@@ -152,34 +152,6 @@ static inline void skin_yuyv_chunk(const uint8_t *p, int n, const skin_ctx *c, u
     }
 }
 
-/* The learned table: a 32-bit word per cell of two channels' top five
- * bits, whose bit v is the cell with the third channel's top five bits v
- * (4 KB a format: it stays in the L1 cache). RGB24: word (R, G), bit B;
- * YUYV: word (Cb, Cr), bit Y, one load for the pair. */
-static inline void learned_chunk(const uint8_t *p, hp_format fmt, int n, const hp_skin_lut *lut, uint8_t *flags)
-{
-    int i;
-    if (fmt == HP_FORMAT_RGB24) {
-        uint8_t pr[CHUNK], pg[CHUNK], pb[CHUNK]; /* planes first, as for the box: the index then vectorises */
-        uint16_t idx[CHUNK];
-        for (i = 0; i < n; i++) {
-            pr[i] = p[3 * i];
-            pg[i] = p[3 * i + 1];
-            pb[i] = p[3 * i + 2];
-        }
-        for (i = 0; i < n; i++)
-            idx[i] = (uint16_t)((pr[i] & 0xf8u) << 2 | pg[i] >> 3);
-        for (i = 0; i < n; i++)
-            flags[i] = (uint8_t)((lut->rgb[idx[i]] >> (pb[i] >> 3)) & 1u);
-    } else { /* YUYV, n even */
-        for (i = 0; i < n / 2; i++) {
-            uint32_t w = lut->yuv[(p[4 * i + 1] & 0xf8u) << 2 | p[4 * i + 3] >> 3];
-            flags[2 * i] = (uint8_t)((w >> (p[4 * i] >> 3)) & 1u);
-            flags[2 * i + 1] = (uint8_t)((w >> (p[4 * i + 2] >> 3)) & 1u);
-        }
-    }
-}
-
 static inline void level_chunk(const uint8_t *p, hp_format fmt, int n, int t, int invert, uint8_t *flags)
 {
     int i;
@@ -247,16 +219,18 @@ int hp_luma_histogram(const hp_frame *f, uint32_t hist[256])
  * with ld3 in its one portable build. */
 HP_TARGET_CLONES
 static void binarize_row(const uint8_t *row, hp_format fmt, int width, hp_binarize_method method,
-                         const skin_ctx *sc, const hp_skin_lut *lut, int t, int invert, uint64_t *out,
-                         int stride_words)
+                         const skin_ctx *sc, const hp_skin_lut *lut, const hp_pixel_kernels *kern, int t,
+                         int invert, uint64_t *out, int stride_words)
 {
     uint8_t flags[CHUNK] = {0}; /* bytes past a short last chunk must be 0 or 1 for pack64 */
     int bpp = hp_format_bytes_per_pixel(fmt), x, k, wi = 0;
     for (x = 0; x < width; x += CHUNK) {
         int n = width - x < CHUNK ? width - x : CHUNK;
         const uint8_t *p0 = row + (size_t)x * (size_t)bpp;
-        if (method == HP_BINARIZE_LEARNED)
-            learned_chunk(p0, fmt, n, lut, flags);
+        if (method == HP_BINARIZE_LEARNED && fmt == HP_FORMAT_RGB24)
+            kern->learned_rgb(p0, n, lut, flags);
+        else if (method == HP_BINARIZE_LEARNED)
+            kern->learned_yuyv(p0, n, lut, flags);
         else if (method != HP_BINARIZE_SKIN)
             level_chunk(p0, fmt, n, t, invert, flags);
         else if (fmt == HP_FORMAT_RGB24)
@@ -280,6 +254,7 @@ int hp_binarize(const hp_frame *f, const hp_binarize_params *p, hp_mask *m, int 
     hp_binarize_params def;
     hp_binarize_method method;
     skin_ctx sc = {{0, 0}, {0, 0}, {0, 0}, {0, 0, 0, 0, 0, 0}};
+    const hp_pixel_kernels *kern = hp_pixel_kernels_select(); /* once a frame: a pointer read */
     int st, y, t = -1;
 
     if (!f || !m)
@@ -333,8 +308,8 @@ int hp_binarize(const hp_frame *f, const hp_binarize_params *p, hp_mask *m, int 
     }
 
     for (y = 0; y < f->height; y++)
-        binarize_row(f->data + (size_t)y * (size_t)f->stride, f->format, f->width, method, &sc, p->lut, t,
-                     p->invert, m->words + (size_t)y * (size_t)m->stride_words, m->stride_words);
+        binarize_row(f->data + (size_t)y * (size_t)f->stride, f->format, f->width, method, &sc, p->lut, kern,
+                     t, p->invert, m->words + (size_t)y * (size_t)m->stride_words, m->stride_words);
     if (threshold_out)
         *threshold_out = method == HP_BINARIZE_SKIN || method == HP_BINARIZE_LEARNED ? -1 : t;
     return HP_OK;

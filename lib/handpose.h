@@ -253,6 +253,8 @@ typedef struct hp_skin_lut {        /* the model compiled: a bit per cell, 4 KB 
                                        keeps it); cell (a, b, c) is bit c >> 3 of word (a >> 3) << 5 | b >> 3 */
     uint32_t rgb[HP_SKIN_LUT_CELLS / 32]; /* RGB24: a = R, b = G, c = B */
     uint32_t yuv[HP_SKIN_LUT_CELLS / 32]; /* YUYV: a = Cb, b = Cr of the pair, c = the pixel's Y */
+    uint8_t rgb_any[HP_SKIN_LUT_CELLS / 32 / 8]; /* bit w & 7 of byte w >> 3: word w of rgb is not 0 */
+    uint8_t yuv_any[HP_SKIN_LUT_CELLS / 32 / 8]; /* the same of yuv (the vector kernels' first test) */
 } hp_skin_lut;
 
 /* Zero the histograms. */

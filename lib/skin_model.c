@@ -219,5 +219,9 @@ int hp_skin_lut_compile(hp_skin_lut *lut, const hp_skin_model *m)
         ycbcr_to_rgb(c, a, b, rgb); /* YUYV: a = Cb, b = Cr, c = Y */
         lut->yuv[i >> 5] |= (uint32_t)model_says_hand(m, rgb) << (i & 31);
     }
+    for (i = 0; i < HP_SKIN_LUT_CELLS / 32; i++) {
+        lut->rgb_any[i >> 3] |= (uint8_t)((lut->rgb[i] != 0) << (i & 7));
+        lut->yuv_any[i >> 3] |= (uint8_t)((lut->yuv[i] != 0) << (i & 7));
+    }
     return HP_OK;
 }

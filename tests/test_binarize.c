@@ -1,7 +1,9 @@
 /* test_binarize.c - luma, fixed and Otsu levels, and the skin classifier
- * against per-pixel references, on every format, odd widths and strides. */
+ * against per-pixel references, on every format, odd widths and strides;
+ * the learned skin's lookup kernels against the scalar one. */
 #include "test_util.h"
 
+#include "pixel_kernels.h"
 #include "synth.h"
 
 static int floor_div(int v, int d) /* floor(v / d) without relying on >> of negatives */
@@ -203,6 +205,47 @@ static void skin_finds_the_synthetic_hand(void **state)
     free(buf);
 }
 
+/* The learned skin's lookup: every kernel this CPU runs against the
+ * scalar one, pixel for pixel, on runs of every length up to 300 (past
+ * each vector step and the tails), with tables from empty to dense and
+ * pixels that do and do not hit a word with hand. */
+static void every_learned_kernel_gives_the_scalar_flags(void **state)
+{
+    static hp_skin_lut lut;
+    static uint8_t px[300 * 3], want[300], got[300];
+    int nk, k, dens, n, i, w;
+    const hp_pixel_kernels *const *all = hp_pixel_kernels_all(&nk);
+    (void)state;
+    srand(11);
+    for (dens = 0; dens < 4; dens++) {
+        memset(&lut, 0, sizeof lut);
+        for (w = 0; w < HP_SKIN_LUT_CELLS / 32; w++) {
+            /* none, a few words, half, most: each word a random set of bits */
+            int on = dens == 0 ? 0 : dens == 1 ? rand() % 64 == 0 : dens == 2 ? rand() % 2 : rand() % 8 != 0;
+            lut.rgb[w] = on ? (uint32_t)rand() << 1 ^ (uint32_t)rand() : 0;
+            lut.yuv[w] = on ? (uint32_t)rand() << 1 ^ (uint32_t)rand() : 0;
+            lut.rgb_any[w >> 3] |= (uint8_t)((lut.rgb[w] != 0) << (w & 7));
+            lut.yuv_any[w >> 3] |= (uint8_t)((lut.yuv[w] != 0) << (w & 7));
+        }
+        for (n = 2; n <= 300; n += n < 70 ? 2 : 38) {
+            for (i = 0; i < 3 * n; i++)
+                px[i] = (uint8_t)rand();
+            for (k = 0; k < nk; k++) {
+                memset(want, 7, sizeof want);
+                memset(got, 7, sizeof got);
+                hp_pixel_kernels_scalar.learned_rgb(px, n, &lut, want);
+                all[k]->learned_rgb(px, n, &lut, got);
+                if (memcmp(want, got, sizeof want))
+                    fail_msg("%s RGB24: %d pixels, tables %d", all[k]->name, n, dens);
+                hp_pixel_kernels_scalar.learned_yuyv(px, n, &lut, want);
+                all[k]->learned_yuyv(px, n, &lut, got);
+                if (memcmp(want, got, sizeof want))
+                    fail_msg("%s YUYV: %d pixels, tables %d", all[k]->name, n, dens);
+            }
+        }
+    }
+}
+
 static void bad_arguments_are_refused(void **state)
 {
     test_frame t;
@@ -251,6 +294,7 @@ int main(void)
         cmocka_unit_test(fixed_and_otsu_levels),
         cmocka_unit_test(skin_classifier),
         cmocka_unit_test(skin_finds_the_synthetic_hand),
+        cmocka_unit_test(every_learned_kernel_gives_the_scalar_flags),
         cmocka_unit_test(bad_arguments_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -1,8 +1,11 @@
 /* test_majority.c - the word-parallel 3 x 3 majority filter against a
  * pixel-by-pixel count, on random masks of widths across word boundaries
  * (padding words in the stride too), outside the mask counting as clear;
- * the padding bits stay clear; bad masks are refused. */
+ * the padding bits stay clear; bad masks are refused; every row kernel
+ * this CPU runs (pixel_kernels.h) gives the scalar one's words. */
 #include "test_util.h"
+
+#include "pixel_kernels.h"
 
 static void equals_the_pixel_count(void **state)
 {
@@ -40,6 +43,39 @@ static void equals_the_pixel_count(void **state)
     }
 }
 
+static uint64_t rnd64(void)
+{
+    uint64_t v = 0;
+    int k;
+    for (k = 0; k < 4; k++)
+        v = v << 16 | (uint64_t)(rand() & 0xffff);
+    return v;
+}
+
+static void every_kernel_gives_the_scalar_rows(void **state)
+{
+    int nk, k, n, rep, r, w;
+    const hp_pixel_kernels *const *all = hp_pixel_kernels_all(&nk);
+    (void)state;
+    srand(5);
+    assert_true(nk >= 1);
+    for (k = 0; k < nk; k++)
+        for (n = 1; n <= 13; n++)
+            for (rep = 0; rep < 20; rep++) {
+                uint64_t rows[3][16], want[16], got[16];
+                memset(rows, 0, sizeof rows);
+                for (r = 0; r < 3; r++)
+                    for (w = 1; w <= n; w++) /* [0] and [n + 1]: the zero padding */
+                        rows[r][w] = rep % 5 == 0 ? ~0ull : rep % 5 == 1 ? 0 : rnd64() & (rep % 2 ? rnd64() : ~0ull);
+                memset(want, 0xa5, sizeof want);
+                memset(got, 0xa5, sizeof got);
+                hp_pixel_kernels_scalar.majority_row(rows[0] + 1, rows[1] + 1, rows[2] + 1, want, n);
+                all[k]->majority_row(rows[0] + 1, rows[1] + 1, rows[2] + 1, got, n);
+                if (memcmp(want, got, sizeof want))
+                    fail_msg("%s: %d words, case %d", all[k]->name, n, rep);
+            }
+}
+
 static void bad_masks_are_refused(void **state)
 {
     hp_mask m;
@@ -53,6 +89,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(equals_the_pixel_count),
+        cmocka_unit_test(every_kernel_gives_the_scalar_rows),
         cmocka_unit_test(bad_masks_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

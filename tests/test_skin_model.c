@@ -121,12 +121,16 @@ static void table_is_the_model(void **state)
     hp_binarize_params p;
     hp_mask mask;
     hp_frame f;
-    int w = 130, h = 40, x, y, fmt, i, differ = 0, hand = 0;
+    int w = 130, h = 40, x, y, fmt, i, k, differ = 0, hand = 0;
     uint8_t *px = (uint8_t *)tu_alloc((size_t)(w * 3 + 3) * (size_t)h);
     uint8_t *buf = (uint8_t *)tu_alloc(hp_mask_size(w, h));
     (void)state;
     fit_two_colours(&m, &fit, skin, back, 40);
     assert_int_equal(hp_skin_lut_compile(&lut, &m), HP_OK);
+    for (k = 0; k < HP_SKIN_LUT_CELLS / 32; k++) { /* the vector kernels' bitmaps: which words are not 0 */
+        assert_int_equal((lut.rgb_any[k >> 3] >> (k & 7)) & 1, lut.rgb[k] != 0);
+        assert_int_equal((lut.yuv_any[k >> 3] >> (k & 7)) & 1, lut.yuv[k] != 0);
+    }
     hp_binarize_params_default(&p);
     p.method = HP_BINARIZE_LEARNED;
     p.lut = &lut;
