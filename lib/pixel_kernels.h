@@ -22,17 +22,26 @@
 
 #include "hp_internal.h"
 
-/* RGB24: flags[i] = the table's bit for pixel i of p (n pixels). */
+/* RGB24: flags[i] = the table's bit for pixel i of p (n <= 256 pixels).
+ * Planes first, then the words' indices, then the lookups: the first two
+ * loops vectorise, the third is one load and a shift a pixel. */
 HP_INLINE void hp_learned_rgb_body(const uint8_t *p, int n, const hp_skin_lut *lut, uint8_t *flags)
 {
+    uint8_t pr[256], pg[256], pb[256];
+    uint16_t idx[256];
     int i;
     for (i = 0; i < n; i++) {
-        unsigned w = (unsigned)(p[3 * i] & 0xf8u) << 2 | p[3 * i + 1] >> 3;
-        flags[i] = (uint8_t)((lut->rgb[w] >> (p[3 * i + 2] >> 3)) & 1u);
+        pr[i] = p[3 * i];
+        pg[i] = p[3 * i + 1];
+        pb[i] = p[3 * i + 2];
     }
+    for (i = 0; i < n; i++)
+        idx[i] = (uint16_t)((pr[i] & 0xf8u) << 2 | pg[i] >> 3);
+    for (i = 0; i < n; i++)
+        flags[i] = (uint8_t)((lut->rgb[idx[i]] >> (pb[i] >> 3)) & 1u);
 }
 
-/* YUYV, n even: a word per pair (its Cb, Cr), a bit per pixel (its Y). */
+/* YUYV, n even (<= 256): a word per pair (its Cb, Cr), a bit per pixel (its Y). */
 HP_INLINE void hp_learned_yuyv_body(const uint8_t *p, int n, const hp_skin_lut *lut, uint8_t *flags)
 {
     int i;
@@ -75,6 +84,7 @@ HP_INLINE void hp_majority_row_body(const uint64_t *up, const uint64_t *cur, con
     }
 }
 
+/* The lookups take runs of at most 256 pixels (binarize.c's chunk). */
 typedef struct hp_pixel_kernels {
     const char *name;
     void (*learned_rgb)(const uint8_t *p, int n, const hp_skin_lut *lut, uint8_t *flags);

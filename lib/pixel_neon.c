@@ -35,6 +35,42 @@ static inline uint8x16_t any_hand(uint8x16x4_t t0, uint8x16x4_t t1, uint8x16_t p
     return vandq_u8(byte, bit);
 }
 
+/* A group with hand in reach, through the table: each pixel's word index
+ * and bit computed 16 at a time, then one load and a shift a pixel. Out of
+ * line, so that the filter's loop keeps its tables in registers. */
+static __attribute__((noinline)) void lookup_rgb16(uint8x16x3_t px, const hp_skin_lut *lut, uint8_t *flags)
+{
+    uint16_t idx[16];
+    uint8_t sh[16];
+    uint8x16_t r3 = vshrq_n_u8(px.val[0], 3), g3 = vshrq_n_u8(px.val[1], 3);
+    int i;
+    vst1q_u16(idx, vaddw_u8(vshll_n_u8(vget_low_u8(r3), 5), vget_low_u8(g3)));
+    vst1q_u16(idx + 8, vaddw_high_u8(vshll_high_n_u8(r3, 5), g3));
+    vst1q_u8(sh, vshrq_n_u8(px.val[2], 3));
+    for (i = 0; i < 16; i++)
+        flags[i] = (uint8_t)((lut->rgb[idx[i]] >> sh[i]) & 1u);
+}
+
+/* the same for 16 YUYV pairs: a word a pair, a bit for each of its pixels */
+static __attribute__((noinline)) void lookup_yuyv16(uint8x16x4_t px, const hp_skin_lut *lut, uint8_t *flags)
+{
+    uint16_t idx[16];
+    uint8x16x2_t sh;
+    uint8_t shb[32];
+    uint8x16_t b3 = vshrq_n_u8(px.val[1], 3), r3 = vshrq_n_u8(px.val[3], 3);
+    int i;
+    vst1q_u16(idx, vaddw_u8(vshll_n_u8(vget_low_u8(b3), 5), vget_low_u8(r3)));
+    vst1q_u16(idx + 8, vaddw_high_u8(vshll_high_n_u8(b3, 5), r3));
+    sh.val[0] = vshrq_n_u8(px.val[0], 3);
+    sh.val[1] = vshrq_n_u8(px.val[2], 3);
+    vst2q_u8(shb, sh); /* Y0, Y1 of each pair side by side, as the pixels are */
+    for (i = 0; i < 16; i++) {
+        uint32_t w = lut->yuv[idx[i]];
+        flags[2 * i] = (uint8_t)((w >> shb[2 * i]) & 1u);
+        flags[2 * i + 1] = (uint8_t)((w >> shb[2 * i + 1]) & 1u);
+    }
+}
+
 static void learned_rgb_neon(const uint8_t *p, int n, const hp_skin_lut *lut, uint8_t *flags)
 {
     const uint8x16x4_t t0 = load64(lut->rgb_any), t1 = load64(lut->rgb_any + 64);
@@ -45,7 +81,7 @@ static void learned_rgb_neon(const uint8_t *p, int n, const hp_skin_lut *lut, ui
         if (vmaxvq_u8(any_hand(t0, t1, pow2, px.val[0], px.val[1])) == 0)
             vst1q_u8(flags + i, vdupq_n_u8(0));
         else
-            hp_learned_rgb_body(p + 3 * i, 16, lut, flags + i);
+            lookup_rgb16(px, lut, flags + i);
     }
     hp_learned_rgb_body(p + 3 * i, n - i, lut, flags + i);
 }
@@ -61,7 +97,7 @@ static void learned_yuyv_neon(const uint8_t *p, int n, const hp_skin_lut *lut, u
             vst1q_u8(flags + i, vdupq_n_u8(0));
             vst1q_u8(flags + i + 16, vdupq_n_u8(0));
         } else {
-            hp_learned_yuyv_body(p + 2 * i, 32, lut, flags + i);
+            lookup_yuyv16(px, lut, flags + i);
         }
     }
     hp_learned_yuyv_body(p + 2 * i, n - i, lut, flags + i);

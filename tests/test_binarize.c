@@ -206,7 +206,7 @@ static void skin_finds_the_synthetic_hand(void **state)
 }
 
 /* The learned skin's lookup: every kernel this CPU runs against the
- * scalar one, pixel for pixel, on runs of every length up to 300 (past
+ * scalar one, pixel for pixel, on runs of lengths up to 256 (past
  * each vector step and the tails), with tables from empty to dense and
  * pixels that do and do not hit a word with hand. */
 static void every_learned_kernel_gives_the_scalar_flags(void **state)
@@ -227,7 +227,7 @@ static void every_learned_kernel_gives_the_scalar_flags(void **state)
             lut.rgb_any[w >> 3] |= (uint8_t)((lut.rgb[w] != 0) << (w & 7));
             lut.yuv_any[w >> 3] |= (uint8_t)((lut.yuv[w] != 0) << (w & 7));
         }
-        for (n = 2; n <= 300; n += n < 70 ? 2 : 38) {
+        for (n = 2; n <= 256; n = n < 70 ? n + 2 : n == 240 ? 256 : n + 34) {
             for (i = 0; i < 3 * n; i++)
                 px[i] = (uint8_t)rand();
             for (k = 0; k < nk; k++) {
