@@ -5,8 +5,9 @@
  * The learned skin: LD3 / LD4 take 16 pixels (16 YUYV pairs) apart into
  * planes, the "any" bitmap (128 bytes, two 64-byte TBL tables) says for
  * each pixel whether its word of the table has any hand cell, and only a
- * group with one goes through the table pixel by pixel. The majority
- * filter: two words a vector, the same full adders. */
+ * group with one goes through the table: its 16 words by lane loads,
+ * each pixel's bit by vector shifts. The majority filter: two words a
+ * vector, the same full adders. */
 #include "pixel_kernels.h"
 
 #if HP_NEON_KERNELS
@@ -35,40 +36,71 @@ static inline uint8x16_t any_hand(uint8x16x4_t t0, uint8x16x4_t t1, uint8x16_t p
     return vandq_u8(byte, bit);
 }
 
-/* A group with hand in reach, through the table: each pixel's word index
- * and bit computed 16 at a time, then one load and a shift a pixel. Out of
- * line, so that the filter's loop keeps its tables in registers. */
+/* Four words of the table into the lanes of one vector (A53 has no gather:
+ * a lane load each, its address from the index lane). */
+static inline uint32x4_t words4(const uint32_t *t, uint16x8_t idx, int half)
+{
+    uint32x4_t v = vdupq_n_u32(0);
+    if (half) {
+        v = vld1q_lane_u32(t + vgetq_lane_u16(idx, 4), v, 0);
+        v = vld1q_lane_u32(t + vgetq_lane_u16(idx, 5), v, 1);
+        v = vld1q_lane_u32(t + vgetq_lane_u16(idx, 6), v, 2);
+        v = vld1q_lane_u32(t + vgetq_lane_u16(idx, 7), v, 3);
+    } else {
+        v = vld1q_lane_u32(t + vgetq_lane_u16(idx, 0), v, 0);
+        v = vld1q_lane_u32(t + vgetq_lane_u16(idx, 1), v, 1);
+        v = vld1q_lane_u32(t + vgetq_lane_u16(idx, 2), v, 2);
+        v = vld1q_lane_u32(t + vgetq_lane_u16(idx, 3), v, 3);
+    }
+    return v;
+}
+
+/* Bit s[k] of word w[k] for 16 lanes (four vectors of words; s: the bit
+ * numbers, 0..31), as 16 bytes of 0 or 1. */
+static inline uint8x16_t bits16(const uint32x4_t w[4], uint8x16_t s)
+{
+    int8x16_t neg = vnegq_s8(vreinterpretq_s8_u8(s)); /* a right shift is a negative left one */
+    int16x8_t lo = vmovl_s8(vget_low_s8(neg)), hi = vmovl_high_s8(neg);
+    uint32x4_t one = vdupq_n_u32(1);
+    uint32x4_t b0 = vandq_u32(vshlq_u32(w[0], vmovl_s16(vget_low_s16(lo))), one);
+    uint32x4_t b1 = vandq_u32(vshlq_u32(w[1], vmovl_high_s16(lo)), one);
+    uint32x4_t b2 = vandq_u32(vshlq_u32(w[2], vmovl_s16(vget_low_s16(hi))), one);
+    uint32x4_t b3 = vandq_u32(vshlq_u32(w[3], vmovl_high_s16(hi)), one);
+    uint16x8_t n0 = vcombine_u16(vmovn_u32(b0), vmovn_u32(b1)), n1 = vcombine_u16(vmovn_u32(b2), vmovn_u32(b3));
+    return vcombine_u8(vmovn_u16(n0), vmovn_u16(n1));
+}
+
+/* A group with hand in reach, through the table: 16 words by lane loads,
+ * each pixel's bit of its word by vector shifts. Out of line, so that the
+ * filter's loop keeps its tables in registers. */
 static __attribute__((noinline)) void lookup_rgb16(uint8x16x3_t px, const hp_skin_lut *lut, uint8_t *flags)
 {
-    uint16_t idx[16];
-    uint8_t sh[16];
     uint8x16_t r3 = vshrq_n_u8(px.val[0], 3), g3 = vshrq_n_u8(px.val[1], 3);
-    int i;
-    vst1q_u16(idx, vaddw_u8(vshll_n_u8(vget_low_u8(r3), 5), vget_low_u8(g3)));
-    vst1q_u16(idx + 8, vaddw_high_u8(vshll_high_n_u8(r3, 5), g3));
-    vst1q_u8(sh, vshrq_n_u8(px.val[2], 3));
-    for (i = 0; i < 16; i++)
-        flags[i] = (uint8_t)((lut->rgb[idx[i]] >> sh[i]) & 1u);
+    uint16x8_t lo = vaddw_u8(vshll_n_u8(vget_low_u8(r3), 5), vget_low_u8(g3));
+    uint16x8_t hi = vaddw_high_u8(vshll_high_n_u8(r3, 5), g3);
+    uint32x4_t w[4];
+    w[0] = words4(lut->rgb, lo, 0);
+    w[1] = words4(lut->rgb, lo, 1);
+    w[2] = words4(lut->rgb, hi, 0);
+    w[3] = words4(lut->rgb, hi, 1);
+    vst1q_u8(flags, bits16(w, vshrq_n_u8(px.val[2], 3)));
 }
 
 /* the same for 16 YUYV pairs: a word a pair, a bit for each of its pixels */
 static __attribute__((noinline)) void lookup_yuyv16(uint8x16x4_t px, const hp_skin_lut *lut, uint8_t *flags)
 {
-    uint16_t idx[16];
-    uint8x16x2_t sh;
-    uint8_t shb[32];
     uint8x16_t b3 = vshrq_n_u8(px.val[1], 3), r3 = vshrq_n_u8(px.val[3], 3);
-    int i;
-    vst1q_u16(idx, vaddw_u8(vshll_n_u8(vget_low_u8(b3), 5), vget_low_u8(r3)));
-    vst1q_u16(idx + 8, vaddw_high_u8(vshll_high_n_u8(b3, 5), r3));
-    sh.val[0] = vshrq_n_u8(px.val[0], 3);
-    sh.val[1] = vshrq_n_u8(px.val[2], 3);
-    vst2q_u8(shb, sh); /* Y0, Y1 of each pair side by side, as the pixels are */
-    for (i = 0; i < 16; i++) {
-        uint32_t w = lut->yuv[idx[i]];
-        flags[2 * i] = (uint8_t)((w >> shb[2 * i]) & 1u);
-        flags[2 * i + 1] = (uint8_t)((w >> shb[2 * i + 1]) & 1u);
-    }
+    uint16x8_t lo = vaddw_u8(vshll_n_u8(vget_low_u8(b3), 5), vget_low_u8(r3));
+    uint16x8_t hi = vaddw_high_u8(vshll_high_n_u8(b3, 5), r3);
+    uint32x4_t w[4];
+    uint8x16x2_t out;
+    w[0] = words4(lut->yuv, lo, 0);
+    w[1] = words4(lut->yuv, lo, 1);
+    w[2] = words4(lut->yuv, hi, 0);
+    w[3] = words4(lut->yuv, hi, 1);
+    out.val[0] = bits16(w, vshrq_n_u8(px.val[0], 3)); /* each pair's first pixel (Y0) */
+    out.val[1] = bits16(w, vshrq_n_u8(px.val[2], 3)); /* and its second (Y1) */
+    vst2q_u8(flags, out);                              /* side by side, as the pixels are */
 }
 
 static void learned_rgb_neon(const uint8_t *p, int n, const hp_skin_lut *lut, uint8_t *flags)
