@@ -129,6 +129,7 @@ def test_files(work, cross, extra):
     for tool in ("can_sniff", "v4l2_feed", "maestro_gadget"):
         sh("aarch64-linux-gnu-strip", "-o", t / "bin" / tool, cross / "board" / tool)
     shutil.copy2(ROOT / "board" / "test" / "run", t / "run")
+    shutil.copy2(ROOT / "board" / "test" / "keepup", t / "keepup")
     (t / "tests").mkdir()
     shutil.copytree(ROOT / "tests" / "data", t / "tests" / "data")
     (t / "board").mkdir()
@@ -137,6 +138,9 @@ def test_files(work, cross, extra):
     cfg = (ROOT / "board" / "can-hand-16.ini").read_text()
     cfg = cfg.replace("interface = can0", "interface = vcan0").replace("[pose]\n", "[pose]\ndb = /test/test.hpdb\n")
     (t / "hand.ini").write_text(cfg)
+    # the one-core keep-up boot's (board_test_rpi.py writes the Pi's own): no CAN interface, 30 fps
+    (t / "keepup.ini").write_text(cfg.replace("interface = vcan0", "interface = vcan9"))
+    (t / "keepup-seconds").write_text("10\n")
     cfg = (ROOT / "board" / "inmoov-maestro.ini").read_text()
     cfg = cfg.replace("[pose]\n", "[pose]\ndb = /test/test.hpdb\n").replace("fps = 30", "fps = 5")
     (t / "maestro.ini").write_text(cfg)
@@ -156,16 +160,70 @@ def test_files(work, cross, extra):
     return np.array(truth)
 
 
-def boot(kdir, ver, initrd, timeout, log):
-    cmd = ["qemu-system-aarch64", "-M", "virt", "-cpu", "cortex-a53", "-smp", "2", "-m", "1024", "-nographic", "-nic", "none",
-           "-no-reboot", "-kernel", str(kdir / "boot" / f"vmlinuz-{ver}"), "-initrd", str(initrd),
-           "-append", "console=ttyAMA0 rdinit=/init hp.test panic=-1 quiet"]
-    print("board-test: booting " + " ".join(cmd[:8]) + " ...", flush=True)
+def boot(kdir, ver, initrd, timeout, log, keepup=False):
+    """The virt board with the test's image: two cores; keepup: one core
+    under -icount shift=0,sleep=off (guest time is instructions) and
+    hp.keepup, the keep-up run alone (board/test/keepup)."""
+    cmd = ["qemu-system-aarch64", "-M", "virt", "-cpu", "cortex-a53", "-smp", "1" if keepup else "2", "-m", "1024",
+           "-nographic", "-nic", "none", "-no-reboot", "-kernel", str(kdir / "boot" / f"vmlinuz-{ver}"),
+           "-initrd", str(initrd),
+           "-append", "console=ttyAMA0 rdinit=/init hp.test panic=-1 quiet" + (" hp.keepup" if keepup else "")]
+    if keepup:
+        cmd += ["-icount", "shift=0,align=off,sleep=off"]
+    print("board-test: booting " + " ".join(cmd[:8]) + (" -icount shift=0 (the keep-up)" if keepup else "") + " ...",
+          flush=True)
     t0 = time.monotonic()
     with open(log, "w") as f:
-        p = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, timeout=timeout)
-    print(f"board-test: the board powered off after {time.monotonic() - t0:.0f} s (console: {log})", flush=True)
-    return p.returncode, Path(log).read_text(errors="replace")
+        try:
+            p = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, timeout=timeout)
+            code = p.returncode
+        except subprocess.TimeoutExpired:
+            code = None
+    print(f"board-test: the board {'powered off' if code is not None else 'TIMED OUT'} after "
+          f"{time.monotonic() - t0:.0f} s (console: {log})", flush=True)
+    return code, Path(log).read_text(errors="replace")
+
+
+def check_keepup(console, seconds, most_dropped=0.10):
+    """The keep-up run's figures (board/test/keepup) and its faults: the
+    camera must have given frames at 30 fps (at least 10 a second), hp_wrist
+    must have taken all but most_dropped of them, and the run must end."""
+    m = re.search(r"KEEPUP hp_wrist: (\d+) frames .*processing median ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms; "
+                  r"capture to command median ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms; "
+                  r"camera (\d+) frames taken, (\d+) dropped", console)
+    if not m:
+        return ["the keep-up run reported nothing (see the console)"], None
+    g = m.groups()
+    r = {"frames": int(g[0]), "processing": [float(v) for v in g[1:4]], "capture to command": [float(v) for v in g[4:7]],
+         "taken": int(g[7]), "dropped": int(g[8])}
+    cpus = re.search(r"KEEPUP-BEGIN (\d+) cpus online", console)
+    r["cpus"] = int(cpus.group(1)) if cpus else None
+    # guest seconds and where the guest's time went, from /proc/uptime and /proc/stat's cpu line (USER_HZ 100)
+    st = [re.search(rf"KEEPUP-STAT-{w} ([\d.]+) [\d.]+ cpu +([\d ]+)", console) for w in ("BEFORE", "AFTER")]
+    if all(st):
+        t = [float(x.group(1)) for x in st]
+        c = [[int(v) for v in x.group(2).split()] for x in st]
+        d = [b - a for a, b in zip(*c)]
+        r["guest_seconds"] = round(t[1] - t[0], 2)
+        r["camera_fps"] = round((r["taken"] + r["dropped"]) / (t[1] - t[0]), 1)
+        names = ["user", "nice", "system", "idle", "iowait", "irq", "softirq"]
+        tot = sum(d[:7]) or 1
+        r["cpu_share"] = {n: round(v / tot, 3) for n, v in zip(names, d[:7])}
+    print(f"board-test: keep-up, {r['cpus']} core(s), 30 fps for {seconds} s of guest time (-icount shift=0: ms = "
+          f"million instructions): {r['frames']} frames; processing median {g[1]}, p99 {g[2]}, max {g[3]}; capture to "
+          f"command median {g[4]}, p99 {g[5]}, max {g[6]}; camera frames {r['taken']} taken, {r['dropped']} dropped"
+          + (f" ({r['camera_fps']} a second); the guest's time: " +
+             ", ".join(f"{k} {v:.0%}" for k, v in r["cpu_share"].items() if v) if "cpu_share" in r else ""),
+          flush=True)
+    fails = []
+    given = r["taken"] + r["dropped"]
+    if "KEEPUP-END" not in console:
+        fails.append("the keep-up run did not end")
+    if given < 10 * seconds:
+        fails.append(f"the camera gave only {given} frames in {seconds} s")
+    elif r["dropped"] > most_dropped * given:
+        fails.append(f"hp_wrist did not take {r['dropped']} of the camera's {given} frames in time")
+    return fails, r
 
 
 def between(text, a, b):
@@ -396,7 +454,11 @@ def main():
     same = (work / "image" / "SHA256SUMS").read_text() == (work / "image-again" / "SHA256SUMS").read_text()
     print(f"board-test: the image built twice is {'byte for byte the same' if same else 'DIFFERENT'}")
     code, console = boot(kdir, ver, work / "image" / "initramfs.cpio.gz", a.timeout, work / "console.log")
-    return report(check(console, truth) + ([] if same else ["the image is not reproducible"]))
+    fails = check(console, truth) + ([] if same else ["the image is not reproducible"])
+    # one core: hp_wrist keeps up at 30 fps and its run ends (a hang of ours on one core shows here)
+    _, console2 = boot(kdir, ver, work / "image" / "initramfs.cpio.gz", 300, work / "console-keepup.log", keepup=True)
+    kf, _ = check_keepup(console2, 10, most_dropped=0.02)
+    return report(fails + kf)
 
 
 def report(fails):

@@ -93,28 +93,6 @@ def check_rpi(console):
     return fails
 
 
-def check_keepup(console, seconds):
-    m = re.search(r"KEEPUP hp_wrist: (\d+) frames .*processing median ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms; "
-                  r"capture to command median ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms; "
-                  r"camera (\d+) frames taken, (\d+) dropped", console)
-    if not m:
-        return ["the 30 fps run reported nothing (see the console)"], None
-    g = m.groups()
-    r = {"frames": int(g[0]), "processing": [float(v) for v in g[1:4]], "capture to command": [float(v) for v in g[4:7]],
-         "taken": int(g[7]), "dropped": int(g[8])}
-    print(f"board-test: 30 fps for {seconds} s of guest time (-icount shift=0: ms = million instructions), full "
-          f"database: {r['frames']} frames; processing median {g[1]}, p99 {g[2]}, max {g[3]}; capture to command "
-          f"median {g[4]}, p99 {g[5]}, max {g[6]}; camera frames {r['taken']} taken, {r['dropped']} dropped",
-          flush=True)
-    fails = []
-    given = r["taken"] + r["dropped"]
-    if given < 10 * seconds:
-        fails.append(f"the camera gave only {given} frames in {seconds} s")
-    elif r["dropped"] > 0.10 * given:
-        fails.append(f"hp_wrist did not take {r['dropped']} of the camera's {given} frames in time")
-    return fails, r
-
-
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--cross", default="build/aarch64-linux-gnu")
@@ -137,7 +115,7 @@ def main():
     (t / "run").chmod(0o755)
     for b in (t / "bin").glob("test_*"):  # the unit tests run on the virt board, not here
         b.unlink()
-    cfg = (ROOT / "board" / "rpi-zero2w.ini").read_text()
+    cfg = (ROOT / "board" / "rpi-zero2w.ini").read_text()  # the card's own config, on the full database
     (t / "keepup.ini").write_text(cfg.replace("interface = can0", "interface = vcan9"))
     (t / "keepup-seconds").write_text(f"{a.keep_up}\n")
     card = work / "card.img"
@@ -147,7 +125,7 @@ def main():
     _, console = boot(files, card, "", a.timeout, work / "console.log")
     fails = check_rpi(console) + bt.check(console, truth, unit_tests=False)
     _, console2 = boot(files, card, "hp.keepup", min(a.timeout, 300), work / "console-keepup.log", icount=True)
-    kf, _ = check_keepup(console2, a.keep_up)
+    kf, _ = bt.check_keepup(console2, a.keep_up)
     return bt.report(fails + kf)
 
 
