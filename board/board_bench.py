@@ -69,6 +69,20 @@ if modprobe vivid n_devs=1 node_types=0x101 num_inputs=1 input_types=0x2; then
     wait $wrist
     kill $feed
     echo "BENCH keepup $(tail -n 1 /tmp/keepup.err)"
+    if [ -f /test/robot-profile.ini ]; then
+        # the same through the capsule hand's profile, driving a robot hand from the robots' database
+        /test/v4l2_feed "$cap" "$out" 1 $frames 2> /tmp/feed2.err &
+        feed=$!
+        sleep 0.5
+        hp_wrist --config /test/robot-profile.ini --source "v4l2:$cap" --no-gpio --can-log /tmp/can3.log \
+            2> /tmp/keepup2.err &
+        wrist=$!
+        sleep {keepup}
+        kill -TERM $wrist
+        wait $wrist
+        kill $feed
+        echo "BENCH keepup-profile-robot $(tail -n 1 /tmp/keepup2.err)"
+    fi
 else
     echo "BENCH keepup: no vivid"
 fi
@@ -144,12 +158,12 @@ def parse(console):
         if m:
             out["hp_wrist"] = {"frames": int(m.group(1)), "median": float(m.group(2)), "p99": float(m.group(3)),
                                "max": float(m.group(4))}
-        m = re.match(r"BENCH keepup hp_wrist: (\d+) frames .*processing median ([\d.]+) ms, p99 ([\d.]+) ms, "
-                     r"max ([\d.]+) ms; capture to command median ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms; "
-                     r"camera (\d+) frames taken, (\d+) dropped", line)
+        m = re.match(r"BENCH (keepup|keepup-profile-robot) hp_wrist: (\d+) frames .*processing median ([\d.]+) ms, "
+                     r"p99 ([\d.]+) ms, max ([\d.]+) ms; capture to command median ([\d.]+) ms, p99 ([\d.]+) ms, "
+                     r"max ([\d.]+) ms; camera (\d+) frames taken, (\d+) dropped", line)
         if m:
-            g = [float(v) for v in m.groups()]
-            out["keep-up"] = {"frames": int(g[0]), "processing": {"median": g[1], "p99": g[2], "max": g[3]},
+            g = [float(v) for v in m.groups()[1:]]
+            out["keep-up" if m.group(1) == "keepup" else "keep-up, profile and robot"] = {"frames": int(g[0]), "processing": {"median": g[1], "p99": g[2], "max": g[3]},
                               "capture to command": {"median": g[4], "p99": g[5], "max": g[6]},
                               "camera frames": int(g[7]), "camera dropped": int(g[8])}
         m = re.match(r"BENCH stages stage (\w+) median_us ([-\d.]+)", line)
@@ -193,12 +207,13 @@ def table(r):
         w = r["hp_wrist"]
         lines.append(f"| hp_wrist, frame in hand to commands sent (product) | median {w['median']:.2f}, p99 "
                      f"{w['p99']:.2f}, max {w['max']:.2f} |")
-    if "keep-up" in r:
-        k = r["keep-up"]
-        lines.append(f"| hp_wrist at 30 fps from the camera (vivid), {k['frames']} frames: capture to command | "
-                     f"median {k['capture to command']['median']:.2f}, p99 {k['capture to command']['p99']:.2f}, "
-                     f"max {k['capture to command']['max']:.2f}; {k['camera dropped']} of "
-                     f"{k['camera frames'] + k['camera dropped']} camera frames dropped |")
+    for key, what in (("keep-up", ""), ("keep-up, profile and robot", ", through a profile, the Allegro hand")):
+        if key in r:
+            k = r[key]
+            lines.append(f"| hp_wrist at 30 fps from the camera (vivid){what}, {k['frames']} frames: capture to "
+                         f"command | median {k['capture to command']['median']:.2f}, p99 "
+                         f"{k['capture to command']['p99']:.2f}, max {k['capture to command']['max']:.2f}; "
+                         f"{k['camera dropped']} of {k['camera frames'] + k['camera dropped']} camera frames dropped |")
     if "hp_calibrate" in r:
         lines.append(f"| hp_calibrate, a 90-frame recording (mount and skin), process time | "
                      f"{r['hp_calibrate']['seconds'] * 1000:.0f} once |")
@@ -262,6 +277,11 @@ def main():
                          f"/test/frames | sed 's/^/BENCH robot {n} /'\n" for n in names)
     else:
         print(f"board-bench: no {rdb}: the robots' blend is not measured (docs/retargeting.md makes one)")
+    if rdb.is_file():  # the keep-up through a profile with a robot: the Allegro hand on CAN, the capsule hand's profile
+        cfg = (ROOT / "board" / "allegro-can.ini").read_text()
+        cfg = cfg.replace("[pose]\n", "[pose]\ndb = /test/hand-robots.hpdb\n")
+        cfg = cfg.replace("fps = 30\n", "fps = 30\nprofile = /test/capsule.ini\n", 1)
+        (t / "robot-profile.ini").write_text(cfg)
     (t / "run").write_text(RUN.format(answers=answers, keepup=a.keep_up, robots=robots, paths=paths))
     shutil.copy2(cross / "hp_stages", t / "hp_stages")
     shutil.copy2(cross / "board" / "v4l2_feed", t / "v4l2_feed")

@@ -15,14 +15,12 @@
 
 static const uint8_t POW2[16] = {1, 2, 4, 8, 16, 32, 64, 128, 1, 2, 4, 8, 16, 32, 64, 128};
 
+/* one LD1 of four registers (in the loop: GCC would otherwise keep the
+ * tables elsewhere and copy them into TBL's consecutive registers, four
+ * MOVs a table each time) */
 static inline uint8x16x4_t load64(const uint8_t *t)
 {
-    uint8x16x4_t v;
-    v.val[0] = vld1q_u8(t);
-    v.val[1] = vld1q_u8(t + 16);
-    v.val[2] = vld1q_u8(t + 32);
-    v.val[3] = vld1q_u8(t + 48);
-    return v;
+    return vld1q_u8_x4(t);
 }
 
 /* Nonzero lanes: that pixel's word (a, b: the two channels' top five
