@@ -534,13 +534,21 @@ HP_INLINE uint64_t batch_within(const hp_db *db, const query_t *qq, const hp_sea
     return keep;
 }
 
+/* The first pass's masks of entries within near, kept for the second
+ * (a stack bitmap: 4 KB, databases of up to 32,768 entries; a larger one's
+ * second pass computes them again). */
+#define NEAR_WORDS 512
+
 /* One pass over entries [lo, hi): the first (second = 0) visits those
  * whose batch bound is within near and the k-th best, the second those
  * above near and within the k-th best (near = UINT64_MAX: one pass, every
  * entry). Each batch's entries of the pass are then ruled on (visited, or
- * out of the bound: pruned), counted in n->ruled. */
+ * out of the bound: pruned), counted in n->ruled. near_mask (NULL: not
+ * kept): batch j's entries within near, written by the first pass, read
+ * by the second. */
 HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint32_t hi, topk_t *t, tally_t *n,
-                          const hp_search_kernels *kt, const uint32_t *skip, int nskip, uint64_t near, int second)
+                          const hp_search_kernels *kt, const uint32_t *skip, int nskip, uint64_t near, int second,
+                          uint64_t *near_mask)
 {
     uint32_t base;
     int s = 0;
@@ -549,9 +557,12 @@ HP_INLINE void scan_range(const hp_db *db, const query_t *qq, uint32_t lo, uint3
         uint64_t lim = t->lim->e, mine, keep, seen = 0;
         if (!second) { /* this pass's entries: within near */
             mine = batch_within(db, qq, kt, base, cnt, near);
+            if (near_mask)
+                near_mask[(base - lo) / 64] = mine;
             keep = lim < near ? batch_within(db, qq, kt, base, cnt, lim) : mine;
-        } else {
-            mine = batch_within(db, qq, kt, base, cnt, UINT64_MAX) & ~batch_within(db, qq, kt, base, cnt, near);
+        } else { /* the rest; none of them is within a k-th best at or below near */
+            mine = batch_within(db, qq, kt, base, cnt, UINT64_MAX) &
+                   ~(near_mask ? near_mask[(base - lo) / 64] : batch_within(db, qq, kt, base, cnt, near));
             keep = mine && lim > near ? mine & batch_within(db, qq, kt, base, cnt, lim) : 0;
         }
         for (; s < nskip && skip[s] < base + 64; s++) /* visited already */
@@ -659,9 +670,10 @@ static void scan(const hp_db *db, const query_t *qq, const int32_t *seeds, int n
          * same, and a budget that runs out has spent itself on the likeliest
          * (measured: docs/search.md, "The budget") */
         uint64_t near = t->lim->e == UINT64_MAX ? UINT64_MAX : t->lim->e >> 4;
-        scan_range(db, qq, 0, db->count, t, n, kt, first, m, near, 0);
+        uint64_t near_mask[NEAR_WORDS], *nm = db->count <= 64u * NEAR_WORDS ? near_mask : NULL;
+        scan_range(db, qq, 0, db->count, t, n, kt, first, m, near, 0, nm);
         if (!n->cut && near != UINT64_MAX)
-            scan_range(db, qq, 0, db->count, t, n, kt, first, m, near, 1);
+            scan_range(db, qq, 0, db->count, t, n, kt, first, m, near, 1, nm);
     }
 }
 
