@@ -244,7 +244,8 @@ static void print_summary(const wr_app *app, int mono_src, const wr_v4l2 *cam)
     if (n && mono_src && el.median == el.median)
         fprintf(stderr, "; capture to command median %.3f ms, p99 %.3f ms, max %.3f ms", el.median, el.p99, el.max);
     if (cam) /* frames the driver had to overwrite because the last was not taken in time */
-        fprintf(stderr, "; camera %lu frames taken, %lu dropped", cam->frames, cam->dropped);
+        fprintf(stderr, "; camera %lu frames taken, %lu dropped, %.1f a second", cam->frames, cam->dropped,
+                wr_v4l2_rate(cam));
     fputc('\n', stderr);
 }
 

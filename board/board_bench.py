@@ -160,12 +160,13 @@ def parse(console):
                                "max": float(m.group(4))}
         m = re.match(r"BENCH (keepup|keepup-profile-robot) hp_wrist: (\d+) frames .*processing median ([\d.]+) ms, "
                      r"p99 ([\d.]+) ms, max ([\d.]+) ms; capture to command median ([\d.]+) ms, p99 ([\d.]+) ms, "
-                     r"max ([\d.]+) ms; camera (\d+) frames taken, (\d+) dropped", line)
+                     r"max ([\d.]+) ms; camera (\d+) frames taken, (\d+) dropped, ([\d.]+) a second", line)
         if m:
             g = [float(v) for v in m.groups()[1:]]
-            out["keep-up" if m.group(1) == "keepup" else "keep-up, profile and robot"] = {"frames": int(g[0]), "processing": {"median": g[1], "p99": g[2], "max": g[3]},
-                              "capture to command": {"median": g[4], "p99": g[5], "max": g[6]},
-                              "camera frames": int(g[7]), "camera dropped": int(g[8])}
+            out["keep-up" if m.group(1) == "keepup" else "keep-up, profile and robot"] = {
+                "frames": int(g[0]), "processing": {"median": g[1], "p99": g[2], "max": g[3]},
+                "capture to command": {"median": g[4], "p99": g[5], "max": g[6]},
+                "camera frames": int(g[7]), "camera dropped": int(g[8]), "camera fps": g[9]}
         m = re.match(r"BENCH stages stage (\w+) median_us ([-\d.]+)", line)
         if m:  # thousands of instructions -> millions
             out.setdefault("product stages", {})[m.group(1)] = round(float(m.group(2)) / 1000, 3)

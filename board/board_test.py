@@ -172,6 +172,12 @@ def boot(kdir, ver, initrd, timeout, log, keepup=False):
         cmd += ["-icount", "shift=0,align=off,sleep=off"]
     print("board-test: booting " + " ".join(cmd[:8]) + (" -icount shift=0 (the keep-up)" if keepup else "") + " ...",
           flush=True)
+    return run_qemu(cmd, timeout, log, "the board powered off")
+
+
+def run_qemu(cmd, timeout, log, ended):
+    """QEMU with its console in log, killed after timeout seconds: (exit
+    status or None when killed, the console), said on stdout."""
     t0 = time.monotonic()
     with open(log, "w") as f:
         try:
@@ -179,23 +185,24 @@ def boot(kdir, ver, initrd, timeout, log, keepup=False):
             code = p.returncode
         except subprocess.TimeoutExpired:
             code = None
-    print(f"board-test: the board {'powered off' if code is not None else 'TIMED OUT'} after "
-          f"{time.monotonic() - t0:.0f} s (console: {log})", flush=True)
+    print(f"board-test: {ended if code is not None else 'TIMED OUT'} after {time.monotonic() - t0:.0f} s "
+          f"(console: {log})", flush=True)
     return code, Path(log).read_text(errors="replace")
 
 
 def check_keepup(console, seconds, most_dropped=0.10):
     """The keep-up run's figures (board/test/keepup) and its faults: the
-    camera must have given frames at 30 fps (at least 10 a second), hp_wrist
-    must have taken all but most_dropped of them, and the run must end."""
+    camera must have given its frames at about 30 a second (at least 25, by
+    its own timestamps, and 10 a second of the run), hp_wrist must have
+    taken all but most_dropped of them, and the run must end."""
     m = re.search(r"KEEPUP hp_wrist: (\d+) frames .*processing median ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms; "
                   r"capture to command median ([\d.]+) ms, p99 ([\d.]+) ms, max ([\d.]+) ms; "
-                  r"camera (\d+) frames taken, (\d+) dropped", console)
+                  r"camera (\d+) frames taken, (\d+) dropped, ([\d.]+) a second", console)
     if not m:
         return ["the keep-up run reported nothing (see the console)"], None
     g = m.groups()
     r = {"frames": int(g[0]), "processing": [float(v) for v in g[1:4]], "capture to command": [float(v) for v in g[4:7]],
-         "taken": int(g[7]), "dropped": int(g[8])}
+         "taken": int(g[7]), "dropped": int(g[8]), "camera_fps": float(g[9])}
     cpus = re.search(r"KEEPUP-BEGIN (\d+) cpus online", console)
     r["cpus"] = int(cpus.group(1)) if cpus else None
     # guest seconds and where the guest's time went, from /proc/uptime and /proc/stat's cpu line (USER_HZ 100)
@@ -205,21 +212,22 @@ def check_keepup(console, seconds, most_dropped=0.10):
         c = [[int(v) for v in x.group(2).split()] for x in st]
         d = [b - a for a, b in zip(*c)]
         r["guest_seconds"] = round(t[1] - t[0], 2)
-        r["camera_fps"] = round((r["taken"] + r["dropped"]) / (t[1] - t[0]), 1)
         names = ["user", "nice", "system", "idle", "iowait", "irq", "softirq"]
         tot = sum(d[:7]) or 1
         r["cpu_share"] = {n: round(v / tot, 3) for n, v in zip(names, d[:7])}
     print(f"board-test: keep-up, {r['cpus']} core(s), 30 fps for {seconds} s of guest time (-icount shift=0: ms = "
           f"million instructions): {r['frames']} frames; processing median {g[1]}, p99 {g[2]}, max {g[3]}; capture to "
           f"command median {g[4]}, p99 {g[5]}, max {g[6]}; camera frames {r['taken']} taken, {r['dropped']} dropped"
-          + (f" ({r['camera_fps']} a second); the guest's time: " +
-             ", ".join(f"{k} {v:.0%}" for k, v in r["cpu_share"].items() if v) if "cpu_share" in r else ""),
-          flush=True)
+          + f" (the camera's own timestamps: {r['camera_fps']} a second)" +
+          ("; the guest's time: " + ", ".join(f"{k} {v:.0%}" for k, v in r["cpu_share"].items() if v)
+           if "cpu_share" in r else ""), flush=True)
     fails = []
     given = r["taken"] + r["dropped"]
     if "KEEPUP-END" not in console:
         fails.append("the keep-up run did not end")
-    if given < 10 * seconds:
+    if r["camera_fps"] < 25:
+        fails.append(f"the camera gave only {r['camera_fps']} frames a second (30 set)")
+    elif given < 10 * seconds:
         fails.append(f"the camera gave only {given} frames in {seconds} s")
     elif r["dropped"] > most_dropped * given:
         fails.append(f"hp_wrist did not take {r['dropped']} of the camera's {given} frames in time")

@@ -31,9 +31,7 @@ import argparse
 import os
 import re
 import shutil
-import subprocess
 import sys
-import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -65,16 +63,7 @@ def boot(files, card, extra_args, timeout, log, icount=False):
         cmd += ["-device", "usb-kbd"]  # polling of it costs the guest's time)
     print("board-test: booting " + " ".join(cmd[:4]) + (" -icount shift=0,sleep=off" if icount else "") + " ...",
           flush=True)
-    t0 = time.monotonic()
-    with open(log, "w") as f:
-        try:
-            p = subprocess.run(cmd, stdout=f, stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL, timeout=timeout)
-            code = p.returncode
-        except subprocess.TimeoutExpired:
-            code = None
-    print(f"board-test: the Pi {'rebooted' if code is not None else 'timed out'} after "
-          f"{time.monotonic() - t0:.0f} s (console: {log})", flush=True)
-    return code, Path(log).read_text(errors="replace")
+    return bt.run_qemu(cmd, timeout, log, "the Pi rebooted")
 
 
 def check_rpi(console):

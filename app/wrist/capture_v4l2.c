@@ -57,6 +57,7 @@ static int start(wr_v4l2 *v)
     enum v4l2_buf_type type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
     uint32_t caps, pix = v->format == HP_FORMAT_GREY ? V4L2_PIX_FMT_GREY : V4L2_PIX_FMT_YUYV;
     int bpp = v->format == HP_FORMAT_GREY ? 1 : 2, k;
+    v->given = 0; /* the rate is the camera's since it was (re)opened */
 
     v->held = -1;
     v->nbuf = 0;
@@ -167,6 +168,15 @@ static double mono_now(wr_source *s)
     return clock_mono_s();
 }
 
+/* The camera's own rate, from its buffers' timestamps (wr_v4l2_rate). */
+static void count_given(wr_v4l2 *v, const struct v4l2_buffer *b)
+{
+    double t = (double)b->timestamp.tv_sec + (double)b->timestamp.tv_usec / 1e6;
+    if (!v->given++)
+        v->first_ts = t;
+    v->last_ts = t;
+}
+
 static int v4l2_next(wr_source *s, hp_frame *f, double *t_capture, double timeout_s)
 {
     wr_v4l2 *v = (wr_v4l2 *)s->impl;
@@ -206,6 +216,7 @@ static int v4l2_next(wr_source *s, hp_frame *f, double *t_capture, double timeou
         }
         if (b.index >= (uint32_t)v->nbuf)
             return WR_SRC_ERROR;
+        count_given(v, &b);
         if (have) {
             v->dropped++;
             if (queue(v, (int)newest.index) < 0 && gone(errno))
@@ -234,6 +245,11 @@ static int v4l2_next(wr_source *s, hp_frame *f, double *t_capture, double timeou
                       v->height, v->stride) != HP_OK)
         return WR_SRC_ERROR;
     return WR_SRC_FRAME;
+}
+
+double wr_v4l2_rate(const wr_v4l2 *v)
+{
+    return v->given > 1 && v->last_ts > v->first_ts ? (double)(v->given - 1) / (v->last_ts - v->first_ts) : 0;
 }
 
 static int v4l2_reopen(wr_source *s)

@@ -24,6 +24,8 @@ typedef struct {
     int held;                        /* buffer index lent out by next(), -1 none */
     int stride;
     unsigned long frames, dropped;
+    unsigned long given;             /* buffers the driver filled since the last open: taken or dropped */
+    double first_ts, last_ts;        /* the driver's timestamps of the first and the latest of them (s) */
     char err[320];
 } wr_v4l2;
 
@@ -31,5 +33,9 @@ typedef struct {
  * usable: reopen() tries again). */
 int wr_v4l2_open(wr_v4l2 *v, wr_source *s, const char *device, int width, int height, hp_format format, int fps,
                  int buffers);
+
+/* The frames a second the camera gave since it was last opened, by its
+ * own timestamps from the first buffer to the latest (0 before two). */
+double wr_v4l2_rate(const wr_v4l2 *v);
 
 #endif
