@@ -103,8 +103,9 @@ static void *looker(void *arg)
 {
     wr_maestro *m = (wr_maestro *)arg;
     double backoff = 0.25;
-    int warned = 0;
+    int warned;
     pthread_mutex_lock(&m->mu);
+    warned = m->want; /* wr_maestro_open's look found nothing and said so */
     while (!m->stop) {
         libusb_context *c;
         libusb_device_handle *h;
