@@ -9,6 +9,9 @@
 #include "pixel_kernels.h"
 
 #define CHUNK 256 /* pixels classified per pass: long vector loops, 1 KiB of stack */
+#if CHUNK > 256
+#error "the learned skin's kernels take runs of at most 256 pixels (pixel_kernels.h)"
+#endif
 
 void hp_binarize_params_default(hp_binarize_params *p)
 {

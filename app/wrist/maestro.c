@@ -81,6 +81,11 @@ static int look(int serial_timeout_ms, libusb_context **ctx, libusb_device_handl
     return 1;
 }
 
+static void say_open(uint16_t pid)
+{
+    fprintf(stderr, "hp_wrist: Maestro %04x:%04x open\n", WR_MAESTRO_VID, pid);
+}
+
 static void say_missing(int why)
 {
     fprintf(stderr, "hp_wrist: Maestro: %s; looking again\n",
@@ -122,7 +127,6 @@ static void *looker(void *arg)
             pthread_cond_wait(&m->cv, &m->mu);
             continue;
         }
-        m->looks++;
         pthread_mutex_unlock(&m->mu);
         got = look(m->serial_timeout_ms, &c, &h, &pid, &why);
         pthread_mutex_lock(&m->mu);
@@ -158,7 +162,7 @@ static void adopt(wr_maestro *m)
         m->found_ctx = NULL;
         m->found_h = NULL;
         m->lost = 0;
-        fprintf(stderr, "hp_wrist: Maestro %04x:%04x open\n", WR_MAESTRO_VID, m->pid);
+        say_open(m->pid);
     }
     pthread_mutex_unlock(&m->mu);
 }
@@ -175,13 +179,12 @@ int wr_maestro_open(wr_maestro *m, int serial_timeout_ms)
             wr_maestro_close(m);
             return -1;
         }
-    m->looks = 1; /* the first look is here, before the frame loop starts */
     if ((got = look(serial_timeout_ms, &m->ctx, &m->h, &m->pid, &why)) < 0) {
         wr_maestro_close(m);
         return -1;
     }
-    if (got)
-        fprintf(stderr, "hp_wrist: Maestro %04x:%04x open\n", WR_MAESTRO_VID, m->pid);
+    if (got) /* the first look is here, before the frame loop starts */
+        say_open(m->pid);
     else
         say_missing(why);
     m->want = !got;

@@ -14,9 +14,10 @@
  * re-plugged device), the device list, libusb_open and the serial timeout's
  * synchronous control transfers all take as long as the bus and the
  * kernel's enumeration take (seconds, right after a re-plug). The frame
- * loop only takes the opened device when it is ready (a mutex it never
- * waits for) and hands back the context it is done with, so no step of the
- * loop waits for USB. A thread rather than libusb's hotplug callbacks: those
+ * loop only takes the opened device when it is ready (a mutex it tries,
+ * never waits for) and hands back the context it is done with (under the
+ * same mutex, which the looker holds only between its calls into libusb),
+ * so no step of the loop waits for USB. A thread rather than libusb's hotplug callbacks: those
  * need udev or netlink events the board's minimal root may not deliver, and
  * the open and the control transfers after the event would still block.
  *
@@ -57,7 +58,6 @@ typedef struct {
     libusb_device_handle *found_h;
     uint16_t found_pid;
     libusb_context *spent;           /* a context the frame loop is done with: the looker ends it */
-    unsigned long looks;             /* looks made (for tests and the summary) */
 } wr_maestro;
 
 /* Transfers, a first look for the device (its absence is not an error:
