@@ -29,6 +29,7 @@
 #include "db_map.h"
 #include "profile.h"
 #include "wrist/capture_v4l2.h"
+#include "wrist/json_out.h"
 #include "wrist/source_file.h"
 #include "wrist/wrist.h"
 
@@ -199,10 +200,6 @@ typedef struct {
     wr_v4l2 v4l2;
     wr_file_source fsrc;
     wr_app app;
-    wr_can can;
-    wr_maestro maestro;
-    wr_json json;
-    wr_recorder rec;
     wr_gpio gpio;
     void *ws;
     int mono_src;
@@ -246,6 +243,7 @@ static void print_summary(const wr_app *app, int mono_src, const wr_v4l2 *cam)
     if (cam) /* frames the driver had to overwrite because the last was not taken in time */
         fprintf(stderr, "; camera %lu frames taken, %lu dropped, %.1f a second", cam->frames, cam->dropped,
                 wr_v4l2_rate(cam));
+    wr_outputs_summary(app->out, app->nout, stderr);
     fputc('\n', stderr);
 }
 
@@ -299,42 +297,22 @@ static int calibration_camera(run_t *r, const wr_config *cfg)
     return 0;
 }
 
-/* The outputs the configuration and the options ask for, each set in
- * r->app only once open. 0, or -1 (reported; close_outputs closes what
- * did open). */
+/* The outputs the configuration and the options ask for, into r->app. 0,
+ * or -1 (reported; what did open is closed again). */
 static int open_outputs(run_t *r, const args_t *o, const wr_config *cfg)
 {
-    char err[600];
-    if (cfg->can.enabled || o->can_log) {
-        if (wr_can_open(&r->can, cfg->can.enabled ? cfg->can.iface : NULL, o->can_log, r->src.now(&r->src)) < 0) {
-            fprintf(stderr, "hp_wrist: %s: %s\n", o->can_log ? o->can_log : cfg->can.iface, strerror(errno));
-            return -1;
-        }
-        r->app.can = &r->can;
-    }
-    if (cfg->maestro.enabled) {
-        if (wr_maestro_open(&r->maestro, cfg->maestro.serial_timeout_ms) < 0) {
-            fprintf(stderr, "hp_wrist: libusb could not start\n");
-            return -1;
-        }
-        r->app.maestro = &r->maestro;
-    }
-    if (cfg->json.enabled || o->json) {
-        if (wr_json_open(&r->json, o->json ? o->json : cfg->json.target) < 0)
-            return -1;
-        r->app.json = &r->json;
-    }
-    if (o->record) {
-        if (wr_recorder_open(&r->rec, o->record, err, sizeof err) < 0) {
-            fprintf(stderr, "hp_wrist: %s\n", err);
-            return -1;
-        }
-        r->app.rec = &r->rec;
-    }
+    wr_output_args args;
+    args.can_log = o->can_log;
+    args.json = o->json;
+    args.record = o->record;
+    if (wr_outputs_open(r->app.out, &r->app.nout, cfg, &args, r->src.now(&r->src)) < 0)
+        return -1;
     if (cfg->gpio.enabled && !o->no_gpio) {
         if (wr_gpio_open(&r->gpio, cfg->gpio.chip, cfg->gpio.deadman, cfg->gpio.deadman_active_low,
-                         cfg->gpio.debounce_ms / 1e3, cfg->gpio.led, cfg->gpio.led_active_low, r->src.now(&r->src)) < 0)
+                         cfg->gpio.debounce_ms / 1e3, cfg->gpio.led, cfg->gpio.led_active_low, r->src.now(&r->src)) < 0) {
+            wr_outputs_close(r->app.out, &r->app.nout);
             return -1;
+        }
         r->app.gpio = &r->gpio;
     }
     return 0;
@@ -344,14 +322,8 @@ static void close_outputs(run_t *r)
 {
     if (r->app.gpio)
         wr_gpio_close(&r->gpio);
-    if (r->app.rec)
-        wr_recorder_close(&r->rec);
-    if (r->app.json)
-        wr_json_close(&r->json);
-    if (r->app.maestro)
-        wr_maestro_close(&r->maestro);
-    if (r->app.can)
-        wr_can_close(&r->can);
+    r->app.gpio = NULL;
+    wr_outputs_close(r->app.out, &r->app.nout);
 }
 
 /* The loop, until the source ends, a signal or --frames; then the safe

@@ -152,3 +152,66 @@ void wr_can_close(wr_can *c)
         fclose(c->log);
     c->log = NULL;
 }
+
+/* --- the output bus --- */
+
+static int can_wanted(const wr_config *cfg, const wr_output_args *args)
+{
+    return cfg->can.enabled || args->can_log;
+}
+
+static int can_open(void *self, const wr_config *cfg, const wr_output_args *args, double now)
+{
+    if (wr_can_open((wr_can *)self, cfg->can.enabled ? cfg->can.iface : NULL, args->can_log, now) < 0) {
+        fprintf(stderr, "hp_wrist: %s: %s\n", args->can_log ? args->can_log : cfg->can.iface, strerror(errno));
+        return -1;
+    }
+    return 0;
+}
+
+static void can_poll(void *self)
+{
+    wr_can_poll((wr_can *)self);
+}
+
+/* the status frame, then the channels' targets in their slots */
+static void can_send(void *self, const wr_step *s)
+{
+    wr_can *c = (wr_can *)self;
+    const wr_config *cfg = s->cfg;
+    int16_t slot[WR_CAN_MAX_SLOTS];
+    wr_can_frame fr[1 + WR_CAN_MAX_SLOTS / 4];
+    wr_can_status st;
+    int k, n, nslots = 0;
+    for (k = 0; k < WR_CAN_MAX_SLOTS; k++)
+        slot[k] = WR_CAN_NO_CHANNEL;
+    for (k = 0; k < s->nch; k++)
+        if (cfg->ch[k].can_slot >= 0) {
+            slot[cfg->ch[k].can_slot] = s->cmd[k];
+            if (cfg->ch[k].can_slot + 1 > nslots)
+                nslots = cfg->ch[k].can_slot + 1;
+        }
+    st.seq = c->seq++;
+    st.flags = s->flags;
+    st.channels = (uint8_t)s->nch;
+    st.calibration = (uint8_t)s->cal;
+    st.latency_us = (uint32_t)(s->lat_s * 1e6);
+    st.frame = (uint16_t)s->frames;
+    if ((n = wr_can_encode(cfg->can.base_id, &st, slot, nslots, fr)) > 0)
+        wr_can_send(c, fr, n, s->now, s->wall);
+}
+
+static void can_close(void *self)
+{
+    wr_can_close((wr_can *)self);
+}
+
+static void can_summary(void *self, FILE *out)
+{
+    const wr_can *c = (const wr_can *)self;
+    if (c->iface[0])
+        fprintf(out, "; CAN %s %lu frames sent, %lu dropped", c->iface, c->sent, c->dropped);
+}
+
+const wr_bus wr_can_bus = {"can", sizeof(wr_can), can_wanted, can_open, can_poll, can_send, can_close, NULL,
+                           can_summary};

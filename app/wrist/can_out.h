@@ -9,6 +9,7 @@
 #include <stdio.h>
 
 #include "can_proto.h"
+#include "output.h"
 
 typedef struct {
     int fd;                          /* -1: closed */
@@ -19,6 +20,7 @@ typedef struct {
     unsigned long sent, dropped;
     int warned;                      /* one log line per outage */
     FILE *log;                       /* candump -l log, or NULL */
+    uint8_t seq;                     /* the next status frame's sequence number */
 } wr_can;
 
 /* Open iface (may fail: wr_can_send retries later); log_path (or NULL)
@@ -34,5 +36,7 @@ int wr_can_send(wr_can *c, const wr_can_frame *f, int n, double now, double wall
 void wr_can_poll(wr_can *c);
 
 void wr_can_close(wr_can *c);
+
+/* As an output (output.h): wr_can_bus, [can] and --can-log. */
 
 #endif

@@ -44,6 +44,12 @@ void wr_config_default(wr_config *c)
     snprintf(c->can.iface, sizeof c->can.iface, "can0");
     c->can.base_id = 0x300;
     c->maestro.serial_timeout_ms = 500;
+    snprintf(c->dynamixel.device, sizeof c->dynamixel.device, "/dev/ttyUSB0");
+    c->dynamixel.baud = 4000000;
+    c->dynamixel.read_hz = 10;
+    c->dynamixel.timeout_ms = 50;
+    c->dynamixel.units_per_turn = 4096;
+    c->dynamixel.velocity_unit_rpm = 0.229;
     snprintf(c->json.target, sizeof c->json.target, "-");
     snprintf(c->gpio.chip, sizeof c->gpio.chip, "gpiochip0");
     c->gpio.deadman_active_low = 1;
@@ -181,6 +187,14 @@ static int channel_key(parse_t *p, wr_channel_cfg *ch, const char *n, const char
     if (!strcmp(n, "maestro_channel")) return get_int(p, n, v, -1, 23, &ch->maestro_channel);
     if (!strcmp(n, "us_min")) return get_num(p, n, v, 64, 4000, &ch->us_min);
     if (!strcmp(n, "us_max")) return get_num(p, n, v, 64, 4000, &ch->us_max);
+    if (!strcmp(n, "dynamixel_id")) return get_int(p, n, v, -1, 252, &ch->dxl_id);
+    if (!strcmp(n, "dynamixel_zero")) return get_num(p, n, v, -1e6, 1e6, &ch->dxl_zero);
+    if (!strcmp(n, "dynamixel_direction")) {
+        if (strcmp(v, "1") && strcmp(v, "+1") && strcmp(v, "-1"))
+            return bad(p, "dynamixel_direction wants 1 or -1, not '%s'%s", v, "");
+        ch->dxl_direction = v[0] == '-' ? -1 : 1;
+        return 1;
+    }
     return bad(p, "unknown key '%s' in a [channel] section%s", n, "");
 }
 
@@ -199,6 +213,9 @@ static void channel_default(wr_channel_cfg *ch, const char *name, int slot)
     ch->maestro_channel = -1;
     ch->us_min = 1000;
     ch->us_max = 2000;
+    ch->dxl_id = -1;
+    ch->dxl_zero = 2048; /* the X series' middle: the LEAP hand's flat pose */
+    ch->dxl_direction = 1;
 }
 
 /* A [channel NAME] section begins: NULL, or what is wrong with it. */
@@ -323,6 +340,32 @@ static int handler(void *user, const char *s, const char *n, const char *v)
     } else if (!strcmp(s, "maestro")) {
         if (!strcmp(n, "enabled")) return get_bool(p, n, v, &c->maestro.enabled);
         if (!strcmp(n, "serial_timeout_ms")) return get_int(p, n, v, 0, 655350, &c->maestro.serial_timeout_ms);
+    } else if (!strcmp(s, "dynamixel")) {
+        wr_dynamixel_cfg *d = &c->dynamixel;
+        if (!strcmp(n, "enabled")) return get_bool(p, n, v, &d->enabled);
+        if (!strcmp(n, "device")) return get_str(p, n, v, d->device, sizeof d->device);
+        if (!strcmp(n, "baud")) {
+            static const int ok[] = {57600, 115200, 1000000, 2000000, 3000000, 4000000};
+            int b, k;
+            if (!get_int(p, n, v, 1, 4000000, &b))
+                return 0;
+            for (k = 0; k < (int)(sizeof ok / sizeof ok[0]) && ok[k] != b; k++)
+                ;
+            if (k == (int)(sizeof ok / sizeof ok[0]))
+                return bad(p, "baud wants 57600, 115200, 1000000, 2000000, 3000000 or 4000000, not '%s'%s", v, "");
+            d->baud = b;
+            return 1;
+        }
+        if (!strcmp(n, "read_hz")) return get_num(p, n, v, 0, 100, &d->read_hz);
+        if (!strcmp(n, "timeout_ms")) return get_int(p, n, v, 1, 1000, &d->timeout_ms);
+        if (!strcmp(n, "release")) {
+            if (strcmp(v, "off") && strcmp(v, "hold"))
+                return bad(p, "release wants off or hold, not '%s'%s", v, "");
+            d->hold = !strcmp(v, "hold");
+            return 1;
+        }
+        if (!strcmp(n, "units_per_turn")) return get_num(p, n, v, 16, 1 << 20, &d->units_per_turn);
+        if (!strcmp(n, "velocity_unit_rpm")) return get_num(p, n, v, 0.001, 100, &d->velocity_unit_rpm);
     } else if (!strcmp(s, "json")) {
         if (!strcmp(n, "enabled")) return get_bool(p, n, v, &c->json.enabled);
         if (!strcmp(n, "target")) return get_str(p, n, v, c->json.target, sizeof c->json.target);
@@ -437,6 +480,8 @@ static int check_channels(parse_t *p)
                 why = "uses a Maestro channel another channel uses";
             if (ch->can_slot >= 0 && ch->can_slot == c->ch[j].can_slot)
                 why = "uses a CAN slot another channel uses";
+            if (ch->dxl_id >= 0 && ch->dxl_id == c->ch[j].dxl_id)
+                why = "uses a Dynamixel id another channel uses";
         }
         if (why) {
             bad(p, "channel '%s' %s", ch->name, why);

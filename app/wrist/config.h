@@ -40,6 +40,18 @@ typedef struct {
     int serial_timeout_ms;           /* 0: leave the device's setting alone */
 } wr_maestro_cfg;
 
+/* [dynamixel]: servos on one Protocol 2.0 bus (dynamixel.h) */
+typedef struct {
+    int enabled;
+    char device[128];                /* the USB serial adapter, e.g. /dev/ttyUSB0 */
+    int baud;                        /* 57600 .. 4000000 (the servos' Baud Rate register) */
+    double read_hz;                  /* Sync Read of position, temperature, errors: times a second; 0 never */
+    int timeout_ms;                  /* a servo that has not answered a read by then is missing */
+    int hold;                        /* deadman released, exit: 0 torque off, 1 hold the last goal */
+    double units_per_turn;           /* position units in a turn (4096 on the X series) */
+    double velocity_unit_rpm;        /* Profile Velocity's unit (0.229 rpm on the X series) */
+} wr_dynamixel_cfg;
+
 typedef struct {
     int enabled;
     char target[128];                /* "-" (stdout) or host:port (UDP) */
@@ -63,6 +75,7 @@ typedef struct {
     wr_safety_cfg safety;
     wr_can_cfg can;
     wr_maestro_cfg maestro;
+    wr_dynamixel_cfg dynamixel;
     wr_json_cfg json;
     wr_gpio_cfg gpio;
     wr_robot_cfg robot;

@@ -95,3 +95,78 @@ void wr_json_close(wr_json *j)
         close(j->fd);
     j->fd = -1;
 }
+
+/* --- the output bus --- */
+
+static int json_wanted(const wr_config *cfg, const wr_output_args *args)
+{
+    return cfg->json.enabled || args->json;
+}
+
+static int json_open(void *self, const wr_config *cfg, const wr_output_args *args, double now)
+{
+    (void)now;
+    return wr_json_open((wr_json *)self, args->json ? args->json : cfg->json.target);
+}
+
+static void json_poll(void *self)
+{
+    (void)self;
+}
+
+static const char *cal_name(wr_cal_state c)
+{
+    return c == WR_CAL_RUNNING ? "recording" : c == WR_CAL_DONE ? "in_use" : c == WR_CAL_FAILED ? "refused"
+                                                                                                  : "advised";
+}
+
+static void json_send(void *self, const wr_step *s)
+{
+    const wr_config *c = s->cfg;
+    char line[16384];
+    json_line jl;
+    int k, n;
+    if (!s->have_frame)
+        return;
+    jl_begin(&jl, line, sizeof line);
+    jl_printf(&jl, "{\"t\":%.6f,\"frame\":%u,\"status\":\"%s\",\"flags\":%u,\"db_index\":%d", s->t_capture,
+              s->frames - 1, wr_status_name(s->status), s->flags, s->have_pose ? s->match->index : -1);
+    if (s->have_pose) {
+        jl_joints_array(&jl, "pose", s->est->joint_cdeg);
+        jl_joints_array(&jl, "spread", s->est->spread_cdeg);
+        if (s->est->robot_joints && s->robot) {
+            jl_printf(&jl, ",\"robot_name\":\"%s\"", s->robot->name);
+            jl_named_object(&jl, "robot", s->robot->joint_names, s->est->robot_joints, s->est->robot_cdeg);
+            jl_named_object(&jl, "robot_spread", s->robot->joint_names, s->est->robot_joints,
+                            s->est->robot_spread_cdeg);
+        }
+    }
+    if (c->json.silhouette)
+        jl_bitmap64_base64(&jl, "silhouette", s->silhouette);
+    jl_printf(&jl, ",\"channels\":{");
+    for (k = 0; k < s->nch; k++)
+        jl_printf(&jl, "%s\"%s\":%.2f", k ? "," : "", c->ch[k].name, s->out[k]);
+    jl_printf(&jl, "},\"latency_ms\":%.3f", s->lat_s * 1e3);
+    for (k = 0; k < s->nout; k++) /* the other buses' status: the session log's counts, the servos' */
+        if (s->outputs[k].bus->status_json)
+            s->outputs[k].bus->status_json(s->outputs[k].self, &jl);
+    if (s->cal != WR_CAL_NONE)
+        jl_printf(&jl, ",\"calibration\":\"%s\"", cal_name(s->cal));
+    if ((n = jl_end(&jl)) > 0)
+        wr_json_send((wr_json *)self, line, (size_t)n);
+}
+
+static void json_close(void *self)
+{
+    wr_json_close((wr_json *)self);
+}
+
+static void json_summary(void *self, FILE *out)
+{
+    const wr_json *j = (const wr_json *)self;
+    if (j->fd >= 0)
+        fprintf(out, "; JSON %lu lines sent, %lu dropped", j->sent, j->dropped);
+}
+
+const wr_bus wr_json_bus = {"json", sizeof(wr_json), json_wanted, json_open, json_poll, json_send, json_close, NULL,
+                            json_summary};

@@ -5,6 +5,8 @@
 
 #include <stddef.h>
 
+#include "output.h"
+
 typedef struct {
     int fd;                          /* UDP socket, or -1 for stdout */
     unsigned long sent, dropped;
@@ -19,5 +21,8 @@ int wr_json_open(wr_json *j, const char *target);
 int wr_json_split_target(const char *target, char *host, size_t cap, const char **port);
 void wr_json_send(wr_json *j, const char *line, size_t len);
 void wr_json_close(wr_json *j);
+
+/* As an output (output.h): wr_json_bus, [json] and --json; one line per
+ * frame (docs/hp_wrist.md gives its keys). */
 
 #endif

@@ -315,3 +315,51 @@ uint16_t wr_maestro_quarter_us(double deg, double min, double max, double us_min
     us = us_min + f * (us_max - us_min);
     return (uint16_t)(us * 4 + 0.5);
 }
+
+/* --- the output bus --- */
+
+static int maestro_wanted(const wr_config *cfg, const wr_output_args *args)
+{
+    (void)args;
+    return cfg->maestro.enabled;
+}
+
+static int maestro_open(void *self, const wr_config *cfg, const wr_output_args *args, double now)
+{
+    (void)args;
+    (void)now;
+    if (wr_maestro_open((wr_maestro *)self, cfg->maestro.serial_timeout_ms) < 0) {
+        fprintf(stderr, "hp_wrist: libusb could not start\n");
+        return -1;
+    }
+    return 0;
+}
+
+static void maestro_poll(void *self)
+{
+    wr_maestro_poll((wr_maestro *)self);
+}
+
+static void maestro_send(void *self, const wr_step *s)
+{
+    const wr_channel_cfg *ch = s->cfg->ch;
+    int k;
+    for (k = 0; k < s->nch; k++)
+        if (ch[k].maestro_channel >= 0)
+            wr_maestro_set((wr_maestro *)self, ch[k].maestro_channel,
+                           wr_maestro_quarter_us(s->out[k], ch[k].min, ch[k].max, ch[k].us_min, ch[k].us_max));
+}
+
+static void maestro_close(void *self)
+{
+    wr_maestro_close((wr_maestro *)self);
+}
+
+static void maestro_summary(void *self, FILE *out)
+{
+    const wr_maestro *m = (const wr_maestro *)self;
+    fprintf(out, "; Maestro %lu targets sent, %lu skipped, %lu failed", m->sent, m->skipped, m->failed);
+}
+
+const wr_bus wr_maestro_bus = {"maestro", sizeof(wr_maestro), maestro_wanted, maestro_open, maestro_poll,
+                               maestro_send, maestro_close, NULL, maestro_summary};

@@ -32,6 +32,8 @@
 #include <pthread.h>
 #include <stdint.h>
 
+#include "output.h"
+
 #define WR_MAESTRO_VID 0x1ffb
 #define WR_MAESTRO_CHANNELS 24
 
@@ -84,5 +86,7 @@ void wr_maestro_close(wr_maestro *m);
 /* Degrees in [min, max] to quarter-microseconds in [us_min, us_max]
  * (linear; either may be the larger). */
 uint16_t wr_maestro_quarter_us(double deg, double min, double max, double us_min, double us_max);
+
+/* As an output (output.h): wr_maestro_bus, [maestro]. */
 
 #endif

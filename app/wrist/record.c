@@ -3,6 +3,7 @@
 #include "record.h"
 
 #include <errno.h>
+#include <math.h>
 #include <fcntl.h>
 #include <stdlib.h>
 #include <string.h>
@@ -11,6 +12,7 @@
 #include <unistd.h>
 
 #include "handpose.h"
+#include "output.h"
 
 #define MAGIC 0x52534848u
 static const uint8_t header[WR_REC_HEADER_SIZE] = {'H', 'P', 'S', 'E', 'S', 'S', '1', '\n', 1, 0, 0, 0, HP_JOINTS, 0, 0, 0};
@@ -297,3 +299,77 @@ long wr_record_replay(const char *path, FILE *out, const char *const *channel_na
     free(b);
     return count;
 }
+
+/* --- the output bus: one record per frame --- */
+
+static int record_wanted(const wr_config *cfg, const wr_output_args *args)
+{
+    (void)cfg;
+    return args->record != NULL;
+}
+
+static int record_open(void *self, const wr_config *cfg, const wr_output_args *args, double now)
+{
+    char err[600];
+    (void)cfg;
+    (void)now;
+    if (wr_recorder_open((wr_recorder *)self, args->record, err, sizeof err) < 0) {
+        fprintf(stderr, "hp_wrist: %s\n", err);
+        return -1;
+    }
+    return 0;
+}
+
+static void record_poll(void *self)
+{
+    (void)self;
+}
+
+static uint32_t sat32(uint64_t v)
+{
+    return v > 0xffffffffu ? 0xffffffffu : (uint32_t)v;
+}
+
+static void record_send(void *self, const wr_step *s)
+{
+    wr_record r;
+    int k;
+    if (!s->have_frame)
+        return;
+    memset(&r, 0, sizeof r);
+    r.t_capture_ns = (int64_t)llround(s->t_capture * 1e9);
+    r.t_command_ns = (int64_t)llround((s->t_capture + s->lat_s) * 1e9);
+    r.frame = s->frames - 1;
+    r.status = (uint8_t)s->status;
+    r.flags = s->flags;
+    r.db_index = s->have_pose ? s->match->index : -1;
+    r.e = s->have_pose ? sat32(s->match->e_q8 >> 8) : 0;
+    r.e_runner_up = s->have_pose ? sat32(s->match->runner_up_e_q8 >> 8) : 0;
+    for (k = 0; k < HP_JOINTS; k++)
+        r.pose[k] = s->have_pose ? wr_can_cdeg(s->pose[k]) : 0;
+    r.nch = s->nch < WR_REC_MAX_CHANNELS ? s->nch : WR_REC_MAX_CHANNELS;
+    memcpy(r.cmd, s->cmd, sizeof(int16_t) * (size_t)r.nch);
+    wr_recorder_write((wr_recorder *)self, &r);
+}
+
+static void record_close(void *self)
+{
+    wr_recorder_close((wr_recorder *)self);
+}
+
+/* the log's records, and how many a power cut cannot take */
+static void record_status_json(void *self, json_line *jl)
+{
+    unsigned long records, on_disk;
+    wr_recorder_counts((wr_recorder *)self, &records, &on_disk);
+    jl_printf(jl, ",\"log\":{\"records\":%lu,\"on_disk\":%lu}", records, on_disk);
+}
+
+static void record_summary(void *self, FILE *out)
+{
+    const wr_recorder *r = (const wr_recorder *)self;
+    fprintf(out, "; session log %lu records written, %lu failed", r->written, r->failed);
+}
+
+const wr_bus wr_record_bus = {"record", sizeof(wr_recorder), record_wanted, record_open, record_poll, record_send,
+                              record_close, record_status_json, record_summary};

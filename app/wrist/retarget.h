@@ -32,6 +32,9 @@ typedef struct {
     int can_slot;                    /* position in the CAN target frames; -1 none */
     int maestro_channel;             /* -1: not on the Maestro */
     double us_min, us_max;           /* Maestro pulse width at min and at max */
+    int dxl_id;                      /* Dynamixel servo id; -1: not on the bus */
+    double dxl_zero;                 /* its position (units) at 0 degrees */
+    int dxl_direction;               /* +1 or -1: the servo's sense against the channel's */
 } wr_channel_cfg;
 
 typedef struct {

@@ -215,111 +215,43 @@ static void record_latency(wr_app *a, double proc_ms, double e2e_ms)
     a->nlat++;
 }
 
-static uint32_t sat32(uint64_t v)
-{
-    return v > 0xffffffffu ? 0xffffffffu : (uint32_t)v;
-}
-
 /* the status a frame is recorded and sent with */
 static wr_status frame_status(const wr_app *a)
 {
     return a->cal.state == WR_CAL_RUNNING ? WR_STATUS_CALIBRATING : (wr_status)a->last_status;
 }
 
-/* status, targets, Maestro, JSON, record: everything for this step */
+/* This step's commands, to every output. */
 static void send_all(wr_app *a, double now, double t_capture, int have_frame, double t_proc0)
 {
-    const wr_config *c = a->cfg;
-    int16_t slot[WR_CAN_MAX_SLOTS], cmd[WR_MAX_CHANNELS];
-    int nslots = 0, k;
-    /* the status frame carries the latency up to its own encoding */
-    double lat_s = have_frame ? (a->src_mono ? clock_mono_s() - t_capture : clock_mono_s() - t_proc0) : 0;
-    for (k = 0; k < WR_CAN_MAX_SLOTS; k++)
-        slot[k] = WR_CAN_NO_CHANNEL;
-    for (k = 0; k < c->nch; k++) {
-        cmd[k] = wr_can_cdeg(wr_retarget_out(&a->rt, k));
-        if (c->ch[k].can_slot >= 0) {
-            slot[c->ch[k].can_slot] = cmd[k];
-            if (c->ch[k].can_slot + 1 > nslots)
-                nslots = c->ch[k].can_slot + 1;
-        }
+    wr_step s;
+    int k;
+    memset(&s, 0, sizeof s);
+    s.cfg = a->cfg;
+    s.now = now;
+    s.wall = clock_wall_s();
+    s.have_frame = have_frame;
+    s.frames = a->frame;
+    s.t_capture = t_capture;
+    /* the commands carry the latency up to their own encoding */
+    s.lat_s = have_frame ? (a->src_mono ? clock_mono_s() - t_capture : clock_mono_s() - t_proc0) : 0;
+    s.flags = a->flags;
+    s.status = frame_status(a);
+    s.cal = a->cal.state;
+    s.nch = a->cfg->nch;
+    for (k = 0; k < s.nch; k++) {
+        s.out[k] = wr_retarget_out(&a->rt, k);
+        s.cmd[k] = wr_can_cdeg(s.out[k]);
     }
-    if (a->can) {
-        wr_can_frame fr[1 + WR_CAN_MAX_SLOTS / 4];
-        wr_can_status st;
-        int n;
-        st.seq = a->seq++;
-        st.flags = a->flags;
-        st.channels = (uint8_t)c->nch;
-        st.calibration = (uint8_t)a->cal.state;
-        st.latency_us = (uint32_t)(lat_s * 1e6);
-        st.frame = (uint16_t)a->frame;
-        wr_can_poll(a->can);
-        if ((n = wr_can_encode(c->can.base_id, &st, slot, nslots, fr)) > 0)
-            wr_can_send(a->can, fr, n, now, clock_wall_s());
-    }
-    if (a->maestro) {
-        wr_maestro_poll(a->maestro);
-        for (k = 0; k < c->nch; k++)
-            if (c->ch[k].maestro_channel >= 0)
-                wr_maestro_set(a->maestro, c->ch[k].maestro_channel,
-                               wr_maestro_quarter_us(wr_retarget_out(&a->rt, k), c->ch[k].min, c->ch[k].max,
-                                                     c->ch[k].us_min, c->ch[k].us_max));
-    }
-    if (a->json && have_frame) {
-        char line[16384];
-        json_line jl;
-        int n;
-        jl_begin(&jl, line, sizeof line);
-        jl_printf(&jl, "{\"t\":%.6f,\"frame\":%u,\"status\":\"%s\",\"flags\":%u,\"db_index\":%d", t_capture,
-                  a->frame - 1,
-                  wr_status_name(frame_status(a)),
-                  a->flags, a->have_pose ? a->match.index : -1);
-        if (a->have_pose) {
-            jl_joints_array(&jl, "pose", a->est.joint_cdeg);
-            jl_joints_array(&jl, "spread", a->est.spread_cdeg);
-            if (a->est.robot_joints) {
-                jl_printf(&jl, ",\"robot_name\":\"%s\"", a->robot.name);
-                jl_named_object(&jl, "robot", a->robot.joint_names, a->est.robot_joints, a->est.robot_cdeg);
-                jl_named_object(&jl, "robot_spread", a->robot.joint_names, a->est.robot_joints,
-                                a->est.robot_spread_cdeg);
-            }
-        }
-        if (c->json.silhouette)
-            jl_bitmap64_base64(&jl, "silhouette", &a->silhouette);
-        jl_printf(&jl, ",\"channels\":{");
-        for (k = 0; k < c->nch; k++)
-            jl_printf(&jl, "%s\"%s\":%.2f", k ? "," : "", c->ch[k].name, wr_retarget_out(&a->rt, k));
-        jl_printf(&jl, "},\"latency_ms\":%.3f", lat_s * 1e3);
-        if (a->rec) { /* the session log: its records, and how many a power cut cannot take */
-            unsigned long records, on_disk;
-            wr_recorder_counts(a->rec, &records, &on_disk);
-            jl_printf(&jl, ",\"log\":{\"records\":%lu,\"on_disk\":%lu}", records, on_disk);
-        }
-        if (a->cal.state != WR_CAL_NONE)
-            jl_printf(&jl, ",\"calibration\":\"%s\"",
-                      a->cal.state == WR_CAL_RUNNING ? "recording" : a->cal.state == WR_CAL_DONE ? "in_use"
-                      : a->cal.state == WR_CAL_FAILED ? "refused" : "advised");
-        if ((n = jl_end(&jl)) > 0)
-            wr_json_send(a->json, line, (size_t)n);
-    }
-    if (a->rec && have_frame) {
-        wr_record r;
-        memset(&r, 0, sizeof r);
-        r.t_capture_ns = (int64_t)llround(t_capture * 1e9);
-        r.t_command_ns = (int64_t)llround((t_capture + lat_s) * 1e9);
-        r.frame = a->frame - 1;
-        r.status = (uint8_t)frame_status(a);
-        r.flags = a->flags;
-        r.db_index = a->have_pose ? a->match.index : -1;
-        r.e = a->have_pose ? sat32(a->match.e_q8 >> 8) : 0;
-        r.e_runner_up = a->have_pose ? sat32(a->match.runner_up_e_q8 >> 8) : 0;
-        for (k = 0; k < HP_JOINTS; k++)
-            r.pose[k] = a->have_pose ? wr_can_cdeg(a->pose[k]) : 0;
-        r.nch = c->nch;
-        memcpy(r.cmd, cmd, sizeof(int16_t) * (size_t)c->nch);
-        wr_recorder_write(a->rec, &r);
-    }
+    s.have_pose = a->have_pose;
+    s.est = &a->est;
+    s.match = &a->match;
+    s.pose = a->pose;
+    s.robot = a->cfg->pose.params.robot >= 0 ? &a->robot : NULL;
+    s.silhouette = &a->silhouette;
+    s.outputs = a->out;
+    s.nout = a->nout;
+    wr_outputs_send(a->out, a->nout, &s);
     if (have_frame) { /* every output has its commands now */
         double t = clock_mono_s();
         record_latency(a, (t - t_proc0) * 1e3, a->src_mono ? (t - t_capture) * 1e3 : NAN);
@@ -527,11 +459,11 @@ void wr_app_shutdown(wr_app *a, int sleep_real)
         }
         send_all(a, t, 0, 0, 0);
     }
-    if (a->maestro) { /* let the last targets go out */
+    if (a->nout) { /* let the last commands go out (the Maestro's transfers, the servos' answers) */
         int k;
         for (k = 0; k < 10; k++) {
             struct timespec ts = {0, 2000000};
-            wr_maestro_poll(a->maestro);
+            wr_outputs_poll(a->out, a->nout);
             nanosleep(&ts, NULL);
         }
     }

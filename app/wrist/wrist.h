@@ -17,8 +17,7 @@
 #include "can_out.h"
 #include "config.h"
 #include "gpio.h"
-#include "json_out.h"
-#include "maestro.h"
+#include "output.h"
 #include "record.h"
 #include "retarget.h"
 #include "source.h"
@@ -38,11 +37,9 @@ typedef struct {
     size_t pose_ws_size;
     wr_retarget rt;
 
-    wr_can *can;                     /* outputs: NULL = not used */
-    wr_maestro *maestro;
-    wr_json *json;
-    wr_recorder *rec;
-    wr_gpio *gpio;
+    wr_output out[WR_MAX_OUTPUTS];   /* the output buses, each step in order (output.h) */
+    int nout;
+    wr_gpio *gpio;                   /* the deadman and the LED: NULL = not used */
 
     /* state */
     double last_frame, last_valid, next_reopen, reopen_backoff;
@@ -55,7 +52,7 @@ typedef struct {
         pthread_mutex_t mu;
         int running, done, result;   /* done and result under mu */
     } reopen;
-    uint8_t seq, flags;
+    uint8_t flags;
     uint32_t frame;
     double pose[HP_JOINTS];          /* the last pose, degrees (what the channels follow) */
     double robot_pose[HP_ROBOT_MAX_JOINTS]; /* with [robot]: the robot's joints, degrees (what they follow then) */

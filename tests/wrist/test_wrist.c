@@ -203,7 +203,7 @@ static fixture *setup_fixture(int with_gpio)
     assert_int_equal(wr_app_init(&x->app, &x->cfg, &x->src, 0, &x->db, x->ws, x->ws_size), 0);
     snprintf(x->log, sizeof x->log, "/tmp/hp_wrist_test_%ld_can.log", (long)getpid());
     assert_int_equal(wr_can_open(&x->can, NULL, x->log, 0), 0);
-    x->app.can = &x->can;
+    assert_int_equal(wr_outputs_add(x->app.out, &x->app.nout, &wr_can_bus, &x->can), 0);
     if (with_gpio) {
         assert_int_equal(wr_gpio_open(&x->gpio, "gpiochip0", "DEADMAN", 0, 0.02, "", 0, 0), 0);
         x->app.gpio = &x->gpio;
@@ -294,13 +294,13 @@ static void lost_camera_reopens_with_backoff_and_heartbeat_goes_on(void **state)
     int k, tries;
     (void)state;
     run(x, 10, 40);
-    seq0 = x->app.seq;
+    seq0 = x->can.seq;
     run(x, EV_LOST, 1);
     assert_true(x->app.flags & WR_FLAG_CAMERA_LOST);
     assert_int_equal(n_reopen, 1);
     run(x, EV_LOST, 30); /* 1 s: backoff 0.25, 0.5 s: a few tries, not 30 */
     assert_true(n_reopen >= 3 && n_reopen <= 4);
-    assert_int_equal((uint8_t)(x->app.seq - seq0), 31); /* a status frame every step */
+    assert_int_equal((uint8_t)(x->can.seq - seq0), 31); /* a status frame every step */
     assert_near(out(x), 20, 1e-6);                        /* holding */
     reopen_ok = 1; /* the device is back: the next try (after the backoff) opens it */
     for (k = 0, tries = n_reopen; k < 100 && n_reopen == tries; k++)
@@ -359,7 +359,7 @@ static void a_slow_camera_reopen_never_holds_the_loop(void **state)
     run(x, 10, 5);
     reopen_hold_ms = 2000;
     reopen_ok = 1;
-    seq0 = x->app.seq;
+    seq0 = x->can.seq;
     t0 = mono_s();
     run(x, EV_LOST, 1); /* lost: the reopen starts */
     for (k = 1; k < 200 && n_reopen_done == 0; k++) {
@@ -373,7 +373,7 @@ static void a_slow_camera_reopen_never_holds_the_loop(void **state)
     assert_int_equal(n_reopen, 1);          /* ... as one try, running all along */
     assert_true(longest < 0.1);             /* no step waited for it */
     assert_true(k >= 30);                   /* 20 steps a second through it */
-    assert_int_equal((uint8_t)(x->app.seq - seq0), (uint8_t)k); /* a status frame each */
+    assert_int_equal((uint8_t)(x->can.seq - seq0), (uint8_t)k); /* a status frame each */
     assert_true(x->app.flags & WR_FLAG_CAMERA_LOST);
     reopen_hold_ms = 0;
     run(x, EV_TIMEOUT, 1);                  /* the result taken; lost until a frame comes */
