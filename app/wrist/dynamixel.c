@@ -73,8 +73,8 @@ static int port_open(wr_dxl *d)
 static void port_fail(wr_dxl *d, double now, const char *what)
 {
     if (!d->warned)
-        fprintf(stderr, "hp_wrist: Dynamixel %s: %s: %s; reopening, torque to be enabled again\n", d->device, what,
-                strerror(errno));
+        fprintf(stderr, "hp_wrist: Dynamixel %s: %s: %s; trying again while running%s\n", d->device, what,
+                strerror(errno), d->ever_enabled ? " (torque enabled again then)" : "");
     d->warned = 1;
     if (d->fd >= 0)
         close(d->fd);
@@ -345,8 +345,11 @@ void wr_dxl_send(wr_dxl *d, const wr_step *s)
     if (d->reading && s->now - d->read_sent >= d->cfg->timeout_ms / 1e3)
         read_over(d, s->cfg);
     if (!d->torque && enabled && (s->flags & WR_FLAG_TRACKING || d->ever_enabled)) {
-        torque_on(d, s, -1);
+        torque_on(d, s, -1); /* with this step's goal */
         d->ever_enabled |= d->torque;
+        if (d->fd >= 0 && !d->reading)
+            start_read(d, s->now);
+        return;
     } else if (d->torque && !enabled && !d->cfg->hold) {
         torque_off(d, s->now);
     }
