@@ -181,7 +181,7 @@ def test_every_option_and_key_is_documented():
     src = (ROOT / "app" / "wrist" / "config.c").read_text()
     for key in sorted(set(re.findall(r'strcmp\(n, "([a-z_0-9]+)"\)', src))):
         assert f"`{key}`" in doc, key
-    for sec in ("camera", "pose", "safety", "can", "maestro", "json", "gpio", "robot", "channel NAME"):
+    for sec in ("camera", "pose", "safety", "can", "maestro", "dynamixel", "json", "gpio", "robot", "channel NAME"):
         assert f"[{sec}]" in doc, sec
 
 
