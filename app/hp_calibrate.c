@@ -186,6 +186,11 @@ int main(int argc, char **argv)
             fprintf(stderr, "hp_calibrate: %s\n", cam_prof.err);
             return 1;
         }
+        if (cam_prof.left) {
+            fprintf(stderr, "hp_calibrate: %s: a left hand's calibration is not supported yet (docs/two-hands.md)\n",
+                    cam_path);
+            return 1;
+        }
         r.cam = cam_prof.camera;
     }
     if (db_map_open(&dbm, db_path, 0, err, sizeof err)) {

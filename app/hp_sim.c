@@ -46,6 +46,7 @@ typedef struct {
     hp_sampler sampler;              /* with --profile: the database's view read through the profile's camera */
     hp_skin_lut lut;                 /* with --profile and its [skin]: the learned skin's table */
     int binarize_given;              /* --binarize: it wins over a profile's skin */
+    int left;                        /* --left: a left hand's frames */
     double open_ms;                  /* opening the database */
     int json;
     FILE *out;
@@ -92,6 +93,8 @@ static void usage(FILE *to)
                 "                   with its mount correction, read as the database's camera would see them,\n"
                 "                   binarized with its learned skin and the majority filter when it has\n"
                 "                   one (unless --binarize)\n"
+                "  --left           the frames are of a left hand (as a profile's handedness = left): read\n"
+                "                   as their mirror image, a right hand with the same angles\n"
                 "  --majority       a 3x3 majority filter on the binarized frame before labeling\n"
                 "  --robot NAME     also the joints of the database's robot NAME (db_tools retarget), blended\n"
                 "                   like the human joints: CSV columns after them, JSON \"robot\" and\n"
@@ -404,7 +407,7 @@ static int int_arg(const char *opt, const char *v, long lo, long hi, int *out)
     return 0;
 }
 
-enum { OPT_PAPER = 256, OPT_BLEND_MEAN, OPT_NO_PARTS, OPT_PARTS_MIX, OPT_CANDIDATES, OPT_NO_TRACK, OPT_PROFILE,
+enum { OPT_PAPER = 256, OPT_LEFT, OPT_BLEND_MEAN, OPT_NO_PARTS, OPT_PARTS_MIX, OPT_CANDIDATES, OPT_NO_TRACK, OPT_PROFILE,
        OPT_MAJORITY, OPT_ROBOT, OPT_BUDGET };
 
 /* The command line into s and the paths; 0, 1 for --help, or -1 (bad usage, reported). */
@@ -419,7 +422,7 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
         {"no-parts", no_argument, NULL, OPT_NO_PARTS}, {"parts-mix", required_argument, NULL, OPT_PARTS_MIX},
         {"candidates", required_argument, NULL, OPT_CANDIDATES}, {"dump", required_argument, NULL, 'D'},
         {"size", required_argument, NULL, 's'},    {"help", no_argument, NULL, 'h'},
-        {"profile", required_argument, NULL, OPT_PROFILE}, {"majority", no_argument, NULL, OPT_MAJORITY},
+        {"profile", required_argument, NULL, OPT_PROFILE}, {"left", no_argument, NULL, OPT_LEFT}, {"majority", no_argument, NULL, OPT_MAJORITY},
         {"robot", required_argument, NULL, OPT_ROBOT}, {"budget", required_argument, NULL, OPT_BUDGET},
         {NULL, 0, NULL, 0}};
     int c, mix;
@@ -457,6 +460,7 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
             break;
         case 'D': s->dump_dir = optarg; break;
         case OPT_PROFILE: s->profile_path = optarg; break;
+        case OPT_LEFT: s->left = 1; break;
         case OPT_MAJORITY: s->params.majority = 1; break;
         case OPT_ROBOT: s->robot_name = optarg; break;
         case OPT_BUDGET: {
@@ -488,20 +492,22 @@ static int parse_args(sim_t *s, int argc, char **argv, const char **db_path, con
 }
 
 /* --profile: the sampler from the database's camera (format 2: the
- * spec's) and fixed rectangle to the profile's camera and correction. */
+ * spec's) and fixed rectangle to the profile's camera and correction;
+ * --left (or the profile's handedness): its mirror image. */
 static int use_profile(sim_t *s)
 {
     char err[320];
-    if (profile_load(&s->prof, s->profile_path)) {
+    const profile *p = s->profile_path ? &s->prof : NULL;
+    if (p && profile_load(&s->prof, s->profile_path)) {
         fprintf(stderr, "hp_sim: %s\n", s->prof.err);
         return -1;
     }
-    if (profile_sampler(&s->prof, s->db, &s->sampler, err, sizeof err)) {
-        fprintf(stderr, "hp_sim: %s: %s\n", s->profile_path, err);
+    if (profile_sampler(p, s->left, s->db, &s->sampler, err, sizeof err)) {
+        fprintf(stderr, "hp_sim: %s: %s\n", p ? s->profile_path : "--left", err);
         return -1;
     }
     s->params.sampler = &s->sampler;
-    if (!s->binarize_given)
+    if (p && !s->binarize_given)
         profile_binarize(&s->prof, &s->lut, &s->params);
     return 0;
 }
@@ -571,7 +577,7 @@ int main(int argc, char **argv)
     }
     s.params.norm = (hp_norm_mode)s.db->header.norm_mode;
     s.params.fixed_rect = s.db->header.fixed_rect;
-    if (s.profile_path && use_profile(&s))
+    if ((s.profile_path || s.left) && use_profile(&s))
         goto out;
     s.pose_ws_size = hp_pose_workspace_size();
     if (posix_memalign(&s.pose_ws, 64, s.pose_ws_size)) {

@@ -262,13 +262,14 @@ static int use_profile(run_t *r, const wr_config *cfg)
                 r->prof.camera.width, r->prof.camera.height, cfg->camera.width, cfg->camera.height);
         return -1;
     }
-    if (profile_sampler(&r->prof, &r->dbm.db, &r->sampler, err, sizeof err)) {
+    if (profile_sampler(&r->prof, cfg->camera.left, &r->dbm.db, &r->sampler, err, sizeof err)) {
         fprintf(stderr, "hp_wrist: %s: %s\n", path, err);
         return -1;
     }
-    fprintf(stderr, "hp_wrist: %s: %s camera %dx%d, mount correction yaw %+.2f pitch %+.2f roll %+.2f deg\n", path,
+    fprintf(stderr, "hp_wrist: %s: %s camera %dx%d, mount correction yaw %+.2f pitch %+.2f roll %+.2f deg%s\n", path,
             r->prof.camera.model == HP_CAMERA_FISHEYE ? "fisheye" : "pinhole", r->prof.camera.width,
-            r->prof.camera.height, r->prof.mount.yaw, r->prof.mount.pitch, r->prof.mount.roll);
+            r->prof.camera.height, r->prof.mount.yaw, r->prof.mount.pitch, r->prof.mount.roll,
+            r->prof.left || cfg->camera.left ? ", a left hand (its mirror image read)" : "");
     return 0;
 }
 
@@ -400,8 +401,20 @@ static int run(const args_t *o, wr_config *cfg)
     }
     if (o->calibrate > 0 && calibration_camera(&r, cfg))
         goto close_db;
+    if (o->calibrate > 0 && (cfg->camera.left || (r.have_profile && r.prof.left))) {
+        fprintf(stderr, "hp_wrist: --calibrate: a left hand's calibration is not supported yet; calibrate with "
+                        "the camera on the right hand, or run the left hand uncalibrated (docs/two-hands.md)\n");
+        goto close_db;
+    }
     if (r.have_profile && use_profile(&r, cfg))
         goto close_db;
+    if (!r.have_profile && cfg->camera.left) { /* the box's points, mirrored */
+        if (profile_sampler(NULL, 1, &r.dbm.db, &r.sampler, err, sizeof err)) {
+            fprintf(stderr, "hp_wrist: [camera] handedness = left: %s\n", err);
+            goto close_db;
+        }
+        fprintf(stderr, "hp_wrist: a left hand: its frames read as their mirror image\n");
+    }
     if (open_source(&r, o, cfg) < 0)
         goto close_db;
     ws_size = hp_features_workspace_size(cfg->camera.width, cfg->camera.height);
@@ -411,6 +424,8 @@ static int run(const args_t *o, wr_config *cfg)
     }
     if (wr_app_init(&r.app, cfg, &r.src, r.mono_src, &r.dbm.db, r.ws, ws_size) < 0)
         goto free_ws;
+    if (cfg->camera.left && !r.have_profile)
+        r.app.params.sampler = &r.sampler;
     if (r.have_profile) {
         r.app.params.sampler = &r.sampler;
         if (!strcmp(cfg->pose.binarize, "auto") || !strcmp(cfg->pose.binarize, "skin"))

@@ -95,7 +95,12 @@ static int handler(void *user, const char *section, const char *n, const char *v
         if (!strcmp(n, "yaw")) ok = get_double(q, n, v, &m->yaw);
         else if (!strcmp(n, "pitch")) ok = get_double(q, n, v, &m->pitch);
         else if (!strcmp(n, "roll")) ok = get_double(q, n, v, &m->roll);
-        else return fail(q, "unknown key in [mount]: ", n);
+        else if (!strcmp(n, "handedness")) {
+            if (strcmp(v, "left") && strcmp(v, "right"))
+                return fail(q, "handedness wants left or right, not ", v);
+            q->p->left = !strcmp(v, "left");
+            return 1;
+        } else return fail(q, "unknown key in [mount]: ", n);
         if (ok && hp_mount_rotation(m, r) != HP_OK)
             return fail(q, "out of range (yaw, pitch within 90 deg, roll within 180): ", n);
         return ok;
@@ -167,15 +172,18 @@ static char *reader(char *str, int num, void *stream)
     return r;
 }
 
-int profile_sampler(const profile *p, const hp_db *db, hp_sampler *s, char *err, size_t cap)
+int profile_sampler(const profile *p, int left, const hp_db *db, hp_sampler *s, char *err, size_t cap)
 {
     int st;
+    left |= p && p->left;
     if (db->header.norm_mode != HP_NORM_FIXED) {
-        snprintf(err, cap, "a profile needs a database of the fixed normalization (this one's is %s)",
-                 db->header.norm_mode == HP_NORM_STRETCH ? "stretch" : "square");
+        snprintf(err, cap, "%s needs a database of the fixed normalization (this one's is %s)",
+                 p ? "a profile" : "a left hand", db->header.norm_mode == HP_NORM_STRETCH ? "stretch" : "square");
         return -1;
     }
-    if ((st = hp_sampler_for_db(s, &db->header, &p->camera, &p->mount)) != HP_OK) {
+    st = left ? hp_sampler_for_left_hand(s, &db->header, p ? &p->camera : NULL, p ? &p->mount : NULL)
+              : hp_sampler_for_db(s, &db->header, &p->camera, &p->mount);
+    if (st != HP_OK) {
         snprintf(err, cap, "no sampler for this camera: %s", hp_strerror(st));
         return -1;
     }

@@ -22,6 +22,7 @@
  *   hp_features_extract()  features.c   the whole chain in one call
  *   hp_camera_project()    camera.c     OpenCV's pinhole and fisheye models
  *   hp_sampler_for_db()    sampler.c    the silhouette as fixed points of another camera's frame
+ *   hp_sampler_for_left_hand()          the same for a left hand (the mirror image)
  *   hp_skin_model_fit()    skin_model.c the operator's learned skin, compiled into a table
  *   hp_mask_majority()     majority.c   3x3 majority filter on a packed mask
  *
@@ -645,6 +646,22 @@ void hp_sampler_db_view(const hp_db_header *h, hp_rect *rect);
  * not of the fixed normalization (its silhouettes are not fixed points of
  * the frame); otherwise as hp_sampler_make. Reads h only while it runs. */
 int hp_sampler_for_db(hp_sampler *s, const hp_db_header *h, const hp_camera *cam, const hp_mount_correction *c);
+
+/* The same for a left hand. The spec's left hand is the mirror image of a
+ * right hand with the same angles, so a left hand's frame, mirrored, is a
+ * right hand's: the table is made for the mirrored camera (principal point
+ * cx -> width - 1 - cx, tangential p2 -> -p2; a fisheye is symmetric) at
+ * correction c, then every point's x is mirrored (width - 1 - x). The
+ * right-handed database then answers a left hand's frames with its
+ * angles; reading through the table costs what any table costs, nothing
+ * more per frame. c is the mirror image's correction (as a right hand's:
+ * yaw towards the thumb positive), as a left hand's calibration fits it.
+ * cam NULL: the database's own camera at its nominal mount, the points
+ * hp_downscale reads of its fixed rectangle (hp_sampler_identity), so
+ * exactly the right hand's silhouette of the mirrored frame. Errors as
+ * hp_sampler_for_db. */
+int hp_sampler_for_left_hand(hp_sampler *s, const hp_db_header *h, const hp_camera *cam,
+                             const hp_mount_correction *c);
 
 /* Primary data of a database to write. */
 typedef struct hp_db_source {

@@ -227,6 +227,41 @@ int hp_sampler_for_db(hp_sampler *s, const hp_db_header *h, const hp_camera *cam
     return HP_OK;
 }
 
+/* x of every point that reads the frame, mirrored */
+static void mirror_table(hp_sampler *s)
+{
+    int k;
+    for (k = 0; k < HP_SAMPLER_POINTS; k++)
+        if (s->x[k] >= 0)
+            s->x[k] = (int16_t)(s->width - 1 - s->x[k]);
+}
+
+int hp_sampler_for_left_hand(hp_sampler *s, const hp_db_header *h, const hp_camera *cam,
+                             const hp_mount_correction *c)
+{
+    hp_camera m;
+    hp_rect rect;
+    int st;
+    if (!s || !h)
+        return HP_ERR_NULL;
+    if (!cam) {
+        if (h->norm_mode != HP_NORM_FIXED)
+            return HP_ERR_FORMAT;
+        hp_sampler_db_view(h, &rect);
+        if ((st = hp_sampler_identity(s, &rect, (int)h->frame_width, (int)h->frame_height)) != HP_OK)
+            return st;
+    } else {
+        m = *cam;
+        m.cx = cam->width - 1 - cam->cx;
+        if (cam->model == HP_CAMERA_PINHOLE)
+            m.k[3] = -cam->k[3]; /* p2: x'' has p2 (r^2 + 2 x'^2), even in x; the rest of x'' is odd */
+        if ((st = hp_sampler_for_db(s, h, &m, c)) != HP_OK)
+            return st;
+    }
+    mirror_table(s);
+    return HP_OK;
+}
+
 /* The reading itself, on checked arguments; cloned per ISA (AVX2's
  * gathers). 1 if a point of the table is damaged. */
 HP_TARGET_CLONES

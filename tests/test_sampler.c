@@ -6,8 +6,11 @@
  * out here; the mount rotation is a rotation, with the spec's signs; a
  * database's sampler composes its mount with the worn one (a personal
  * database read by its own camera at its own mount is the identity); bad
- * tables and arguments are refused. (tests/python checks the rotation
- * against the renderer's camera.) */
+ * tables and arguments are refused; a left hand's table reads a frame
+ * as the downscale reads its mirror image, bit for bit, and through
+ * another camera each point sees the mirrored ray. (tests/python checks
+ * the rotation against the renderer's camera; tests/e2e a rendered left
+ * hand against the right.) */
 #include "test_util.h"
 
 #include <math.h>
@@ -253,6 +256,99 @@ static void database_sampler_composes_the_mounts(void **state)
     assert_int_equal(hp_sampler_for_db(&a, &h, &u, &none), HP_ERR_PARAM);
 }
 
+/* a frame's mirror image (x -> width - 1 - x) */
+static void mirror_px(const uint8_t *in, uint8_t *out, int w, int h)
+{
+    int x, y;
+    for (y = 0; y < h; y++)
+        for (x = 0; x < w; x++)
+            out[y * w + x] = in[y * w + (w - 1 - x)];
+}
+
+static void left_hand_reads_the_mirror_image(void **state)
+{
+    hp_db_header h;
+    hp_params right, left;
+    hp_sampler s;
+    size_t n = hp_features_workspace_size(720, 480);
+    void *ws = tu_alloc(n);
+    uint8_t *flipped = (uint8_t *)malloc(720 * 480);
+    int i, posed = 0;
+    (void)state;
+    hp_db_header_default(&h, 0);
+    assert_int_equal(hp_sampler_for_left_hand(&s, &h, NULL, NULL), HP_OK);
+    hp_params_default(&right);
+    right.binarize.method = HP_BINARIZE_FIXED;
+    right.fixed_rect = h.fixed_rect;
+    left = right;
+    left.sampler = &s;
+    tu_seed(29);
+    for (i = 0; i < 30; i++) {
+        tu_img im = tu_img_new(720, 480);
+        hp_frame f, g;
+        hp_features a, b;
+        int k, sa, sb;
+        tu_img_random(&im, tu_range(20, 80));
+        for (k = 0; k < 720 * 480; k++)
+            im.px[k] = (uint8_t)(im.px[k] ? 200 : 20);
+        mirror_px(im.px, flipped, 720, 480);
+        assert_int_equal(hp_frame_init(&f, HP_FORMAT_GREY, im.px, 720 * 480, 720, 480, 720), HP_OK);
+        assert_int_equal(hp_frame_init(&g, HP_FORMAT_GREY, flipped, 720 * 480, 720, 480, 720), HP_OK);
+        sa = hp_features_extract(&g, &right, ws, n, &a); /* the mirror image, as a right hand's */
+        sb = hp_features_extract(&f, &left, ws, n, &b);  /* the frame, as a left hand's */
+        assert_int_equal(sa, sb);
+        if (sa == HP_OK) {
+            posed++;
+            assert_memory_equal(&a.silhouette, &b.silhouette, sizeof a.silhouette);
+            assert_memory_equal(&a.ridge, &b.ridge, sizeof a.ridge);
+            assert_memory_equal(a.hlac, b.hlac, sizeof a.hlac);
+        }
+        free(im.px);
+    }
+    assert_true(posed > 20);
+    free(flipped);
+    free(ws);
+}
+
+/* Through another camera (off-centre, with tangential distortion): each
+ * point reads where that camera sees the mirror image of the database
+ * camera's ray for it. */
+static void left_hand_through_another_camera(void **state)
+{
+    hp_camera spec, u = test_uvc_camera();
+    hp_db_header h;
+    hp_sampler s, id;
+    hp_rect view;
+    int k, checked = 0;
+    (void)state;
+    u.k[3] = 0.004; /* p2: the term a mirror changes */
+    hp_camera_default(&spec);
+    hp_db_header_default(&h, 0);
+    hp_sampler_db_view(&h, &view);
+    assert_int_equal(hp_sampler_identity(&id, &view, 720, 480), HP_OK);
+    assert_int_equal(hp_sampler_for_left_hand(&s, &h, &u, NULL), HP_OK);
+    for (k = 0; k < HP_SAMPLER_POINTS; k++) {
+        double uv[2] = {id.x[k], id.y[k]}, ray[3], p[3], got[2];
+        if (id.x[k] < 0 || hp_camera_unproject(&spec, uv, ray) != HP_OK)
+            continue;
+        p[0] = -ray[0];
+        p[1] = ray[1];
+        p[2] = ray[2];
+        if (hp_camera_project(&u, p, got) != HP_OK || got[0] < 2 || got[0] > u.width - 3 || got[1] < 2 ||
+            got[1] > u.height - 3)
+            continue;
+        checked++;
+        if (fabs(s.x[k] - got[0]) > 1.0 || fabs(s.y[k] - got[1]) > 1.0)
+            fail_msg("point %d reads (%d, %d); the mirrored ray is seen at (%.2f, %.2f)", k, s.x[k], s.y[k], got[0],
+                     got[1]);
+    }
+    assert_true(checked > 2000);
+    assert_int_equal(hp_sampler_for_left_hand(NULL, &h, &u, NULL), HP_ERR_NULL);
+    h.norm_mode = HP_NORM_SQUARE;
+    assert_int_equal(hp_sampler_for_left_hand(&s, &h, NULL, NULL), HP_ERR_FORMAT);
+    assert_int_equal(hp_sampler_for_left_hand(&s, &h, &u, NULL), HP_ERR_FORMAT);
+}
+
 static void bad_arguments_are_refused(void **state)
 {
     hp_sampler s;
@@ -300,6 +396,8 @@ int main(void)
         cmocka_unit_test(mount_rotation_has_the_spec_signs),
         cmocka_unit_test(turned_camera_table),
         cmocka_unit_test(database_sampler_composes_the_mounts),
+        cmocka_unit_test(left_hand_reads_the_mirror_image),
+        cmocka_unit_test(left_hand_through_another_camera),
         cmocka_unit_test(bad_arguments_are_refused),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

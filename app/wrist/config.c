@@ -304,6 +304,12 @@ static int handler(void *user, const char *s, const char *n, const char *v)
     if (!strcmp(s, "camera")) {
         if (!strcmp(n, "device")) return get_str(p, n, v, c->camera.device, sizeof c->camera.device);
         if (!strcmp(n, "profile")) return get_str(p, n, v, c->camera.profile, sizeof c->camera.profile);
+        if (!strcmp(n, "handedness")) {
+            if (strcmp(v, "left") && strcmp(v, "right"))
+                return bad(p, "handedness wants left or right, not '%s'%s", v, "");
+            c->camera.left = !strcmp(v, "left");
+            return 1;
+        }
         if (!strcmp(n, "width")) return get_int(p, n, v, 16, HP_CONFIG_MAX_WIDTH, &c->camera.width);
         if (!strcmp(n, "height")) return get_int(p, n, v, 16, HP_CONFIG_MAX_HEIGHT, &c->camera.height);
         if (!strcmp(n, "fps")) return get_int(p, n, v, 1, 240, &c->camera.fps);

@@ -14,6 +14,7 @@ typedef struct {
     int width, height, fps, buffers, timeout_ms;
     hp_format format;                /* HP_FORMAT_YUYV or HP_FORMAT_GREY */
     char profile[256];               /* an operator profile (docs/calibration.md); "" = none */
+    int left;                        /* handedness = left: the camera is on a left hand */
 } wr_camera_cfg;
 
 typedef struct {
