@@ -311,3 +311,45 @@ def test_budget(data):
     for bad in ("-1", "10000001", "many"):
         r = run("--db", db, "--budget", bad, frames)
         assert r.returncode == 2 and b"--budget" in r.stderr, (bad, r.stderr)
+
+
+def test_left_hand_is_the_mirror_image(data, tmp_path):
+    """hp_sim --left: a left hand's frame gives the right hand's answer for
+    its mirror image, bit for bit where the mirror is exact: the right
+    frames mirrored, and a left hand rendered by db_tools' renderer (its
+    silhouette is the right one's mirror image exactly) in flat colours; in
+    the renderer's shaded, textured, noisy frames (shading and background
+    are not symmetric) the answers stay close."""
+    d, db, frames, rgbs = data
+    right, mirrored, flat_r, flat_l, shaded_l = (tmp_path / n for n in ("r", "m", "fr", "fl", "sl"))
+    for p in (right, mirrored, flat_r, flat_l, shaded_l):
+        p.mkdir()
+    rng = np.random.default_rng(5)
+    shape = build.shapes(1, seed=991)[0]
+    left_shape = build.shapes(1, seed=991)[0]
+    left_shape.left = True
+    for i, p in enumerate(poses.motion("pinch", 10, rng)):
+        rgb, sil = render.render_frame(p, shape, render.Camera(), "medium", "stripes", 3.0, np.random.default_rng(i))
+        render.write_ppm(right / f"f{i:03d}.ppm", rgb)
+        render.write_ppm(mirrored / f"f{i:03d}.ppm", rgb[:, ::-1])
+        lrgb, lsil = render.render_frame(p, left_shape, render.Camera(), "medium", "stripes", 3.0,
+                                         np.random.default_rng(i))
+        render.write_ppm(shaded_l / f"f{i:03d}.ppm", lrgb)
+        assert np.array_equal(lsil, sil[:, ::-1])
+        for out, s in ((flat_r, sil), (flat_l, lsil)):
+            img = np.where(s[..., None], np.array([200, 140, 110], np.uint8), np.array([40, 90, 50], np.uint8))
+            render.write_ppm(out / f"f{i:03d}.ppm", img.astype(np.uint8))
+
+    def answers(folder, *extra):
+        r = run("--db", db, "--json", *extra, folder)
+        assert r.returncode == 0, r.stderr
+        return [{k: v for k, v in json.loads(x).items() if k != "file"} for x in r.stdout.decode().splitlines()]
+    want = answers(right)
+    assert len(want) == 10 and all(a["status"] == "ok" for a in want)
+    assert answers(mirrored, "--left") == want
+    assert answers(flat_l, "--left") == answers(flat_r)
+    assert answers(mirrored) != want  # the mirror image read as a right hand is another hand
+    shaded = answers(shaded_l, "--left")
+    err = np.mean([np.abs(np.array(list(a["joints"].values())) - np.array(list(b["joints"].values()))).mean()
+                   for a, b in zip(shaded, want)])
+    assert err < 2.0, err
