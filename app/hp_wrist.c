@@ -3,7 +3,8 @@
  *   hp_wrist --config FILE [--source v4l2[:DEVICE]|file:PATH] [--realtime]
  *            [--db FILE] [--record FILE] [--can-log FILE] [--json TARGET]
  *            [--no-gpio] [--frames N] [--calibrate SECONDS]
- *   hp_wrist [--config FILE] --dbc        the DBC of this configuration (or the generic one)
+ *   hp_wrist [--config FILE]... --dbc     the DBC of this configuration (or the generic one;
+ *                                         several: of every hand on one bus)
  *   hp_wrist [--config FILE] --replay LOG  a session log as CSV on stdout
  *
  * Frames come from the V4L2 camera of the config (default) or from files;
@@ -45,7 +46,7 @@ static void usage(FILE *out)
 {
     fprintf(out,
             "usage: hp_wrist --config FILE [options]\n"
-            "       hp_wrist [--config FILE] --dbc\n"
+            "       hp_wrist [--config FILE]... --dbc\n"
             "       hp_wrist [--config FILE] --replay LOG\n"
             "\n"
             "  --config FILE      the INI configuration (docs/hp_wrist.md; examples in board/)\n"
@@ -62,7 +63,8 @@ static void usage(FILE *out)
             "  --calibrate SECONDS  first record SECONDS of the strap-on calibration (outputs held\n"
             "                     safe), fit the mount and write it into [camera] profile\n"
             "  --dbc              print the DBC for this configuration's CAN frames and exit\n"
-            "                     (without --config: base id 0x300, slots ch0..ch31)\n"
+            "                     (without --config: base id 0x300, slots ch0..ch31; with several\n"
+            "                     --config: every hand on one bus, docs/two-hands.md)\n"
             "  --replay LOG       print a session log as CSV and exit\n"
             "  --help             this text\n");
 }
@@ -81,6 +83,8 @@ enum { EXIT_USAGE = 2, EXIT_SKIPPED = 3 };
 
 typedef struct {
     const char *config_path, *source, *db, *record, *can_log, *json, *replay;
+    const char *more_configs[3];     /* --dbc: the other hands' configs on the same bus */
+    int nmore;
     int realtime, no_gpio, dbc;
     long max_frames;
     double calibrate;                /* --calibrate SECONDS, 0 without */
@@ -106,7 +110,16 @@ static int parse_args(args_t *o, int argc, char **argv)
     opterr = 0;
     while ((c = getopt_long(argc, argv, "h", opts, NULL)) != -1) {
         switch (c) {
-        case 'c': o->config_path = optarg; break;
+        case 'c':
+            if (!o->config_path)
+                o->config_path = optarg;
+            else if (o->nmore < 3)
+                o->more_configs[o->nmore++] = optarg;
+            else {
+                fprintf(stderr, "hp_wrist: at most 4 --config (with --dbc: hands on one bus)\n");
+                return -1;
+            }
+            break;
         case 's': o->source = optarg; break;
         case 'd': o->db = optarg; break;
         case 'r': o->record = optarg; break;
@@ -171,22 +184,43 @@ static int replay_log(const args_t *o, const wr_config *cfg)
     return 0;
 }
 
-/* --dbc: the DBC of the configuration's CAN frames. */
-static int print_dbc(const wr_config *cfg)
+/* One hand's slots and names from its config. */
+static void dbc_hand(const wr_config *cfg, const char **names, wr_can_hand *h)
 {
-    static char text[65536];
-    const char *names[WR_CAN_MAX_SLOTS] = {0};
-    int k, nslots = 0;
-    if (!cfg->nch)
-        nslots = WR_CAN_MAX_SLOTS;
+    int k;
+    h->base_id = cfg->can.base_id;
+    h->nslots = cfg->nch ? 0 : WR_CAN_MAX_SLOTS;
+    h->names = names;
+    for (k = 0; k < WR_CAN_MAX_SLOTS; k++)
+        names[k] = NULL;
     for (k = 0; k < cfg->nch; k++)
         if (cfg->ch[k].can_slot >= 0) {
             names[cfg->ch[k].can_slot] = cfg->ch[k].name;
-            if (cfg->ch[k].can_slot + 1 > nslots)
-                nslots = cfg->ch[k].can_slot + 1;
+            if (cfg->ch[k].can_slot + 1 > h->nslots)
+                h->nslots = cfg->ch[k].can_slot + 1;
         }
-    if (wr_can_dbc(cfg->can.base_id, nslots, names, text, sizeof text) < 0) {
-        fprintf(stderr, "hp_wrist: no DBC for these CAN ids\n");
+}
+
+/* --dbc: the DBC of the configuration's CAN frames; with more --config,
+ * of every hand on the bus (docs/two-hands.md). */
+static int print_dbc(const args_t *o, const wr_config *cfg)
+{
+    static char text[262144];
+    static wr_config more[3];
+    static const char *names[4][WR_CAN_MAX_SLOTS];
+    wr_can_hand h[4];
+    int k;
+    dbc_hand(cfg, names[0], &h[0]);
+    for (k = 0; k < o->nmore; k++) {
+        if (wr_config_load(&more[k], o->more_configs[k]) < 0) {
+            fprintf(stderr, "hp_wrist: %s\n", more[k].err);
+            return 1;
+        }
+        dbc_hand(&more[k], names[k + 1], &h[k + 1]);
+    }
+    if (wr_can_dbc_hands(h, 1 + o->nmore, text, sizeof text) < 0) {
+        fprintf(stderr, "hp_wrist: no DBC for these CAN ids%s\n",
+                o->nmore ? " (two hands on one bus need base ids at least their target frames apart)" : "");
         return 1;
     }
     fputs(text, stdout);
@@ -483,7 +517,11 @@ int main(int argc, char **argv)
         usage(stderr);
         return EXIT_USAGE;
     }
+    if (o.nmore && !o.dbc) {
+        fprintf(stderr, "hp_wrist: one --config (several only with --dbc: the DBC of hands on one bus)\n");
+        return EXIT_USAGE;
+    }
     if (o.dbc)
-        return print_dbc(&cfg);
+        return print_dbc(&o, &cfg);
     return run(&o, &cfg);
 }

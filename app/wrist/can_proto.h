@@ -65,4 +65,17 @@ int16_t wr_can_cdeg(double deg);
  * NUL-terminated), or -1. */
 int wr_can_dbc(uint32_t base_id, int nslots, const char *const *names, char *buf, size_t cap);
 
+/* One hand on the bus: its base id, slot count and slot names (as above). */
+typedef struct {
+    uint32_t base_id;
+    int nslots;
+    const char *const *names;
+} wr_can_hand;
+
+/* The DBC of n hands on one bus (two hp_wrist processes, docs/two-hands.md):
+ * with more than one, each hand's messages are named with its base id
+ * (HP_STATUS_300, HP_TARGETS_300_0, ...); ids that overlap are refused
+ * (-1). One hand: the same text as wr_can_dbc. */
+int wr_can_dbc_hands(const wr_can_hand *h, int n, char *buf, size_t cap);
+
 #endif
