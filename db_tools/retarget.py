@@ -34,6 +34,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import hand_model as hm
 from . import hpdb
 from . import keypoints as kpts
 
@@ -69,6 +70,7 @@ class Config:
     human_task: list
     scaling: float
     path: Path = None
+    left: bool = False               # a left robot hand: the human keypoints are a left hand's (the mirror image)
 
 
 def load_config(path):
@@ -98,8 +100,11 @@ def load_config(path):
     if urdf is None:
         raise RetargetError(f"{path}: urdf_path {urdf_name} is neither beside the config nor in {ROBOTS}")
     name = str(doc.get("name") or Path(urdf_name).stem)
+    hand = doc.get("hand", "right")
+    if hand not in ("right", "left"):
+        raise RetargetError(f"{path}: hand: {hand!r}: right or left")
     return Config(name, urdf, origin, task, hi[0].tolist(), hi[1].tolist(), float(r.get("scaling_factor", 1.0)),
-                  path)
+                  path, hand == "left")
 
 
 def urdf_joint_order(urdf):
@@ -244,9 +249,10 @@ def _init(cfg):
 
 def _retarget_chunk(poses_cdeg):
     rt = _WORKER["rt"]
+    shape = hm.HandShape(left=rt.cfg.left)  # a left robot follows the left hand of the same angles
     out = []
     for p in poses_cdeg:
-        q = rt.solve(kpts.keypoints(np.asarray(p, float) / 100.0))
+        q = rt.solve(kpts.keypoints(np.asarray(p, float) / 100.0, shape))
         out.append(rt.to_cdeg(q))
     return np.array(out, np.int16).reshape(-1, len(rt.names))
 

@@ -33,7 +33,8 @@ $(DB): $(DB_SRC) | $(VENV)/.demo-installed $(BUILD)/libhandpose.so
 # LEAP, Shadow: docs/retargeting.md), every entry retargeted once; needs the
 # retarget extra (build/venv-extras). About 4 minutes on 2 cores.
 ROBOTS_DB := build/hand-robots.hpdb
-ROBOT_CONFIGS := $(addprefix db_tools/robots/,allegro_hand_right.yml leap_hand_right.yml shadow_hand_right.yml)
+ROBOT_CONFIGS := $(addprefix db_tools/robots/,allegro_hand_right.yml leap_hand_right.yml shadow_hand_right.yml \
+  allegro_hand_left.yml leap_hand_left.yml shadow_hand_left.yml)
 db-robots: $(ROBOTS_DB)
 $(ROBOTS_DB): $(DB) $(ROBOT_CONFIGS) db_tools/retarget.py db_tools/keypoints.py | $(EXTRAS_VENV)/.installed
 	HP_BUILD=$(BUILD) $(EXTRAS_VENV)/bin/python -m db_tools retarget $(addprefix --robot ,$(ROBOT_CONFIGS)) \

@@ -15,16 +15,22 @@ pytest.importorskip("pinocchio", reason="the retarget extra is not installed (ma
 pytest.importorskip("nlopt", reason="the retarget extra is not installed (make check-extras runs this)")
 pytest.importorskip("yaml", reason="the retarget extra is not installed (make check-extras runs this)")
 
+from db_tools import hand_model as hm  # noqa: E402
 from db_tools import hpdb  # noqa: E402
 from db_tools import keypoints as kpts  # noqa: E402
 from db_tools import libhandpose as hp  # noqa: E402
 from db_tools import retarget as rt  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
-CONFIGS = {n: ROOT / "db_tools" / "robots" / f"{n}.yml"
-           for n in ("allegro_hand_right", "leap_hand_right", "shadow_hand_right")}
+CONFIGS = {f"{n}_{side}": ROOT / "db_tools" / "robots" / f"{n}_{side}.yml"
+           for n in ("allegro_hand", "leap_hand", "shadow_hand") for side in ("right", "left")}
 RNG = np.random.default_rng(21)
 RANGE = np.array([60, 60, 60, 80] + [90, 20, 100, 80] * 4, float)  # a plausible span per joint, degrees
+
+
+def keypoints(pose, r):
+    """The human keypoints a robot follows: a left robot the left hand's (the mirror image)."""
+    return kpts.keypoints(pose, hm.HandShape(left=r.cfg.left))
 
 
 def random_pose():
@@ -42,7 +48,7 @@ def robots():
 def test_gradient_is_the_objectives(robots, name):
     r = robots[name]
     for _ in range(3):
-        k = kpts.keypoints(random_pose())
+        k = keypoints(random_pose(), r)
         target = r.human_vectors(k) * r.cfg.scaling
         q0 = r.rest.astype(float)
         f = r._objective(target, q0)
@@ -72,7 +78,7 @@ def test_joints_in_the_urdfs_order_with_their_parts(robots):
 def test_retargeting_brings_the_vectors_closer(robots, name):
     r = robots[name]
     for _ in range(4):
-        k = kpts.keypoints(random_pose())
+        k = keypoints(random_pose(), r)
         q = r.solve(k)
         slack = rt.LIMIT_EPS + 1e-6  # the bounds, as float32 holds them
         assert np.all(q >= r.lower - slack) and np.all(q <= r.upper + slack)
@@ -90,11 +96,33 @@ def test_stored_joints_equal_dex_retargetings_answer(robots, name):
     stored = rt.robot_section(r.cfg, np.round(poses * 100).astype(np.int16), jobs=1).values
     for pose, row in zip(np.round(poses * 100) / 100, stored):
         theirs = dr.RetargetingConfig.load_from_file(str(CONFIGS[name])).build()  # from rest, as each entry
-        k = kpts.keypoints(pose)
+        k = keypoints(pose, r)
         q = theirs.retarget(k[r.cfg.human_task] - k[r.cfg.human_origin])
         by_name = dict(zip(theirs.joint_names, q))
         want = r.to_cdeg(np.array([by_name[n] for n in r.pin_names]))
         assert np.abs(row.astype(int) - want.astype(int)).max() <= 1, (name, row, want)
+
+
+@pytest.mark.parametrize("name", ["allegro_hand", "leap_hand", "shadow_hand"])
+def test_left_robots_follow_the_left_hand_as_well_as_the_right(robots, name):
+    """Each entry's left robot joints: the left hand of the same angles, as well matched as the right robot
+    to the right hand (vector residuals); where the left URDF is the right one's mirror image (the Shadow
+    hand's; the Allegro's fingers, numbered the other way round, abduction mirrored) the same joints."""
+    right, left = robots[f"{name}_right"], robots[f"{name}_left"]
+    assert left.cfg.left and not right.cfg.left
+    poses = [random_pose() for _ in range(12)]
+    qr = [right.solve(keypoints(p, right)) for p in poses]
+    ql = [left.solve(keypoints(p, left)) for p in poses]
+    er = np.mean([right.fingertip_error_mm(q, keypoints(p, right)).mean() for q, p in zip(qr, poses)])
+    el = np.mean([left.fingertip_error_mm(q, keypoints(p, left)).mean() for q, p in zip(ql, poses)])
+    assert el < 1.1 * er + 1.0, (er, el)
+    a = np.degrees(np.array([right.joints_urdf_order(q) for q in qr]))
+    b = np.degrees(np.array([left.joints_urdf_order(q) for q in ql]))
+    if name == "shadow_hand":
+        assert np.abs(a - b).mean() < 0.5
+    if name == "allegro_hand":  # index 0-3 <-> 8-11, middle 4-7; abduction (0, 4, 8) mirrored
+        perm, sign = [8, 9, 10, 11, 4, 5, 6, 7, 0, 1, 2, 3], np.array([-1, 1, 1, 1] * 3)
+        assert np.abs(a[:, :12] - sign * b[:, perm]).mean() < 1.0
 
 
 def small_db(tmp_path, n=40):

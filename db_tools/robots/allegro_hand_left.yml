@@ -1,0 +1,14 @@
+# Allegro Hand (left), vector retargeting: dex-retargeting's teleop config
+# (configs/teleop/allegro_hand_left.yml), read by db_tools retarget; it
+# follows the left hand of the entry's angles (the right hand's mirror image).
+# The left URDF numbers its fingers the other way round: index is link_11.
+name: allegro_hand_left
+hand: left
+retargeting:
+  type: vector
+  urdf_path: allegro_hand/allegro_hand_left.urdf
+  target_origin_link_names: [ "wrist", "wrist", "wrist", "wrist" ]
+  target_task_link_names: [ "link_15.0_tip", "link_11.0_tip", "link_7.0_tip", "link_3.0_tip" ]
+  scaling_factor: 1.6
+  target_link_human_indices: [ [ 0, 0, 0, 0 ], [ 4, 8, 12, 16 ] ]
+  low_pass_alpha: 0.2  # read, not used

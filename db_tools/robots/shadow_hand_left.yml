@@ -1,0 +1,14 @@
+# Shadow Dexterous Hand (left), vector retargeting: dex-retargeting's
+# teleop config (configs/teleop/shadow_hand_left.yml), read by db_tools
+# retarget; it follows the left hand of the entry's angles (the right
+# hand's mirror image). Ten vectors: palm to each fingertip and to each middle phalanx.
+name: shadow_hand_left
+hand: left
+retargeting:
+  type: vector
+  urdf_path: shadow_hand/shadow_hand_left.urdf
+  target_origin_link_names: [ "palm", "palm", "palm", "palm", "palm", "palm", "palm", "palm", "palm", "palm" ]
+  target_task_link_names: [ "thtip", "fftip", "mftip", "rftip", "lftip", "thmiddle", "ffmiddle", "mfmiddle", "rfmiddle", "lfmiddle" ]
+  scaling_factor: 1.2
+  target_link_human_indices: [ [ 0, 0, 0, 0, 0, 0, 0, 0, 0, 0 ], [ 4, 8, 12, 16, 20, 2, 6, 10, 14, 18 ] ]
+  low_pass_alpha: 0.2  # read, not used
