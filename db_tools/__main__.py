@@ -84,6 +84,14 @@ def cmd_retarget(a):
         sys.exit(f"db_tools retarget: {e}")
 
 
+def cmd_pinch_figures(a):
+    from . import pinch, retarget
+    try:
+        pinch.figures(a.robot, n=a.poses, seed=a.seed)
+    except (retarget.RetargetError, OSError) as e:
+        sys.exit(f"db_tools pinch-figures: {e}")
+
+
 def cmd_view(a):
     from . import paths, view
     try:
@@ -545,6 +553,12 @@ def main(argv=None):
     rt.add_argument("--out", help="write the result here instead")
     rt.add_argument("--jobs", type=int, help="processes (default: every core)")
     rt.set_defaults(fn=cmd_retarget)
+    pf = sub.add_parser("pinch-figures", help="the retargeting's pinch term on pinch poses: robot tip distance and "
+                                              "residuals with it off and on (needs the retarget extra)")
+    pf.add_argument("--robot", action="append", required=True, metavar="CONFIG.yml")
+    pf.add_argument("--poses", type=int, default=40)
+    pf.add_argument("--seed", type=int, default=606, help="606 reports; 505 is the set the settings were chosen on")
+    pf.set_defaults(fn=cmd_pinch_figures)
     vw = sub.add_parser("view", help="a live 3D view of the estimated hand, its confidence, the robot hand and "
                                      "the silhouette in Rerun (needs the viewer extra; docs/viewer.md)")
     src = vw.add_mutually_exclusive_group(required=True)

@@ -71,6 +71,8 @@ class Config:
     scaling: float
     path: Path = None
     left: bool = False               # a left robot hand: the human keypoints are a left hand's (the mirror image)
+    pinch_below_mm: float = 0.0      # pinch term (DexPilot's idea): thumb-finger pairs closer than this; 0 off
+    pinch_weight: float = 0.0
 
 
 def load_config(path):
@@ -103,8 +105,15 @@ def load_config(path):
     hand = doc.get("hand", "right")
     if hand not in ("right", "left"):
         raise RetargetError(f"{path}: hand: {hand!r}: right or left")
+    pinch = doc.get("pinch") or {}
+    try:
+        below, weight = float(pinch.get("below_mm", 0)), float(pinch.get("weight", 0))
+    except (AttributeError, TypeError, ValueError):
+        raise RetargetError(f"{path}: pinch: wants below_mm and weight, numbers")
+    if below < 0 or weight < 0 or (below > 0) != (weight > 0):
+        raise RetargetError(f"{path}: pinch: below_mm and weight both positive (or both 0: off)")
     return Config(name, urdf, origin, task, hi[0].tolist(), hi[1].tolist(), float(r.get("scaling_factor", 1.0)),
-                  path, hand == "left")
+                  path, hand == "left", below, weight)
 
 
 def urdf_joint_order(urdf):
@@ -146,6 +155,10 @@ class VectorRetargeting:
         self.frames = [self.model.getFrameId(ln) for ln in links]
         self.origin_idx = np.array([links.index(n) for n in cfg.origin_links])
         self.task_idx = np.array([links.index(n) for n in cfg.task_links])
+        # thumb-finger pairs the pinch term may join: the task links of the thumb tip and of each fingertip
+        tips = {kp: ln for ln, kp in zip(cfg.task_links, cfg.human_task)}
+        self.pinch_pairs = [(links.index(tips[4]), links.index(tips[t]), t) for t in (8, 12, 16, 20)
+                            if 4 in tips and t in tips]
         self.lower = np.array(self.model.lowerPositionLimit, float)
         self.upper = np.array(self.model.upperPositionLimit, float)
         self.rest = ((self.lower + self.upper) / 2).astype(np.float32)
@@ -180,22 +193,41 @@ class VectorRetargeting:
         p = self.link_positions(q)
         return p[self.task_idx] - p[self.origin_idx]
 
-    def _objective(self, target, q0):
+    def pinch_targets(self, kp):
+        """The pinch term's pairs for keypoints kp: (thumb link, finger link, target vector) of every
+        thumb-finger pair closer than pinch_below_mm in the human hand; the target is the human pair's
+        vector as it is (not scaled: a pinch stays a pinch on a larger robot hand)."""
+        if not self.cfg.pinch_below_mm:
+            return []
+        kp = np.asarray(kp)
+        out = []
+        for a, b, t in self.pinch_pairs:
+            v = kp[t] - kp[4]
+            if np.linalg.norm(v) * 1000 < self.cfg.pinch_below_mm:
+                out.append((a, b, v))
+        return out
+
+    def _objective(self, target, q0, pinch=()):
         pin, n = self.pin, len(self.task_idx)
+        # the vectors: the config's (weight 1 each), then the pinch pairs (pinch_weight each)
+        origin = np.concatenate([self.origin_idx, [a for a, _, _ in pinch]]).astype(int)
+        task = np.concatenate([self.task_idx, [b for _, b, _ in pinch]]).astype(int)
+        goal = np.concatenate([target, np.array([v for _, _, v in pinch]).reshape(-1, 3)])
+        weight = np.concatenate([np.ones(n), np.full(len(pinch), self.cfg.pinch_weight)])
 
         def f(x, grad):
             pos = self.link_positions(x)
-            diff = pos[self.task_idx] - pos[self.origin_idx] - target
+            diff = pos[task] - pos[origin] - goal
             dist = np.linalg.norm(diff, axis=1)
             quad = dist < HUBER_DELTA
-            loss = np.where(quad, 0.5 * dist ** 2 / HUBER_DELTA, dist - 0.5 * HUBER_DELTA).mean()
+            loss = (weight * np.where(quad, 0.5 * dist ** 2 / HUBER_DELTA, dist - 0.5 * HUBER_DELTA)).sum() / n
             if grad.size:
-                # d loss / d dist, then along each vector: the gradient of the mean Huber loss
-                g_d = np.where(quad, dist / HUBER_DELTA, 1.0) / n
+                # d loss / d dist, then along each vector: the gradient of the (weighted) mean Huber loss
+                g_d = weight * np.where(quad, dist / HUBER_DELTA, 1.0) / n
                 unit = diff / np.maximum(dist, 1e-12)[:, None]
                 g_pos = np.zeros_like(pos)
-                np.add.at(g_pos, self.task_idx, g_d[:, None] * unit)
-                np.add.at(g_pos, self.origin_idx, -g_d[:, None] * unit)
+                np.add.at(g_pos, task, g_d[:, None] * unit)
+                np.add.at(g_pos, origin, -g_d[:, None] * unit)
                 g = np.zeros(len(x))
                 for i, fr in enumerate(self.frames):
                     if g_pos[i].any():
@@ -215,7 +247,7 @@ class VectorRetargeting:
         opt.set_lower_bounds((self.lower - LIMIT_EPS).tolist())
         opt.set_upper_bounds((self.upper + LIMIT_EPS).tolist())
         opt.set_ftol_abs(FTOL_ABS)
-        opt.set_min_objective(self._objective(target, q0))
+        opt.set_min_objective(self._objective(target, q0, self.pinch_targets(kp)))
         try:
             q = np.array(opt.optimize(q0.tolist()))
         except RuntimeError:  # NLopt's roundoff stop: the start is kept, as dex-retargeting does

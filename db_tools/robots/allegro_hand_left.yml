@@ -4,6 +4,9 @@
 # The left URDF numbers its fingers the other way round: index is link_11.
 name: allegro_hand_left
 hand: left
+# DexPilot's pinch idea, ours: thumb-finger pairs closer than below_mm in the human hand are pulled to the
+# human's gap (docs/retargeting.md, "Pinches": settings chosen on db_tools pinch-figures --seed 505)
+pinch: { below_mm: 20, weight: 3 }
 retargeting:
   type: vector
   urdf_path: allegro_hand/allegro_hand_left.urdf

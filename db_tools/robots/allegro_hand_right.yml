@@ -1,6 +1,9 @@
 # Allegro Hand (right), vector retargeting: dex-retargeting's teleop config
 # (configs/teleop/allegro_hand_right.yml), read by db_tools retarget.
 name: allegro_hand_right
+# DexPilot's pinch idea, ours: thumb-finger pairs closer than below_mm in the human hand are pulled to the
+# human's gap (docs/retargeting.md, "Pinches": settings chosen on db_tools pinch-figures --seed 505)
+pinch: { below_mm: 20, weight: 3 }
 retargeting:
   type: vector
   urdf_path: allegro_hand/allegro_hand_right.urdf

@@ -3,6 +3,9 @@
 # follows the left hand of the entry's angles (the right hand's mirror image).
 name: leap_hand_left
 hand: left
+# DexPilot's pinch idea, ours: thumb-finger pairs closer than below_mm in the human hand are pulled to the
+# human's gap (docs/retargeting.md, "Pinches": settings chosen on db_tools pinch-figures --seed 505)
+pinch: { below_mm: 20, weight: 3 }
 retargeting:
   type: vector
   urdf_path: leap_hand/leap_hand_left.urdf

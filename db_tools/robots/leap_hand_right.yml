@@ -1,6 +1,9 @@
 # LEAP Hand (right), vector retargeting: dex-retargeting's teleop config
 # (configs/teleop/leap_hand_right.yml), read by db_tools retarget.
 name: leap_hand_right
+# DexPilot's pinch idea, ours: thumb-finger pairs closer than below_mm in the human hand are pulled to the
+# human's gap (docs/retargeting.md, "Pinches": settings chosen on db_tools pinch-figures --seed 505)
+pinch: { below_mm: 20, weight: 3 }
 retargeting:
   type: vector
   urdf_path: leap_hand/leap_hand_right.urdf

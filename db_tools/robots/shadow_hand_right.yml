@@ -2,6 +2,9 @@
 # teleop config (configs/teleop/shadow_hand_right.yml), read by db_tools
 # retarget. Ten vectors: palm to each fingertip and to each middle phalanx.
 name: shadow_hand_right
+# DexPilot's pinch idea, ours: thumb-finger pairs closer than below_mm in the human hand are pulled to the
+# human's gap (docs/retargeting.md, "Pinches": settings chosen on db_tools pinch-figures --seed 505)
+pinch: { below_mm: 20, weight: 3 }
 retargeting:
   type: vector
   urdf_path: shadow_hand/shadow_hand_right.urdf

@@ -183,3 +183,26 @@ def test_bad_configs_are_one_clear_line(tmp_path):
     r = db_tools("retarget", "--robot", str(bad), "--db", str(path))
     assert r.returncode == 1 and "no link 'no_link'" in r.stderr
     assert path.read_bytes() == before  # nothing written
+
+
+def test_pinch_term_closes_pinches_and_leaves_the_rest(tmp_path):
+    """db_tools pinch-figures on a few pinch poses: with the configs' pinch term the robot's thumb-index tips
+    come to within 3 mm of the human's gap (from 10 mm or more off), the vectors not in the pinch get no
+    worse than by 1.5 mm (16 poses), and a pose without a pinch gets the very same joints."""
+    from db_tools import pinch
+    out = tmp_path / "figures.txt"
+    with open(out, "w") as f:
+        rows = pinch.figures([CONFIGS["allegro_hand_right"], CONFIGS["leap_hand_left"]], n=16, out=f)
+    assert len(rows) == 2 and "robot tips off -> on" in out.read_text()
+    for name, m, same, tried in rows:
+        assert m["human_mm"] < 15
+        assert m["robot_mm_off"] > m["human_mm"] + 10, name
+        assert abs(m["robot_mm_on"] - m["human_mm"]) < 3.0, (name, m)
+        assert m["other_residual_on"] - m["other_residual_off"] < 1.5, (name, m)  # 16 poses: within their spread
+        assert same == tried == 8
+    cfg = rt.load_config(CONFIGS["leap_hand_right"])
+    assert (cfg.pinch_below_mm, cfg.pinch_weight) == (20.0, 3.0)
+    bad = tmp_path / "bad.yml"
+    bad.write_text(CONFIGS["leap_hand_right"].read_text().replace("weight: 3", "weight: 0"))
+    with pytest.raises(rt.RetargetError, match="pinch"):
+        rt.load_config(bad)
