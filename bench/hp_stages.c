@@ -205,7 +205,7 @@ int main(int argc, char **argv)
     if (prof) {
         if (profile_load(&c.prof, prof))
             die(prof, c.prof.err);
-        if (profile_sampler(&c.prof, &c.dm.db, &c.sampler, err, sizeof err))
+        if (profile_sampler(&c.prof, 0, &c.dm.db, &c.sampler, err, sizeof err))
             die(prof, err);
         c.fp.sampler = &c.sampler;
         profile_binarize(&c.prof, &c.lut, &c.fp);

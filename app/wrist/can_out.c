@@ -1,6 +1,7 @@
 /* can_out.c - see can_out.h. */
 #define _DEFAULT_SOURCE
 #include "can_out.h"
+#include "say.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -45,7 +46,7 @@ static int sock_open(wr_can *c)
 static void fail(wr_can *c, double now, const char *what)
 {
     if (!c->warned)
-        fprintf(stderr, "hp_wrist: CAN %s: %s: %s; retrying\n", c->iface, what, strerror(errno));
+        wr_say("CAN %s: %s: %s; retrying\n", c->iface, what, strerror(errno));
     c->warned = 1;
     if (c->fd >= 0)
         close(c->fd);
@@ -95,7 +96,7 @@ int wr_can_send(wr_can *c, const wr_can_frame *f, int n, double now, double wall
             fail(c, now, "open");
             return 0;
         }
-        fprintf(stderr, "hp_wrist: CAN %s: open again\n", c->iface);
+        wr_say("CAN %s: open again\n", c->iface);
         c->warned = 0;
         c->backoff = 0.25;
     }
@@ -131,13 +132,13 @@ void wr_can_poll(wr_can *c)
             continue;
         if (cf.can_id & CAN_ERR_BUSOFF) {
             if (!c->bus_off)
-                fprintf(stderr, "hp_wrist: CAN %s: bus-off; frames dropped until the controller restarts\n",
+                wr_say("CAN %s: bus-off; frames dropped until the controller restarts\n",
                         c->iface);
             c->bus_off = 1;
         }
         if (cf.can_id & CAN_ERR_RESTARTED) {
             if (c->bus_off)
-                fprintf(stderr, "hp_wrist: CAN %s: controller restarted\n", c->iface);
+                wr_say("CAN %s: controller restarted\n", c->iface);
             c->bus_off = 0;
         }
     }
@@ -163,7 +164,7 @@ static int can_wanted(const wr_config *cfg, const wr_output_args *args)
 static int can_open(void *self, const wr_config *cfg, const wr_output_args *args, double now)
 {
     if (wr_can_open((wr_can *)self, cfg->can.enabled ? cfg->can.iface : NULL, args->can_log, now) < 0) {
-        fprintf(stderr, "hp_wrist: %s: %s\n", args->can_log ? args->can_log : cfg->can.iface, strerror(errno));
+        wr_say("%s: %s\n", args->can_log ? args->can_log : cfg->can.iface, strerror(errno));
         return -1;
     }
     return 0;

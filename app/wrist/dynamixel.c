@@ -1,6 +1,7 @@
 /* dynamixel.c - see dynamixel.h. */
 #define _DEFAULT_SOURCE
 #include "dynamixel.h"
+#include "say.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -73,7 +74,7 @@ static int port_open(wr_dxl *d)
 static void port_fail(wr_dxl *d, double now, const char *what)
 {
     if (!d->warned)
-        fprintf(stderr, "hp_wrist: Dynamixel %s: %s: %s; trying again while running%s\n", d->device, what,
+        wr_say("Dynamixel %s: %s: %s; trying again while running%s\n", d->device, what,
                 strerror(errno), d->ever_enabled ? " (torque enabled again then)" : "");
     d->warned = 1;
     if (d->fd >= 0)
@@ -182,13 +183,13 @@ int wr_dxl_open(wr_dxl *d, const wr_config *cfg, double now)
             d->n++;
         }
     if (!d->n) {
-        fprintf(stderr, "hp_wrist: [dynamixel] is enabled, but no channel has a dynamixel_id\n");
+        wr_say("[dynamixel] is enabled, but no channel has a dynamixel_id\n");
         return -1;
     }
     if (port_open(d) < 0)
         port_fail(d, now, "open");
     else
-        fprintf(stderr, "hp_wrist: Dynamixel %s at %d baud, %d servos\n", d->device, d->baud, d->n);
+        wr_say("Dynamixel %s at %d baud, %d servos\n", d->device, d->baud, d->n);
     return 0;
 }
 
@@ -216,7 +217,7 @@ static void say_hw_error(const wr_dxl *d, int k, const wr_config *cfg)
     for (b = 0; b < 8; b++)
         if (d->s[k].hw_error & (1 << b))
             snprintf(what + strlen(what), sizeof what - strlen(what), "%s%s", what[0] ? ", " : "", bit[b]);
-    fprintf(stderr, "hp_wrist: Dynamixel servo %u (channel %s): hardware error: %s (its torque is off until it is "
+    wr_say("Dynamixel servo %u (channel %s): hardware error: %s (its torque is off until it is "
                     "rebooted or powered again)\n", d->s[k].id, channel_name(d, k, cfg), what);
 }
 
@@ -241,7 +242,7 @@ static void take_status(wr_dxl *d, const wr_dxl_status *st, const wr_config *cfg
         v->missed = 0;
         if (v->missing) {
             v->missing = 0;
-            fprintf(stderr, "hp_wrist: Dynamixel servo %u (channel %s) answers again\n", v->id,
+            wr_say("Dynamixel servo %u (channel %s) answers again\n", v->id,
                     channel_name(d, k, cfg));
             v->hw_pending = 2; /* its torque again, at the next step: the bus is busy with answers now */
         }
@@ -294,7 +295,7 @@ static void read_over(wr_dxl *d, const wr_config *cfg)
             if (v->answered || ++v->missed < MISSED_READS || v->missing)
                 continue;
             v->missing = 1;
-            fprintf(stderr, "hp_wrist: Dynamixel servo %u (channel %s) is not answering (%d reads in a row)\n",
+            wr_say("Dynamixel servo %u (channel %s) is not answering (%d reads in a row)\n",
                     v->id, channel_name(d, k, cfg), MISSED_READS);
         }
     d->reading = 0;
@@ -337,7 +338,7 @@ void wr_dxl_send(wr_dxl *d, const wr_step *s)
             port_fail(d, s->now, "open");
             return;
         }
-        fprintf(stderr, "hp_wrist: Dynamixel %s: open again\n", d->device);
+        wr_say("Dynamixel %s: open again\n", d->device);
         d->warned = 0;
         d->backoff = 0.25;
         d->reopens++;

@@ -1,6 +1,7 @@
 /* gpio.c - see gpio.h. */
 #define _POSIX_C_SOURCE 200809L
 #include "gpio.h"
+#include "say.h"
 
 #include <ctype.h>
 #include <errno.h>
@@ -83,7 +84,7 @@ static wr_gpio_line *request(wr_gpio *g, const char *chip, const char *what, con
     cfg.consumer = output ? "hp_wrist led" : "hp_wrist deadman";
     errno = 0;
     if (!(l = wr_gpio_line_request(g->chip, line, &cfg)))
-        fprintf(stderr, "hp_wrist: GPIO %s line %s on %s: %s\n", what, line, chip,
+        wr_say("GPIO %s line %s on %s: %s\n", what, line, chip,
                 errno == ENOENT ? "no such line" : strerror(errno ? errno : EIO));
     return l;
 }
@@ -96,7 +97,7 @@ int wr_gpio_open(wr_gpio *g, const char *chip, const char *deadman, int deadman_
     (void)now;
     errno = 0;
     if (!(g->chip = wr_gpio_chip_open(chip))) {
-        fprintf(stderr, "hp_wrist: GPIO chip %s: %s\n", chip, strerror(errno ? errno : ENOENT));
+        wr_say("GPIO chip %s: %s\n", chip, strerror(errno ? errno : ENOENT));
         return -1;
     }
     if (deadman && *deadman) {

@@ -1,6 +1,7 @@
 /* json_out.c - see json_out.h. */
 #define _POSIX_C_SOURCE 200809L
 #include "json_out.h"
+#include "say.h"
 
 #include <errno.h>
 #include <fcntl.h>
@@ -52,19 +53,19 @@ int wr_json_open(wr_json *j, const char *target)
     if (!strcmp(target, "-"))
         return 0;
     if (wr_json_split_target(target, host, sizeof host, &port) < 0) {
-        fprintf(stderr, "hp_wrist: JSON target '%s': want -, host:port or :port (port 1..65535)\n", target);
+        wr_say("JSON target '%s': want -, host:port or :port (port 1..65535)\n", target);
         return -1;
     }
     memset(&hints, 0, sizeof hints);
     hints.ai_family = AF_UNSPEC;
     hints.ai_socktype = SOCK_DGRAM;
     if ((r = getaddrinfo(host, port, &hints, &ai)) != 0) {
-        fprintf(stderr, "hp_wrist: JSON target '%s': %s\n", target, gai_strerror(r));
+        wr_say("JSON target '%s': %s\n", target, gai_strerror(r));
         return -1;
     }
     j->fd = socket(ai->ai_family, ai->ai_socktype, ai->ai_protocol);
     if (j->fd < 0 || connect(j->fd, ai->ai_addr, ai->ai_addrlen) < 0 || fcntl(j->fd, F_SETFL, O_NONBLOCK) < 0) {
-        fprintf(stderr, "hp_wrist: JSON target '%s': %s\n", target, strerror(errno));
+        wr_say("JSON target '%s': %s\n", target, strerror(errno));
         if (j->fd >= 0)
             close(j->fd);
         freeaddrinfo(ai);

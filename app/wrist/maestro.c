@@ -1,6 +1,7 @@
 /* maestro.c - see maestro.h. */
 #define _POSIX_C_SOURCE 200809L
 #include "maestro.h"
+#include "say.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -44,7 +45,7 @@ static void set_serial_timeout(libusb_device_handle *h, uint16_t pid, int timeou
         return;
     r = libusb_control_transfer(h, 0x40, REQ_SET_PARAMETER, want, (uint16_t)(2u << 8 | param), NULL, 0, 100);
     if (r < 0)
-        fprintf(stderr, "hp_wrist: Maestro: setting the serial timeout failed: %s\n", libusb_error_name(r));
+        wr_say("Maestro: setting the serial timeout failed: %s\n", libusb_error_name(r));
 }
 
 /* One look, in a context of its own (so the bus is scanned afresh): the
@@ -83,12 +84,12 @@ static int look(int serial_timeout_ms, libusb_context **ctx, libusb_device_handl
 
 static void say_open(uint16_t pid)
 {
-    fprintf(stderr, "hp_wrist: Maestro %04x:%04x open\n", WR_MAESTRO_VID, pid);
+    wr_say("Maestro %04x:%04x open\n", WR_MAESTRO_VID, pid);
 }
 
 static void say_missing(int why)
 {
-    fprintf(stderr, "hp_wrist: Maestro: %s; looking again\n",
+    wr_say("Maestro: %s; looking again\n",
             why == LIBUSB_ERROR_NOT_FOUND ? "no device" : libusb_error_name(why));
 }
 
@@ -231,7 +232,7 @@ void wr_maestro_poll(wr_maestro *m)
         return;
     libusb_handle_events_timeout_completed(m->ctx, &zero, NULL);
     if (m->h && m->lost) {
-        fprintf(stderr, "hp_wrist: Maestro: device gone; looking again\n");
+        wr_say("Maestro: device gone; looking again\n");
         drop_device(m);
         pthread_mutex_lock(&m->mu); /* held only for moments by the looker */
         m->spent = m->ctx;
@@ -329,7 +330,7 @@ static int maestro_open(void *self, const wr_config *cfg, const wr_output_args *
     (void)args;
     (void)now;
     if (wr_maestro_open((wr_maestro *)self, cfg->maestro.serial_timeout_ms) < 0) {
-        fprintf(stderr, "hp_wrist: libusb could not start\n");
+        wr_say("libusb could not start\n");
         return -1;
     }
     return 0;

@@ -1,5 +1,6 @@
 /* output.c - see output.h. */
 #include "output.h"
+#include "say.h"
 
 #include <stdlib.h>
 
@@ -28,7 +29,7 @@ int wr_outputs_open(wr_output *out, int *n, const wr_config *cfg, const wr_outpu
         if (!b->wanted(cfg, args))
             continue;
         if (!(self = calloc(1, b->size))) {
-            fprintf(stderr, "hp_wrist: no memory for the %s output\n", b->name);
+            wr_say("no memory for the %s output\n", b->name);
             wr_outputs_close(out, n);
             return -1;
         }

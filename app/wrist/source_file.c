@@ -1,6 +1,7 @@
 /* source_file.c - see source_file.h. */
 #define _POSIX_C_SOURCE 200809L
 #include "source_file.h"
+#include "say.h"
 
 #include "../clock.h"
 
@@ -30,7 +31,7 @@ static int open_next_file(wr_file_source *fs)
         p = fs->path;
     }
     if (fio_open(&fs->r, p, 0, 0) != FIO_OK) {
-        fprintf(stderr, "hp_wrist: %s: %s\n", p, fs->r.err);
+        wr_say("%s: %s\n", p, fs->r.err);
         fio_close(&fs->r);
         fs->bad_files++;
         return WR_SRC_ERROR;
@@ -51,7 +52,7 @@ static int file_next(wr_source *s, hp_frame *f, double *t_capture, double timeou
         if (r == FIO_OK)
             break;
         if (r == FIO_ERR) {
-            fprintf(stderr, "hp_wrist: %s: %s\n", fs->names ? fs->names[fs->next_name - 1] : fs->path, fs->r.err);
+            wr_say("%s: %s\n", fs->names ? fs->names[fs->next_name - 1] : fs->path, fs->r.err);
             fs->bad_files++;
             fio_close(&fs->r);
             fs->open = 0;
@@ -104,23 +105,23 @@ int wr_file_source_open(wr_file_source *fs, wr_source *s, const char *path, doub
     fs->realtime = realtime;
     fs->t0 = clock_mono_s();
     if (stat(path, &sb) < 0) {
-        fprintf(stderr, "hp_wrist: %s: %s\n", path, strerror(errno));
+        wr_say("%s: %s\n", path, strerror(errno));
         return -1;
     }
     if (S_ISDIR(sb.st_mode)) {
         if (fio_list_frames(path, &fs->names, &fs->nnames) < 0) {
-            fprintf(stderr, "hp_wrist: %s: %s\n", path, strerror(errno));
+            wr_say("%s: %s\n", path, strerror(errno));
             return -1;
         }
         if (!fs->nnames) {
-            fprintf(stderr, "hp_wrist: %s: no .pgm or .ppm files\n", path);
+            wr_say("%s: no .pgm or .ppm files\n", path);
             fio_free_list(fs->names, fs->nnames);
             fs->names = NULL;
             return -1;
         }
     } else { /* one file: it must open now, not end the run at its first frame */
         if (fio_open(&fs->r, path, 0, 0) != FIO_OK) {
-            fprintf(stderr, "hp_wrist: %s: %s\n", path, fs->r.err);
+            wr_say("%s: %s\n", path, fs->r.err);
             fio_close(&fs->r);
             return -1;
         }

@@ -1,6 +1,7 @@
 /* wrist.c - see wrist.h. */
 #define _POSIX_C_SOURCE 200809L
 #include "wrist.h"
+#include "say.h"
 
 #include "../binarize_spec.h"
 #include "../clock.h"
@@ -28,24 +29,24 @@ int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, c
     a->ws_size = ws_size;
     hp_params_default(&a->params);
     if (binarize_spec_parse(cfg->pose.binarize, &a->params.binarize)) {
-        fprintf(stderr, "hp_wrist: [pose] binarize wants " BINARIZE_SPEC_HELP ", not '%s'\n", cfg->pose.binarize);
+        wr_say("[pose] binarize wants " BINARIZE_SPEC_HELP ", not '%s'\n", cfg->pose.binarize);
         return -1;
     }
     a->params.norm = (hp_norm_mode)db->header.norm_mode;
     a->params.fixed_rect = db->header.fixed_rect;
     if (hp_pose_params_check(&cfg->pose.params, db, &a->parts) != HP_OK) {
-        fprintf(stderr, "hp_wrist: [pose] parts = on, but the database has no part table\n");
+        wr_say("[pose] parts = on, but the database has no part table\n");
         return -1;
     }
     a->pose_ws_size = hp_pose_workspace_size();
     if (posix_memalign(&a->pose_ws, 64, a->pose_ws_size)) {
         a->pose_ws = NULL;
-        fprintf(stderr, "hp_wrist: no memory for the pose workspace\n");
+        wr_say("no memory for the pose workspace\n");
         return -1;
     }
     hp_pose_workspace_init(a->pose_ws, a->pose_ws_size);
     if (cfg->pose.params.robot >= 0 && hp_db_robot(db, cfg->pose.params.robot, &a->robot) != HP_OK) {
-        fprintf(stderr, "hp_wrist: the database has no robot %d\n", cfg->pose.params.robot);
+        wr_say("the database has no robot %d\n", cfg->pose.params.robot);
         return -1;
     }
     wr_retarget_init(&a->rt, cfg->ch, cfg->nch, cfg->safety.ramp_speed, cfg->safety.hold_ramp_s);
@@ -75,7 +76,7 @@ int wr_app_calibrate(wr_app *a, double seconds, const hp_camera *cam, const char
                      hp_skin_lut *lut)
 {
     if (!(a->cal.rec = (cal_recording *)calloc(1, sizeof *a->cal.rec))) {
-        fprintf(stderr, "hp_wrist: no memory for the calibration recording\n");
+        wr_say("no memory for the calibration recording\n");
         return -1;
     }
     a->cal.state = WR_CAL_RUNNING;
@@ -88,7 +89,7 @@ int wr_app_calibrate(wr_app *a, double seconds, const hp_camera *cam, const char
     a->cal.sampler = sampler;
     a->cal.lut = lut;
     a->cal.dropped = 0;
-    fprintf(stderr, "hp_wrist: calibrating for %.1f s: hold the flat hand still for 1 s, then make a fist and "
+    wr_say("calibrating for %.1f s: hold the flat hand still for 1 s, then make a fist and "
                     "spread the fingers; outputs held in the safe pose\n", seconds);
     return 0;
 }
@@ -100,7 +101,7 @@ static void calibration_frame(wr_app *a, const hp_frame *f)
     hp_params p = a->params;
     p.majority = 1; /* as hp_calibrate records */
     if (cal_recording_add(a->cal.rec, a->cal.max_frames, &a->cal.cam, &p, f, err, sizeof err) && !a->cal.dropped++)
-        fprintf(stderr, "hp_wrist: calibration: %s\n", err);
+        wr_say("calibration: %s\n", err);
 }
 
 /* With a learned skin (a profile's, or --calibrate's): a light that changes makes
@@ -125,7 +126,7 @@ static void drift_frame(wr_app *a, int hand)
     if (a->cal.state != WR_CAL_ADVISED && 2 * a->drift.lost > WR_DRIFT_WINDOW) {
         a->drift.before = a->cal.state;
         a->cal.state = WR_CAL_ADVISED;
-        fprintf(stderr, "hp_wrist: frame %u: the hand is lost in %d of the last %d frames since the calibration: "
+        wr_say("frame %u: the hand is lost in %d of the last %d frames since the calibration: "
                         "the light has changed? calibrate again (--calibrate)\n", a->frame, a->drift.lost,
                 WR_DRIFT_WINDOW);
     } else if (a->cal.state == WR_CAL_ADVISED && 4 * a->drift.lost < WR_DRIFT_WINDOW) {
@@ -141,13 +142,13 @@ static void calibration_end(wr_app *a)
     hp_sampler s;
     int st;
     if (cal_recording_fit(a->cal.rec, a->db, 0, &res, err, sizeof err)) {
-        fprintf(stderr, "hp_wrist: calibration refused, the previous profile stays in use: %s\n", err);
+        wr_say("calibration refused, the previous profile stays in use: %s\n", err);
         a->cal.state = WR_CAL_FAILED;
     } else if ((st = hp_sampler_for_db(&s, &a->db->header, &a->cal.cam, &res.mount)) != HP_OK) {
-        fprintf(stderr, "hp_wrist: calibration: no sampler (%s), the previous profile stays in use\n", hp_strerror(st));
+        wr_say("calibration: no sampler (%s), the previous profile stays in use\n", hp_strerror(st));
         a->cal.state = WR_CAL_FAILED;
     } else if (cal_write_profile(a->cal.path, &a->cal.cam, &res, err, sizeof err)) {
-        fprintf(stderr, "hp_wrist: calibration not saved (%s), the previous profile stays in use\n", err);
+        wr_say("calibration not saved (%s), the previous profile stays in use\n", err);
         a->cal.state = WR_CAL_FAILED;
     } else {
         *a->cal.sampler = s;
@@ -155,10 +156,10 @@ static void calibration_end(wr_app *a)
         if (res.has_skin)
             profile_use_skin(&res.skin, a->cal.lut, &a->params);
         else if (res.skin_note)
-            fprintf(stderr, "hp_wrist: calibration: %s\n", res.skin_note);
+            wr_say("calibration: %s\n", res.skin_note);
         a->cal.state = WR_CAL_DONE;
         memset(&a->drift, 0, sizeof a->drift);
-        fprintf(stderr, "hp_wrist: calibrated from %d of %d frames: yaw %+.2f pitch %+.2f roll %+.2f deg, residual "
+        wr_say("calibrated from %d of %d frames: yaw %+.2f pitch %+.2f roll %+.2f deg, residual "
                         "%.1f %%; %s written and in use\n", res.frames, cal_recording_frames(a->cal.rec), res.mount.yaw, res.mount.pitch,
                 res.mount.roll, 100 * res.residual, a->cal.path);
         cal_say_own_database(stderr, "hp_wrist", a->cal.path, &res);
@@ -179,7 +180,7 @@ static int estimate(wr_app *a, const hp_frame *f)
     if (st == HP_NO_HAND)
         return ST_NO_HAND;
     if (st != HP_OK) {
-        fprintf(stderr, "hp_wrist: frame %u: %s\n", a->frame, hp_strerror(st));
+        wr_say("frame %u: %s\n", a->frame, hp_strerror(st));
         return ST_NO_HAND;
     }
     st = hp_pose_estimate(a->db, &a->cfg->pose.params, &ft, a->pose_ws, a->pose_ws_size, &a->est);
@@ -190,7 +191,7 @@ static int estimate(wr_app *a, const hp_frame *f)
     }
     if (st != HP_OK) {
         if (st < 0)
-            fprintf(stderr, "hp_wrist: frame %u: %s\n", a->frame, hp_strerror(st));
+            wr_say("frame %u: %s\n", a->frame, hp_strerror(st));
         return ST_NO_HAND;
     }
     a->match = a->est.match; /* the runner-up is kept whatever k: the confidence test below has it */
@@ -323,7 +324,7 @@ static void camera_reopen(wr_app *a, double now, int r)
 {
     int st;
     if (!a->lost_logged)
-        fprintf(stderr, "hp_wrist: camera lost (%s); reopening with backoff, outputs holding\n",
+        wr_say("camera lost (%s); reopening with backoff, outputs holding\n",
                 r == WR_SRC_LOST ? "device error" : "no frames");
     a->lost_logged = 1;
     if ((st = reopen_source(a)) == 1)
@@ -333,7 +334,7 @@ static void camera_reopen(wr_app *a, double now, int r)
         a->next_reopen = now + a->cfg->camera.timeout_ms / 1e3;
     } else {
         if (a->reopen_backoff == 0.25 && a->src->last_error && a->src->last_error[0])
-            fprintf(stderr, "hp_wrist: camera: %s\n", a->src->last_error); /* once per outage */
+            wr_say("camera: %s\n", a->src->last_error); /* once per outage */
         a->next_reopen = now + a->reopen_backoff;
         a->reopen_backoff = a->reopen_backoff < 1.0 ? 2 * a->reopen_backoff : 2.0;
     }
@@ -382,7 +383,7 @@ int wr_app_step(wr_app *a)
         a->frames++;
         a->last_frame = now;
         if (a->camera_lost)
-            fprintf(stderr, "hp_wrist: camera back\n");
+            wr_say("camera back\n");
         a->camera_lost = 0;
         a->lost_logged = 0;
         a->reopen_backoff = 0.25;

@@ -15,6 +15,6 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     hp_params_default(&params);
     profile_binarize(&p, &lut, &params);
-    profile_sampler(&p, fuzz_small_db(), &s, err, sizeof err);
+    profile_sampler(&p, 0, fuzz_small_db(), &s, err, sizeof err);
     return 0;
 }

@@ -15,6 +15,7 @@ import sys
 import struct
 import subprocess
 import tempfile
+import zlib
 from pathlib import Path
 
 import numpy as np
@@ -114,6 +115,16 @@ def main():
         log = (tmp / "s.hplog").read_bytes()
         write("session_log", "six-frames.hplog", log)
         write("session_log", "cut.hplog", log[:len(log) - 37])
+        # and with an event record (a message) after the third frame
+        head, off, recs = log[:16], 16, []
+        while off < len(log):
+            n = 8 + int.from_bytes(log[off + 4:off + 6], "little") + 4
+            recs.append(log[off:off + n])
+            off += n
+        payload = (1234567890123).to_bytes(8, "little") + b"camera lost (no frames); reopening with backoff, outputs holding"
+        event = ((0x45534848).to_bytes(4, "little") + len(payload).to_bytes(2, "little") + b"\0\0" + payload +
+                 zlib.crc32(payload).to_bytes(4, "little"))
+        write("session_log", "six-frames-v2-event.hplog", head + b"".join(recs[:3]) + event + b"".join(recs[3:]))
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
-/* test_record.c - the session log: records round-trip, replay to CSV, a
- * cut or damaged tail is found, reported and cut before appending, and a
- * file that is not a log is never overwritten. */
+/* test_record.c - the session log: records and events round-trip, replay
+ * to CSV, a cut or damaged tail is found, reported and cut before
+ * appending (events kept), a version 1 log is read and never appended to,
+ * and a file that is not a log is never overwritten. */
 #include "wrist_test.h"
 
 #include <fcntl.h>
@@ -27,6 +28,9 @@ static wr_record sample(uint32_t i)
     r.cmd[0] = -9000;
     r.cmd[1] = (int16_t)i;
     r.cmd[2] = 32767;
+    r.calibration = (uint8_t)(i % 5);
+    for (k = 0; k < 20; k++)
+        r.spread[k] = (uint16_t)(k * 50 + i);
     return r;
 }
 
@@ -36,8 +40,11 @@ static void records_round_trip(void **state)
     wr_record a = sample(5), b;
     size_t n = wr_record_encode(&a, buf, sizeof buf);
     (void)state;
-    assert_int_equal(n, 8 + 76 + 6 + 4);
+    assert_int_equal(n, 8 + 76 + 6 + 42 + 4);
     assert_int_equal(wr_record_decode(buf, n, &b), (long)n);
+    assert_true(b.v2);
+    assert_int_equal(b.calibration, 0);
+    assert_memory_equal(b.spread, a.spread, sizeof a.spread);
     assert_true(b.t_capture_ns == a.t_capture_ns && b.t_command_ns == a.t_command_ns);
     assert_int_equal(b.frame, 5);
     assert_int_equal(b.db_index, a.db_index);
@@ -48,6 +55,77 @@ static void records_round_trip(void **state)
     buf[20] ^= 1;
     assert_int_equal(wr_record_decode(buf, n, &b), -1); /* CRC */
     assert_int_equal(wr_record_encode(&a, buf, 50), 0);  /* too small */
+}
+
+static void events_round_trip(void **state)
+{
+    uint8_t buf[512];
+    wr_event a, b;
+    wr_record r;
+    size_t n;
+    (void)state;
+    a.t_ns = 123456789012345LL;
+    snprintf(a.text, sizeof a.text, "Dynamixel servo 5 (channel index) is not answering");
+    n = wr_event_encode(&a, buf, sizeof buf);
+    assert_int_equal(n, 8 + 8 + strlen(a.text) + 4);
+    assert_int_equal(wr_event_decode(buf, n, &b), (long)n);
+    assert_true(b.t_ns == a.t_ns);
+    assert_string_equal(b.text, a.text);
+    assert_int_equal(wr_record_decode(buf, n, &r), -1); /* an event is not a frame */
+    buf[20] ^= 1;
+    assert_int_equal(wr_event_decode(buf, n, &b), -1); /* CRC */
+    memset(a.text, 'x', sizeof a.text - 1);           /* the longest text: cut at WR_EVENT_MAX */
+    a.text[sizeof a.text - 1] = 0;
+    n = wr_event_encode(&a, buf, sizeof buf);
+    assert_int_equal(n, 8 + 8 + WR_EVENT_MAX + 4);
+    assert_int_equal(wr_event_encode(&a, buf, 100), 0);
+}
+
+/* Events between the frames: replay skips them, appending keeps them. */
+static void events_between_frames_are_kept(void **state)
+{
+    char path[128], err[256];
+    wr_recorder r;
+    wr_record rec;
+    FILE *out = tmpfile();
+    uint32_t i;
+    (void)state;
+    snprintf(path, sizeof path, "/tmp/hp_wrist_test_%ld_e.hplog", (long)getpid());
+    unlink(path);
+    assert_int_equal(wr_recorder_open(&r, path, err, sizeof err), 0);
+    for (i = 0; i < 6; i++) {
+        rec = sample(i);
+        assert_int_equal(wr_recorder_write(&r, &rec), 0);
+        if (i % 2)
+            assert_int_equal(wr_recorder_event(&r, "camera lost (no frames); reopening"), 0);
+    }
+    wr_recorder_close(&r);
+    assert_int_equal(wr_recorder_open(&r, path, err, sizeof err), 0); /* nothing cut: the events are valid */
+    assert_int_equal(r.existing, 6);
+    rec = sample(6);
+    assert_int_equal(wr_recorder_write(&r, &rec), 0);
+    wr_recorder_close(&r);
+    assert_int_equal(wr_record_replay(path, out, NULL), 7);
+    fclose(out);
+    unlink(path);
+}
+
+/* A version 1 log (six frames hp_wrist wrote before version 2): read, never appended to. */
+static void version_1_logs_are_read_not_appended(void **state)
+{
+    const char *v1 = "tests/wrist/session-v1.hplog";
+    char err[256];
+    wr_recorder r;
+    struct stat before, after;
+    FILE *out = tmpfile();
+    (void)state;
+    assert_int_equal(stat(v1, &before), 0);
+    assert_int_equal(wr_record_replay(v1, out, NULL), 6);
+    fclose(out);
+    assert_int_equal(wr_recorder_open(&r, v1, err, sizeof err), -1);
+    assert_non_null(strstr(err, "version 1"));
+    assert_int_equal(stat(v1, &after), 0);
+    assert_int_equal(after.st_size, before.st_size);
 }
 
 static long count_lines(const char *path)
@@ -82,7 +160,7 @@ static void cut_tail_is_cut_and_appending_goes_on(void **state)
     }
     wr_recorder_close(&r);
     assert_int_equal(stat(path, &sb), 0);
-    assert_int_equal(sb.st_size, WR_REC_HEADER_SIZE + 10 * 94);
+    assert_int_equal(sb.st_size, WR_REC_HEADER_SIZE + 10 * 136);
     /* a power cut in the middle of record 11 */
     fd = open(path, O_WRONLY | O_APPEND);
     assert_true(fd >= 0);
@@ -170,6 +248,9 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(records_round_trip),
+        cmocka_unit_test(events_round_trip),
+        cmocka_unit_test(events_between_frames_are_kept),
+        cmocka_unit_test(version_1_logs_are_read_not_appended),
         cmocka_unit_test(cut_tail_is_cut_and_appending_goes_on),
         cmocka_unit_test(replay_writes_the_csv),
         cmocka_unit_test(other_files_are_never_overwritten),
