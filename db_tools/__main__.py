@@ -84,6 +84,15 @@ def cmd_retarget(a):
         sys.exit(f"db_tools retarget: {e}")
 
 
+def cmd_report(a):
+    from . import report, session_log
+    try:
+        page = report.report(a.log, a.out)
+    except (session_log.SessionLogError, OSError) as e:
+        sys.exit(f"db_tools report: {e}")
+    print(f"db_tools report: {page}", file=sys.stderr)
+
+
 def cmd_pinch_figures(a):
     from . import pinch, retarget
     try:
@@ -553,6 +562,11 @@ def main(argv=None):
     rt.add_argument("--out", help="write the result here instead")
     rt.add_argument("--jobs", type=int, help="processes (default: every core)")
     rt.set_defaults(fn=cmd_retarget)
+    rp = sub.add_parser("report", help="a session's review: one HTML page of hp_wrist's session log (joints, "
+                                       "confidence, latency, holds, camera gaps, events; docs/session-log.md)")
+    rp.add_argument("log", help="hp_wrist --record's file")
+    rp.add_argument("--out", help="the page's directory (default LOG.report/)")
+    rp.set_defaults(fn=cmd_report)
     pf = sub.add_parser("pinch-figures", help="the retargeting's pinch term on pinch poses: robot tip distance and "
                                               "residuals with it off and on (needs the retarget extra)")
     pf.add_argument("--robot", action="append", required=True, metavar="CONFIG.yml")
