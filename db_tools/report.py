@@ -126,20 +126,24 @@ def _plot(s, g, et, t0):
              ("deadman released", (s.flags & sl.FLAGS["enabled"]) == 0, "tab:brown"),
              ("calibrating", s.calibration == 1, "tab:blue"), ("advised: calibrate again", s.calibration == 4,
                                                              "tab:cyan")]
+    # one collection per band, per gap row and per kind of event (a long session has thousands of each)
     for row, (label, mask, colour) in enumerate(bands):
-        for a, b in spans(mask, t):
-            ax.axvspan(a, b + 1e-3, ymin=row / 7, ymax=(row + 1) / 7, color=colour, lw=0)
+        bars = [(a, b - a + 1e-3) for a, b in spans(mask, t)]
+        ax.broken_barh(bars, (row / 7, 1 / 7), transform=ax.get_xaxis_transform(), color=colour, lw=0)
         ax.text(1.002, (row + 0.5) / 7, label, transform=ax.transAxes, fontsize=7, va="center")
-    for a, b, _ in g:
-        for x in axes:
-            x.axvspan(a - t0, b - t0, color="k", alpha=0.08, lw=0)
-        ax.axvspan(a - t0, b - t0, ymin=6 / 7, ymax=1, color="k", lw=0)
+    holes = [(a - t0, b - a) for a, b, _ in g]
+    for x in axes:
+        x.broken_barh(holes, (0, 1), transform=x.get_xaxis_transform(), color="k", alpha=0.08, lw=0)
+    ax.broken_barh(holes, (6 / 7, 1 / 7), transform=ax.get_xaxis_transform(), color="k", lw=0)
     ax.text(1.002, 6.5 / 7, "camera gap", transform=ax.transAxes, fontsize=7, va="center")
     ax.set_yticks([])
     colours = dict(zip([k for k, _ in KINDS], ["k", "tab:green", "tab:olive", "tab:pink", "tab:blue", "0.5"]))
-    for x_ev, (_, _, text) in zip(et, s.events):
-        for x in axes:
-            x.axvline(x_ev - t0, color=colours[kind_of(text)], lw=0.6, alpha=0.7)
+    kinds = np.array([kind_of(text) for _, _, text in s.events])
+    for k, colour in colours.items():
+        xs = np.asarray(et)[kinds == k] - t0 if len(kinds) else []
+        if len(xs):
+            for x in axes:
+                x.vlines(xs, 0, 1, transform=x.get_xaxis_transform(), color=colour, lw=0.6, alpha=0.7)
     ax.set_xlabel("seconds from the first frame (grey: no frames; lines: events, by kind)")
     fig.tight_layout()
     return fig
