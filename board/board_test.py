@@ -25,7 +25,8 @@ from db_tools import build, hand_model as hm, poses, render
 
 ROOT = Path(__file__).resolve().parents[1]
 
-MODULES = ["vcan", "can", "can-raw", "vivid", "configfs", "dummy_hcd", "libcomposite", "usb_f_fs"]
+MODULES = ["vcan", "can", "can-raw", "vivid", "configfs", "dummy_hcd", "libcomposite", "usb_f_fs", "usb_f_acm",
+           "cdc-acm"]
 
 
 def sh(*cmd, **kw):
@@ -126,7 +127,7 @@ def test_files(work, cross, extra):
     for b in sorted((cross / "tests").glob("test_*")) + sorted((cross / "tests" / "wrist").glob("test_*")):
         if b.is_file() and b.suffix != ".d":  # the test programs, not the compiler's dependency files
             sh("aarch64-linux-gnu-strip", "-o", t / "bin" / b.name, b)
-    for tool in ("can_sniff", "v4l2_feed", "maestro_gadget"):
+    for tool in ("can_sniff", "v4l2_feed", "maestro_gadget", "dxl_gadget"):
         sh("aarch64-linux-gnu-strip", "-o", t / "bin" / tool, cross / "board" / tool)
     shutil.copy2(ROOT / "board" / "test" / "run", t / "run")
     shutil.copy2(ROOT / "board" / "test" / "keepup", t / "keepup")
@@ -144,6 +145,11 @@ def test_files(work, cross, extra):
     cfg = (ROOT / "board" / "inmoov-maestro.ini").read_text()
     cfg = cfg.replace("[pose]\n", "[pose]\ndb = /test/test.hpdb\n").replace("fps = 30", "fps = 5")
     (t / "maestro.ini").write_text(cfg)
+    # four servos of a chain on the board's cdc_acm (the test's gadget), 15 fps: 4 s of frames
+    (t / "dynamixel.ini").write_text(
+        "[camera]\nfps = 15\n[pose]\ndb = /test/test.hpdb\n[dynamixel]\nenabled = yes\ndevice = /dev/ttyACM0\n" +
+        "".join(f"[channel {j}]\njoints = {j}\nmin = -10\nmax = 100\ndynamixel_id = {k + 1}\n"
+                for k, j in enumerate(("index_mcp_flex", "index_pip_flex", "middle_pip_flex", "thumb_mcp_flex"))))
     db = work / "test.hpdb"
     if not db.exists():
         print("board-test: a 3,000-entry database", flush=True)
@@ -365,7 +371,8 @@ def check(console, truth, unit_tests=True):
     replay = [r for r in between(console, "REPLAY-BEGIN", "REPLAY-END") or [] if r[:1].isdigit()]
     if len(replay) != len(truth):
         fails.append(f"the session log replays to {len(replay)} records, not {len(truth)}")
-    return fails + check_v4l2(console, truth, dbc) + check_maestro(console) + check_gpio(console, dbc)
+    return (fails + check_v4l2(console, truth, dbc) + check_maestro(console) + check_dynamixel(console) +
+            check_gpio(console, dbc))
 
 
 def check_gpio(console, dbc):
@@ -436,6 +443,46 @@ def check_maestro(console):
     err = console[console.find("HPTEST-WRIST3-EXIT"):console.find("MAESTRO-BEGIN")].splitlines()
     if sum("Maestro 1ffb:0089 open" in line for line in err) < 2:
         fails.append("hp_wrist did not open the Maestro again after the re-plug")
+    return fails
+
+
+def check_dynamixel(console):
+    """What the servo chain behind the board's cdc_acm saw: profile velocity and torque on, goals for the 4
+    servos that move, reads answered, torque on again after the re-plug (hp_wrist reopened the port), and
+    torque off at the exit."""
+    fails = []
+    m = re.search(r"HPTEST-WRIST4-EXIT (\d+)", console)
+    if not m or m.group(1) != "0":
+        fails.append("hp_wrist with the Dynamixel chain did not exit 0")
+    log = [line.strip() for line in between(console, "DXL-BEGIN", "DXL-END") or []]
+    writes = [line.split() for line in log if line.startswith("SYNC_WRITE")]
+    by = lambda addr: [dict(kv.split("=") for kv in w[2:]) for w in writes if w[1] == str(addr)]  # noqa: E731
+    torque, goals, pv = by(64), by(116), by(112)
+    reads = [line.split() for line in log if line.startswith("SYNC_READ")]
+    bad = [line for line in log if line.startswith(("BAD", "OTHER"))]
+    print(f"board-test: Dynamixel chain on cdc_acm: {len(goals)} goal writes, {len(pv)} profile velocity, torque "
+          f"{[t.get('1') for t in torque]}, {len(reads)} sync reads ({sum(int(r[3]) for r in reads)} answers), "
+          f"{len(bad)} bad")
+    if any(set(t) != {"1", "2", "3", "4"} for t in torque + goals + pv):
+        fails.append("a sync write not to servos 1-4")
+    if [t["1"] for t in torque][:1] != ["1"] or [t["1"] for t in torque][-1:] != ["0"]:
+        fails.append("torque not on first and off at the exit")
+    if sum(t["1"] == "1" for t in torque) < 2:
+        fails.append("torque not enabled again after the re-plug")
+    if len(goals) < 30 or any(not 0 <= int(v) <= 4095 for g in goals for v in g.values()):
+        fails.append(f"{len(goals)} goal writes (or a goal outside the turn)")
+    pip = [int(g["2"]) for g in goals]
+    if pip and max(pip) - min(pip) < 300:
+        fails.append("the index PIP's servo did not move")
+    if len(reads) < 10 or not any(int(r[3]) == 4 for r in reads):
+        fails.append("the sync reads were not answered by all 4 servos")
+    if bad:
+        fails.append(f"the chain got {len(bad)} packets it could not take: {bad[:3]}")
+    err = console[console.find("HPTEST-WRIST4-EXIT"):console.find("DXL-BEGIN")]
+    if "trying again while running" not in err or "/dev/ttyACM0: open again" not in err:
+        fails.append("hp_wrist did not say the adapter went and opened it again")
+    if not re.search(r"Dynamixel /dev/ttyACM0 \d+ goal writes, \d+ reads, 4 of 4 servos answering", err):
+        fails.append("hp_wrist's summary does not have all 4 servos answering")
     return fails
 
 

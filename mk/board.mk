@@ -30,7 +30,7 @@ endif
 # Boots the image with its test in qemu-system-aarch64 (board/board_test.py).
 board-test-programs: deps lib
 	$(MAKE) --no-print-directory CROSS_COMPILE=aarch64-linux-gnu- all $(CROSS_BUILD)/board/can_sniff \
-	  $(CROSS_BUILD)/board/v4l2_feed $(CROSS_BUILD)/board/maestro_gadget \
+	  $(CROSS_BUILD)/board/v4l2_feed $(CROSS_BUILD)/board/maestro_gadget $(CROSS_BUILD)/board/dxl_gadget \
 	  $(patsubst build/%,$(CROSS_BUILD)/%,$(TEST_BIN) $(WRIST_TEST_BIN))
 
 ifeq ($(BOARD),rpi-zero2w)
@@ -59,6 +59,12 @@ $(BUILD)/board/%: board/test/%.c
 	@mkdir -p $(@D)
 	$(call say,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) $< -o $@
+
+# the Dynamixel chain speaks the protocol through hp_wrist's own packet code
+$(BUILD)/board/dxl_gadget: board/test/dxl_gadget.c app/wrist/dxl_proto.c
+	@mkdir -p $(@D)
+	$(call say,CC,$@)
+	$(Q)$(CC) $(ALL_CFLAGS) -Iapp $^ -o $@
 
 # The product's answer on the board's CPU in instructions (board/board_bench.py):
 # the image with the default database in qemu -icount shift=0; bench/board.json.
