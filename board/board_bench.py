@@ -46,6 +46,22 @@ echo "BENCH-BEGIN $(uname -m)"
 /test/hp_stages --db /usr/share/handpose/hand.hpdb /test/frames | sed 's/^/BENCH stages /'
 {paths}{robots}hp_wrist --config /test/hand.ini --source file:/test/frames --no-gpio --can-log /tmp/can.log 2> /tmp/wrist.err
 echo "BENCH wrist $(tail -n 1 /tmp/wrist.err)"
+# the same with a Dynamixel chain of 16 servos on the bus too: the board's cdc_acm to an ACM gadget on
+# dummy_hcd played by dxl_gadget (as board_test's), frames at 30 fps on the guest's clock
+d=/sys/kernel/config/usb_gadget/dxl
+if modprobe configfs && mount -t configfs configfs /sys/kernel/config && modprobe dummy_hcd &&
+    modprobe libcomposite && modprobe usb_f_acm && modprobe cdc-acm && mkdir -p $d/strings/0x409 $d/configs/c.1 \
+    $d/functions/acm.usb0 && ln -s $d/functions/acm.usb0 $d/configs/c.1/ && ls /sys/class/udc > $d/UDC; then
+    sleep 1
+    /test/dxl_gadget /dev/ttyGS$(cat $d/functions/acm.usb0/port_num) $(seq 0 15) > /tmp/dxl.log 2>&1 &
+    chain=$!
+    hp_wrist --config /test/hand-dynamixel.ini --source file:/test/frames --realtime --no-gpio --can-log /tmp/can4.log \
+        2> /tmp/wrist-dxl.err
+    kill $chain
+    echo "BENCH wrist-dynamixel $(tail -n 1 /tmp/wrist-dxl.err)"
+else
+    echo "BENCH wrist-dynamixel: no ACM gadget"
+fi
 hp_calibrate --db /usr/share/handpose/hand.hpdb --out /tmp/me.ini /test/calibration 2> /tmp/cal.err
 echo "BENCH calibrate $(grep ' s$' /tmp/cal.err | tail -n 1)"
 # keeping up: the camera at 30 fps (vivid, its output looped back to its
@@ -153,11 +169,17 @@ def parse(console):
             out[m.group(1)] = {"frames": int(m.group(2)), "frame": float(m.group(3)),
                                "features": float(m.group(4)), "search": float(m.group(5)),
                                "open": float(m.group(6))}
-        m = re.match(r"BENCH wrist hp_wrist: (\d+) frames.*processing median ([\d.]+) ms, p99 ([\d.]+) ms, "
-                     r"max ([\d.]+) ms", line)
+        m = re.match(r"BENCH (wrist|wrist-dynamixel) hp_wrist: (\d+) frames.*processing median ([\d.]+) ms, "
+                     r"p99 ([\d.]+) ms, max ([\d.]+) ms", line)
         if m:
-            out["hp_wrist"] = {"frames": int(m.group(1)), "median": float(m.group(2)), "p99": float(m.group(3)),
-                               "max": float(m.group(4))}
+            out["hp_wrist" if m.group(1) == "wrist" else "hp_wrist, Dynamixel bus"] = {
+                "frames": int(m.group(2)), "median": float(m.group(3)), "p99": float(m.group(4)),
+                "max": float(m.group(5))}
+        m = re.search(r"BENCH wrist-dynamixel .*; Dynamixel \S+ (\d+) goal writes, (\d+) reads, (\d+) of (\d+) servos "
+                      r"answering.*write median (\d+) us, max (\d+) us", line)
+        if m:
+            out["Dynamixel bus"] = dict(zip(("goal writes", "reads", "answering", "servos", "write median",
+                                             "write max"), map(int, m.groups())))
         m = re.match(r"BENCH (keepup|keepup-profile-robot) hp_wrist: (\d+) frames .*processing median ([\d.]+) ms, "
                      r"p99 ([\d.]+) ms, max ([\d.]+) ms; capture to command median ([\d.]+) ms, p99 ([\d.]+) ms, "
                      r"max ([\d.]+) ms; camera (\d+) frames taken, (\d+) dropped, ([\d.]+) a second", line)
@@ -208,6 +230,12 @@ def table(r):
         w = r["hp_wrist"]
         lines.append(f"| hp_wrist, frame in hand to commands sent (product) | median {w['median']:.2f}, p99 "
                      f"{w['p99']:.2f}, max {w['max']:.2f} |")
+    if "hp_wrist, Dynamixel bus" in r:
+        w, d = r["hp_wrist, Dynamixel bus"], r.get("Dynamixel bus", {})
+        lines.append(f"| the same with 16 Dynamixel servos on the bus too (cdc_acm; {d.get('goal writes')} goal "
+                     f"writes, {d.get('reads')} Sync Reads, {d.get('answering')} of {d.get('servos')} answering; "
+                     f"write() of a goal packet median {d.get('write median')} us) | median {w['median']:.2f}, "
+                     f"p99 {w['p99']:.2f}, max {w['max']:.2f} |")
     for key, what in (("keep-up", ""), ("keep-up, profile and robot", ", through a profile, the Allegro hand")):
         if key in r:
             k = r[key]
@@ -286,10 +314,16 @@ def main():
     (t / "run").write_text(RUN.format(answers=answers, keepup=a.keep_up, robots=robots, paths=paths))
     shutil.copy2(cross / "hp_stages", t / "hp_stages")
     shutil.copy2(cross / "board" / "v4l2_feed", t / "v4l2_feed")
-    module_subset(kdir, ver, ["vivid"], extra)
+    shutil.copy2(cross / "board" / "dxl_gadget", t / "dxl_gadget")
+    module_subset(kdir, ver, ["vivid", "configfs", "dummy_hcd", "libcomposite", "usb_f_acm", "cdc-acm"], extra)
     (t / "run").chmod(0o755)
     # the CAN hand's configuration; its can0 is not there, the frames go to --can-log
     shutil.copy2(ROOT / "board" / "can-hand-16.ini", t / "hand.ini")
+    # and with its 16 channels on Dynamixel servos 0-15 too
+    hand = (ROOT / "board" / "can-hand-16.ini").read_text()
+    k = iter(range(16))
+    hand = re.sub(r"^(\[channel [^\]]+\])$", lambda m: f"{m.group(1)}\ndynamixel_id = {next(k)}", hand, flags=re.M)
+    (t / "hand-dynamixel.ini").write_text(hand + "\n[dynamixel]\nenabled = yes\ndevice = /dev/ttyACM0\n")
     sh("sh", ROOT / "board" / "mkimage.sh", work / "image", cross, ROOT / a.db, ROOT / "board" / "can-hand-16.ini",
        extra)
     cmd = ["qemu-system-aarch64", "-M", "virt", "-cpu", "cortex-a53", "-smp", "1", "-m", "2048", "-nographic",

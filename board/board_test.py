@@ -131,8 +131,9 @@ def test_files(work, cross, extra):
         sh("aarch64-linux-gnu-strip", "-o", t / "bin" / tool, cross / "board" / tool)
     shutil.copy2(ROOT / "board" / "test" / "run", t / "run")
     shutil.copy2(ROOT / "board" / "test" / "keepup", t / "keepup")
-    (t / "tests").mkdir()
+    (t / "tests" / "wrist").mkdir(parents=True)
     shutil.copytree(ROOT / "tests" / "data", t / "tests" / "data")
+    shutil.copy2(ROOT / "tests" / "wrist" / "session-v1.hplog", t / "tests" / "wrist")  # test_record's old log
     (t / "board").mkdir()
     for ini in (ROOT / "board").glob("*.ini"):
         shutil.copy2(ini, t / "board" / ini.name)
