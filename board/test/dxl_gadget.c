@@ -131,11 +131,22 @@ static void packet(int fd, const uint8_t *b, size_t n)
         printf("OTHER %u %u\n", b[4], b[7]);
 }
 
+/* the gadget's tty, raw; -1 when it cannot be opened (yet) */
+static int open_tty(const char *path)
+{
+    struct termios t;
+    int fd = open(path, O_RDWR | O_NOCTTY);
+    if (fd >= 0 && tcgetattr(fd, &t) == 0) {
+        cfmakeraw(&t);
+        tcsetattr(fd, TCSANOW, &t);
+    }
+    return fd;
+}
+
 int main(int argc, char **argv)
 {
     uint8_t buf[4096];
     size_t have = 0;
-    struct termios t;
     int fd, k;
     if (argc < 3) {
         fprintf(stderr, "usage: dxl_gadget TTY ID...\n");
@@ -146,23 +157,27 @@ int main(int argc, char **argv)
         chain[nservo++].position = 2048;
     }
     signal(SIGTERM, on_term);
-    if ((fd = open(argv[1], O_RDWR | O_NOCTTY)) < 0) {
+    if ((fd = open_tty(argv[1])) < 0) {
         fprintf(stderr, "dxl_gadget: %s: %s\n", argv[1], strerror(errno));
         return 1;
-    }
-    if (tcgetattr(fd, &t) == 0) {
-        cfmakeraw(&t);
-        tcsetattr(fd, TCSANOW, &t);
     }
     setvbuf(stdout, NULL, _IOLBF, 0);
     while (!stop) {
         struct pollfd pf = {fd, POLLIN, 0};
-        ssize_t r;
+        ssize_t r = 0;
         size_t off = 0;
-        if (poll(&pf, 1, 100) <= 0 || !(pf.revents & POLLIN))
-            continue; /* the host side gone (unplugged): the tty stays, data comes again once plugged */
-        if ((r = read(fd, buf + have, sizeof buf - have)) <= 0)
+        if (fd >= 0 && poll(&pf, 1, 100) > 0 && (pf.revents & POLLIN))
+            r = read(fd, buf + have, sizeof buf - have);
+        if (fd >= 0 && r == 0 && !(pf.revents & (POLLHUP | POLLERR)))
+            continue; /* nothing yet */
+        if (r <= 0) { /* unplugged: the tty is hung up until opened again, after the re-plug */
+            if (fd >= 0)
+                close(fd);
+            usleep(50000);
+            fd = open_tty(argv[1]);
+            have = 0;
             continue;
+        }
         have += (size_t)r;
         while (have - off >= 10) {
             const uint8_t *b = buf + off;
