@@ -46,22 +46,6 @@ echo "BENCH-BEGIN $(uname -m)"
 /test/hp_stages --db /usr/share/handpose/hand.hpdb /test/frames | sed 's/^/BENCH stages /'
 {paths}{robots}hp_wrist --config /test/hand.ini --source file:/test/frames --no-gpio --can-log /tmp/can.log 2> /tmp/wrist.err
 echo "BENCH wrist $(tail -n 1 /tmp/wrist.err)"
-# the same with a Dynamixel chain of 16 servos on the bus too: the board's cdc_acm to an ACM gadget on
-# dummy_hcd played by dxl_gadget (as board_test's), frames at 30 fps on the guest's clock
-d=/sys/kernel/config/usb_gadget/dxl
-if modprobe configfs && mount -t configfs configfs /sys/kernel/config && modprobe dummy_hcd &&
-    modprobe libcomposite && modprobe usb_f_acm && modprobe cdc-acm && mkdir -p $d/strings/0x409 $d/configs/c.1 \
-    $d/functions/acm.usb0 && ln -s $d/functions/acm.usb0 $d/configs/c.1/ && ls /sys/class/udc > $d/UDC; then
-    sleep 1
-    /test/dxl_gadget /dev/ttyGS$(cat $d/functions/acm.usb0/port_num) $(seq 0 15) > /tmp/dxl.log 2>&1 &
-    chain=$!
-    hp_wrist --config /test/hand-dynamixel.ini --source file:/test/frames --realtime --no-gpio --can-log /tmp/can4.log \
-        2> /tmp/wrist-dxl.err
-    kill $chain
-    echo "BENCH wrist-dynamixel $(tail -n 1 /tmp/wrist-dxl.err)"
-else
-    echo "BENCH wrist-dynamixel: no ACM gadget"
-fi
 hp_calibrate --db /usr/share/handpose/hand.hpdb --out /tmp/me.ini /test/calibration 2> /tmp/cal.err
 echo "BENCH calibrate $(grep ' s$' /tmp/cal.err | tail -n 1)"
 # keeping up: the camera at 30 fps (vivid, its output looped back to its
@@ -101,6 +85,24 @@ if modprobe vivid n_devs=1 node_types=0x101 num_inputs=1 input_types=0x2; then
     fi
 else
     echo "BENCH keepup: no vivid"
+fi
+# hp_wrist from files again (after the keep-ups: their figures without USB), with a Dynamixel chain of 16
+# servos on the bus too: the board's cdc_acm to an ACM gadget on
+# dummy_hcd played by dxl_gadget (as board_test's), frames at 30 fps on the guest's clock
+d=/sys/kernel/config/usb_gadget/dxl
+if modprobe configfs && mount -t configfs configfs /sys/kernel/config && modprobe dummy_hcd &&
+    modprobe libcomposite && modprobe usb_f_acm && modprobe cdc-acm && mkdir -p $d/strings/0x409 $d/configs/c.1 \
+    $d/functions/acm.usb0 && ln -s $d/functions/acm.usb0 $d/configs/c.1/ && ls /sys/class/udc > $d/UDC; then
+    sleep 1
+    /test/dxl_gadget /dev/ttyGS$(cat $d/functions/acm.usb0/port_num) $(seq 0 15) > /tmp/dxl.log 2>&1 &
+    chain=$!
+    hp_wrist --config /test/hand-dynamixel.ini --source file:/test/frames --realtime --no-gpio --can-log /tmp/can4.log \
+        2> /tmp/wrist-dxl.err
+    kill $chain
+    echo "BENCH wrist-dynamixel $(tail -n 1 /tmp/wrist-dxl.err)"
+    echo "" > $d/UDC
+else
+    echo "BENCH wrist-dynamixel: no ACM gadget"
 fi
 echo "BENCH-END"
 """
