@@ -149,7 +149,9 @@ int wr_can_dbc_hands(const wr_can_hand *h, int n, char *buf, size_t cap)
     o.fail = 0;
     emit(&o, "VERSION \"\"\n\nNS_ :\n\nBS_:\n\nBU_: HP_WRIST\n\n");
     for (k = 0; k < n; k++) {
-        snprintf(suffix, sizeof suffix, n > 1 ? "_%03X" : "", (unsigned)h[k].base_id);
+        suffix[0] = 0;
+        if (n > 1)
+            snprintf(suffix, sizeof suffix, "_%03X", (unsigned)h[k].base_id);
         dbc_messages(&o, &h[k], suffix);
     }
     for (k = 0; k < n; k++)
