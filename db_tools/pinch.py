@@ -11,7 +11,7 @@ the pinch term off and on; per robot: the robot's thumb-index tip distance
 (mm) against the human's, the config's own vectors' residuals |r_i - s v_i|
 (mm, what vector retargeting minimises), both as means over the poses; and
 on poses without a pinch the answers must not change at all."""
-import copy
+import dataclasses
 
 import numpy as np
 
@@ -65,9 +65,7 @@ def measure(config_path, pose_set, below_mm, weight):
 
 
 def dataclass_with(cfg, below_mm, weight):
-    c = copy.copy(cfg)
-    c.pinch_below_mm, c.pinch_weight = below_mm, weight
-    return c
+    return dataclasses.replace(cfg, pinch_below_mm=below_mm, pinch_weight=weight)
 
 
 def unchanged_without_pinches(config_path, n=8, seed=707):

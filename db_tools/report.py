@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import hand_model as hm
 from . import session_log as sl
 
 FINGERS = [("thumb", range(0, 4)), ("index", range(4, 8)), ("middle", range(8, 12)), ("ring", range(12, 16)),
@@ -64,7 +65,7 @@ def spans(mask, t):
     return out
 
 
-def summary(s, g, step, et):
+def summary(s, g, step):
     n = len(s.t_capture)
     dur = float(s.t_capture[-1] - s.t_capture[0]) if n > 1 else 0.0
     lat = (s.t_command - s.t_capture) * 1e3
@@ -105,7 +106,7 @@ def _plot(s, g, et, t0):
     posed = (s.status == 0) | (s.status == 2)
     fig, axes = plt.subplots(8, 1, figsize=(13, 17), sharex=True,
                              gridspec_kw={"height_ratios": [2, 2, 2, 2, 2, 1.3, 1.3, 1.1]})
-    names = sl.joint_names()
+    names = hm.JOINTS
     for ax, (finger, js) in zip(axes, FINGERS):
         for j in js:
             y = np.where(posed, s.pose[:, j], np.nan)
@@ -165,7 +166,7 @@ def report(path, out=None):
     fig.savefig(png, dpi=90)
     import matplotlib.pyplot as plt
     plt.close(fig)
-    rows = summary(s, g, step, et)
+    rows = summary(s, g, step)
     page = out / "index.html"
     page.write_text(_html(path, rows, base64.b64encode(png.read_bytes()).decode(), s, et, t0))
     return page

@@ -10,7 +10,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import hand_model as hm
 
 MAGIC_FRAME, MAGIC_EVENT = 0x52534848, 0x45534848
 HEADER = b"HPSESS1\n"
@@ -114,7 +113,3 @@ def _session(version, rows, events, damaged, size):
                    col(5, np.int64), col(6, np.int64), col(7, np.int64),
                    np.array([r[8] for r in rows]).reshape(-1, 20), np.array([r[9] for r in rows]).reshape(-1, 20),
                    col(10, np.int64), cmds, events, damaged, size)
-
-
-def joint_names():
-    return list(hm.JOINTS)

@@ -231,7 +231,7 @@ static void take_status(wr_dxl *d, const wr_dxl_status *st, const wr_config *cfg
     d->status_ok++;
     v->status_error = st->error;
     if ((st->error & 0x80) && v->hw_error <= 0)
-        v->hw_pending = 1;
+        v->hw_due = 1;
     if (d->reading == READ_SYNC && st->n >= WR_DXL_READ_LEN) {
         const wr_channel_cfg *ch = &cfg->ch[v->channel];
         v->position_deg = (wr_dxl_i32(st->data) - ch->dxl_zero) * 360.0 / d->cfg->units_per_turn /
@@ -244,7 +244,7 @@ static void take_status(wr_dxl *d, const wr_dxl_status *st, const wr_config *cfg
             v->missing = 0;
             wr_say("Dynamixel servo %u (channel %s) answers again\n", v->id,
                     channel_name(d, k, cfg));
-            v->hw_pending = 2; /* its torque again, at the next step: the bus is busy with answers now */
+            v->torque_due = 1; /* at the next step: the bus is busy with answers now */
         }
         for (j = 0; j < d->n; j++)
             all &= d->s[j].answered;
@@ -252,7 +252,7 @@ static void take_status(wr_dxl *d, const wr_dxl_status *st, const wr_config *cfg
             d->reading = 0;
     } else if (d->reading == READ_HW && st->n >= 1) {
         v->hw_error = st->data[0];
-        v->hw_pending = 0;
+        v->hw_due = 0;
         d->reading = 0;
         if (v->hw_error && !v->hw_named)
             say_hw_error(d, k, cfg);
@@ -306,7 +306,7 @@ static void start_read(wr_dxl *d, double now)
     uint8_t pkt[WR_DXL_MAX_PACKET], ids[WR_DXL_MAX_SERVOS];
     int k;
     for (k = 0; k < d->n; k++)
-        if (d->s[k].hw_pending == 1) { /* an alert: what it is, before the next round */
+        if (d->s[k].hw_due) { /* an alert: what it is, before the next round */
             if (put(d, pkt, wr_dxl_read(pkt, sizeof pkt, d->s[k].id, WR_DXL_HARDWARE_ERROR, 1), now) == 0) {
                 d->reading = READ_HW;
                 d->read_sent = now;
@@ -356,8 +356,8 @@ void wr_dxl_send(wr_dxl *d, const wr_step *s)
     }
     if (d->torque && !d->reading)
         for (k = 0; k < d->n; k++)
-            if (d->s[k].hw_pending == 2) { /* a servo back: its torque (it may have lost power) */
-                d->s[k].hw_pending = 0;
+            if (d->s[k].torque_due) { /* a servo back: its torque (it may have lost power) */
+                d->s[k].torque_due = 0;
                 torque_on(d, s, k);
             }
     if (d->torque) {

@@ -50,7 +50,8 @@ typedef struct {
     int temperature;                 /* degrees C */
     uint8_t status_error;            /* the last status packet's error byte */
     int hw_error;                    /* Hardware Error Status; -1 not read */
-    int hw_pending;                  /* a Read of it is due */
+    int hw_due;                      /* a Read of it is due (the alert bit came) */
+    int torque_due;                  /* answers again: its torque to be enabled again */
     int hw_named;                    /* the error was said */
 } wr_dxl_servo;
 

@@ -281,14 +281,13 @@ static int put_item(wr_recorder *r, const uint8_t *buf, size_t n)
 
 int wr_recorder_event(wr_recorder *r, const char *text)
 {
-    static const size_t cap = 8 + 8 + WR_EVENT_MAX + 4;
     uint8_t buf[8 + 8 + WR_EVENT_MAX + 4];
     wr_event ev;
     struct timespec ts;
     clock_gettime(CLOCK_MONOTONIC, &ts);
     ev.t_ns = (int64_t)ts.tv_sec * 1000000000 + ts.tv_nsec;
     snprintf(ev.text, sizeof ev.text, "%s", text);
-    return put_item(r, buf, wr_event_encode(&ev, buf, cap));
+    return put_item(r, buf, wr_event_encode(&ev, buf, sizeof buf));
 }
 
 int wr_recorder_write(wr_recorder *r, const wr_record *rec)
