@@ -96,6 +96,8 @@ def _frame(p):
     pose = np.frombuffer(p, "<i2", 20, 36) / 100.0
     cmd = np.frombuffer(p, "<i2", nch, FIXED) / 100.0
     if len(p) == FIXED + 2 * nch + EXTRA:
+        if p[FIXED + 2 * nch + 1]:  # written 0, as hp_wrist's own reader wants it
+            return None
         cal = p[FIXED + 2 * nch]
         spread = np.frombuffer(p, "<u2", 20, FIXED + 2 * nch + 2) / 100.0
     else:

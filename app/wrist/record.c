@@ -100,6 +100,8 @@ long wr_record_decode(const uint8_t *buf, size_t len, wr_record *rec)
     for (k = 0; k < rec->nch; k++)
         rec->cmd[k] = (int16_t)g16(p + FIXED + 2 * k);
     rec->v2 = plen == FIXED + 2u * p[23] + EXTRA;
+    if (rec->v2 && p[FIXED + 2 * p[23] + 1]) /* written 0: another value is not a record of this version */
+        return -1;
     rec->calibration = rec->v2 ? p[FIXED + 2 * rec->nch] : 0;
     for (k = 0; k < HP_JOINTS; k++)
         rec->spread[k] = rec->v2 ? (uint16_t)g16(p + FIXED + 2 * rec->nch + 2 + 2 * k) : 0;

@@ -15,7 +15,7 @@
  * count (20), u8 channel count, i32 database index (-1 none), u32 E and u32
  * runner-up E (whole units, saturated), 20 x i16 pose (0.01 deg), then per
  * channel i16 command (0.01 deg); version 2 then u8 calibration state
- * (wr_cal_state), u8 0, 20 x u16 spread (0.01 deg, saturated).
+ * (wr_cal_state), u8 0 (another value: refused), 20 x u16 spread (0.01 deg, saturated).
  *
  * Each record is one write() (to the page cache: it does not wait for the
  * disk); a thread calls fdatasync() once a second, so a power cut loses at
