@@ -44,6 +44,11 @@ int db_map_open(db_map *d, const char *path, unsigned flags, char *err, size_t c
     struct stat sb;
     int fd, st;
     memset(d, 0, sizeof *d);
+    if ((st = hp_config_check(HP_CONFIG_SIGNATURE)) != HP_OK) { /* every program opens a database first */
+        snprintf(err, cap, "%s: %s (rebuild the program against this library's hp_config.h)", path,
+                 hp_strerror(st));
+        return -1;
+    }
     if ((fd = open(path, O_RDONLY)) < 0 || fstat(fd, &sb) < 0) {
         snprintf(err, cap, "%s: %s", path, strerror(errno));
         if (fd >= 0)

@@ -18,7 +18,7 @@ typedef struct {
 /* Map path and hp_db_open() it (flags as hp_db_open takes them); without
  * HP_DB_TRUSTED, a record PATH.checked on a read-only file system (the
  * image's root) lets hp_db_open_checked skip the derived checks for the
- * bytes it names (docs/database.md: what is trusted). 0, or -1
+ * bytes it names (docs/db-format.md, "A record of a full check": what is trusted). 0, or -1
  * with one line naming path and the cause in err (cap bytes); nothing is
  * left mapped then. */
 int db_map_open(db_map *d, const char *path, unsigned flags, char *err, size_t cap);

@@ -197,6 +197,7 @@ int main(int argc, char **argv)
         fprintf(stderr, "hp_calibrate: %s\n", err);
         return 1;
     }
+    hp_params_for_db(&r.params, &dbm.db.header); /* the masks labelled as the database's were */
     r.max_frames = frames_at_most(optind, argc, argv, &r.cam);
     if (read_inputs(&r, optind, argc, argv, yw, yh))
         goto done;

@@ -27,7 +27,7 @@
 #include "clock.h"
 #include "db_map.h"
 #include "frame_io.h"
-#include "handpose.h"
+#include "handpose_stages.h"
 #include "json_line.h"
 #include "png.h"
 #include "profile.h"
@@ -575,8 +575,7 @@ int main(int argc, char **argv)
                         "by this db_tools has one)\n", db_path);
         goto out;
     }
-    s.params.norm = (hp_norm_mode)s.db->header.norm_mode;
-    s.params.fixed_rect = s.db->header.fixed_rect;
+    hp_params_for_db(&s.params, &s.db->header); /* the header was validated when the database opened */
     if ((s.profile_path || s.left) && use_profile(&s))
         goto out;
     s.pose_ws_size = hp_pose_workspace_size();

@@ -6,6 +6,7 @@
  *   hp_wrist [--config FILE]... --dbc     the DBC of this configuration (or the generic one;
  *                                         several: of every hand on one bus)
  *   hp_wrist [--config FILE] --replay LOG  a session log as CSV on stdout
+ *   hp_wrist --config FILE --print-config  the effective configuration as JSON
  *
  * Frames come from the V4L2 camera of the config (default) or from files;
  * each goes through the library (hp_features_extract, then
@@ -27,9 +28,11 @@
 #include <unistd.h>
 
 #include "clock.h"
+#include "handpose_stages.h"
 #include "db_map.h"
 #include "profile.h"
 #include "wrist/capture_v4l2.h"
+#include "wrist/config_json.h"
 #include "wrist/json_out.h"
 #include "wrist/source_file.h"
 #include "wrist/wrist.h"
@@ -48,6 +51,7 @@ static void usage(FILE *out)
             "usage: hp_wrist --config FILE [options]\n"
             "       hp_wrist [--config FILE]... --dbc\n"
             "       hp_wrist [--config FILE] --replay LOG\n"
+            "       hp_wrist --config FILE [--db FILE] --print-config\n"
             "\n"
             "  --config FILE      the INI configuration (docs/hp_wrist.md; examples in board/)\n"
             "  --source SRC       v4l2 (the config's [camera] device), v4l2:DEVICE, or\n"
@@ -66,6 +70,8 @@ static void usage(FILE *out)
             "                     (without --config: base id 0x300, slots ch0..ch31; with several\n"
             "                     --config: every hand on one bus, docs/two-hands.md)\n"
             "  --replay LOG       print a session log as CSV and exit\n"
+            "  --print-config     print the effective configuration (every default filled in) as\n"
+            "                     JSON and exit; with [robot] and --db, the channels' joints resolved\n"
             "  --help             this text\n");
 }
 
@@ -85,7 +91,7 @@ typedef struct {
     const char *config_path, *source, *db, *record, *can_log, *json, *replay;
     const char *more_configs[3];     /* --dbc: the other hands' configs on the same bus */
     int nmore;
-    int realtime, no_gpio, dbc;
+    int realtime, no_gpio, dbc, print_config;
     long max_frames;
     double calibrate;                /* --calibrate SECONDS, 0 without */
 } args_t;
@@ -100,7 +106,7 @@ static int parse_args(args_t *o, int argc, char **argv)
         {"replay", required_argument, NULL, 'R'}, {"frames", required_argument, NULL, 'n'},
         {"realtime", no_argument, NULL, 't'},     {"no-gpio", no_argument, NULL, 'g'},
         {"dbc", no_argument, NULL, 'b'},          {"help", no_argument, NULL, 'h'},
-        {"calibrate", required_argument, NULL, 'C'},
+        {"calibrate", required_argument, NULL, 'C'}, {"print-config", no_argument, NULL, 'P'},
         {NULL, 0, NULL, 0}};
     int c;
     char *end;
@@ -122,6 +128,7 @@ static int parse_args(args_t *o, int argc, char **argv)
             break;
         case 's': o->source = optarg; break;
         case 'd': o->db = optarg; break;
+        case 'P': o->print_config = 1; break;
         case 'r': o->record = optarg; break;
         case 'l': o->can_log = optarg; break;
         case 'j': {
@@ -225,6 +232,52 @@ static int print_dbc(const args_t *o, const wr_config *cfg)
     }
     fputs(text, stdout);
     return 0;
+}
+
+/* The database a run reads, mapped and opened: --db, the config's db
+ * (relative to the config file), the installed share/handpose/hand.hpdb
+ * beside the program, the build tree's. Its path into path (cap bytes). 0,
+ * or 1 after saying why. */
+static int open_db(const args_t *o, const wr_config *cfg, db_map *dbm, char *path, size_t cap)
+{
+    char err[600];
+    if (o->db)
+        snprintf(path, cap, "%s", o->db);
+    else if (cfg->pose.db[0])
+        resolve(path, cap, o->config_path, cfg->pose.db);
+    else if (db_map_default_path(path, cap)) {
+        fprintf(stderr, "hp_wrist: no --db given, no db in %s, and no default database at %s (make db; make "
+                        "install)\n", o->config_path, path);
+        return 1;
+    }
+    if (db_map_open(dbm, path, 0, err, sizeof err)) {
+        fprintf(stderr, "hp_wrist: %s\n", err);
+        return 1;
+    }
+    return 0;
+}
+
+/* --print-config: the effective configuration as JSON. With [robot] and
+ * --db, its channels' joints resolved against that robot's names; with
+ * [robot] alone, as written (joints_text), their terms empty. */
+static int print_config(const args_t *o, wr_config *cfg)
+{
+    db_map dbm;
+    hp_robot robot;
+    char path[512];
+    int rc = 1;
+    if (!cfg->robot.name[0])
+        return wr_config_print_json(cfg, hp_joint_names, HP_JOINTS, stdout) ? 1 : 0;
+    if (!o->db)
+        return wr_config_print_json(cfg, NULL, 0, stdout) ? 1 : 0;
+    if (open_db(o, cfg, &dbm, path, sizeof path))
+        return 1;
+    if (wr_config_use_robot(cfg, &dbm.db) < 0)
+        fprintf(stderr, "hp_wrist: %s\n", cfg->err);
+    else if (hp_db_robot(&dbm.db, cfg->pose.params.robot, &robot) == HP_OK)
+        rc = wr_config_print_json(cfg, robot.joint_names, robot.joints, stdout) ? 1 : 0;
+    db_map_close(&dbm);
+    return rc;
 }
 
 /* Everything a run holds; run() opens it in order and closes what it opened. */
@@ -406,21 +459,8 @@ static int run(const args_t *o, wr_config *cfg)
     size_t ws_size;
     int rc = 1;
 
-    /* --db, the config's db (relative to the config file), the installed
-     * share/handpose/hand.hpdb beside the program, the build tree's */
-    if (o->db)
-        snprintf(db_path, sizeof db_path, "%s", o->db);
-    else if (cfg->pose.db[0])
-        resolve(db_path, sizeof db_path, o->config_path, cfg->pose.db);
-    else if (db_map_default_path(db_path, sizeof db_path)) {
-        fprintf(stderr, "hp_wrist: no --db given, no db in %s, and no default database at %s (make db; make "
-                        "install)\n", o->config_path, db_path);
+    if (open_db(o, cfg, &r.dbm, db_path, sizeof db_path))
         return 1;
-    }
-    if (db_map_open(&r.dbm, db_path, 0, err, sizeof err)) {
-        fprintf(stderr, "hp_wrist: %s\n", err);
-        return 1;
-    }
     if (wr_config_use_robot(cfg, &r.dbm.db) < 0) { /* [robot]: the channels read its joints */
         fprintf(stderr, "hp_wrist: %s\n", cfg->err);
         goto close_db;
@@ -523,5 +563,7 @@ int main(int argc, char **argv)
     }
     if (o.dbc)
         return print_dbc(&o, &cfg);
+    if (o.print_config)
+        return print_config(&o, &cfg);
     return run(&o, &cfg);
 }

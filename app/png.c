@@ -6,7 +6,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#include "handpose.h"
+#include "handpose_stages.h"
 
 static void be32(uint8_t *p, uint32_t v)
 {

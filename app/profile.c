@@ -1,6 +1,7 @@
 /* profile.c - see profile.h. inih reads the file; a line-counting reader
  * gives every error its line. */
 #define _POSIX_C_SOURCE 200809L
+#include "handpose_stages.h"
 #include "profile.h"
 
 #include <errno.h>

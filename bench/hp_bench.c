@@ -15,7 +15,7 @@
 #include <time.h>
 
 #include "bench_util.h"
-#include "handpose.h"
+#include "handpose_stages.h"
 #include "synth.h"
 
 enum { W = 720, H = 480 };

@@ -6,7 +6,7 @@
  * Independent queries (random hand-like poses, seed -1), the exhaustive
  * reference on the first of them (checked equal), and a smooth sequence
  * (poses moving between random key poses over 30 frames, as a hand in
- * 33 ms steps) through hp_tracker. Prints key value lines:
+ * 33 ms steps) seeded with the previous answer. Prints key value lines:
  *     <set> median_us <v> reached <s0> .. <s4> evaluated <e> n <count>
  * where s0..s4 are the mean shares of entries reaching each bound, after a
  * line "simd <instruction set the search used>". With a part table in the
@@ -69,7 +69,7 @@ int main(int argc, char **argv)
     stats_t s_ind, s_ex, s_seq, s_parts;
     hp_features *qs;
     h64_rng r;
-    hp_tracker tr;
+    int32_t last = -1; /* video: each search seeded with the previous frame's answer */
     void *pose_ws = NULL;
     size_t pose_ws_size = hp_pose_workspace_size();
     FILE *qf = NULL;
@@ -159,7 +159,6 @@ int main(int argc, char **argv)
         return 1;
     }
 
-    hp_tracker_init(&tr);
     if (!(pose_ws = malloc(pose_ws_size)) || hp_pose_workspace_init(pose_ws, pose_ws_size) != HP_OK) {
         fprintf(stderr, "hp_search_bench: no pose workspace\n");
         return 1;
@@ -181,10 +180,12 @@ int main(int argc, char **argv)
             h64_draw(&sil, &p);
             h64_features(&sil, &q);
             t = now_us();
-            st = hp_tracker_search(&tr, &db, &q, &m);
+            st = hp_search(&db, &q, last, &m);
             t = now_us() - t;
             if (st < 0)
-                die("hp_tracker_search", st);
+                die("hp_search", st);
+            if (st == HP_OK)
+                last = m.index;
             add(&s_seq, t, &m, db.count);
             if (db.header.flags & HP_DB_FLAG_PARTS) {
                 hp_pose pose;

@@ -40,7 +40,7 @@
 #include "bench_util.h"
 #include "db_map.h"
 #include "frame_io.h"
-#include "handpose.h"
+#include "handpose_stages.h"
 #include "profile.h"
 #include "synth.h"
 

@@ -389,10 +389,9 @@ def main_accuracy(db, suite_dir, hp_sim="build/hp_sim", pose=None, out_json=None
 
 def header_extractor(header, width, height):
     """A feature extractor for width x height frames, set up as the
-    database's header says (normalization, fixed rectangle)."""
+    database's header says (hp_params_for_db)."""
     from . import libhandpose as hp
-    norm = {v: n for n, v in hpdb.NORM.items()}[header.norm_mode]
-    return hp.Extractor(width, height, norm=norm, fixed_rect=tuple(header.fixed_rect))
+    return hp.Extractor.for_db(width, height, header)
 
 
 def features_key(f):

@@ -9,38 +9,32 @@ is scored through the same map beside it. So what the filters and speed
 limits do to the robot's error, and to how much it moves, is measured and
 not guessed.
 """
-import configparser
 import json
 import subprocess
 from pathlib import Path
 
 import numpy as np
 
-from . import accuracy, evaluate, hand_model as hm
+from . import accuracy, evaluate, paths
 
-# what config.c gives a channel key that is not set
-CHANNEL_DEFAULTS = {"gain": 1.0, "offset": 0.0, "min": 0.0, "max": 90.0}
+def effective_config(config, hp_wrist=None, db=None):
+    """hp_wrist's effective configuration (hp_wrist --print-config: the
+    file's values and every default), as a dict; db resolves a [robot]'s
+    joints."""
+    exe = str(hp_wrist or paths.program("hp_wrist"))
+    cmd = [exe, "--config", str(config), "--print-config"] + (["--db", str(db)] if db else [])
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if p.returncode:
+        raise ValueError((p.stderr.strip().splitlines() or [f"{exe} --print-config failed"])[-1])
+    return json.loads(p.stdout)
 
 
-def channels(config):
-    """The [channel NAME] sections of an hp_wrist configuration: a list of
-    (name, [(joint index, weight)], gain, offset, min, max) in file order."""
-    cp = configparser.ConfigParser(inline_comment_prefixes=(";", "#"), interpolation=None, strict=False)
-    cp.optionxform = str
-    cp.read_string(Path(config).read_text())
-    out = []
-    for sec in cp.sections():
-        if not sec.startswith("channel "):
-            continue
-        c = cp[sec]
-        terms = []
-        for tok in c["joints"].replace("+", ",").split(","):
-            name, _, w = tok.strip().partition("*")
-            if name.strip() not in hm.JOINTS:
-                raise ValueError(f"{config}: [{sec}]: '{name.strip()}' is not one of the spec's joints")
-            terms.append((hm.JOINTS.index(name.strip()), float(w) if w else 1.0))
-        v = {k: float(c.get(k, d)) for k, d in CHANNEL_DEFAULTS.items()}
-        out.append((sec[len("channel "):].strip(), terms, v["gain"], v["offset"], v["min"], v["max"]))
+def channels(config, hp_wrist=None):
+    """The [channel NAME] sections of an hp_wrist configuration of the
+    spec's joints: a list of (name, [(joint index, weight)], gain, offset,
+    min, max) in file order, as hp_wrist reads them."""
+    out = [(c["name"], [(t["index"], t["weight"]) for t in c["joints"]], c["gain"], c["offset"], c["min"], c["max"])
+           for c in effective_config(config, hp_wrist)["channels"]]
     if not out:
         raise ValueError(f"{config}: no [channel] section")
     return out
@@ -56,22 +50,23 @@ def channel_values(chans, poses):
     return np.stack(cols, axis=1)
 
 
-def run_wrist(config, db, seq_dir, hp_wrist="build/hp_wrist", chans=None):
+def run_wrist(config, db, seq_dir, hp_wrist=None, chans=None):
     """hp_wrist over one sequence directory: (pose, commands) per frame,
     the pose NaN where there was none (chans: channels(config), if the
     caller has it)."""
+    hp_wrist = str(hp_wrist or paths.program("hp_wrist"))
     p = subprocess.run([hp_wrist, "--config", str(config), "--db", str(db), "--source", f"file:{seq_dir}",
                         "--no-gpio", "--json", "-"], capture_output=True, text=True)
     if p.returncode:
         raise RuntimeError(f"{hp_wrist} on {seq_dir} failed: {(p.stderr.strip().splitlines() or ['no message'])[-1]}")
     rows = [json.loads(line) for line in p.stdout.splitlines()]
-    names = [n for n, *_ in (chans or channels(config))]
+    names = [n for n, *_ in (chans or channels(config, hp_wrist))]
     cmd = np.array([[r["channels"][n] for n in names] for r in rows])
     pose = np.array([r.get("pose", [np.nan] * 20) for r in rows])
     return pose, cmd
 
 
-def score(config, db, suite_dirs, hp_wrist="build/hp_wrist", skip=15):
+def score(config, db, suite_dirs, hp_wrist=None, skip=15):
     """Per motion, pooled over the suites: the mean absolute error of the
     pose through the channel map and of the commands (degrees, over every
     channel and frame from frame `skip` on, after the start ramp), how far
@@ -80,7 +75,7 @@ def score(config, db, suite_dirs, hp_wrist="build/hp_wrist", skip=15):
     3 deg (jumps and lag). Returns the markdown table and the pooled
     figures {"pose_mae", "cmd_mae", "pose_moves", "cmd_moves",
     "pose_off", "cmd_off"}."""
-    chans = channels(config)
+    chans = channels(config, hp_wrist)
     lines = ["| motion | pose MAE | commands MAE | pose moves, x truth | commands move, x truth | "
              "steps off by > 3 deg: pose | commands |", "|---|---:|---:|---:|---:|---:|---:|"]
     keys = ("err_pose", "err_cmd", "n", "move_pose", "move_cmd", "move_truth", "off_pose", "off_cmd", "steps")

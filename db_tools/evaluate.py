@@ -33,9 +33,7 @@ def estimate(db_path, frame_paths, out_csv, **pose_kw):
         for i, path in enumerate(frame_paths):
             rgb = rd.read_ppm(path)
             if ext is None:
-                ext = hp.Extractor(rgb.shape[1], rgb.shape[0], norm=["stretch", "square", "fixed"][h.norm_mode],
-                                   fixed_rect=(h.fixed_rect.x, h.fixed_rect.y, h.fixed_rect.width,
-                                               h.fixed_rect.height))
+                ext = hp.Extractor.for_db(rgb.shape[1], rgb.shape[0], h)
             st, feats = ext(rgb, "rgb24")
             if st == hp.HP_OK:
                 st, p = pose(feats)

@@ -14,7 +14,8 @@ import numpy as np
 from .hand_model import JOINTS  # the spec's order, as the C side's hp_joint_names
 
 MAGIC = b"HPDB\r\n\x1a\n"
-VERSION = 4  # 3 (no robots) and 2 (also rendered for the spec's camera) still read
+VERSION = 5  # 4 (no edge_min_area), 3 (no robots) and 2 (also rendered for the spec's camera) still read
+EDGE_MIN_AREA_V4 = 1000  # the edge-region area formats 2-4's features were made with (HP_DB_EDGE_MIN_AREA_V4)
 HEADER_SIZE = 2048
 ALIGN = 64
 NAME_LEN = 24
@@ -48,12 +49,12 @@ SECTIONS = [
     ("weights", 2, "<u2", ()),
 ]
 
-# header field offsets (format version 2)
+# header field offsets (format version 5)
 OFF = dict(version=8, header_size=12, header_crc=16, data_crc=20, file_size=24, count=32,
            joints=36, flags=40, norm=44, rect=48, frame_w=64, frame_h=68, sil=72, blocks=76,
            patterns=80, layout=84, c=88, c1=92, c2=96, c3=100, c4=104, nsections=108,
            build_id=112, sections=128, parts=320, robots=360, names=384, text=864, camera=1888, cam_doubles=1896,
-           mount=1968, end_v2=1888, end=1992)
+           mount=1968, edge=1992, end_v2=1888, end_v4=1992, end=1996)
 CAMERA_MODELS = ("pinhole", "fisheye")
 
 
@@ -133,6 +134,7 @@ class Header:
     entry_count: int = 0
     norm_mode: int = NORM["fixed"]
     fixed_rect: tuple = (0, 0, 0, 0)
+    edge_min_area: int = EDGE_MIN_AREA_V4  # hp_params.edge_min_area the features were made with
     frame_width: int = 720
     frame_height: int = 480
     c_q16: int = 16384       # C = 0.25
@@ -278,6 +280,9 @@ def _header_bytes(header, n, secs, total, data_crc, robots=(0, 0, 0)):
     put("joints", "<u4", 20)
     put("norm", "<u4", header.norm_mode)
     put("rect", "<i4", list(header.fixed_rect))
+    if not 0 <= header.edge_min_area <= 1 << 24:
+        raise ValueError(f"edge_min_area {header.edge_min_area}: 0..2^24 pixels")
+    put("edge", "<u4", header.edge_min_area)
     put("frame_w", "<u4", header.frame_width)
     put("frame_h", "<u4", header.frame_height)
     put("sil", "<u4", 64)
@@ -509,7 +514,7 @@ def read_header(data):
     if len(b) < 12:
         raise DatabaseError("HP_ERR_DB_TRUNCATED", "shorter than the header")
     version = _u32(b, "version")
-    if version not in (2, 3, VERSION):
+    if not 2 <= version <= VERSION:
         raise DatabaseError("HP_ERR_DB_VERSION", f"format version {_u32(b, 'version')}")
     if len(b) < HEADER_SIZE:
         raise DatabaseError("HP_ERR_DB_TRUNCATED", "shorter than the header")
@@ -528,11 +533,13 @@ def read_header(data):
         raise DatabaseError("HP_ERR_DB_CORRUPT", "flags or part table")
     h.part_blocks = parts if flags & FLAG_PARTS else ()
     h.version = version
+    h.edge_min_area = _u32(b, "edge") if version >= 5 else EDGE_MIN_AREA_V4
     fixed = dict(joints=20, sil=64, blocks=8, patterns=25, layout=FEATURE_LAYOUT,
                  nsections=len(SECTIONS))
     if (any(_u32(b, k) != v for k, v in fixed.items()) or h.entry_count > MAX_ENTRIES or h.norm_mode > 2
             or h.fixed_rect[2] < 0 or h.fixed_rect[3] < 0 or h.c_q16 > 1 << 24 or h.c1_q24 > 1 << 28
-            or h.c2_q24 > 1 << 28 or h.c3_q8 > 1 << 24 or h.c4_q8 > 1 << 24):
+            or h.c2_q24 > 1 << 28 or h.c3_q8 > 1 << 24 or h.c4_q8 > 1 << 24 or h.edge_min_area > 1 << 24
+            or (version < 5 and any(b[OFF["end_v4"]:OFF["end"]]))):
         raise DatabaseError("HP_ERR_DB_CORRUPT", "header fields")
     ro = OFF["robots"]
     h.robots_offset, h.robots_size = (int(v) for v in np.frombuffer(b[ro:ro + 16], "<u8"))
@@ -544,14 +551,14 @@ def read_header(data):
             or any(b[ro + 24:OFF["names"]]) or any(b[OFF["end"]:HEADER_SIZE])):
         raise DatabaseError("HP_ERR_DB_CORRUPT", "reserved header bytes are not zero")
     if version == 2:  # before the camera was recorded: rendered for the spec's
-        if any(b[OFF["end_v2"]:OFF["end"]]) or not _camera_ok(0, h.frame_width, h.frame_height,
+        if any(b[OFF["end_v2"]:OFF["end_v4"]]) or not _camera_ok(0, h.frame_width, h.frame_height,
                                                               spec_camera(h.frame_width, h.frame_height)[1:5],
                                                               [0.0] * 5, [0.0] * 3):
             raise DatabaseError("HP_ERR_DB_CORRUPT", "reserved header bytes are not zero, or frame size")
     else:
         model = _u32(b, "camera")
         d = np.frombuffer(b[OFF["cam_doubles"]:OFF["mount"]], "<f8").tolist()
-        m = np.frombuffer(b[OFF["mount"]:OFF["end"]], "<f8").tolist()
+        m = np.frombuffer(b[OFF["mount"]:OFF["edge"]], "<f8").tolist()
         if _u32(b, "camera", 1) or not _camera_ok(model, h.frame_width, h.frame_height, d[:4], d[4:], m):
             raise DatabaseError("HP_ERR_DB_CORRUPT", "camera or mount")
         h.camera = (CAMERA_MODELS[model], *d[:4], tuple(d[4:]))
@@ -611,7 +618,7 @@ RECORD_PREFIX = "hpdb-checked"
 
 
 def check_record(path):
-    """The record of a full check (hp_db_check_record, docs/database.md):
+    """The record of a full check (hp_db_check_record, docs/db-format.md, "A record of a full check"):
     one line naming the file's size, header CRC and data CRC, after
     read(verify=True) found the checksums and every derived section good
     (DatabaseError otherwise). hp_db_open_checked skips the derived checks

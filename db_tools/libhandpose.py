@@ -78,7 +78,8 @@ class MountCorrection(C.Structure):
 
 class DbHeader(C.Structure):
     _fields_ = [("version", C.c_uint32), ("entry_count", C.c_uint32), ("joint_count", C.c_uint32),
-                ("norm_mode", C.c_uint32), ("fixed_rect", Rect), ("frame_width", C.c_uint32),
+                ("norm_mode", C.c_uint32), ("fixed_rect", Rect), ("edge_min_area", C.c_uint32),
+                ("frame_width", C.c_uint32),
                 ("frame_height", C.c_uint32), ("c_q16", C.c_uint32), ("c1_q24", C.c_uint32),
                 ("c2_q24", C.c_uint32), ("c3_q8", C.c_uint32), ("c4_q8", C.c_uint32),
                 ("build_id", C.c_uint8 * 16), ("flags", C.c_uint32), ("part_blocks", C.c_uint64 * 5),
@@ -91,8 +92,8 @@ class DbHeader(C.Structure):
 class Db(C.Structure):
     _fields_ = [("header", DbHeader), ("count", C.c_uint32)] + [
         (n, C.c_void_p) for n in ("area", "th2", "sil_blocks", "ridge_blocks", "sil_cells", "ridge_cells",
-                                  "block_sums", "silhouettes", "ridges", "hlac", "joints", "weights", "kernels",
-                                  "robots")]
+                                  "block_sums", "silhouettes", "ridges", "hlac", "joints", "weights")] + [
+        ("internal", C.c_void_p * 2)]
 
 
 class DbSource(C.Structure):
@@ -154,6 +155,8 @@ def _lib():
             "hp_hlac": (C.c_int, [P(Bitmap64), C.c_void_p]),
             "hp_thin": (C.c_int, [P(Bitmap64), P(Bitmap64), P(C.c_int), P(C.c_int)]),
             "hp_params_default": (None, [P(Params)]),
+            "hp_params_for_db": (C.c_int, [P(Params), P(DbHeader)]),
+            "hp_params_check_db": (C.c_int, [P(Params), P(DbHeader), C.c_char_p, C.c_size_t]),
             "hp_features_workspace_size": (C.c_size_t, [C.c_int, C.c_int]),
             "hp_features_extract": (C.c_int, [P(Frame), P(Params), C.c_void_p, C.c_size_t, P(Features)]),
             "hp_crc32": (C.c_uint32, [C.c_uint32, C.c_void_p, C.c_size_t]),
@@ -381,6 +384,28 @@ class Extractor:
         self._sampler = sampler  # kept alive while the params point at it
         if sampler is not None:
             self.params.sampler = C.cast(C.pointer(sampler), C.c_void_p)
+
+    @classmethod
+    def for_db(cls, width, height, header, sampler=None, **params_kw):
+        """An extractor making features as database header's were made
+        (hp_params_for_db: its normalization, fixed rectangle and edge-region
+        area). header: the ctypes hp_db_header (Database.db.header) or an
+        hpdb.Header; params_kw: the other settings (binarization, ...)."""
+        ext = cls(width, height, sampler=sampler, **params_kw)
+        if not isinstance(header, DbHeader):
+            h = DbHeader()
+            h.norm_mode, h.fixed_rect, h.edge_min_area = header.norm_mode, Rect(*header.fixed_rect), \
+                header.edge_min_area
+            header = h
+        _check(_lib().hp_params_for_db(C.byref(ext.params), C.byref(header)), "hp_params_for_db")
+        return ext
+
+    def check_db(self, header):
+        """None when these settings make header's features, else the
+        sentence hp_params_check_db gives."""
+        why = C.create_string_buffer(160)
+        st = _lib().hp_params_check_db(C.byref(self.params), C.byref(header), why, len(why))
+        return None if st == HP_OK else why.value.decode()
 
     def __call__(self, pixels, fmt=None):
         f, keep = make_frame(pixels, fmt)

@@ -9,6 +9,14 @@
 
 #include "search_kernels.h"
 
+/* A robot section (format 4, docs/db-format.md): a descriptor, then the
+ * entries' joints; offsets in it. */
+enum {
+    ROB_NAME = 0, ROB_JOINTS = 32, ROB_TEXT = 64, ROB_SLOTS = 320, ROB_SLOT = 40,
+    SLOT_LOWER = 32, SLOT_UPPER = 34, SLOT_PART = 36,
+    ROB_VALUES = ROB_SLOTS + ROB_SLOT * HP_ROBOT_MAX_JOINTS /* 2880, a multiple of 64 */
+};
+
 const char *const hp_joint_names[HP_JOINTS] = {
     "thumb_cmc_flex", "thumb_cmc_abd", "thumb_mcp_flex", "thumb_ip_flex",
     "index_mcp_flex", "index_mcp_abd", "index_pip_flex", "index_dip_flex",
@@ -28,10 +36,11 @@ enum {
     OFF_C = 88, OFF_C1 = 92, OFF_C2 = 96, OFF_C3 = 100, OFF_C4 = 104,
     OFF_NSECTIONS = 108, OFF_BUILD_ID = 112, OFF_SECTIONS = 128, OFF_PARTS = 320, OFF_ROBOTS = 360,
     OFF_NAMES = 384, OFF_TEXT = 864, OFF_CAMERA = 1888, OFF_CAM_DOUBLES = 1896, OFF_MOUNT = 1968,
-    OFF_END_V2 = 1888, OFF_END = 1992
+    OFF_EDGE = 1992, OFF_END_V2 = 1888, OFF_END_V4 = 1992, OFF_END = 1996
 };
 
 #define CAM_DOUBLES (4 + HP_CAMERA_COEFFS) /* fx, fy, cx, cy, k[5] */
+#define EDGE_MIN_AREA_MAX (1u << 24)       /* more than any frame's pixels */
 
 enum { SEC_AREA, SEC_TH2, SEC_SIL_BLOCKS, SEC_RIDGE_BLOCKS, SEC_SIL_CELLS, SEC_RIDGE_CELLS, SEC_BLOCK_SUMS,
        SEC_SILHOUETTES, SEC_RIDGES, SEC_HLAC, SEC_JOINTS, SEC_WEIGHTS, NSECTIONS };
@@ -47,7 +56,7 @@ typedef char hp_db_header_fits[(OFF_SECTIONS + 16 * NSECTIONS <= OFF_PARTS &&
                                 OFF_NAMES + HP_JOINTS * HP_DB_NAME_LEN == OFF_TEXT &&
                                 OFF_TEXT + HP_DB_TEXT_LEN == OFF_CAMERA &&
                                 OFF_CAM_DOUBLES + 8 * CAM_DOUBLES == OFF_MOUNT &&
-                                OFF_MOUNT + 3 * 8 == OFF_END &&
+                                OFF_MOUNT + 3 * 8 == OFF_EDGE && OFF_EDGE + 4 == OFF_END &&
                                 OFF_END <= HP_DB_HEADER_SIZE) ? 1 : -1];
 
 typedef char hp_db_robot_fits[(OFF_PARTS + 8 * HP_PARTS <= OFF_ROBOTS && OFF_ROBOTS + 24 <= OFF_NAMES &&
@@ -65,6 +74,7 @@ void hp_db_header_default(hp_db_header *h, uint32_t entry_count)
     h->entry_count = entry_count;
     h->joint_count = HP_JOINTS;
     h->norm_mode = HP_NORM_FIXED;
+    h->edge_min_area = HP_CONFIG_EDGE_REGION_AREA;
     h->frame_width = 720;
     h->frame_height = 480;
     h->c_q16 = 16384;    /* 0.25 */
@@ -201,7 +211,7 @@ int hp_db_read_header(const void *data, size_t size, hp_db_header *h)
     if (size < 12)
         return HP_ERR_DB_TRUNCATED;
     version = hp_le32(p + OFF_VERSION);
-    if (version != HP_DB_VERSION && version != 3 && version != 2)
+    if (version > HP_DB_VERSION || version < 2)
         return HP_ERR_DB_VERSION;
     if (size < HP_DB_HEADER_SIZE)
         return HP_ERR_DB_TRUNCATED;
@@ -219,6 +229,7 @@ int hp_db_read_header(const void *data, size_t size, hp_db_header *h)
     h->fixed_rect.y = (int32_t)hp_le32(p + OFF_RECT + 4);
     h->fixed_rect.width = (int32_t)hp_le32(p + OFF_RECT + 8);
     h->fixed_rect.height = (int32_t)hp_le32(p + OFF_RECT + 12);
+    h->edge_min_area = version >= 5 ? hp_le32(p + OFF_EDGE) : HP_DB_EDGE_MIN_AREA_V4;
     h->frame_width = hp_le32(p + OFF_FRAME_W);
     h->frame_height = hp_le32(p + OFF_FRAME_H);
     h->c_q16 = hp_le32(p + OFF_C);
@@ -242,7 +253,8 @@ int hp_db_read_header(const void *data, size_t size, hp_db_header *h)
         hp_le32(p + OFF_NSECTIONS) != NSECTIONS ||
         h->fixed_rect.width < 0 || h->fixed_rect.height < 0 ||
         h->c_q16 > (1u << 24) || h->c1_q24 > (1u << 28) || h->c2_q24 > (1u << 28) ||
-        h->c3_q8 > (1u << 24) || h->c4_q8 > (1u << 24))
+        h->c3_q8 > (1u << 24) || h->c4_q8 > (1u << 24) || h->edge_min_area > EDGE_MIN_AREA_MAX ||
+        (version < 5 && !all_zero(p + OFF_END_V4, OFF_END - OFF_END_V4)))
         return HP_ERR_DB_CORRUPT;
     if (version >= 4) {
         h->robots_offset = hp_le64(p + OFF_ROBOTS);
@@ -260,7 +272,7 @@ int hp_db_read_header(const void *data, size_t size, hp_db_header *h)
         !all_zero(p + OFF_END, HP_DB_HEADER_SIZE - OFF_END))
         return HP_ERR_DB_CORRUPT;
     if (version == 2) { /* before the camera was recorded: rendered for the spec's */
-        if (!all_zero(p + OFF_END_V2, OFF_END - OFF_END_V2))
+        if (!all_zero(p + OFF_END_V2, OFF_END_V4 - OFF_END_V2))
             return HP_ERR_DB_CORRUPT;
         hp_db_spec_camera(&h->camera, h->frame_width, h->frame_height);
         if (hp_camera_check(&h->camera) != HP_OK)
@@ -490,8 +502,8 @@ static int open_db(hp_db *db, const void *data, size_t size, unsigned flags, con
     db->hlac = p + off[SEC_HLAC];
     db->joints = (const int16_t *)(const void *)(p + off[SEC_JOINTS]);
     db->weights = (const uint16_t *)(const void *)(p + off[SEC_WEIGHTS]);
-    db->kernels = hp_search_kernels_select(); /* once, here: not on every search */
-    db->robots = db->header.robot_count ? p + db->header.robots_offset : NULL;
+    db->internal[0] = hp_search_kernels_select(); /* once, here: not on every search */
+    db->internal[1] = db->header.robot_count ? p + db->header.robots_offset : NULL;
     /* a record of a full check of these very bytes (their data CRC has just
      * been computed and matched the header's) stands for the derived checks */
     if (rec && rec->file_size == db->header.file_size && rec->header_crc32 == hp_le32(p + OFF_HEADER_CRC) &&
@@ -503,9 +515,9 @@ static int open_db(hp_db *db, const void *data, size_t size, unsigned flags, con
 }
 
 /* Robot index's section: hp_db_open checked that they all fit. */
-const uint8_t *hp_db_robot_section(const hp_db *db, int index)
+static const uint8_t *robot_section(const hp_db *db, int index)
 {
-    const uint8_t *r = db->robots;
+    const uint8_t *r = HP_DB_ROBOTS(db);
     int i;
     if (!r || index < 0 || (uint32_t)index >= db->header.robot_count)
         return NULL;
@@ -520,7 +532,7 @@ int hp_db_robot(const hp_db *db, int index, hp_robot *out)
     int j;
     if (!db || !out)
         return HP_ERR_NULL;
-    if (!(r = hp_db_robot_section(db, index)))
+    if (!(r = robot_section(db, index)))
         return HP_ERR_PARAM;
     memset(out, 0, sizeof *out);
     out->name = (const char *)r;
@@ -543,7 +555,7 @@ int hp_db_find_robot(const hp_db *db, const char *name)
     if (!db || !name)
         return HP_ERR_NULL;
     for (i = 0; (uint32_t)i < db->header.robot_count; i++)
-        if (!strcmp((const char *)hp_db_robot_section(db, i), name))
+        if (!strcmp((const char *)robot_section(db, i), name))
             return i;
     return HP_ERR_PARAM;
 }
@@ -587,7 +599,7 @@ int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_sourc
     if (h->norm_mode > HP_NORM_FIXED || h->fixed_rect.width < 0 || h->fixed_rect.height < 0 ||
         h->c_q16 > (1u << 24) || h->c1_q24 > (1u << 28) || h->c2_q24 > (1u << 28) ||
         h->c3_q8 > (1u << 24) || h->c4_q8 > (1u << 24) || (h->flags & ~(uint32_t)HP_DB_FLAG_PARTS) ||
-        !camera_ok(h))
+        h->edge_min_area > EDGE_MIN_AREA_MAX || !camera_ok(h))
         return HP_ERR_PARAM;
     for (j = 0; j < HP_PARTS; j++)
         if (!(h->flags & HP_DB_FLAG_PARTS) != !h->part_blocks[j])
@@ -616,6 +628,7 @@ int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_sourc
     hp_put_le32(p + OFF_RECT + 4, (uint32_t)h->fixed_rect.y);
     hp_put_le32(p + OFF_RECT + 8, (uint32_t)h->fixed_rect.width);
     hp_put_le32(p + OFF_RECT + 12, (uint32_t)h->fixed_rect.height);
+    hp_put_le32(p + OFF_EDGE, h->edge_min_area);
     hp_put_le32(p + OFF_FRAME_W, h->frame_width);
     hp_put_le32(p + OFF_FRAME_H, h->frame_height);
     hp_put_le32(p + OFF_SIL, HP_SIL_SIZE);

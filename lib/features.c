@@ -5,20 +5,6 @@
 
 #include "hp_internal.h"
 
-void hp_params_default(hp_params *p)
-{
-    if (!p)
-        return;
-    hp_binarize_params_default(&p->binarize);
-    p->norm = HP_NORM_FIXED;
-    p->fixed_rect.x = p->fixed_rect.y = 0;
-    p->fixed_rect.width = p->fixed_rect.height = 0;
-    p->min_area = HP_CONFIG_MIN_HAND_AREA;
-    p->edge_min_area = HP_CONFIG_EDGE_REGION_AREA;
-    p->sampler = NULL;
-    p->majority = 0;
-}
-
 /* Workspace: the frame's mask, then the labeling workspace. */
 size_t hp_features_workspace_size(int width, int height)
 {

@@ -9,25 +9,27 @@
  * ridge line (Hilditch thinning). C99, no dependencies, no malloc: the
  * caller owns every buffer and sizes it with the matching *_size() call.
  *
- * Pipeline, one stage per source file, each usable on its own:
+ * This header is the product: a frame's features (hp_features_extract),
+ * the database (hp_db_open) and the settings it fixes (hp_params_for_db),
+ * the pose (hp_pose_estimate), the operator's calibration
+ * (hp_calibrate_*) and the sampler that applies it (hp_sampler_for_db).
+ * handpose_stages.h declares the stages these are made of, one per source
+ * file, each usable on its own (for tools and tests):
  *
- *   hp_frame_init()        frame.c      view on GREY / RGB24 / YUYV bytes
  *   hp_binarize()          binarize.c   frame -> bit-packed mask
  *   hp_otsu_threshold()    otsu.c       Otsu's threshold of a histogram
  *   hp_label_hand()        label.c      keep the hand: largest region + edge regions
  *   hp_downscale()         downscale.c  region -> 64x64 silhouette
+ *   hp_sample()            sampler.c    the silhouette through a sampler's fixed points
  *   hp_contour()           contour.c    boundary pixels of a 64x64 image
  *   hp_hlac()              hlac.c       25 HLAC patterns x 8x8 blocks
  *   hp_thin()              thin.c       Hilditch thinning -> ridge line
- *   hp_features_extract()  features.c   the whole chain in one call
  *   hp_camera_project()    camera.c     OpenCV's pinhole and fisheye models
- *   hp_sampler_for_db()    sampler.c    the silhouette as fixed points of another camera's frame
- *   hp_sampler_for_left_hand()          the same for a left hand (the mirror image)
- *   hp_skin_model_fit()    skin_model.c the operator's learned skin, compiled into a table
+ *   hp_skin_model_fit()    skin_model.c the operator's learned skin
  *   hp_mask_majority()     majority.c   3x3 majority filter on a packed mask
- *
- * Database and search: hp_db_open() (db.c), hp_search*() (search.c),
- * hp_parts_rank() (parts.c: the best entries per part of the hand).
+ *   hp_search*()           search.c     the exact pruned search and its variants
+ *   hp_parts_rank()        parts.c      the best entries per part of the hand
+ *   hp_db_write()          db.c         a database from its entries
  *
  * The answer: hp_pose_estimate() (pose.c) gives a frame's 20 joint angles
  * from its features, the way the product does (tracked search, the 256
@@ -43,7 +45,9 @@
  *
  * Typical use:
  *
- *   hp_params p;  hp_params_default(&p);
+ *   hp_config_check(HP_CONFIG_SIGNATURE);   once: the library's values are ours
+ *   hp_db_open(&db, mapped_file, file_size, 0);
+ *   hp_params p;  hp_params_default(&p);  hp_params_for_db(&p, &db.header);
  *   size_t n = hp_features_workspace_size(720, 480);
  *   void *ws = aligned buffer of n bytes (malloc is fine: done once);
  *   hp_frame f;
@@ -52,9 +56,8 @@
  *   int st = hp_features_extract(&f, &p, ws, n, &out);
  *   if (st < 0) fprintf(stderr, "%s\n", hp_strerror(st));
  *
- * and for the pose, once: hp_db_open(&db, mapped_file, file_size, 0) and
- * a workspace of hp_pose_workspace_size() bytes set up by
- * hp_pose_workspace_init(); then per frame, after HP_OK from
+ * and for the pose, once, a workspace of hp_pose_workspace_size() bytes
+ * set up by hp_pose_workspace_init(); then per frame, after HP_OK from
  * hp_features_extract:
  *
  *   hp_pose pose;
@@ -93,6 +96,15 @@
 extern "C" {
 #endif
 
+/* Marks every public symbol (this header's and handpose_stages.h's): the
+ * shared library is built with -fvisibility=hidden and exports these
+ * alone. */
+#if defined(__GNUC__) || defined(__clang__)
+#define HP_API __attribute__((visibility("default")))
+#else
+#define HP_API
+#endif
+
 #define HP_VERSION_MAJOR 0
 #define HP_VERSION_MINOR 1
 #define HP_VERSION_PATCH 0
@@ -116,11 +128,19 @@ enum {
     HP_ERR_DB_TRUNCATED = -11, /* database shorter than its header says */
     HP_ERR_DB_CORRUPT = -12, /* database header or sections inconsistent */
     HP_ERR_DB_CRC = -13,     /* database checksum mismatch */
-    HP_ERR_RECORDING = -14   /* a calibration recording that cannot be fitted: the reason says what to redo */
+    HP_ERR_RECORDING = -14,  /* a calibration recording that cannot be fitted: the reason says what to redo */
+    HP_ERR_CONFIG = -15,     /* a program compiled against other hp_config.h values than its library */
+    HP_ERR_DB_SETTINGS = -16 /* feature settings that contradict the database's (hp_params_check_db) */
 };
 
 /* A static, human-readable sentence for a status code (never NULL). */
-const char *hp_strerror(int status);
+HP_API const char *hp_strerror(int status);
+
+/* HP_OK when the library was built with the compile-time values
+ * (hp_config.h) of the program calling it, else HP_ERR_CONFIG. Pass
+ * HP_CONFIG_SIGNATURE; call it once, first: sizes such as HP_SEARCH_MAX_K
+ * are compiled into both sides. */
+HP_API int hp_config_check(unsigned long signature);
 
 /* ---- frames (frame.c) -------------------------------------------------- */
 
@@ -145,14 +165,8 @@ typedef struct hp_frame {
  * width even for YUYV, stride >= width * bytes per pixel, and
  * size >= stride * (height - 1) + row bytes. f keeps pointing at data;
  * the caller keeps data alive while f is used. */
-int hp_frame_init(hp_frame *f, hp_format format, const void *data, size_t size,
-                  int width, int height, int stride);
-
-/* Re-check a frame filled by hand (every consumer does so itself). */
-int hp_frame_check(const hp_frame *f);
-
-/* Bytes of one row's pixels (not the stride) for a format, 0 if unknown. */
-int hp_format_bytes_per_pixel(hp_format format);
+HP_API int hp_frame_init(hp_frame *f, hp_format format, const void *data, size_t size,
+                         int width, int height, int stride);
 
 /* ---- bit-packed masks (mask.c) ----------------------------------------- */
 
@@ -161,27 +175,6 @@ typedef struct hp_mask {
     int width, height;
     int stride_words;        /* words from one row to the next */
 } hp_mask;
-
-/* Bytes for a width x height mask with rows padded to whole words;
- * 0 if the size is invalid (<= 0 or above the configured maximum). */
-size_t hp_mask_size(int width, int height);
-
-/* Make *m a view on buf (which the caller keeps alive), stride
- * (width + 63) / 64 words. Checks size, alignment and dimensions. The
- * contents are not cleared. */
-int hp_mask_init(hp_mask *m, void *buf, size_t size, int width, int height);
-
-/* Check a mask given by a caller: words aligned, dimensions in range,
- * stride large enough. */
-int hp_mask_check(const hp_mask *m);
-
-/* Value of pixel (x, y) of a valid mask; 0 outside it. */
-int hp_mask_get(const hp_mask *m, int x, int y);
-
-/* The 3 x 3 majority of every pixel (at least 5 of the 9 set; outside the
- * mask counts as clear), in place, 64 pixels per step, no workspace
- * (majority.c): sensor noise's lone pixels and pinholes go. */
-int hp_mask_majority(hp_mask *m);
 
 /* ---- binarization (binarize.c, otsu.c) --------------------------------- */
 
@@ -211,17 +204,6 @@ typedef struct hp_binarize_params {
     const struct hp_skin_lut *lut; /* HP_BINARIZE_LEARNED: the caller's table (hp_skin_lut_compile),
                                       read while hp_binarize runs */
 } hp_binarize_params;
-
-/* Defaults: AUTO, threshold 128, no inversion, skin Y 40..250,
- * Cb 77..127, Cr 133..173 (Chai & Ngan 1999, with a floor on Y to reject
- * dark noise and a ceiling to reject saturated highlights). */
-void hp_binarize_params_default(hp_binarize_params *p);
-
-/* Binarize frame f into mask m (same width and height, caller-owned).
- * *threshold_out, if not NULL, receives the luma threshold used (OTSU,
- * FIXED) or -1 (SKIN). Padding bits of m are written zero. */
-int hp_binarize(const hp_frame *f, const hp_binarize_params *p, hp_mask *m,
-                int *threshold_out);
 
 /* ---- the learned skin model (skin_model.c, docs/binarize.md) ------------
  *
@@ -258,41 +240,10 @@ typedef struct hp_skin_lut {        /* the model compiled: a bit per cell, 4 KB 
     uint8_t yuv_any[HP_SKIN_LUT_CELLS / 32 / 8]; /* the same of yuv (the vector kernels' first test) */
 } hp_skin_lut;
 
-/* Zero the histograms. */
-void hp_skin_counts_clear(hp_skin_counts *c);
-
-/* Count pixel (x, y) of colour frame f as hand (nonzero) or background.
- * HP_ERR_FORMAT for a GREY frame, HP_ERR_PARAM outside the frame. */
-int hp_skin_counts_add(hp_skin_counts *c, const hp_frame *f, int x, int y, int hand);
-
-/* The model from the histograms (*fit, if not NULL: how many samples of
- * each class it classifies right). HP_ERR_PARAM without samples of both
- * classes. Reads c only while it runs. */
-int hp_skin_model_fit(hp_skin_model *m, const hp_skin_counts *c, hp_skin_fit *fit);
-
-/* 1 if the model calls pixel (x, y) of colour frame f hand, 0 if not, or a
- * negative status (as hp_skin_counts_add): the model evaluated directly. */
-int hp_skin_model_classify(const hp_skin_model *m, const hp_frame *f, int x, int y);
-
 /* Both tables of the model, once (32,768 evaluations each); binarizing
  * with HP_BINARIZE_LEARNED and params.lut = lut is then one lookup per
  * pixel and gives hp_skin_model_classify for every pixel. */
-int hp_skin_lut_compile(hp_skin_lut *lut, const hp_skin_model *m);
-
-/* Luma of the frame as OpenCV's cvtColor(RGB2GRAY) computes it (Q15
- * weights 9798, 19235, 3735, rounded) for RGB24, the Y bytes for YUYV, the bytes for GREY, written to
- * out (width * height bytes, row-major, no padding). For tests and tools. */
-int hp_frame_luma(const hp_frame *f, uint8_t *out, size_t out_size);
-
-/* Histogram of the frame's luma: hist[256] counts. */
-int hp_luma_histogram(const hp_frame *f, uint32_t hist[256]);
-
-/* Otsu's threshold of a 256-bin histogram, exactly: the level t maximising
- * the between-class variance of {<= t} and {> t}, lowest t on ties, 0 when
- * the histogram has a single level. Equals OpenCV's THRESH_OTSU wherever
- * its double arithmetic does not break an exact tie (docs/binarize.md).
- * Total count must be below 2^23. Writes *t. */
-int hp_otsu_threshold(const uint32_t hist[256], int *t);
+HP_API int hp_skin_lut_compile(hp_skin_lut *lut, const hp_skin_model *m);
 
 /* ---- labeling (label.c) ------------------------------------------------ */
 
@@ -301,27 +252,6 @@ typedef struct hp_region {
     int area;                /* pixels */
     int first_x, first_y;    /* its first pixel in raster order */
 } hp_region;
-
-/* Workspace bytes for labeling a width x height mask; 0 if invalid. */
-size_t hp_label_workspace_size(int width, int height);
-
-/* Find the 8-connected components of in and keep the largest (ties: the
- * one whose first pixel comes first in raster order). out (same size as
- * in, may be the same mask) receives only that component's pixels; *r its
- * box and area (area 0 and an empty out when in is empty). workspace:
- * caller-owned, 8-byte aligned, hp_label_workspace_size() bytes. Returns
- * the number of components in *count if count is not NULL. */
-int hp_label_largest(const hp_mask *in, hp_mask *out, void *workspace,
-                     size_t workspace_size, hp_region *r, int *count);
-
-/* As hp_label_largest, and out also keeps every other component of at
- * least edge_min_area pixels that touches the left, right or bottom edge
- * of the frame: a camera on the back of the hand sees the hand enter from
- * there, and the thumb at rest enters apart from the palm. *r is still the
- * largest component. edge_min_area 0 is hp_label_largest; negative is
- * HP_ERR_PARAM. */
-int hp_label_hand(const hp_mask *in, hp_mask *out, void *workspace, size_t workspace_size,
-                  int edge_min_area, hp_region *r, int *count);
 
 /* ---- 64x64 images, downscale (downscale.c) ----------------------------- */
 
@@ -340,19 +270,6 @@ typedef enum hp_norm_mode {
     HP_NORM_SQUARE = 1,      /* a square around the box's centre, aspect kept */
     HP_NORM_FIXED = 2        /* a fixed rectangle of the frame (default: all of it) */
 } hp_norm_mode;
-
-/* Source rectangle for a mode: STRETCH the box itself, SQUARE a square of
- * side max(w, h) centred on it (left/top rounded down), FIXED *fixed, or
- * the whole mask when fixed is NULL or has zero size. */
-int hp_norm_rect(hp_norm_mode mode, const hp_region *r, const hp_rect *fixed,
-                 int mask_width, int mask_height, hp_rect *out);
-
-/* Nearest-neighbour downscale of rectangle src of mask m to 64x64, with
- * OpenCV's INTER_NEAREST mapping: sx = src.x + min(floor(x * (1 / (64 /
- * src.width))), src.width - 1), the same in y, evaluated in double as
- * OpenCV does. Pixels of src outside m are background. src may extend past
- * m; its width and height must be in 1..4 * HP_CONFIG_MAX_WIDTH/HEIGHT. */
-int hp_downscale(const hp_mask *m, const hp_rect *src, hp_bitmap64 *out);
 
 /* ---- camera models (camera.c) ----------------------------------------- */
 
@@ -376,22 +293,13 @@ typedef struct hp_camera {
 /* The spec's camera (the default database's): pinhole, 720 x 480, 90 deg
  * horizontal field of view (fx = fy = 360), principal point at the image
  * centre (359.5, 239.5), no distortion. */
-void hp_camera_default(hp_camera *c);
+HP_API void hp_camera_default(hp_camera *c);
 
 /* HP_OK, or why c is not a usable camera: HP_ERR_FORMAT (model),
  * HP_ERR_SIZE / HP_ERR_TOO_LARGE (frame size), HP_ERR_PARAM (a focal
  * length not positive, a value not finite or absurd, a fifth fisheye
  * coefficient). */
-int hp_camera_check(const hp_camera *c);
-
-/* Pixel uv[2] of camera-frame point p[3] (p[2] > 0, else HP_ERR_PARAM),
- * exactly as cv2.projectPoints / cv2.fisheye.projectPoints compute it. */
-int hp_camera_project(const hp_camera *c, const double p[3], double uv[2]);
-
-/* The unit ray ray[3] that projects to pixel uv[2] (the inverse of
- * hp_camera_project). HP_ERR_PARAM where the model has no inverse (its
- * distortion folds over there, or the ray would leave the front half). */
-int hp_camera_unproject(const hp_camera *c, const double uv[2], double ray[3]);
+HP_API int hp_camera_check(const hp_camera *c);
 
 /* ---- the sampler (sampler.c) ------------------------------------------- */
 
@@ -417,62 +325,11 @@ typedef struct hp_mount_correction {
     double yaw, pitch, roll;
 } hp_mount_correction;
 
-/* r[9], row-major: row a is the worn camera's axis a (x right, y down,
- * z optical) in the nominal camera's coordinates, so a ray v of the
- * nominal camera is r v in the worn one's. |yaw|, |pitch| <= 90 and
- * |roll| <= 180, else HP_ERR_PARAM. */
-int hp_mount_rotation(const hp_mount_correction *c, double r[9]);
-
-/* The table of what hp_downscale reads of rectangle src on width x height
- * frames: sampling through it gives hp_downscale's silhouette bit for bit. */
-int hp_sampler_identity(hp_sampler *s, const hp_rect *src, int width, int height);
-
-/* The table for frames of camera cam worn with correction c (NULL: none)
- * to look like the frames of camera db, whose silhouette is rectangle
- * db_rect of its frame (the database's fixed rectangle; the whole frame:
- * 0, 0, width, height). A point whose ray cam sees outside its frame
- * reads the frame's nearest border pixel (a hand reaching the border
- * goes on beyond it, as in the database's view); one cam cannot see at
- * all (behind it, or no ray) reads background. 4,096 model evaluations:
- * make it once per camera and correction, not per frame. */
-int hp_sampler_make(hp_sampler *s, const hp_camera *db, const hp_rect *db_rect, const hp_camera *cam,
-                    const hp_mount_correction *c);
-
-/* out = mask m read through s. HP_ERR_SIZE when s was made for another
- * frame size, HP_ERR_PARAM for a table point outside m. */
-int hp_sample(const hp_mask *m, const hp_sampler *s, hp_bitmap64 *out);
-
-/* ---- contour (contour.c) ----------------------------------------------- */
-
-/* Boundary pixels: foreground pixels with a background 4-neighbour (the
- * image is surrounded by background). The result is an 8-connected line. */
-int hp_contour(const hp_bitmap64 *in, hp_bitmap64 *out);
-
 /* ---- HLAC (hlac.c) ----------------------------------------------------- */
 
 #define HP_HLAC_PATTERNS 25
 #define HP_HLAC_BLOCKS 8          /* blocks per side, 8x8 pixels each */
 #define HP_HLAC_SIZE (HP_HLAC_BLOCKS * HP_HLAC_BLOCKS * HP_HLAC_PATTERNS)
-
-/* The 25 masks, row-major 3x3, '1' = pixel must be set; index k of the
- * feature vector. Centre is always set. */
-extern const char *const hp_hlac_masks[HP_HLAC_PATTERNS];
-
-/* Count each pattern on in (zero outside): out[(by * 8 + bx) * 25 + k] is
- * how many pixels of block (bx, by) - columns 8bx..8bx+7, rows 8by..8by+7 -
- * are centres of a match of mask k. Each count <= 64. */
-int hp_hlac(const hp_bitmap64 *in, uint8_t out[HP_HLAC_SIZE]);
-
-/* ---- thinning (thin.c) ------------------------------------------------- */
-
-/* Hilditch thinning of in into out (may be the same), sequential raster
- * passes until one deletes nothing. *area, if not NULL, receives the
- * ridge's pixel count; *passes, if not NULL, the number of passes. */
-int hp_thin(const hp_bitmap64 *in, hp_bitmap64 *out, int *area, int *passes);
-
-/* The per-pixel decision table (4096 entries, index documented in
- * docs/thinning.md): exposed so that tests can check it. */
-extern const uint8_t hp_hilditch_table[4096];
 
 /* ---- the whole chain (features.c) -------------------------------------- */
 
@@ -490,7 +347,24 @@ typedef struct hp_params {
 /* Defaults: hp_binarize_params_default(), HP_NORM_FIXED over the whole
  * frame, min_area HP_CONFIG_MIN_HAND_AREA, edge_min_area
  * HP_CONFIG_EDGE_REGION_AREA, no sampler. */
-void hp_params_default(hp_params *p);
+HP_API void hp_params_default(hp_params *p);
+
+struct hp_db_header;
+
+/* The settings a database's entries were made with, from its header h
+ * (hp_db.header, or hp_db_read_header's), into *p: norm, fixed_rect and
+ * edge_min_area. The rest of *p is left as it is (hp_params_default
+ * first). A program copies none of them itself. HP_OK, HP_ERR_NULL,
+ * HP_ERR_PARAM for a header hp_db_read_header would refuse. */
+HP_API int hp_params_for_db(hp_params *p, const struct hp_db_header *h);
+
+/* HP_OK when p makes features the way database h's were made (with a
+ * sampler, its edge_min_area alone: norm and fixed_rect are not used),
+ * else HP_ERR_DB_SETTINGS and one sentence in why (why_size bytes,
+ * NUL-terminated; NULL if why_size is 0) naming the setting and both
+ * values, e.g. "edge_min_area: the settings' 0 pixels, the database's
+ * 1000". For programs that take settings from their user. */
+HP_API int hp_params_check_db(const hp_params *p, const struct hp_db_header *h, char *why, size_t why_size);
 
 typedef struct hp_features {
     hp_bitmap64 silhouette;  /* the hand, 64x64 */
@@ -505,26 +379,22 @@ typedef struct hp_features {
 
 /* Workspace bytes for hp_features_extract() on width x height frames;
  * 0 if the size is invalid. */
-size_t hp_features_workspace_size(int width, int height);
+HP_API size_t hp_features_workspace_size(int width, int height);
 
 /* Frame -> features. Returns HP_OK, HP_NO_HAND (largest region below
  * p->min_area: out->hand is filled, the bitmaps and HLAC are zero) or an
  * error. p NULL means defaults. workspace: caller-owned, 8-byte aligned,
  * hp_features_workspace_size(f->width, f->height) bytes; it holds no state
  * between calls. */
-int hp_features_extract(const hp_frame *f, const hp_params *p, void *workspace,
-                        size_t workspace_size, hp_features *out);
-
-/* ---- CRC-32 (crc32.c) --------------------------------------------------- */
-
-/* IEEE CRC-32 as zlib computes it: crc = hp_crc32(0, data, n) for a whole
- * buffer, or chained over pieces. */
-uint32_t hp_crc32(uint32_t crc, const void *data, size_t size);
+HP_API int hp_features_extract(const hp_frame *f, const hp_params *p, void *workspace,
+                               size_t workspace_size, hp_features *out);
 
 /* ---- the hand database (db.c, docs/db-format.md) ----------------------- */
 
 #define HP_JOINTS 20
-#define HP_DB_VERSION 4               /* 3 (no robots) and 2 (also rendered for the spec's camera) still open */
+#define HP_DB_VERSION 5               /* 4 (no edge_min_area), 3 (no robots) and 2 (also rendered for the
+                                         spec's camera) still open */
+#define HP_DB_EDGE_MIN_AREA_V4 1000   /* the edge-region area of formats 2-4's features */
 #define HP_DB_HEADER_SIZE 2048
 #define HP_DB_ALIGN 64                /* every section starts at a multiple */
 #define HP_DB_NAME_LEN 24             /* joint name field, NUL-padded */
@@ -532,7 +402,7 @@ uint32_t hp_crc32(uint32_t crc, const void *data, size_t size);
 #define HP_DB_MAX_ENTRIES 16777216u   /* 2^24 */
 
 /* Joint names, in the order of docs/hand-model.md. */
-extern const char *const hp_joint_names[HP_JOINTS];
+HP_API extern const char *const hp_joint_names[HP_JOINTS];
 
 /* Parts of the hand a camera fixed to it sees in their own regions of the
  * image: thumb (joints 0-3), index (4-7), middle (8-11), ring (12-15),
@@ -548,6 +418,8 @@ typedef struct hp_db_header {
     uint32_t joint_count;
     uint32_t norm_mode;          /* hp_norm_mode the features were made with */
     hp_rect fixed_rect;          /* HP_NORM_FIXED rectangle, zero size = whole frame */
+    uint32_t edge_min_area;      /* hp_params.edge_min_area they were made with (format 5; before:
+                                    HP_DB_EDGE_MIN_AREA_V4, what every earlier database was made with) */
     uint32_t frame_width, frame_height; /* frames the database was rendered at */
     uint32_t c_q16;              /* C, default 0.25 = 16384 */
     uint32_t c1_q24;             /* C1, default 0.002 -> 33554 */
@@ -568,15 +440,6 @@ typedef struct hp_db_header {
     uint64_t robots_offset, robots_size; /* where they are in the file (0, 0 without) */
 } hp_db_header;
 
-/* A header with the paper's constants, the spec's joint names, HP_NORM_FIXED
- * over a 720x480 frame, the spec's camera at the nominal mount and the
- * given entry count. */
-void hp_db_header_default(hp_db_header *h, uint32_t entry_count);
-
-/* The spec's pinhole (90 deg across the width, no distortion, centred)
- * at width x height: what a format-2 database was rendered for. */
-void hp_db_spec_camera(hp_camera *c, uint32_t width, uint32_t height);
-
 /* A validated database: pointers into the caller's memory (the mapped file
  * or a const array), which must stay valid and unchanged while it is used.
  * Sections in structure-of-arrays order, entry i at index i. */
@@ -595,10 +458,8 @@ typedef struct hp_db {
     const uint8_t *hlac;         /* count x 1600 */
     const int16_t *joints;       /* count x 20, 0.01 degree */
     const uint16_t *weights;     /* poses behind each entry (>= 1): its joints are their mean, count */
-    const struct hp_search_kernels *kernels; /* the search's SIMD kernels for this CPU, chosen by
-                                                hp_db_open (NULL in a hand-filled hp_db: the scalar ones) */
-    const uint8_t *robots;       /* the robot sections, header.robot_count of them (hp_db_robot);
-                                    NULL without */
+    const void *internal[2];     /* the library's (hp_db_open fills them; zero in a hand-filled
+                                    hp_db): not to be read or written */
 } hp_db;
 
 #define HP_DB_TRUSTED 1u  /* skip the CRC and the derived-section checks (a verified flash image) */
@@ -611,12 +472,13 @@ typedef struct hp_db {
  * database always searches exactly, and that every weight is at least 1.
  * Always: a part table present exactly when HP_DB_FLAG_PARTS says so. Nothing is read outside
  * [data, data + size). */
-int hp_db_open(hp_db *db, const void *data, size_t size, unsigned flags);
+HP_API int hp_db_open(hp_db *db, const void *data, size_t size, unsigned flags);
 
 /* What a full check of a database found good: its size, header CRC and
  * data CRC. Made where the full check ran (db_tools check --record, at
- * image build time) and kept where only the image's maker writes (docs/database.md says how the
- * programs decide). */
+ * image build time) and kept where only the image's maker writes
+ * (docs/db-format.md, "A record of a full check", says how the programs
+ * decide). */
 typedef struct hp_db_check_record {
     uint64_t file_size;
     uint32_t header_crc32;
@@ -629,14 +491,10 @@ typedef struct hp_db_check_record {
  * which the record's full check made, are not made again: opening then
  * costs the CRC alone. A record of other bytes changes nothing (the full
  * checks run). HP_ERR_NULL for a NULL rec. The caller owns rec. */
-int hp_db_open_checked(hp_db *db, const void *data, size_t size, const hp_db_check_record *rec);
+HP_API int hp_db_open_checked(hp_db *db, const void *data, size_t size, const hp_db_check_record *rec);
 
 /* Decode and check only the header (the first HP_DB_HEADER_SIZE bytes). */
-int hp_db_read_header(const void *data, size_t size, hp_db_header *h);
-
-/* The rectangle of the database's frame its silhouettes are of: its fixed
- * rectangle, or the whole frame. */
-void hp_sampler_db_view(const hp_db_header *h, hp_rect *rect);
+HP_API int hp_db_read_header(const void *data, size_t size, hp_db_header *h);
 
 /* The sampler (sampler.c) for frames of camera cam worn at mount c (NULL:
  * the nominal one; against the spec's nominal mount, as a profile records
@@ -645,7 +503,7 @@ void hp_sampler_db_view(const hp_db_header *h, hp_rect *rect);
  * at c gets (up to rounding) the identity. HP_ERR_FORMAT for a database
  * not of the fixed normalization (its silhouettes are not fixed points of
  * the frame); otherwise as hp_sampler_make. Reads h only while it runs. */
-int hp_sampler_for_db(hp_sampler *s, const hp_db_header *h, const hp_camera *cam, const hp_mount_correction *c);
+HP_API int hp_sampler_for_db(hp_sampler *s, const hp_db_header *h, const hp_camera *cam, const hp_mount_correction *c);
 
 /* The same for a left hand. The spec's left hand is the mirror image of a
  * right hand with the same angles, so a left hand's frame, mirrored, is a
@@ -660,8 +518,8 @@ int hp_sampler_for_db(hp_sampler *s, const hp_db_header *h, const hp_camera *cam
  * hp_downscale reads of its fixed rectangle (hp_sampler_identity), so
  * exactly the right hand's silhouette of the mirrored frame. Errors as
  * hp_sampler_for_db. */
-int hp_sampler_for_left_hand(hp_sampler *s, const hp_db_header *h, const hp_camera *cam,
-                             const hp_mount_correction *c);
+HP_API int hp_sampler_for_left_hand(hp_sampler *s, const hp_db_header *h, const hp_camera *cam,
+                                    const hp_mount_correction *c);
 
 /* Primary data of a database to write. */
 typedef struct hp_db_source {
@@ -672,14 +530,6 @@ typedef struct hp_db_source {
     const int16_t *joints;           /* count x 20, 0.01 degree */
     const uint16_t *weights;         /* count, each >= 1: poses merged into the entry; NULL = all 1 */
 } hp_db_source;
-
-/* Bytes of a database of count entries (0 if count is too large). */
-size_t hp_db_size(uint32_t count);
-
-/* Write a database (header h with its entry_count = src->count, sections
- * derived from src) into out, hp_db_size() bytes, and set its CRCs. The
- * same bytes as db_tools/hpdb.py writes. */
-int hp_db_write(void *out, size_t size, const hp_db_header *h, const hp_db_source *src);
 
 /* ---- robot hands (db.c, docs/retargeting.md) ----------------------------
  *
@@ -712,11 +562,11 @@ typedef struct hp_robot {
 /* Robot index (0..header.robot_count-1) of db, as hp_db_open validated it,
  * into *out. HP_OK, HP_ERR_NULL, HP_ERR_PARAM for an index out of range.
  * *out points into the database's memory; the caller owns *out. */
-int hp_db_robot(const hp_db *db, int index, hp_robot *out);
+HP_API int hp_db_robot(const hp_db *db, int index, hp_robot *out);
 
 /* The index of the robot named name in db, or HP_ERR_PARAM when it has
  * none of that name (HP_ERR_NULL for a NULL pointer). */
-int hp_db_find_robot(const hp_db *db, const char *name);
+HP_API int hp_db_find_robot(const hp_db *db, const char *name);
 
 /* ---- search (search.c, docs/search.md) --------------------------------- */
 
@@ -740,71 +590,8 @@ typedef struct hp_match {
                                     is exact over the seeds and the first scanned entries only */
 } hp_match;
 
-/* Exact search: the entry minimising E among those with P1 <= th1 and
- * P2 <= th2 (ties to the lowest index), and the runner-up the same way.
- * HP_OK, HP_NO_MATCH (all dropped; index -1) or an error. seed (-1 for
- * none) is an entry evaluated first to start the bounds (the previous
- * frame's result); without one, the HP_CONFIG_SEARCH_PROBES entries of
- * most alike coarse silhouette go first. The answer depends on neither.
- * Allocates nothing; uses about 7.5 KiB of stack (24 bytes per
- * HP_CONFIG_SEARCH_MAX_K: docs/search.md). */
-int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m);
-
-/* The reference: evaluates the rule on every entry, no bounds. Same answer
- * as hp_search; dropped_p1 + dropped_p2 + evaluated = count. */
-int hp_search_exhaustive(const hp_db *db, const hp_features *q, hp_match *m);
-
-/* The k best (1 <= k <= HP_SEARCH_MAX_K), in (E, index) order: index[j]
- * and, if e_q8 is not NULL, e_q8[j] for j < k (-1 and 0 where fewer than k
- * entries survive the rules); *m as hp_search gives it. Exact: pruning is
- * against the k-th best, so a larger k prunes less. */
+/* The most entries a search keeps (hp_pose_params.k, .candidates). */
 #define HP_SEARCH_MAX_K HP_CONFIG_SEARCH_MAX_K
-int hp_search_k(const hp_db *db, const hp_features *q, int32_t seed, int k, hp_match *m, int32_t *index,
-                uint64_t *e_q8);
-int hp_search_exhaustive_k(const hp_db *db, const hp_features *q, int k, hp_match *m, int32_t *index,
-                           uint64_t *e_q8);
-
-/* hp_search_k with seeds[0..nseeds) (0 <= nseeds <= HP_SEARCH_MAX_K; -1
- * entries ignored, repeats visited once) evaluated first: the previous
- * frame's k best, so that the k-th best is near its final value from the
- * first entry on and the bounds prune from the start. The answer is the
- * same whatever the seeds; HP_ERR_PARAM for a seed outside the database.
- * budget (0: none) bounds the work: at most that many units (about 200
- * operations each: docs/search.md, "The budget"); a search that needs
- * more stops there and answers from what it has ruled on - exact over the
- * seeds visited and the first m->scanned entries - with m->cut set. Below
- * the budget the answer is the exact one. The caller owns seeds, read
- * only during the call. */
-int hp_search_seeded_k(const hp_db *db, const hp_features *q, const int32_t *seeds, int nseeds, int k,
-                       uint32_t budget, hp_match *m, int32_t *index, uint64_t *e_q8);
-
-/* Per-part ranking (parts.c): among candidates cand[0..n) (entries, in
- * the order a search gave them, stopping at the first -1), the k best for
- * each part p, scored by the rule over the part's region of the database's
- * part table mixed with the whole hand's E, others_q8 / 256 of it
- * (0..256): S_p = (256 - others_q8) E_p + others_q8 E, E in Q8; ties to
- * the earlier candidate. best[p * k + j] and score[p * k + j] in ascending
- * score order, -1 and 0 where fewer than k. The caller owns cand, best and
- * score (HP_PARTS * k entries each); HP_ERR_NULL for a NULL pointer,
- * HP_ERR_PARAM for a database without a part table (HP_DB_FLAG_PARTS),
- * k outside 1..HP_SEARCH_MAX_K or a candidate outside the database.
- * Allocates nothing. */
-int hp_parts_rank(const hp_db *db, const hp_features *q, const int32_t *cand, int n, int k, uint32_t others_q8,
-                  int32_t *best, uint64_t *score);
-
-/* The instruction set hp_search uses on this CPU: "avx512", "avx2", "neon" or
- * "scalar" (every one gives the same answers). A static string. */
-const char *hp_search_simd(void);
-
-/* Video: keeps the previous result and seeds the next search with it. */
-typedef struct hp_tracker {
-    int32_t last;                /* -1 before the first match */
-} hp_tracker;
-
-void hp_tracker_init(hp_tracker *t);
-int hp_tracker_search(hp_tracker *t, const hp_db *db, const hp_features *q, hp_match *m);
-int hp_tracker_search_k(hp_tracker *t, const hp_db *db, const hp_features *q, int k, hp_match *m,
-                        int32_t *index, uint64_t *e_q8);
 
 /* ---- the pose (pose.c) ------------------------------------------------- */
 
@@ -840,7 +627,7 @@ typedef struct hp_pose_params {
 /* The product's settings: k HP_CONFIG_POSE_K, parts -1, candidates
  * HP_CONFIG_PARTS_CANDIDATES, parts_mix_q8 HP_CONFIG_PARTS_OTHERS_Q8,
  * HP_POSE_MEDIAN, tracking on, paper 0, robot -1, budget HP_CONFIG_POSE_BUDGET. */
-void hp_pose_params_default(hp_pose_params *p);
+HP_API void hp_pose_params_default(hp_pose_params *p);
 
 /* Check p against db: HP_OK, HP_ERR_NULL, or HP_ERR_PARAM for a value out
  * of its range, parts = 1 on a database without a part table or a robot
@@ -848,7 +635,7 @@ void hp_pose_params_default(hp_pose_params *p);
  * if not NULL, receives whether the answer will be per part. For programs
  * that check their settings before the first frame; hp_pose_estimate
  * checks them again on every call. */
-int hp_pose_params_check(const hp_pose_params *p, const hp_db *db, int *parts);
+HP_API int hp_pose_params_check(const hp_pose_params *p, const hp_db *db, int *parts);
 
 typedef struct hp_pose {
     int32_t joint_cdeg[HP_JOINTS];  /* the answer, 0.01 degree, hp_joint_names order */
@@ -863,14 +650,14 @@ typedef struct hp_pose {
 } hp_pose;
 
 /* Bytes of the workspace hp_pose_estimate keeps its state (the previous
- * frame's list, the next search's seeds) and lists in: about 24 bytes per
- * HP_SEARCH_MAX_K and part. */
-size_t hp_pose_workspace_size(void);
+ * frame's list, the next search's seeds) and lists in: 116 bytes per
+ * HP_SEARCH_MAX_K and 8 (29,704 bytes at 256). */
+HP_API size_t hp_pose_workspace_size(void);
 
 /* Set up a workspace (caller-owned, 8-byte aligned, at least
  * hp_pose_workspace_size() bytes) before its first frame, and again
  * whenever the video starts over. */
-int hp_pose_workspace_init(void *workspace, size_t size);
+HP_API int hp_pose_workspace_init(void *workspace, size_t size);
 
 /* A frame's pose from its features (HP_OK from hp_features_extract), as
  * p says (NULL: the product's defaults), on database db. workspace keeps
@@ -882,8 +669,8 @@ int hp_pose_workspace_init(void *workspace, size_t size);
  * for a workspace hp_pose_workspace_init() did not set up or settings
  * hp_pose_params_check() refuses, or the search's error for bad features.
  * Allocates nothing: about 7.5 KiB of stack (the search's). */
-int hp_pose_estimate(const hp_db *db, const hp_pose_params *p, const hp_features *ft, void *workspace,
-                     size_t workspace_size, hp_pose *out);
+HP_API int hp_pose_estimate(const hp_db *db, const hp_pose_params *p, const hp_features *ft, void *workspace,
+                            size_t workspace_size, hp_pose *out);
 
 /* ---- the operator's calibration (calibrate.c, docs/calibration.md) ------ */
 
@@ -918,7 +705,7 @@ typedef struct hp_calibration {
  * width * height / 2 bytes a frame plus width * height * bytes per pixel
  * per kept frame (16 MB for 90 frames of 720 x 480 YUYV). 0 for a size,
  * format or max_frames (1..HP_CALIBRATE_MAX_FRAMES) that is not valid. */
-size_t hp_calibrate_workspace_size(int width, int height, hp_format format, int max_frames);
+HP_API size_t hp_calibrate_workspace_size(int width, int height, hp_format format, int max_frames);
 
 /* Start a recording in workspace (caller-owned, 8-byte aligned, at least
  * hp_calibrate_workspace_size(cam->width, cam->height, format,
@@ -927,7 +714,7 @@ size_t hp_calibrate_workspace_size(int width, int height, hp_format format, int 
  * again to start over); it holds no pointer, so it may be moved between
  * calls. HP_OK, HP_ERR_NULL, HP_ERR_ALIGN, HP_ERR_BUFFER, HP_ERR_FORMAT,
  * HP_ERR_PARAM (max_frames) or hp_camera_check's status. */
-int hp_calibrate_begin(void *workspace, size_t size, const hp_camera *cam, hp_format format, int max_frames);
+HP_API int hp_calibrate_begin(void *workspace, size_t size, const hp_camera *cam, hp_format format, int max_frames);
 
 /* Add frame f to the recording: its hand's mask under p's binarization
  * (p NULL: hp_params_default; p->sampler is not used; its skin table, for
@@ -939,11 +726,11 @@ int hp_calibrate_begin(void *workspace, size_t size, const hp_camera *cam, hp_fo
  * HP_ERR_BUFFER (max_frames already added: the frame is not), HP_ERR_PARAM
  * (a workspace hp_calibrate_begin did not set up), or the frame's or the
  * stages' error (the frame is not added). */
-int hp_calibrate_add(void *workspace, size_t size, const hp_params *p, const hp_frame *f);
+HP_API int hp_calibrate_add(void *workspace, size_t size, const hp_params *p, const hp_frame *f);
 
 /* Frames in the recording so far (>= 0), or HP_ERR_NULL / HP_ERR_ALIGN /
  * HP_ERR_PARAM for a workspace hp_calibrate_begin did not set up. */
-int hp_calibrate_frames(const void *workspace, size_t size);
+HP_API int hp_calibrate_frames(const void *workspace, size_t size);
 
 /* The calibration from the recording, on database db (of the fixed
  * normalization, with the calibration flat hands db_tools renders): the
@@ -963,8 +750,8 @@ int hp_calibrate_frames(const void *workspace, size_t size);
  * keeps no pointer to db, out or why. Allocates nothing; the workspace
  * keeps the recording (fit again, or add more frames and fit again). About
  * 1 s for 90 frames on a desktop core. */
-int hp_calibrate_fit(void *workspace, size_t size, const hp_db *db, unsigned flags, hp_calibration *out, char *why,
-                     size_t why_size);
+HP_API int hp_calibrate_fit(void *workspace, size_t size, const hp_db *db, unsigned flags, hp_calibration *out, char *why,
+                            size_t why_size);
 
 #ifdef __cplusplus
 }

@@ -62,7 +62,8 @@
 /* The most entries hp_search_k returns (HP_SEARCH_MAX_K), 2..1024: the
  * search always keeps the runner-up, so 1 is no smaller. The search keeps
  * them on the stack, 24 bytes each (6 KiB at 256); hp_pose_estimate's
- * workspace holds 12 bytes per part and entry (hp_pose_workspace_size()). */
+ * workspace holds 116 bytes per entry, its lists for the whole hand and the
+ * five parts (hp_pose_workspace_size(): 29,704 bytes at 256). */
 #ifndef HP_CONFIG_SEARCH_MAX_K
 #define HP_CONFIG_SEARCH_MAX_K 256
 #endif
@@ -129,5 +130,20 @@
 #if HP_CONFIG_PARTS_OTHERS_Q8 < 0 || HP_CONFIG_PARTS_OTHERS_Q8 > 256
 #error "HP_CONFIG_PARTS_OTHERS_Q8 must be 0..256"
 #endif
+
+/* ---- the values as one number ------------------------------------------
+ *
+ * hp_config_check(HP_CONFIG_SIGNATURE) compares a program's values with
+ * its library's: buffer sizes and defaults depend on them, so a program
+ * compiled against other values than the library was built with is
+ * refused (HP_ERR_CONFIG) instead of overrunning a buffer. FNV-1a over
+ * the values, 32 bits. */
+#define HP_CONFIG_MIX(h, v) (((((unsigned long)(h)) ^ ((unsigned long)(v) & 0xfffffffful)) * 16777619ul) & 0xfffffffful)
+#define HP_CONFIG_SIGNATURE \
+    HP_CONFIG_MIX(HP_CONFIG_MIX(HP_CONFIG_MIX(HP_CONFIG_MIX(HP_CONFIG_MIX(HP_CONFIG_MIX(HP_CONFIG_MIX(             \
+    HP_CONFIG_MIX(HP_CONFIG_MIX(HP_CONFIG_MIX(HP_CONFIG_MIX(2166136261ul, HP_CONFIG_MAX_WIDTH),                  \
+    HP_CONFIG_MAX_HEIGHT), HP_CONFIG_MIN_HAND_AREA), HP_CONFIG_EDGE_REGION_AREA), HP_CONFIG_SEARCH_PROBES),         \
+    HP_CONFIG_SEARCH_AVX512), HP_CONFIG_SEARCH_MAX_K), HP_CONFIG_POSE_K), HP_CONFIG_PARTS_CANDIDATES),             \
+    HP_CONFIG_PARTS_OTHERS_Q8), HP_CONFIG_POSE_BUDGET)
 
 #endif /* HP_CONFIG_H */

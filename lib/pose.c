@@ -268,7 +268,7 @@ static void blend_column(pose_ws *ws, const int16_t *vals, size_t stride, size_t
  * joints whose part is `part` (HP_ROBOT_WHOLE_HAND: those of no one
  * finger; -1: all of them). Returns how many entries were listed. */
 static int blend_list(const hp_db *db, pose_ws *ws, const int32_t *best, const uint64_t *score, int k,
-                      hp_pose_blend blend, int j0, int j1, const uint8_t *robot, int part, hp_pose *out)
+                      hp_pose_blend blend, int j0, int j1, const hp_robot *robot, int part, hp_pose *out)
 {
     uint64_t total;
     int n = list_weights(db, ws, best, score, k, blend, &total), j;
@@ -276,10 +276,9 @@ static int blend_list(const hp_db *db, pose_ws *ws, const int32_t *best, const u
         blend_column(ws, db->joints, HP_JOINTS, (size_t)j, best, n, total, blend, &out->joint_cdeg[j],
                      &out->spread_cdeg[j]);
     if (robot) {
-        const int16_t *vals = (const int16_t *)(const void *)(robot + ROB_VALUES);
         for (j = 0; j < out->robot_joints; j++)
-            if (part < 0 || robot[ROB_SLOTS + ROB_SLOT * j + SLOT_PART] == part)
-                blend_column(ws, vals, (size_t)out->robot_joints, (size_t)j, best, n, total, blend,
+            if (part < 0 || robot->part[j] == part)
+                blend_column(ws, robot->values, (size_t)out->robot_joints, (size_t)j, best, n, total, blend,
                              &out->robot_cdeg[j], &out->robot_spread_cdeg[j]);
     }
     return n;
@@ -290,7 +289,8 @@ int hp_pose_estimate(const hp_db *db, const hp_pose_params *p, const hp_features
 {
     hp_pose_params def;
     pose_ws *ws = (pose_ws *)workspace;
-    const uint8_t *robot;
+    hp_robot robot_joints;
+    const hp_robot *robot = NULL;
     int32_t *list;
     uint64_t *score;
     int st, parts, k, n, fewest, q;
@@ -327,8 +327,9 @@ int hp_pose_estimate(const hp_db *db, const hp_pose_params *p, const hp_features
         return st; /* HP_NO_MATCH (the pose is zero, index -1) or an error */
     memcpy(ws->seeds, list, (size_t)n * sizeof list[0]);
     ws->nseeds = n;
-    robot = p->robot >= 0 ? hp_db_robot_section(db, p->robot) : NULL;
-    out->robot_joints = robot ? (int)hp_le32(robot + ROB_JOINTS) : 0;
+    if (p->robot >= 0 && hp_db_robot(db, p->robot, &robot_joints) == HP_OK)
+        robot = &robot_joints; /* the index was checked with the settings */
+    out->robot_joints = robot ? robot->joints : 0;
     if (parts) {
         if ((st = hp_parts_rank(db, ft, ws->cand, n, k, p->parts_mix_q8, ws->best, ws->score)) != HP_OK)
             return st;

@@ -720,28 +720,3 @@ int hp_search(const hp_db *db, const hp_features *q, int32_t seed, hp_match *m)
 {
     return hp_search_k(db, q, seed, 2, m, NULL, NULL);
 }
-
-void hp_tracker_init(hp_tracker *t)
-{
-    if (t)
-        t->last = -1;
-}
-
-int hp_tracker_search_k(hp_tracker *t, const hp_db *db, const hp_features *q, int k, hp_match *m,
-                        int32_t *index, uint64_t *e_q8)
-{
-    int st;
-    if (!t)
-        return HP_ERR_NULL;
-    if (db && (t->last < -1 || (t->last >= 0 && (uint32_t)t->last >= db->count)))
-        t->last = -1; /* from another database */
-    st = hp_search_k(db, q, t->last, k, m, index, e_q8);
-    if (st == HP_OK)
-        t->last = m->index;
-    return st;
-}
-
-int hp_tracker_search(hp_tracker *t, const hp_db *db, const hp_features *q, hp_match *m)
-{
-    return hp_tracker_search_k(t, db, q, 2, m, NULL, NULL);
-}

@@ -4,7 +4,7 @@
  * search.c holds the scalar reference of each kernel; an instruction set's
  * file (search_x86.c: AVX2, AVX-512) holds its own versions and one table.
  * hp_db_open() puts the best table the CPU and the build allow into
- * db->kernels, once; a hand-filled hp_db (kernels NULL) gets the scalar
+ * hp_db's internal[0] (HP_DB_KERNELS), once; a hand-filled hp_db (NULL there) gets the scalar
  * one (search_neon.c: aarch64's NEON). Every table gives exactly the
  * scalar table's results. A new
  * instruction set is one more file and one more entry in
@@ -148,7 +148,7 @@ const hp_search_kernels *hp_search_kernels_select(void);
 /* A database's table: its own, or the scalar one for a hand-filled hp_db. */
 static inline const hp_search_kernels *hp_db_kernels(const hp_db *db)
 {
-    return db->kernels ? db->kernels : &hp_search_kernels_scalar;
+    return HP_DB_KERNELS(db) ? HP_DB_KERNELS(db) : &hp_search_kernels_scalar;
 }
 
 #endif /* HP_SEARCH_KERNELS_H */

@@ -1,4 +1,4 @@
-/* status.c - names of status codes. */
+/* status.c - names of status codes, and the build's configuration check. */
 #include "handpose.h"
 
 const char *hp_strerror(int status)
@@ -21,6 +21,13 @@ const char *hp_strerror(int status)
     case HP_ERR_DB_CORRUPT: return "database corrupt: header or sections inconsistent";
     case HP_ERR_DB_CRC: return "database checksum mismatch";
     case HP_ERR_RECORDING: return "the calibration recording cannot be fitted";
+    case HP_ERR_CONFIG: return "the program was compiled against other hp_config.h values than the library";
+    case HP_ERR_DB_SETTINGS: return "feature settings contradict the database's";
     default: return "unknown status code";
     }
+}
+
+int hp_config_check(unsigned long signature)
+{
+    return signature == HP_CONFIG_SIGNATURE ? HP_OK : HP_ERR_CONFIG;
 }

@@ -7,7 +7,7 @@ TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 DEPFILES += $(TEST_BIN:=.d)
 
-.PHONY: check check-c check-config check-python check-cross check-extras
+.PHONY: check check-c check-config check-symbols check-python check-cross check-extras
 
 # Test binaries link the static library plus the shared test helpers.
 # (Static pattern rules: GNU make 4.4 would otherwise take this rule for a
@@ -79,13 +79,17 @@ else
 	$(MAKE) --no-print-directory check-cross
 endif
 
-check-c: lib $(TEST_BIN) $(PORTABLE_TESTS) $(AVX2_TESTS) $(WRIST_TEST_BIN) check-config
+check-c: lib $(TEST_BIN) $(PORTABLE_TESTS) $(AVX2_TESTS) $(WRIST_TEST_BIN) check-config check-symbols
 	@set -e; for t in $(TEST_BIN) $(PORTABLE_TESTS) $(AVX2_TESTS) $(WRIST_TEST_BIN); do echo "== $$t"; $(RUN) $$t; done
 	@$(MAKE) --no-print-directory check-fuzz-replay
 
+# The shared library exports the public headers' HP_API symbols, no others.
+check-symbols: $(BUILD)/libhandpose.so
+	@sh tests/check_symbols.sh $(CROSS_COMPILE)nm $<
+
 # Every compile-time knob out of its range refuses to compile.
-check-config:
-	@sh tests/check_config.sh $(CC)
+check-config: $(BUILD)/libhandpose.a
+	@sh tests/check_config.sh "$(CC) $(SANFLAGS)" $< "$(RUN)"
 
 check-python: lib programs $(VENV)/.installed
 	HP_LIB=$(abspath $(BUILD))/libhandpose.so HP_BUILD=$(BUILD) $(PY) -m pytest -q tests/python tests/e2e

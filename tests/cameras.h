@@ -2,7 +2,7 @@
 #ifndef TEST_CAMERAS_H
 #define TEST_CAMERAS_H
 
-#include "handpose.h"
+#include "handpose_stages.h"
 
 /* A 640x480 wide-angle UVC module with barrel distortion (about 88 deg
  * horizontal), invertible over its whole image. */

@@ -10,7 +10,7 @@
 #include <stdint.h>
 #include <string.h>
 
-#include "handpose.h"
+#include "handpose_stages.h"
 
 typedef struct { uint32_t s; } h64_rng;
 

@@ -4,6 +4,7 @@
 #include "db_util.h"
 
 #include "search_check.h"
+#include "hp_internal.h" /* HP_DB_ROBOTS */
 
 /* The CRC bit by bit, from its definition (reflected, polynomial 0xEDB88320). */
 static uint32_t crc_bitwise(uint32_t crc, const uint8_t *p, size_t n)
@@ -143,7 +144,7 @@ static void format_2_is_the_spec_camera(void **state)
     (void)state;
     hp_camera_default(&spec);
     memcpy(copy, t.buf, t.size);
-    memset(copy + 1888, 0, 1992 - 1888);
+    memset(copy + 1888, 0, 1996 - 1888);
     copy[8] = 2;
     tdb_fix_header_crc(copy);
     assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_OK);
@@ -167,7 +168,7 @@ static void format_2_is_the_spec_camera(void **state)
     copy[1888] = 2; /* no such model */
     tdb_fix_header_crc(copy);
     assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_CORRUPT);
-    copy[8] = 5; /* a version from the future */
+    copy[8] = 6; /* a version from the future */
     tdb_fix_header_crc(copy);
     assert_int_equal(hp_db_open(&db, copy, t.size, 0), HP_ERR_DB_VERSION);
     free(copy);
@@ -413,7 +414,7 @@ static void robots_round_trip(void **state)
     int i;
     (void)state;
     assert_int_equal(t.db.header.robot_count, 0);
-    assert_null(t.db.robots);
+    assert_null(HP_DB_ROBOTS(&t.db));
     assert_int_equal(hp_db_find_robot(&t.db, "hand_a"), HP_ERR_PARAM);
     for (i = 0; i < 7 * 3; i++)
         vals[i] = (int16_t)(-2800 + 37 * i);
@@ -524,11 +525,49 @@ static void format_3_opens_without_robots(void **state)
     hp_db db;
     (void)state;
     ((uint8_t *)t.buf)[8] = 3;
+    memset((uint8_t *)t.buf + 1992, 0, 4); /* no edge-region area before format 5 */
     tdb_fix_header_crc((uint8_t *)t.buf);
     assert_int_equal(hp_db_open(&db, t.buf, t.size, 0), HP_OK);
     assert_int_equal(db.header.version, 3);
     assert_int_equal(db.header.robot_count, 0);
-    assert_null(db.robots);
+    assert_null(HP_DB_ROBOTS(&db));
+    tdb_free(&t);
+}
+
+/* Format 5 records the edge-region area its features were made with (at
+ * 1992); a format-4 file has none there and opens with the area every
+ * earlier database was made with. */
+static void format_5_records_the_edge_region_area(void **state)
+{
+    tdb t = tdb_make(4, 15, 0);
+    uint8_t *buf = (uint8_t *)tu_alloc(t.size);
+    hp_db_header h;
+    hp_db_source src = {0};
+    hp_db db;
+    (void)state;
+    assert_int_equal(t.db.header.version, 5);
+    assert_int_equal(t.db.header.edge_min_area, HP_CONFIG_EDGE_REGION_AREA);
+    hp_db_header_default(&h, (uint32_t)t.n);
+    h.edge_min_area = 0;
+    src.count = (uint32_t)t.n;
+    src.silhouettes = t.sil;
+    src.ridges = t.ridge;
+    src.hlac = t.hlac;
+    src.joints = t.joints;
+    assert_int_equal(hp_db_write(buf, t.size, &h, &src), HP_OK);
+    assert_int_equal(hp_db_open(&db, buf, t.size, 0), HP_OK);
+    assert_int_equal(db.header.edge_min_area, 0);
+    h.edge_min_area = (1u << 24) + 1;
+    assert_int_equal(hp_db_write(buf, t.size, &h, &src), HP_ERR_PARAM);
+    ((uint8_t *)t.buf)[8] = 4;
+    tdb_fix_header_crc((uint8_t *)t.buf);
+    assert_int_equal(hp_db_open(&db, t.buf, t.size, 0), HP_ERR_DB_CORRUPT); /* 1000 where 4 has zero */
+    memset((uint8_t *)t.buf + 1992, 0, 4);
+    tdb_fix_header_crc((uint8_t *)t.buf);
+    assert_int_equal(hp_db_open(&db, t.buf, t.size, 0), HP_OK);
+    assert_int_equal(db.header.version, 4);
+    assert_int_equal(db.header.edge_min_area, HP_DB_EDGE_MIN_AREA_V4);
+    free(buf);
     tdb_free(&t);
 }
 
@@ -537,6 +576,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(crc32_is_zlibs),
         cmocka_unit_test(write_then_open_round_trips),
+        cmocka_unit_test(format_5_records_the_edge_region_area),
         cmocka_unit_test(empty_database_opens),
         cmocka_unit_test(camera_and_mount_round_trip),
         cmocka_unit_test(format_2_is_the_spec_camera),

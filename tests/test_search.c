@@ -152,12 +152,12 @@ static void searches_equal_through_every_table(void **state)
         int k = tu_range(1, 64), sw_st;
         h64_hand(&sil, &r);
         h64_features(&sil, &q);
-        one.kernels = &hp_search_kernels_scalar;
+        one.internal[0] = &hp_search_kernels_scalar;
         sw_st = hp_search_k(&one, &q, it % 2 ? -1 : (int32_t)(tu_rand() % db.n), k, &mw, iw, ew);
         if (sw_st == HP_OK)
             assert_int_equal(hp_parts_rank(&one, &q, iw, k, 8, 20, bw, sw), HP_OK);
         for (t = 1; t < n; t++) {
-            one.kernels = kt[t];
+            one.internal[0] = kt[t];
             assert_int_equal(hp_search_k(&one, &q, it % 2 ? -1 : iw[0], k, &mg, ig, eg), sw_st);
             assert_memory_equal(ig, iw, sizeof(int32_t) * (size_t)k);
             assert_memory_equal(eg, ew, sizeof(uint64_t) * (size_t)k);
@@ -172,7 +172,7 @@ static void searches_equal_through_every_table(void **state)
     {
         hp_db bare = db.db;
         hp_features q;
-        bare.kernels = NULL;
+        bare.internal[0] = NULL;
         h64_features(&db.sil[3], &q);
         check_search_equal(&bare, &q, -1);
     }
@@ -341,32 +341,24 @@ static void all_dropped_is_no_match(void **state)
     tdb_free(&t);
 }
 
-static void tracker_follows_a_sequence(void **state)
+static void seeded_search_follows_a_sequence(void **state)
 {
+    /* video: each search seeded with the previous frame's answer gives the
+       exhaustive answer */
     tdb t = tdb_make(600, 12, 0);
-    hp_tracker tr;
+    int32_t last = -1;
     int k;
     (void)state;
-    hp_tracker_init(&tr);
-    assert_int_equal(tr.last, -1);
     for (k = 0; k < 60; k++) {
         hp_features q;
         hp_match m, ref;
         hp_bitmap64 sil = t.sil[(k / 3) * 5 % t.n];
         sil.row[(k * 13) % 64] ^= 1ull << ((k * 29) % 64);
         h64_features(&sil, &q);
-        assert_int_equal(hp_tracker_search(&tr, &t.db, &q, &m), hp_search_exhaustive(&t.db, &q, &ref));
+        assert_int_equal(hp_search(&t.db, &q, last, &m), hp_search_exhaustive(&t.db, &q, &ref));
         assert_int_equal(m.index, ref.index);
         assert_int_equal(m.runner_up, ref.runner_up);
-        assert_int_equal(tr.last, m.index);
-    }
-    tr.last = 100000; /* a stale seed from a larger database is dropped, not used */
-    {
-        hp_features q;
-        hp_match m;
-        h64_features(&t.sil[0], &q);
-        assert_int_equal(hp_tracker_search(&tr, &t.db, &q, &m), HP_OK);
-        assert_int_equal(m.index, 0);
+        last = m.index;
     }
     tdb_free(&t);
 }
@@ -600,7 +592,6 @@ static void bad_arguments_are_refused(void **state)
     assert_int_equal(hp_search(&t.db, &q, 5, &m), HP_ERR_PARAM);
     assert_int_equal(hp_search(&t.db, &q, -2, &m), HP_ERR_PARAM);
     assert_int_equal(hp_search_exhaustive(NULL, &q, &m), HP_ERR_NULL);
-    assert_int_equal(hp_tracker_search(NULL, &t.db, &q, &m), HP_ERR_NULL);
     q.hlac[7] = 200; /* not an HLAC count */
     assert_int_equal(hp_search(&t.db, &q, -1, &m), HP_ERR_PARAM);
     tdb_free(&t);
@@ -616,7 +607,7 @@ int main(void)
         cmocka_unit_test(every_entry_finds_itself),
         cmocka_unit_test(ties_go_to_the_lowest_index),
         cmocka_unit_test(all_dropped_is_no_match),
-        cmocka_unit_test(tracker_follows_a_sequence),
+        cmocka_unit_test(seeded_search_follows_a_sequence),
         cmocka_unit_test(k_best_equal_reference),
         cmocka_unit_test(seeds_never_change_the_k_best),
         cmocka_unit_test(a_budget_cuts_the_search_and_says_where),

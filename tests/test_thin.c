@@ -1,6 +1,7 @@
 /* test_thin.c - Hilditch thinning: the table against the rule, the
  * bit-parallel pass against a per-pixel reference, and crafted shapes. */
 #include "test_util.h"
+#include "hp_internal.h" /* hp_hilditch_table */
 
 /* ---- the obviously correct reference ----------------------------------- */
 

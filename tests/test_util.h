@@ -18,7 +18,7 @@
 #include <cmocka.h>
 
 #include "assert_near.h"
-#include "handpose.h"
+#include "handpose_stages.h"
 
 static uint64_t tu_rng_state = 0x9e3779b97f4a7c15ull;
 

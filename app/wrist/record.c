@@ -12,7 +12,7 @@
 #include <time.h>
 #include <unistd.h>
 
-#include "handpose.h"
+#include "handpose_stages.h"
 #include "output.h"
 
 #define MAGIC 0x52534848u

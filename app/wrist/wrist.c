@@ -32,8 +32,7 @@ int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, c
         wr_say("[pose] binarize wants " BINARIZE_SPEC_HELP ", not '%s'\n", cfg->pose.binarize);
         return -1;
     }
-    a->params.norm = (hp_norm_mode)db->header.norm_mode;
-    a->params.fixed_rect = db->header.fixed_rect;
+    hp_params_for_db(&a->params, &db->header); /* the header was validated when the database opened */
     if (hp_pose_params_check(&cfg->pose.params, db, &a->parts) != HP_OK) {
         wr_say("[pose] parts = on, but the database has no part table\n");
         return -1;

@@ -5,6 +5,7 @@ motion within the retargeting limits; the session log replays to the same
 commands; SIGTERM ends in the safe pose; every option and config key is
 documented."""
 import csv
+import json
 import os
 import re
 import signal
@@ -52,19 +53,12 @@ def decoded(path, dbc):
 
 
 def config_channels(path):
-    chans, cur = [], None
-    for line in Path(path).read_text().splitlines():
-        line = line.split(";")[0].strip()
-        if line.startswith("[channel "):
-            cur = {"name": line[9:-1]}
-            chans.append(cur)
-        elif line.startswith("[") or not line or cur is None:
-            if line.startswith("["):
-                cur = None
-            continue
-        else:
-            k, v = (s.strip() for s in line.split("=", 1))
-            cur[k] = v
+    """The channels as hp_wrist reads them (--print-config: every default
+    filled in), each with its joints as written."""
+    from db_tools import commands
+    chans = commands.effective_config(path, HP_WRIST)["channels"]
+    for c in chans:
+        c["joints"] = c.pop("joints_text")
     return chans
 
 
@@ -96,7 +90,7 @@ def test_can_hand_follows_the_motion(data, tmp_path):
     # within every channel's clamps and speed limit
     for k, ch in enumerate(chans):
         v = np.array([x["targets"][f"ch{k}"] for x in frames_rows])
-        assert v.min() >= float(ch["min"]) - 0.01 and v.max() <= float(ch["max"]) + 0.01
+        assert v.min() >= ch["min"] - 0.01 and v.max() <= ch["max"] + 0.01
         assert np.abs(np.diff(v)).max() <= float(ch["max_speed"]) / 30 + 0.011
     # the four fingers' MCP channels follow the grasp
     mcp = [k for k, ch in enumerate(chans) if ch["name"].endswith("_mcp") and not ch["name"].startswith("thumb")]
@@ -312,7 +306,7 @@ def test_calibrate_at_strap_on(data, tmp_path):
         for k, ch in enumerate(cfg_chans):  # towards the safe pose, never faster than allowed
             v = np.array([x["targets"][f"ch{k}"] for x in during])
             assert np.all(np.abs(np.diff(v)) <= float(ch["max_speed"]) / 30 + 0.011)
-            safe = min(max(float(ch.get("safe", 0)), float(ch["min"])), float(ch["max"]))
+            safe = min(max(ch["safe"], ch["min"]), ch["max"])
             assert abs(v[-1] - safe) < 0.011, (ch["name"], v[-1], safe)
         after = [x["status"]["calibration"] for x in rows if x["status"]["calibration"] != 1]
         if name == "good":
@@ -455,3 +449,27 @@ def test_sources_and_targets_that_cannot_work_are_said(data, tmp_path):
             timeout=30)
     assert r.returncode == 1 and "no frame from the camera" in r.stderr, r.stderr
     assert time.time() - t0 < 10
+
+
+def test_print_config_is_the_effective_configuration(tmp_path):
+    # every example prints as JSON, channels in file order; defaults filled
+    # in where the file is silent; strings escaped; a bad file refused
+    for ini in sorted((ROOT / "board").glob("*.ini")):
+        r = run("--config", ini, "--print-config")
+        assert r.returncode == 0, (ini, r.stderr)
+        cfg = json.loads(r.stdout)
+        names = [line.strip()[9:-1] for line in ini.read_text().splitlines() if line.strip().startswith("[channel ")]
+        assert [c["name"] for c in cfg["channels"]] == names, ini
+    cfg_path = tmp_path / "odd.ini"
+    cfg_path.write_text('[camera]\ndevice = /dev/v"ideo\\0\n[channel pip]\njoints = index_pip_flex*0.5\nmax = 80\n')
+    r = run("--config", cfg_path, "--print-config")
+    assert r.returncode == 0, r.stderr
+    cfg = json.loads(r.stdout)
+    assert cfg["camera"]["device"] == '/dev/v"ideo\\0' and cfg["camera"]["width"] == 720
+    assert cfg["pose"]["blend"] == 256 and cfg["pose"]["parts"] == "auto" and cfg["pose"]["budget"] == 8000
+    (ch,) = cfg["channels"]
+    assert ch["joints"] == [{"joint": "index_pip_flex", "index": 6, "weight": 0.5}]
+    assert (ch["gain"], ch["offset"], ch["min"], ch["max"], ch["can_slot"], ch["dynamixel_id"]) == (1, 0, 0, 80, 0, -1)
+    cfg_path.write_text("[channel pip]\njoints = index_pip_flex\nmax = 80\nmin = 90\n")
+    r = run("--config", cfg_path, "--print-config")
+    assert r.returncode == 1 and "min < max" in r.stderr and not r.stdout

@@ -12,7 +12,7 @@
 #include <string.h>
 #include <unistd.h>
 
-#include "handpose.h"
+#include "handpose_stages.h"
 #include "hands64.h"
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);

@@ -319,9 +319,12 @@ def test_set_robots_keeps_the_entries(content, tmp_path):
     assert path.read_bytes() == hpdb.to_bytes(hpdb.Header(description="x"), *content, robots=robots[1:])
     hpdb.set_robots(path, [])
     assert path.read_bytes() == plain
-    # a format-3 file (no robot fields) reads, and becomes format 4 with its robots
+    # a format-3 file (no robot fields, no edge-region area) reads, and
+    # becomes format 5 with its robots (its features made with the area of
+    # every earlier database)
     b = bytearray(plain)
     b[8] = 3
+    b[1992:1996] = bytes(4)
     b[16:20] = hpdb._header_crc(bytes(b[:hpdb.HEADER_SIZE])).to_bytes(4, "little")
     path.write_bytes(bytes(b))
     assert hpdb.read(path)[0].version == 3 and hp.db_open_status(bytes(b)) == hp.HP_OK

@@ -9,6 +9,7 @@
 
 #include <time.h>
 
+#include "handpose_stages.h"
 #include "wrist/wrist.h"
 
 enum { W = 160, H = 120, NSHAPES = 3, NENTRIES = 4 };
