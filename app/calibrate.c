@@ -89,7 +89,7 @@ int cal_write_profile(const char *path, const hp_camera *c, const hp_calibration
     time_t now = time(NULL);
     struct tm tmv;
     FILE *fp;
-    int k, ncoeffs = c->model == HP_CAMERA_FISHEYE ? 4 : 5, bad;
+    int k, ncoeffs = c->model == HP_CAMERA_FISHEYE ? HP_CAMERA_FISHEYE_COEFFS : HP_CAMERA_PINHOLE_COEFFS, bad;
     if (snprintf(tmp, sizeof tmp, "%s.tmp", path) >= (int)sizeof tmp) {
         snprintf(err, cap, "%.100s...: the profile's path is too long", path);
         return -1;

@@ -215,8 +215,9 @@ int profile_load(profile *p, const char *path)
         snprintf(p->err, sizeof p->err, "%s: [camera] needs model, width, height, fx, fy, cx and cy", path);
         return -1;
     }
-    if (p->camera.model == HP_CAMERA_FISHEYE && q.ncoeffs != 4) {
-        snprintf(p->err, sizeof p->err, "%s: a fisheye camera has 4 coefficients (k), not %d", path, q.ncoeffs);
+    if (p->camera.model == HP_CAMERA_FISHEYE && q.ncoeffs != HP_CAMERA_FISHEYE_COEFFS) {
+        snprintf(p->err, sizeof p->err, "%s: a fisheye camera has %d coefficients (k), not %d", path,
+                 HP_CAMERA_FISHEYE_COEFFS, q.ncoeffs);
         return -1;
     }
     if ((r = hp_camera_check(&p->camera)) != HP_OK) {

@@ -14,7 +14,7 @@
 
 int main(int argc, char **argv)
 {
-    uint32_t n = 20448, seed = 1, i;
+    uint32_t n = HP_SPEC_DB_ENTRIES, seed = 1, i;
     const char *out = NULL;
     hp_bitmap64 *sil, *ridge;
     uint8_t *hlac;

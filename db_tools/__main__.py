@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from . import paths
+from . import paths, spec
 
 
 def cmd_build(a):
@@ -491,7 +491,7 @@ def add_accuracy(sub):
     suite_options(s, answer=False)
     s.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
     s.add_argument("--names", required=True, help="comma-separated suites of accuracy.OFFSPEC")
-    s.add_argument("--entries", type=int, default=20448, help="entries of each personal database")
+    s.add_argument("--entries", type=int, default=spec.DB_ENTRIES, help="entries of each personal database")
     s.set_defaults(fn=cmd_personal)
     s = what.add_parser("personal-families", help="family suites already calibrated (families): each hand's own "
                                                   "database (the fitted hand) against the default one (builds)")
@@ -500,7 +500,7 @@ def add_accuracy(sub):
     s.add_argument("--name", default="default", help="the --dbs name families calibrated with (default: default)")
     s.add_argument("--names", help="comma-separated families of accuracy.FAMILIES (default: all)")
     s.add_argument("--validation", action="store_true", help="the first validation suite's seeds")
-    s.add_argument("--entries", type=int, default=20448, help="entries of each personal database")
+    s.add_argument("--entries", type=int, default=spec.DB_ENTRIES, help="entries of each personal database")
     s.add_argument("--json")
     s.set_defaults(fn=cmd_personal_families)
     s = what.add_parser("shape-fit", help="family suites already calibrated (families): the fitted hand's "
@@ -526,7 +526,7 @@ def main(argv=None):
     sub = ap.add_subparsers(dest="cmd", required=True)
     b = sub.add_parser("build", help="build a database")
     b.add_argument("--out", default=str(paths.default_db()))
-    b.add_argument("--entries", type=int, default=20448)
+    b.add_argument("--entries", type=int, default=spec.DB_ENTRIES)
     b.add_argument("--shapes", type=int, default=3, help="hand shapes, small to large")
     b.add_argument("--family", default="mix", choices=["capsule", "mesh", "mix"],
                    help="what the hands are built of: capsules, the skinned mesh hand, or both (--shapes of each; "

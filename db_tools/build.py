@@ -16,7 +16,7 @@ import numpy as np
 from . import hand_model as hm
 from . import hpdb
 from . import libhandpose as hp
-from . import mesh_hand
+from . import mesh_hand, spec
 from . import poses as ps
 from . import render as rd
 
@@ -358,7 +358,7 @@ def build_id(entries, n_shapes, n_mounts, seed, norm, rect, stamp):
                           ).digest()[:16]
 
 
-def build(out, entries=20448, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=False, norm="fixed",
+def build(out, entries=spec.DB_ENTRIES, n_shapes=3, n_mounts=3, seed=1, jobs=None, quiet=False, norm="fixed",
           rect=(0, 0, 0, 0), profile=None, scheduler=None, family="capsule"):
     """profile: an operator profile (hp_calibrate's): the personal database,
     rendered through its camera at its mount correction (every mount of

@@ -23,6 +23,8 @@ from pathlib import Path
 
 import numpy as np
 
+from . import spec
+
 
 class CameraFileError(ValueError):
     pass
@@ -31,17 +33,17 @@ class CameraFileError(ValueError):
 @dataclass
 class CameraModel:
     model: str = "pinhole"
-    width: int = 720
-    height: int = 480
-    fx: float = 360.0
-    fy: float = 360.0
-    cx: float = 359.5
-    cy: float = 239.5
+    width: int = spec.WIDTH
+    height: int = spec.HEIGHT
+    fx: float = spec.FX
+    fy: float = spec.FY
+    cx: float = spec.CX
+    cy: float = spec.CY
     k: list = field(default_factory=list)
 
     def coeffs(self):
         """The coefficients padded to the model's count (pinhole 5, fisheye 4)."""
-        n = 5 if self.model == "pinhole" else 4
+        n = spec.PINHOLE_COEFFS if self.model == "pinhole" else spec.FISHEYE_COEFFS
         return [float(v) for v in self.k] + [0.0] * (n - len(self.k))
 
     def matrix(self):
@@ -175,10 +177,11 @@ def load(path):
             model = "fisheye" if (not fish_node.isNone() and int(fish_node.real()) == 1) or len(D) == 4 else "pinhole"
     finally:
         fs.release()
-    if model == "fisheye" and len(D) != 4:
-        raise CameraFileError(f"{path}: a fisheye camera has 4 distortion coefficients, not {len(D)}")
+    if model == "fisheye" and len(D) != spec.FISHEYE_COEFFS:
+        raise CameraFileError(f"{path}: a fisheye camera has {spec.FISHEYE_COEFFS} distortion coefficients, "
+                              f"not {len(D)}")
     if model == "pinhole":
-        if len(D) > 5 and any(D[5:]):
+        if len(D) > spec.PINHOLE_COEFFS and any(D[spec.PINHOLE_COEFFS:]):
             raise CameraFileError(f"{path}: {len(D)} distortion coefficients: only k1, k2, p1, p2, k3 are supported")
         D = D[:5]
     cam = CameraModel(model, w, h, float(K[0, 0]), float(K[1, 1]), float(K[0, 2]),

@@ -11,6 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
+from . import spec
 from .hand_model import JOINTS  # the spec's order, as the C side's hp_joint_names
 
 MAGIC = b"HPDB\r\n\x1a\n"
@@ -135,13 +136,13 @@ class Header:
     norm_mode: int = NORM["fixed"]
     fixed_rect: tuple = (0, 0, 0, 0)
     edge_min_area: int = EDGE_MIN_AREA_V4  # hp_params.edge_min_area the features were made with
-    frame_width: int = 720
-    frame_height: int = 480
-    c_q16: int = 16384       # C = 0.25
-    c1_q24: int = 33554      # C1 = 0.002
-    c2_q24: int = 503316     # C2 = 0.03
-    c3_q8: int = 204800      # C3 = 800
-    c4_q8: int = 204800      # C4 = 800
+    frame_width: int = spec.WIDTH
+    frame_height: int = spec.HEIGHT
+    c_q16: int = spec.C_Q16
+    c1_q24: int = spec.C1_Q24
+    c2_q24: int = spec.C2_Q24
+    c3_q8: int = spec.C3_Q8
+    c4_q8: int = spec.C4_Q8
     build_id: bytes = bytes(16)
     part_blocks: tuple = ()  # HP_PARTS block masks (thumb, index, middle, ring, little) or () for none
     description: str = ""

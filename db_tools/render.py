@@ -16,11 +16,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from . import ellipsoid_hand, mesh_hand
+from . import ellipsoid_hand, mesh_hand, spec
 from . import hand_model as hm
 from .inputs import read_ppm  # noqa: F401  (render.read_ppm: frames are read where they are written)
 
-WIDTH, HEIGHT, HFOV = 720, 480, 90.0
+WIDTH, HEIGHT, HFOV = spec.WIDTH, spec.HEIGHT, spec.HFOV_DEG
 
 
 @dataclass

@@ -26,11 +26,11 @@ void hp_camera_default(hp_camera *c)
         return;
     memset(c, 0, sizeof *c);
     c->model = HP_CAMERA_PINHOLE;
-    c->width = 720;
-    c->height = 480;
-    c->fx = c->fy = 360.0; /* (720 / 2) / tan(90 deg / 2) */
-    c->cx = 359.5;         /* the image centre, pixel centres at integers */
-    c->cy = 239.5;
+    c->width = HP_SPEC_WIDTH;
+    c->height = HP_SPEC_HEIGHT;
+    c->fx = c->fy = HP_SPEC_WIDTH / 2.0; /* (width / 2) / tan(HP_SPEC_HFOV_DEG / 2), 90 deg */
+    c->cx = (HP_SPEC_WIDTH - 1) / 2.0;   /* the image centre, pixel centres at integers */
+    c->cy = (HP_SPEC_HEIGHT - 1) / 2.0;
 }
 
 int hp_camera_check(const hp_camera *c)

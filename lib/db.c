@@ -75,13 +75,13 @@ void hp_db_header_default(hp_db_header *h, uint32_t entry_count)
     h->joint_count = HP_JOINTS;
     h->norm_mode = HP_NORM_FIXED;
     h->edge_min_area = HP_CONFIG_EDGE_REGION_AREA;
-    h->frame_width = 720;
-    h->frame_height = 480;
-    h->c_q16 = 16384;    /* 0.25 */
-    h->c1_q24 = 33554;   /* 0.002 */
-    h->c2_q24 = 503316;  /* 0.03 */
-    h->c3_q8 = 204800;   /* 800 */
-    h->c4_q8 = 204800;   /* 800 */
+    h->frame_width = HP_SPEC_WIDTH;
+    h->frame_height = HP_SPEC_HEIGHT;
+    h->c_q16 = HP_SPEC_C_Q16;
+    h->c1_q24 = HP_SPEC_C1_Q24;
+    h->c2_q24 = HP_SPEC_C2_Q24;
+    h->c3_q8 = HP_SPEC_C3_Q8;
+    h->c4_q8 = HP_SPEC_C4_Q8;
     for (j = 0; j < HP_JOINTS; j++)
         strncpy(h->joint_names[j], hp_joint_names[j], HP_DB_NAME_LEN - 1);
     hp_camera_default(&h->camera);
@@ -94,7 +94,7 @@ void hp_db_spec_camera(hp_camera *c, uint32_t width, uint32_t height)
     hp_camera_default(c);
     c->width = (int)(width > 100000u ? 0 : width); /* hp_camera_check refuses it */
     c->height = (int)(height > 100000u ? 0 : height);
-    c->fx = c->fy = c->width / 2.0; /* 90 deg across the width */
+    c->fx = c->fy = c->width / 2.0; /* HP_SPEC_HFOV_DEG (90) across the width */
     c->cx = (c->width - 1) / 2.0;
     c->cy = (c->height - 1) / 2.0;
 }

@@ -282,6 +282,21 @@ typedef enum hp_camera_model {
 } hp_camera_model;
 
 #define HP_CAMERA_COEFFS 5
+#define HP_CAMERA_PINHOLE_COEFFS 5   /* k1, k2, p1, p2, k3 */
+#define HP_CAMERA_FISHEYE_COEFFS 4   /* k1, k2, k3, k4 */
+
+/* The spec's camera, database and search (docs/hand-model.md), defined
+ * here once for C; db_tools/spec.py defines them for Python, and
+ * tests/python/test_spec.py checks that the two agree. */
+#define HP_SPEC_WIDTH 720            /* frames, pixels */
+#define HP_SPEC_HEIGHT 480
+#define HP_SPEC_HFOV_DEG 90          /* across the width: fx = fy = (width / 2) / tan(45 deg) */
+#define HP_SPEC_DB_ENTRIES 20448     /* the paper's database size, the default database's */
+#define HP_SPEC_C_Q16 16384          /* C = 0.25: th1 = C * A_in */
+#define HP_SPEC_C1_Q24 33554         /* C1 = 0.002: th2 = C1 * A^2 + C2 * A */
+#define HP_SPEC_C2_Q24 503316        /* C2 = 0.03 */
+#define HP_SPEC_C3_Q8 204800         /* C3 = 800: E = D + C3 * P1 + C4 * P2 */
+#define HP_SPEC_C4_Q8 204800         /* C4 = 800 */
 
 typedef struct hp_camera {
     hp_camera_model model;

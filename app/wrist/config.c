@@ -27,8 +27,8 @@ void wr_config_default(wr_config *c)
 {
     memset(c, 0, sizeof *c);
     snprintf(c->camera.device, sizeof c->camera.device, "/dev/video0");
-    c->camera.width = 720;
-    c->camera.height = 480;
+    c->camera.width = HP_SPEC_WIDTH;
+    c->camera.height = HP_SPEC_HEIGHT;
     c->camera.fps = 30;
     c->camera.buffers = 4;
     c->camera.timeout_ms = 1000;
