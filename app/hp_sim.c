@@ -570,9 +570,8 @@ int main(int argc, char **argv)
         }
         hp_db_robot(s.db, s.pose.robot, &s.robot);
     }
-    if (hp_pose_params_check(&s.pose, s.db, NULL) != HP_OK) { /* every value is in range: the part table */
-        fprintf(stderr, "hp_sim: %s: no part table for --parts (a database built with the fixed normalization "
-                        "by this db_tools has one)\n", db_path);
+    if (hp_pose_params_check(&s.pose, s.db, NULL) != HP_OK) {
+        fprintf(stderr, "hp_sim: %s: %s\n", db_path, hp_pose_params_reason(&s.pose, s.db));
         goto out;
     }
     hp_params_for_db(&s.params, &s.db->header); /* the header was validated when the database opened */

@@ -466,7 +466,7 @@ static int run(const args_t *o, wr_config *cfg)
         goto close_db;
     }
     if (hp_pose_params_check(pp, &r.dbm.db, NULL) != HP_OK) {
-        fprintf(stderr, "hp_wrist: %s: [pose] parts = on, but the database has no part table\n", db_path);
+        fprintf(stderr, "hp_wrist: %s: [pose]: %s\n", db_path, hp_pose_params_reason(pp, &r.dbm.db));
         goto close_db;
     }
     if (cfg->camera.profile[0]) {

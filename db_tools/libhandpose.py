@@ -180,6 +180,7 @@ def _lib():
             "hp_sampler_make": (C.c_int, [P(Sampler), P(Camera), P(Rect), P(Camera), P(MountCorrection)]),
             "hp_pose_params_default": (None, [P(PoseParams)]),
             "hp_pose_params_check": (C.c_int, [P(PoseParams), P(Db), P(C.c_int)]),
+            "hp_pose_params_reason": (C.c_char_p, [P(PoseParams), P(Db)]),
             "hp_pose_workspace_size": (C.c_size_t, []),
             "hp_pose_workspace_init": (C.c_int, [C.c_void_p, C.c_size_t]),
             "hp_pose_estimate": (C.c_int, [P(Db), P(PoseParams), P(Features), C.c_void_p, C.c_size_t, P(Pose)]),
@@ -606,8 +607,10 @@ class PoseEstimator:
         self.database = database
         self.params = pose_params(**params_kw)
         parts = C.c_int()
-        _check(_lib().hp_pose_params_check(C.byref(self.params), C.byref(database.db), C.byref(parts)),
-               "hp_pose_params_check")
+        st = _lib().hp_pose_params_check(C.byref(self.params), C.byref(database.db), C.byref(parts))
+        if st < 0:
+            why = _lib().hp_pose_params_reason(C.byref(self.params), C.byref(database.db))
+            _check(st, f"hp_pose_params_check: {why.decode() if why else 'refused'}")
         self.parts = bool(parts.value)
         n = _lib().hp_pose_workspace_size()
         self._ws = np.zeros(n // 8 + 1, dtype=np.uint64)

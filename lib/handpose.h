@@ -652,6 +652,10 @@ HP_API void hp_pose_params_default(hp_pose_params *p);
  * checks them again on every call. */
 HP_API int hp_pose_params_check(const hp_pose_params *p, const hp_db *db, int *parts);
 
+/* Why hp_pose_params_check refuses p on db: one static sentence naming
+ * the setting, or NULL when it accepts them. For the programs' messages. */
+HP_API const char *hp_pose_params_reason(const hp_pose_params *p, const hp_db *db);
+
 typedef struct hp_pose {
     int32_t joint_cdeg[HP_JOINTS];  /* the answer, 0.01 degree, hp_joint_names order */
     int32_t spread_cdeg[HP_JOINTS]; /* per joint, the weighted mean distance of the blended entries

@@ -125,23 +125,39 @@ int hp_pose_workspace_init(void *workspace, size_t size)
     return HP_OK;
 }
 
+const char *hp_pose_params_reason(const hp_pose_params *p, const hp_db *db)
+{
+    if (!p || !db)
+        return "no settings or no database (a NULL pointer)";
+    if (p->paper != 0 && p->paper != 1)
+        return "paper wants 0 or 1";
+    if (!p->paper) {
+        if (p->k < 1 || p->k > HP_SEARCH_MAX_K)
+            return "k (the entries blended) wants 1..HP_SEARCH_MAX_K";
+        if (p->parts < -1 || p->parts > 1)
+            return "parts wants -1 (auto), 0 or 1";
+        if (p->candidates < 1 || p->candidates > HP_SEARCH_MAX_K)
+            return "candidates wants 1..HP_SEARCH_MAX_K";
+        if (p->parts_mix_q8 > 256)
+            return "parts_mix_q8 wants 0..256";
+        if (p->blend != HP_POSE_MEDIAN && p->blend != HP_POSE_MEAN)
+            return "blend wants HP_POSE_MEDIAN or HP_POSE_MEAN";
+        if (p->parts == 1 && !(db->header.flags & HP_DB_FLAG_PARTS))
+            return "parts = 1, but the database has no part table (db_tools builds one with the fixed "
+                   "normalization)";
+    }
+    if (p->track != 0 && p->track != 1)
+        return "track wants 0 or 1";
+    if (p->robot < -1 || (p->robot >= 0 && (uint32_t)p->robot >= db->header.robot_count))
+        return "robot is not one of the database's robots (hp_db_find_robot)";
+    return NULL;
+}
+
 int hp_pose_params_check(const hp_pose_params *p, const hp_db *db, int *parts)
 {
     if (!p || !db)
         return HP_ERR_NULL;
-    if (p->paper != 0 && p->paper != 1)
-        return HP_ERR_PARAM;
-    if (!p->paper) {
-        if (p->k < 1 || p->k > HP_SEARCH_MAX_K || p->parts < -1 || p->parts > 1 || p->candidates < 1 ||
-            p->candidates > HP_SEARCH_MAX_K || p->parts_mix_q8 > 256 ||
-            (p->blend != HP_POSE_MEDIAN && p->blend != HP_POSE_MEAN))
-            return HP_ERR_PARAM;
-        if (p->parts == 1 && !(db->header.flags & HP_DB_FLAG_PARTS))
-            return HP_ERR_PARAM; /* per part asked for, and the database has no part table */
-    }
-    if (p->track != 0 && p->track != 1)
-        return HP_ERR_PARAM;
-    if (p->robot < -1 || (p->robot >= 0 && (uint32_t)p->robot >= db->header.robot_count))
+    if (hp_pose_params_reason(p, db))
         return HP_ERR_PARAM;
     if (parts)
         *parts = !p->paper && p->parts != 0 && (db->header.flags & HP_DB_FLAG_PARTS);

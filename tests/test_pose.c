@@ -287,6 +287,7 @@ static void database_without_parts(void **state)
     assert_memory_equal(x.joint_cdeg, y.joint_cdeg, sizeof x.joint_cdeg);
     p.parts = 1;
     assert_int_equal(hp_pose_params_check(&p, &t.db, NULL), HP_ERR_PARAM);
+    assert_non_null(strstr(hp_pose_params_reason(&p, &t.db), "no part table"));
     assert_int_equal(hp_pose_estimate(&t.db, &p, &q, ws, size, &x), HP_ERR_PARAM);
     free(ws);
     tdb_free(&t);
@@ -340,13 +341,17 @@ static void bad_arguments_are_refused(void **state)
     assert_int_equal(hp_pose_estimate(&w.db, NULL, NULL, ws, size, &x), HP_ERR_NULL);
     assert_int_equal(hp_pose_estimate(&w.db, NULL, &q, ws, size, NULL), HP_ERR_NULL);
     assert_int_equal(hp_pose_params_check(NULL, &w.db, NULL), HP_ERR_NULL);
-    /* every setting out of its range */
+    /* every setting out of its range, refused with a sentence naming it */
+    hp_pose_params_default(&p);
+    assert_null(hp_pose_params_reason(&p, &w.db));
+    assert_non_null(hp_pose_params_reason(NULL, &w.db));
 #define REFUSED(field, value)                                                                       \
     do {                                                                                            \
         hp_pose_params_default(&p);                                                                 \
         p.field = value;                                                                            \
         assert_int_equal(hp_pose_params_check(&p, &w.db, NULL), HP_ERR_PARAM);                     \
         assert_int_equal(hp_pose_estimate(&w.db, &p, &q, ws, size, &x), HP_ERR_PARAM);              \
+        assert_non_null(strstr(hp_pose_params_reason(&p, &w.db), #field));                         \
     } while (0)
     REFUSED(k, 0);
     REFUSED(k, HP_SEARCH_MAX_K + 1);
@@ -358,6 +363,7 @@ static void bad_arguments_are_refused(void **state)
     REFUSED(blend, (hp_pose_blend)2);
     REFUSED(track, 2);
     REFUSED(paper, -1);
+    REFUSED(robot, 0); /* this database has no robots */
 #undef REFUSED
     /* bad features are the search's error */
     q.hlac[0] = 65;

@@ -337,13 +337,6 @@ void wr_recorder_close(wr_recorder *r)
     pthread_cond_destroy(&r->cv);
 }
 
-const char *wr_status_name(int status)
-{
-    static const char *const name[WR_STATUS_COUNT] = {"ok", "no_hand", "low_confidence", "camera_lost",
-                                                      "calibrating"};
-    return status >= 0 && status < WR_STATUS_COUNT ? name[status] : "?";
-}
-
 long wr_record_replay(const char *path, FILE *out, const char *const *channel_names)
 {
     int fd = open(path, O_RDONLY), k;

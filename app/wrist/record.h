@@ -33,15 +33,7 @@
 
 #define WR_REC_MAX_CHANNELS 32
 
-/* A frame's status: the session log's status byte, JSON's "status". */
-typedef enum {
-    WR_STATUS_OK, WR_STATUS_NO_HAND, WR_STATUS_LOW_CONFIDENCE, WR_STATUS_CAMERA_LOST, WR_STATUS_CALIBRATING,
-    WR_STATUS_COUNT
-} wr_status;
-
-/* "ok", "no_hand", "low_confidence", "camera_lost", "calibrating"; "?"
- * for anything else. */
-const char *wr_status_name(int status);
+#include "status.h"
 
 typedef struct {
     int64_t t_capture_ns, t_command_ns;

@@ -14,7 +14,6 @@
 #include <string.h>
 #include <time.h>
 
-enum { ST_OK = WR_STATUS_OK, ST_NO_HAND = WR_STATUS_NO_HAND, ST_LOW_CONF = WR_STATUS_LOW_CONFIDENCE };
 
 
 int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, const hp_db *db, void *ws,
@@ -34,7 +33,7 @@ int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, c
     }
     hp_params_for_db(&a->params, &db->header); /* the header was validated when the database opened */
     if (hp_pose_params_check(&cfg->pose.params, db, &a->parts) != HP_OK) {
-        wr_say("[pose] parts = on, but the database has no part table\n");
+        wr_say("[pose]: %s\n", hp_pose_params_reason(&cfg->pose.params, db));
         return -1;
     }
     a->pose_ws_size = hp_pose_workspace_size();
@@ -170,28 +169,28 @@ static void calibration_end(wr_app *a)
 }
 
 /* the pose of a frame: the library's answer (hp_pose_estimate) */
-static int estimate(wr_app *a, const hp_frame *f)
+static wr_status estimate(wr_app *a, const hp_frame *f)
 {
     hp_features ft;
     int st, j;
     st = hp_features_extract(f, &a->params, a->ws, a->ws_size, &ft);
     a->silhouette = ft.silhouette;
     if (st == HP_NO_HAND)
-        return ST_NO_HAND;
+        return WR_STATUS_NO_HAND;
     if (st != HP_OK) {
         wr_say("frame %u: %s\n", a->frame, hp_strerror(st));
-        return ST_NO_HAND;
+        return WR_STATUS_NO_HAND;
     }
     st = hp_pose_estimate(a->db, &a->cfg->pose.params, &ft, a->pose_ws, a->pose_ws_size, &a->est);
     if (st == HP_NO_MATCH && a->est.match.cut) { /* the budget ran out before any entry was ruled on */
         a->match = a->est.match;
         a->cut++;
-        return ST_LOW_CONF;
+        return WR_STATUS_LOW_CONFIDENCE;
     }
     if (st != HP_OK) {
         if (st < 0)
             wr_say("frame %u: %s\n", a->frame, hp_strerror(st));
-        return ST_NO_HAND;
+        return WR_STATUS_NO_HAND;
     }
     a->match = a->est.match; /* the runner-up is kept whatever k: the confidence test below has it */
     a->cut += a->match.cut;
@@ -204,8 +203,8 @@ static int estimate(wr_app *a, const hp_frame *f)
     if (a->cfg->pose.min_margin > 0 && a->match.runner_up >= 0 &&
         (double)(a->match.runner_up_e_q8 - a->match.e_q8) <
             a->cfg->pose.min_margin * (double)(a->match.e_q8 > 256 ? a->match.e_q8 : 256))
-        return ST_LOW_CONF;
-    return ST_OK;
+        return WR_STATUS_LOW_CONFIDENCE;
+    return WR_STATUS_OK;
 }
 
 static void record_latency(wr_app *a, double proc_ms, double e2e_ms)
@@ -218,7 +217,9 @@ static void record_latency(wr_app *a, double proc_ms, double e2e_ms)
 /* the status a frame is recorded and sent with */
 static wr_status frame_status(const wr_app *a)
 {
-    return a->cal.state == WR_CAL_RUNNING ? WR_STATUS_CALIBRATING : (wr_status)a->last_status;
+    if (a->cal.state == WR_CAL_RUNNING)
+        return WR_STATUS_CALIBRATING;
+    return a->camera_lost ? WR_STATUS_CAMERA_LOST : a->last_status;
 }
 
 /* This step's commands, to every output. */
@@ -339,17 +340,14 @@ static void camera_reopen(wr_app *a, double now, int r)
     }
 }
 
-int wr_app_step(wr_app *a)
+/* The source's next frame (WR_SRC_*). A source that fails at once must
+ * not spin the loop: the step still takes its 50 ms, and the heartbeat
+ * stays at 20 Hz. */
+static int next_frame(wr_app *a, hp_frame *f, double *t_capture)
 {
-    const wr_config *c = a->cfg;
-    hp_frame f;
-    double t_capture = 0, now, t_proc0 = 0, t_step = clock_mono_s();
-    int r, enabled, have_frame = 0, valid = 0;
-
-    r = reopening(a) ? WR_SRC_LOST : a->src->next(a->src, &f, &t_capture, 0.05);
+    double t_step = clock_mono_s();
+    int r = reopening(a) ? WR_SRC_LOST : a->src->next(a->src, f, t_capture, 0.05);
     if ((r == WR_SRC_LOST || r == WR_SRC_ERROR) && a->src_mono) {
-        /* a source that fails at once must not spin the loop: the step
-         * still takes its 50 ms, and the heartbeat stays at 20 Hz */
         double left = 0.05 - (clock_mono_s() - t_step);
         if (left > 0) {
             struct timespec ts;
@@ -358,44 +356,45 @@ int wr_app_step(wr_app *a)
             nanosleep(&ts, NULL);
         }
     }
-    now = a->src->now(a->src);
-    if (a->cal.state == WR_CAL_RUNNING && (r == WR_SRC_END || now >= a->cal.until))
-        calibration_end(a);
-    if (r == WR_SRC_END) {
-        a->ended = 1;
-        return 1;
-    }
-    if (r == WR_SRC_FRAME && a->cal.state == WR_CAL_RUNNING) {
-        have_frame = 1;
-        t_proc0 = clock_mono_s();
-        a->frame++;
-        a->frames++;
-        a->last_frame = now;
-        a->camera_lost = 0;
-        a->last_status = ST_NO_HAND;
-        a->have_pose = 0;
-        calibration_frame(a, &f);
-    } else if (r == WR_SRC_FRAME) {
-        t_proc0 = clock_mono_s();
-        have_frame = 1;
-        a->frame++;
-        a->frames++;
-        a->last_frame = now;
-        if (a->camera_lost)
-            wr_say("camera back\n");
-        a->camera_lost = 0;
-        a->lost_logged = 0;
-        a->reopen_backoff = 0.25;
-        a->last_status = estimate(a, &f);
-        a->have_pose = a->last_status != ST_NO_HAND;
-        drift_frame(a, a->have_pose);
-        valid = a->last_status == ST_OK;
-        a->posed += valid;
-        a->no_hand += a->last_status == ST_NO_HAND;
-        a->low_conf += a->last_status == ST_LOW_CONF;
-        if (valid)
-            a->last_valid = now;
-    } else if (r == WR_SRC_LOST || (r == WR_SRC_TIMEOUT && now - a->last_frame > c->camera.timeout_ms / 1e3)) {
+    return r;
+}
+
+/* A frame arrived: counted, and the camera is there. */
+static void frame_arrived(wr_app *a, double now)
+{
+    a->frame++;
+    a->frames++;
+    a->last_frame = now;
+    a->camera_lost = 0;
+}
+
+/* A frame of the run (not of the calibration): its pose and statistics.
+ * 1 when it gave a valid pose, the one the outputs follow. */
+static int tracking_frame(wr_app *a, const hp_frame *f, double now)
+{
+    int valid;
+    if (a->camera_lost)
+        wr_say("camera back\n");
+    frame_arrived(a, now);
+    a->lost_logged = 0;
+    a->reopen_backoff = 0.25;
+    a->last_status = estimate(a, f);
+    a->have_pose = a->last_status != WR_STATUS_NO_HAND;
+    drift_frame(a, a->have_pose);
+    valid = a->last_status == WR_STATUS_OK;
+    a->posed += valid;
+    a->no_hand += a->last_status == WR_STATUS_NO_HAND;
+    a->low_conf += a->last_status == WR_STATUS_LOW_CONFIDENCE;
+    if (valid)
+        a->last_valid = now;
+    return valid;
+}
+
+/* No frame: the camera is lost when the source says so or has given
+ * nothing for timeout_ms; a lost one is reopened on its backoff. */
+static void watch_camera(wr_app *a, int r, double now)
+{
+    if (r == WR_SRC_LOST || (r == WR_SRC_TIMEOUT && now - a->last_frame > a->cfg->camera.timeout_ms / 1e3)) {
         if (!a->camera_lost) {
             a->camera_losses++;
             a->next_reopen = now;
@@ -404,33 +403,72 @@ int wr_app_step(wr_app *a)
     }
     if (a->camera_lost && now >= a->next_reopen)
         camera_reopen(a, now, r);
+}
 
-    enabled = a->gpio ? wr_gpio_enabled(a->gpio, now) : 1;
-    a->flags = 0;
+/* This step's status flags (WR_FLAG_*, can_proto.h). */
+static uint8_t step_flags(wr_app *a, int have_frame, int valid, int enabled, double now)
+{
+    uint8_t fl = 0;
     if (enabled)
-        a->flags |= WR_FLAG_ENABLED;
+        fl |= WR_FLAG_ENABLED;
     if (valid)
-        a->flags |= WR_FLAG_TRACKING;
-    if (have_frame && a->last_status == ST_NO_HAND)
-        a->flags |= WR_FLAG_NO_HAND;
-    if (have_frame && a->last_status == ST_LOW_CONF)
-        a->flags |= WR_FLAG_LOW_CONFIDENCE;
-    if (have_frame && a->last_status != ST_NO_HAND && a->match.cut)
-        a->flags |= WR_FLAG_BUDGET_CUT;
+        fl |= WR_FLAG_TRACKING;
+    if (have_frame && a->last_status == WR_STATUS_NO_HAND)
+        fl |= WR_FLAG_NO_HAND;
+    if (have_frame && a->last_status == WR_STATUS_LOW_CONFIDENCE)
+        fl |= WR_FLAG_LOW_CONFIDENCE;
+    if (have_frame && a->last_status != WR_STATUS_NO_HAND && a->match.cut)
+        fl |= WR_FLAG_BUDGET_CUT;
     if (a->camera_lost)
-        a->flags |= WR_FLAG_CAMERA_LOST;
-    if (now - a->last_valid > c->safety.watchdog_ms / 1e3) {
-        a->flags |= WR_FLAG_WATCHDOG;
+        fl |= WR_FLAG_CAMERA_LOST;
+    if (now - a->last_valid > a->cfg->safety.watchdog_ms / 1e3) {
+        fl |= WR_FLAG_WATCHDOG;
         a->watchdog_holds += have_frame && a->cal.state != WR_CAL_RUNNING; /* calibration holds by design */
     }
+    /* while calibrating the outputs go to the safe pose */
+    if (a->cal.state == WR_CAL_RUNNING)
+        fl = (uint8_t)((fl & ~(WR_FLAG_TRACKING | WR_FLAG_NO_HAND)) | WR_FLAG_SAFE);
+    return fl;
+}
+
+int wr_app_step(wr_app *a)
+{
+    hp_frame f;
+    double t_capture = 0, now, t_proc0 = 0;
+    int r, enabled, have_frame = 0, valid = 0;
+
+    r = next_frame(a, &f, &t_capture);
+    now = a->src->now(a->src);
+    if (a->cal.state == WR_CAL_RUNNING && (r == WR_SRC_END || now >= a->cal.until))
+        calibration_end(a);
+    if (r == WR_SRC_END) {
+        a->ended = 1;
+        return 1;
+    }
+    if (r == WR_SRC_FRAME) {
+        t_proc0 = clock_mono_s();
+        have_frame = 1;
+        if (a->cal.state == WR_CAL_RUNNING) {
+            frame_arrived(a, now);
+            a->last_status = WR_STATUS_NO_HAND;
+            a->have_pose = 0;
+            calibration_frame(a, &f);
+        } else {
+            valid = tracking_frame(a, &f, now);
+        }
+    } else {
+        watch_camera(a, r, now);
+    }
+
+    enabled = a->gpio ? wr_gpio_enabled(a->gpio, now) : 1;
+    a->flags = step_flags(a, have_frame, valid, enabled, now);
     /* only a fresh valid pose moves the outputs; anything else holds;
      * while calibrating they go to the safe pose at their speed limit */
-    if (a->cal.state == WR_CAL_RUNNING) {
-        a->flags = (uint8_t)((a->flags & ~(WR_FLAG_TRACKING | WR_FLAG_NO_HAND)) | WR_FLAG_SAFE);
+    if (a->cal.state == WR_CAL_RUNNING)
         wr_retarget_to_safe(&a->rt, now);
-    } else {
-        wr_retarget_step(&a->rt, now, !valid ? NULL : c->pose.params.robot >= 0 ? a->robot_pose : a->pose, enabled);
-    }
+    else
+        wr_retarget_step(&a->rt, now, !valid ? NULL : a->cfg->pose.params.robot >= 0 ? a->robot_pose : a->pose,
+                         enabled);
     send_all(a, now, t_capture, have_frame, t_proc0);
     if (a->gpio)
         wr_gpio_led(a->gpio, led_state(a->flags, a->cal.state), now);

@@ -62,7 +62,7 @@ typedef struct {
     int parts;                       /* per-part answers: [pose] parts resolved against the database */
     int have_pose;                   /* the last frame gave a pose */
     hp_match match;
-    int last_status;                 /* record.h's status codes */
+    wr_status last_status;           /* the last frame's (status.h) */
 
     /* the strap-on calibration (wr_app_calibrate): the recording and where its profile goes */
     struct {
