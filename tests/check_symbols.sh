@@ -16,7 +16,9 @@ declared() { # the names of a header's HP_API declarations, one per line
 declared lib/handpose.h > "$tmp/product"
 declared lib/handpose_stages.h > "$tmp/stages"
 sort -u "$tmp/product" "$tmp/stages" > "$tmp/declared"
-"$NM" -D --defined-only "$LIB" | awk '$2 ~ /^[TDRBV]$/ { print $3 }' | sort -u > "$tmp/exported"
+# (a sanitized build adds the sanitizers' own markers: not ours)
+"$NM" -D --defined-only "$LIB" | awk '$2 ~ /^[TDRBV]$/ && $3 !~ /^__(odr_asan|asan|ubsan|sancov)/ { print $3 }' |
+    sort -u > "$tmp/exported"
 
 fail=0
 if [ ! -s "$tmp/exported" ]; then
