@@ -1,11 +1,11 @@
-/* profile.c - see profile.h. inih reads the file; a line-counting reader
- * gives every error its line. */
+/* profile.c - see profile.h. inih reads the file (ini_file.h: every
+ * error with its line). */
 #define _POSIX_C_SOURCE 200809L
 #include "handpose_stages.h"
+#include "ini_file.h"
 #include "profile.h"
 
 #include <errno.h>
-#include <ini.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -17,44 +17,11 @@ enum { K_MODEL = 1, K_WIDTH = 2, K_HEIGHT = 4, K_FX = 8, K_FY = 16, K_CX = 32, K
 
 typedef struct {
     profile *p;
-    FILE *fp;
-    const char *path;
-    int line;
+    ini_file ini;                    /* the file, its line, the first error */
     unsigned seen;                   /* K_* bits of the keys read */
     int ncoeffs;
     uint8_t skin_rows[HP_SKIN_BANDS][HP_SKIN_CHROMA]; /* [skin] rows read */
 } parse_t;
-
-static int fail(parse_t *q, const char *what, const char *name)
-{
-    if (!q->p->err[0]) /* inih goes on after an error: keep the first */
-        snprintf(q->p->err, sizeof q->p->err, "%s:%d: %s%s", q->path, q->line, what, name);
-    return 0;
-}
-
-static int get_double(parse_t *q, const char *name, const char *v, double *out)
-{
-    char *end;
-    double x;
-    errno = 0;
-    x = strtod(v, &end);
-    if (!*v || *end || errno || !isfinite(x))
-        return fail(q, "not a number: ", name);
-    *out = x;
-    return 1;
-}
-
-static int get_size(parse_t *q, const char *name, const char *v, int *out)
-{
-    char *end;
-    long x;
-    errno = 0;
-    x = strtol(v, &end, 10);
-    if (!*v || *end || errno || x < 1 || x > 100000)
-        return fail(q, "not a frame size in pixels: ", name);
-    *out = (int)x;
-    return 1;
-}
 
 /* "k1, k2, ..." into the camera's coefficients */
 static int get_coeffs(parse_t *q, const char *v)
@@ -69,16 +36,16 @@ static int get_coeffs(parse_t *q, const char *v)
         errno = 0;
         x = strtod(s, &end);
         if (end == s || errno || !isfinite(x))
-            return fail(q, "k wants numbers separated by commas", "");
+            return ini_bad(&q->ini, "k wants numbers separated by commas");
         if (n == HP_CAMERA_COEFFS)
-            return fail(q, "k has more than 5 coefficients", "");
+            return ini_bad(&q->ini, "k has more than 5 coefficients");
         c->k[n++] = x;
         while (*end == ' ' || *end == '\t')
             end++;
         if (*end == ',')
             end++;
         else if (*end)
-            return fail(q, "k wants numbers separated by commas", "");
+            return ini_bad(&q->ini, "k wants numbers separated by commas");
         s = end;
     }
     q->ncoeffs = n;
@@ -93,17 +60,17 @@ static int handler(void *user, const char *section, const char *n, const char *v
         hp_mount_correction *m = &q->p->mount;
         double r[9];
         int ok;
-        if (!strcmp(n, "yaw")) ok = get_double(q, n, v, &m->yaw);
-        else if (!strcmp(n, "pitch")) ok = get_double(q, n, v, &m->pitch);
-        else if (!strcmp(n, "roll")) ok = get_double(q, n, v, &m->roll);
+        if (!strcmp(n, "yaw")) ok = ini_num(&q->ini, n, v, -360, 360, &m->yaw);
+        else if (!strcmp(n, "pitch")) ok = ini_num(&q->ini, n, v, -360, 360, &m->pitch);
+        else if (!strcmp(n, "roll")) ok = ini_num(&q->ini, n, v, -360, 360, &m->roll);
         else if (!strcmp(n, "handedness")) {
             if (strcmp(v, "left") && strcmp(v, "right"))
-                return fail(q, "handedness wants left or right, not ", v);
+                return ini_bad(&q->ini, "handedness wants left or right, not %s", v);
             q->p->left = !strcmp(v, "left");
             return 1;
-        } else return fail(q, "unknown key in [mount]: ", n);
+        } else return ini_bad(&q->ini, "unknown key in [mount]: %s", n);
         if (ok && hp_mount_rotation(m, r) != HP_OK)
-            return fail(q, "out of range (yaw, pitch within 90 deg, roll within 180): ", n);
+            return ini_bad(&q->ini, "out of range (yaw, pitch within 90 deg, roll within 180): %s", n);
         return ok;
     }
     if (!strcmp(section, "skin")) {
@@ -119,11 +86,11 @@ static int handler(void *user, const char *section, const char *n, const char *v
                 strlen(n + len + 1) != 2)
                 break;
             if (strlen(v) != HP_SKIN_CHROMA)
-                return fail(q, "a [skin] row is 32 characters of '#' (hand) and '.': ", n);
+                return ini_bad(&q->ini, "a [skin] row is 32 characters of '#' (hand) and '.': %s", n);
             for (i = 0; i < HP_SKIN_CHROMA; i++) {
                 int cell = row * HP_SKIN_CHROMA + i;
                 if (v[i] != '#' && v[i] != '.')
-                    return fail(q, "a [skin] row is 32 characters of '#' (hand) and '.': ", n);
+                    return ini_bad(&q->ini, "a [skin] row is 32 characters of '#' (hand) and '.': %s", n);
                 if (v[i] == '#')
                     q->p->skin.hand[b][cell / 64] |= 1ull << (cell % 64);
             }
@@ -131,7 +98,7 @@ static int handler(void *user, const char *section, const char *n, const char *v
             q->p->has_skin = 1;
             return 1;
         }
-        return fail(q, "unknown key in [skin]: ", n);
+        return ini_bad(&q->ini, "unknown key in [skin]: %s", n);
     }
     if (!strcmp(section, "fit")) { /* hp_calibrate's record of the fit: for people, not used */
         static const char *const keys[] = {"residual", "residual_uncorrected", "first_frame", "frames",
@@ -140,10 +107,10 @@ static int handler(void *user, const char *section, const char *n, const char *v
         for (k = 0; k < sizeof keys / sizeof keys[0]; k++)
             if (!strcmp(n, keys[k]))
                 return 1;
-        return fail(q, "unknown key in [fit]: ", n);
+        return ini_bad(&q->ini, "unknown key in [fit]: %s", n);
     }
     if (strcmp(section, "camera"))
-        return fail(q, "unknown section: ", section);
+        return ini_bad(&q->ini, "unknown section: %s", section);
     if (!strcmp(n, "model")) {
         q->seen |= K_MODEL;
         if (!strcmp(v, "pinhole"))
@@ -151,26 +118,17 @@ static int handler(void *user, const char *section, const char *n, const char *v
         else if (!strcmp(v, "fisheye"))
             c->model = HP_CAMERA_FISHEYE;
         else
-            return fail(q, "model wants pinhole or fisheye, not ", v);
+            return ini_bad(&q->ini, "model wants pinhole or fisheye, not %s", v);
         return 1;
     }
-    if (!strcmp(n, "width")) return q->seen |= K_WIDTH, get_size(q, n, v, &c->width);
-    if (!strcmp(n, "height")) return q->seen |= K_HEIGHT, get_size(q, n, v, &c->height);
-    if (!strcmp(n, "fx")) return q->seen |= K_FX, get_double(q, n, v, &c->fx);
-    if (!strcmp(n, "fy")) return q->seen |= K_FY, get_double(q, n, v, &c->fy);
-    if (!strcmp(n, "cx")) return q->seen |= K_CX, get_double(q, n, v, &c->cx);
-    if (!strcmp(n, "cy")) return q->seen |= K_CY, get_double(q, n, v, &c->cy);
+    if (!strcmp(n, "width")) return q->seen |= K_WIDTH, ini_int(&q->ini, n, v, 1, 100000, &c->width);
+    if (!strcmp(n, "height")) return q->seen |= K_HEIGHT, ini_int(&q->ini, n, v, 1, 100000, &c->height);
+    if (!strcmp(n, "fx")) return q->seen |= K_FX, ini_num(&q->ini, n, v, -1e6, 1e6, &c->fx);
+    if (!strcmp(n, "fy")) return q->seen |= K_FY, ini_num(&q->ini, n, v, -1e6, 1e6, &c->fy);
+    if (!strcmp(n, "cx")) return q->seen |= K_CX, ini_num(&q->ini, n, v, -1e6, 1e6, &c->cx);
+    if (!strcmp(n, "cy")) return q->seen |= K_CY, ini_num(&q->ini, n, v, -1e6, 1e6, &c->cy);
     if (!strcmp(n, "k")) return get_coeffs(q, v);
-    return fail(q, "unknown key in [camera]: ", n);
-}
-
-static char *reader(char *str, int num, void *stream)
-{
-    parse_t *q = (parse_t *)stream;
-    char *r = fgets(str, num, q->fp);
-    if (r)
-        q->line++;
-    return r;
+    return ini_bad(&q->ini, "unknown key in [camera]: %s", n);
 }
 
 int profile_sampler(const profile *p, int left, const hp_db *db, hp_sampler *s, char *err, size_t cap)
@@ -199,18 +157,8 @@ int profile_load(profile *p, const char *path)
     hp_camera_default(&p->camera);
     memset(&q, 0, sizeof q);
     q.p = p;
-    q.path = path;
-    if (!(q.fp = fopen(path, "r"))) {
-        snprintf(p->err, sizeof p->err, "%s: %s", path, strerror(errno));
+    if (ini_file_read(&q.ini, path, p->err, sizeof p->err, handler, &q) < 0)
         return -1;
-    }
-    r = ini_parse_stream(reader, &q, handler, &q);
-    fclose(q.fp);
-    if (r != 0) {
-        if (!p->err[0])
-            snprintf(p->err, sizeof p->err, "%s:%d: not a 'key = value' line or a [section]", path, r);
-        return -1;
-    }
     if ((q.seen & K_REQUIRED) != K_REQUIRED) {
         snprintf(p->err, sizeof p->err, "%s: [camera] needs model, width, height, fx, fy, cx and cy", path);
         return -1;

@@ -1,7 +1,8 @@
 # mk/programs.mk - hp_sim and hp_wrist (app/), each source compiled once
 # into an object both programs and the wrist tests link; the benchmarks.
 
-APP_SRC := app/frame_io.c app/png.c app/db_map.c app/binarize_spec.c app/json_line.c app/profile.c app/calibrate.c
+APP_SRC := app/frame_io.c app/png.c app/db_map.c app/binarize_spec.c app/json_line.c app/ini_file.c app/profile.c \
+  app/calibrate.c
 APP_OBJ := $(patsubst app/%.c,$(BUILD)/obj/app/%.o,$(APP_SRC))
 # The wrist app's GPIO layer for the installed libgpiod: 1.x or 2.x. The flags
 # are looked up when used (deps-... may have installed the libraries since).

@@ -1,12 +1,12 @@
-/* config.c - see config.h. inih reads the file; a line-counting reader
- * gives every error its line number. */
+/* config.c - see config.h. inih reads the file (ini_file.h: every error
+ * with its line number). */
 #define _POSIX_C_SOURCE 200809L
 #include "config.h"
 #include "../binarize_spec.h"
+#include "../ini_file.h"
 
 #include <ctype.h>
 #include <errno.h>
-#include <ini.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,13 +14,9 @@
 
 typedef struct {
     wr_config *c;
-    FILE *fp;
-    int line;                        /* of the line inih is handling */
-    int section_line;                /* of the last [section] line read */
-    int new_section;                 /* a [section] line came since the last key */
+    ini_file ini;                    /* the file, its line, the first error */
     char section[80];                /* the section of the last key */
     int ch_line[WR_MAX_CHANNELS];    /* where each channel section began */
-    const char *path;
 } parse_t;
 
 void wr_config_default(wr_config *c)
@@ -56,65 +52,6 @@ void wr_config_default(wr_config *c)
     c->gpio.debounce_ms = 20;
 }
 
-static int bad(parse_t *p, const char *fmt, const char *a, const char *b)
-{
-    char msg[200];
-    if (p->c->err[0]) /* inih goes on after an error: keep the first */
-        return 0;
-    snprintf(msg, sizeof msg, fmt, a, b);
-    snprintf(p->c->err, sizeof p->c->err, "%s:%d: %s", p->path, p->line, msg);
-    return 0;
-}
-
-static int get_int(parse_t *p, const char *name, const char *v, long lo, long hi, int *out)
-{
-    char *end;
-    long x;
-    errno = 0;
-    x = strtol(v, &end, 0);
-    if (!*v || *end || errno || x < lo || x > hi) {
-        char range[64];
-        snprintf(range, sizeof range, "an integer %ld..%ld", lo, hi);
-        return bad(p, "%s wants %s", name, range);
-    }
-    *out = (int)x;
-    return 1;
-}
-
-static int get_num(parse_t *p, const char *name, const char *v, double lo, double hi, double *out)
-{
-    char *end;
-    double x;
-    errno = 0;
-    x = strtod(v, &end);
-    if (!*v || *end || errno || !isfinite(x) || x < lo || x > hi) {
-        char range[64];
-        snprintf(range, sizeof range, "a number %g..%g", lo, hi);
-        return bad(p, "%s wants %s", name, range);
-    }
-    *out = x;
-    return 1;
-}
-
-static int get_bool(parse_t *p, const char *name, const char *v, int *out)
-{
-    if (!strcmp(v, "1") || !strcmp(v, "yes") || !strcmp(v, "true") || !strcmp(v, "on"))
-        *out = 1;
-    else if (!strcmp(v, "0") || !strcmp(v, "no") || !strcmp(v, "false") || !strcmp(v, "off"))
-        *out = 0;
-    else
-        return bad(p, "%s wants yes or no, not '%s'", name, v);
-    return 1;
-}
-
-static int get_str(parse_t *p, const char *name, const char *v, char *out, size_t cap)
-{
-    if (strlen(v) >= cap)
-        return bad(p, "%s is too long", name, "");
-    memcpy(out, v, strlen(v) + 1);
-    return 1;
-}
-
 static int get_level(parse_t *p, const char *name, const char *v, int *active_low)
 {
     if (!strcmp(v, "low"))
@@ -122,7 +59,7 @@ static int get_level(parse_t *p, const char *name, const char *v, int *active_lo
     else if (!strcmp(v, "high"))
         *active_low = 0;
     else
-        return bad(p, "%s wants low or high, not '%s'", name, v);
+        return ini_bad(&p->ini, "%s wants low or high, not '%s'", name, v);
     return 1;
 }
 
@@ -170,32 +107,32 @@ static int channel_key(parse_t *p, wr_channel_cfg *ch, const char *n, const char
 {
     if (!strcmp(n, "joints")) { /* read once the names are known: the spec's, or [robot]'s */
         int k = (int)(ch - p->c->ch);
-        p->c->joints_line[k] = p->line;
-        return get_str(p, n, v, p->c->joints_text[k], sizeof p->c->joints_text[k]);
+        p->c->joints_line[k] = p->ini.line;
+        return ini_str(&p->ini, n, v, p->c->joints_text[k], sizeof p->c->joints_text[k]);
     }
-    if (!strcmp(n, "gain")) return get_num(p, n, v, -100, 100, &ch->gain);
-    if (!strcmp(n, "offset")) return get_num(p, n, v, -3600, 3600, &ch->offset);
-    if (!strcmp(n, "min")) return get_num(p, n, v, -3600, 3600, &ch->min);
-    if (!strcmp(n, "max")) return get_num(p, n, v, -3600, 3600, &ch->max);
-    if (!strcmp(n, "neutral")) return get_num(p, n, v, -3600, 3600, &ch->neutral);
-    if (!strcmp(n, "safe")) return get_num(p, n, v, -3600, 3600, &ch->safe);
-    if (!strcmp(n, "max_speed")) return get_num(p, n, v, 0.1, 10000, &ch->max_speed);
-    if (!strcmp(n, "min_cutoff")) return get_num(p, n, v, 0, 1000, &ch->min_cutoff);
-    if (!strcmp(n, "beta")) return get_num(p, n, v, 0, 1000, &ch->beta);
-    if (!strcmp(n, "d_cutoff")) return get_num(p, n, v, 0.001, 1000, &ch->d_cutoff);
-    if (!strcmp(n, "can_slot")) return get_int(p, n, v, -1, WR_MAX_CHANNELS - 1, &ch->can_slot);
-    if (!strcmp(n, "maestro_channel")) return get_int(p, n, v, -1, 23, &ch->maestro_channel);
-    if (!strcmp(n, "us_min")) return get_num(p, n, v, 64, 4000, &ch->us_min);
-    if (!strcmp(n, "us_max")) return get_num(p, n, v, 64, 4000, &ch->us_max);
-    if (!strcmp(n, "dynamixel_id")) return get_int(p, n, v, -1, 252, &ch->dxl_id);
-    if (!strcmp(n, "dynamixel_zero")) return get_num(p, n, v, -1e6, 1e6, &ch->dxl_zero);
+    if (!strcmp(n, "gain")) return ini_num(&p->ini, n, v, -100, 100, &ch->gain);
+    if (!strcmp(n, "offset")) return ini_num(&p->ini, n, v, -3600, 3600, &ch->offset);
+    if (!strcmp(n, "min")) return ini_num(&p->ini, n, v, -3600, 3600, &ch->min);
+    if (!strcmp(n, "max")) return ini_num(&p->ini, n, v, -3600, 3600, &ch->max);
+    if (!strcmp(n, "neutral")) return ini_num(&p->ini, n, v, -3600, 3600, &ch->neutral);
+    if (!strcmp(n, "safe")) return ini_num(&p->ini, n, v, -3600, 3600, &ch->safe);
+    if (!strcmp(n, "max_speed")) return ini_num(&p->ini, n, v, 0.1, 10000, &ch->max_speed);
+    if (!strcmp(n, "min_cutoff")) return ini_num(&p->ini, n, v, 0, 1000, &ch->min_cutoff);
+    if (!strcmp(n, "beta")) return ini_num(&p->ini, n, v, 0, 1000, &ch->beta);
+    if (!strcmp(n, "d_cutoff")) return ini_num(&p->ini, n, v, 0.001, 1000, &ch->d_cutoff);
+    if (!strcmp(n, "can_slot")) return ini_int(&p->ini, n, v, -1, WR_MAX_CHANNELS - 1, &ch->can_slot);
+    if (!strcmp(n, "maestro_channel")) return ini_int(&p->ini, n, v, -1, 23, &ch->maestro_channel);
+    if (!strcmp(n, "us_min")) return ini_num(&p->ini, n, v, 64, 4000, &ch->us_min);
+    if (!strcmp(n, "us_max")) return ini_num(&p->ini, n, v, 64, 4000, &ch->us_max);
+    if (!strcmp(n, "dynamixel_id")) return ini_int(&p->ini, n, v, -1, 252, &ch->dxl_id);
+    if (!strcmp(n, "dynamixel_zero")) return ini_num(&p->ini, n, v, -1e6, 1e6, &ch->dxl_zero);
     if (!strcmp(n, "dynamixel_direction")) {
         if (strcmp(v, "1") && strcmp(v, "+1") && strcmp(v, "-1"))
-            return bad(p, "dynamixel_direction wants 1 or -1, not '%s'%s", v, "");
+            return ini_bad(&p->ini, "dynamixel_direction wants 1 or -1, not '%s'", v);
         ch->dxl_direction = v[0] == '-' ? -1 : 1;
         return 1;
     }
-    return bad(p, "unknown key '%s' in a [channel] section%s", n, "");
+    return ini_bad(&p->ini, "unknown key '%s' in a [channel] section", n);
 }
 
 static void channel_default(wr_channel_cfg *ch, const char *name, int slot)
@@ -240,15 +177,15 @@ static const char *channel_start(wr_config *c, const char *s, int line, int *ch_
 /* A [pose] key: 1, 0 (reported), or -1 for a key [pose] does not have. */
 static int pose_key(parse_t *p, wr_pose_cfg *c, const char *n, const char *v)
 {
-    if (!strcmp(n, "db")) return get_str(p, n, v, c->db, sizeof c->db);
-    if (!strcmp(n, "blend")) return get_int(p, n, v, 1, HP_SEARCH_MAX_K, &c->params.k);
-    if (!strcmp(n, "paper")) return get_bool(p, n, v, &c->params.paper);
+    if (!strcmp(n, "db")) return ini_str(&p->ini, n, v, c->db, sizeof c->db);
+    if (!strcmp(n, "blend")) return ini_int(&p->ini, n, v, 1, HP_SEARCH_MAX_K, &c->params.k);
+    if (!strcmp(n, "paper")) return ini_bool(&p->ini, n, v, &c->params.paper);
     if (!strcmp(n, "parts")) {
         if (!strcmp(v, "auto")) {
             c->params.parts = -1;
             return 1;
         }
-        return get_bool(p, n, v, &c->params.parts);
+        return ini_bool(&p->ini, n, v, &c->params.parts);
     }
     if (!strcmp(n, "estimate")) {
         if (!strcmp(v, "median"))
@@ -256,20 +193,20 @@ static int pose_key(parse_t *p, wr_pose_cfg *c, const char *n, const char *v)
         else if (!strcmp(v, "mean"))
             c->params.blend = HP_POSE_MEAN;
         else
-            return bad(p, "estimate wants median or mean, not '%s'%s", v, "");
+            return ini_bad(&p->ini, "estimate wants median or mean, not '%s'", v);
         return 1;
     }
     if (!strcmp(n, "parts_mix")) {
         int mix;
-        if (!get_int(p, n, v, 0, 256, &mix))
+        if (!ini_int(&p->ini, n, v, 0, 256, &mix))
             return 0;
         c->params.parts_mix_q8 = (uint32_t)mix;
         return 1;
     }
-    if (!strcmp(n, "min_margin")) return get_num(p, n, v, 0, 10, &c->min_margin);
+    if (!strcmp(n, "min_margin")) return ini_num(&p->ini, n, v, 0, 10, &c->min_margin);
     if (!strcmp(n, "budget")) {
         int b;
-        if (!get_int(p, n, v, 0, 10000000, &b))
+        if (!ini_int(&p->ini, n, v, 0, 10000000, &b))
             return 0;
         c->params.budget = (uint32_t)b;
         return 1;
@@ -277,8 +214,8 @@ static int pose_key(parse_t *p, wr_pose_cfg *c, const char *n, const char *v)
     if (!strcmp(n, "binarize")) {
         hp_binarize_params b;
         if (binarize_spec_parse(v, &b))
-            return bad(p, "binarize wants " BINARIZE_SPEC_HELP ", not '%s'%s", v, "");
-        return get_str(p, n, v, c->binarize, sizeof c->binarize);
+            return ini_bad(&p->ini, "binarize wants " BINARIZE_SPEC_HELP ", not '%s'", v);
+        return ini_str(&p->ini, n, v, c->binarize, sizeof c->binarize);
     }
     return -1;
 }
@@ -289,39 +226,39 @@ static int handler(void *user, const char *s, const char *n, const char *v)
     wr_config *c = p->c;
     /* the first key of a section (a repeated one too: the reader saw its
      * line; another name: inih did, whatever the reader made of the line) */
-    if (p->new_section || strlen(s) >= sizeof p->section || strcmp(s, p->section)) {
+    if (p->ini.new_section || strlen(s) >= sizeof p->section || strcmp(s, p->section)) {
         const char *why;
-        p->new_section = 0;
+        p->ini.new_section = 0;
         snprintf(p->section, sizeof p->section, "%s", s);
-        if ((why = channel_start(c, s, p->section_line, p->ch_line))) {
-            int key_line = p->line;
-            p->line = p->section_line; /* a section's error names its line */
-            bad(p, "%s: [%s]", why, s);
-            p->line = key_line;
+        if ((why = channel_start(c, s, p->ini.section_line, p->ch_line))) {
+            int key_line = p->ini.line;
+            p->ini.line = p->ini.section_line; /* a section's error names its line */
+            ini_bad(&p->ini, "%s: [%s]", why, s);
+            p->ini.line = key_line;
             return 0;
         }
     }
     if (!strcmp(s, "camera")) {
-        if (!strcmp(n, "device")) return get_str(p, n, v, c->camera.device, sizeof c->camera.device);
-        if (!strcmp(n, "profile")) return get_str(p, n, v, c->camera.profile, sizeof c->camera.profile);
+        if (!strcmp(n, "device")) return ini_str(&p->ini, n, v, c->camera.device, sizeof c->camera.device);
+        if (!strcmp(n, "profile")) return ini_str(&p->ini, n, v, c->camera.profile, sizeof c->camera.profile);
         if (!strcmp(n, "handedness")) {
             if (strcmp(v, "left") && strcmp(v, "right"))
-                return bad(p, "handedness wants left or right, not '%s'%s", v, "");
+                return ini_bad(&p->ini, "handedness wants left or right, not '%s'", v);
             c->camera.left = !strcmp(v, "left");
             return 1;
         }
-        if (!strcmp(n, "width")) return get_int(p, n, v, 16, HP_CONFIG_MAX_WIDTH, &c->camera.width);
-        if (!strcmp(n, "height")) return get_int(p, n, v, 16, HP_CONFIG_MAX_HEIGHT, &c->camera.height);
-        if (!strcmp(n, "fps")) return get_int(p, n, v, 1, 240, &c->camera.fps);
-        if (!strcmp(n, "buffers")) return get_int(p, n, v, 3, 32, &c->camera.buffers);
-        if (!strcmp(n, "timeout_ms")) return get_int(p, n, v, 10, 60000, &c->camera.timeout_ms);
+        if (!strcmp(n, "width")) return ini_int(&p->ini, n, v, 16, HP_CONFIG_MAX_WIDTH, &c->camera.width);
+        if (!strcmp(n, "height")) return ini_int(&p->ini, n, v, 16, HP_CONFIG_MAX_HEIGHT, &c->camera.height);
+        if (!strcmp(n, "fps")) return ini_int(&p->ini, n, v, 1, 240, &c->camera.fps);
+        if (!strcmp(n, "buffers")) return ini_int(&p->ini, n, v, 3, 32, &c->camera.buffers);
+        if (!strcmp(n, "timeout_ms")) return ini_int(&p->ini, n, v, 10, 60000, &c->camera.timeout_ms);
         if (!strcmp(n, "format")) {
             if (!strcmp(v, "yuyv"))
                 c->camera.format = HP_FORMAT_YUYV;
             else if (!strcmp(v, "grey"))
                 c->camera.format = HP_FORMAT_GREY;
             else
-                return bad(p, "format wants yuyv or grey, not '%s'%s", v, "");
+                return ini_bad(&p->ini, "format wants yuyv or grey, not '%s'", v);
             return 1;
         }
     } else if (!strcmp(s, "pose")) {
@@ -329,96 +266,79 @@ static int handler(void *user, const char *s, const char *n, const char *v)
         if (r >= 0)
             return r;
     } else if (!strcmp(s, "safety")) {
-        if (!strcmp(n, "watchdog_ms")) return get_int(p, n, v, 20, 10000, &c->safety.watchdog_ms);
-        if (!strcmp(n, "exit_ramp_ms")) return get_int(p, n, v, 0, 10000, &c->safety.exit_ramp_ms);
-        if (!strcmp(n, "ramp_speed")) return get_num(p, n, v, 0.1, 10000, &c->safety.ramp_speed);
-        if (!strcmp(n, "hold_ramp_s")) return get_num(p, n, v, 0, 3600, &c->safety.hold_ramp_s);
+        if (!strcmp(n, "watchdog_ms")) return ini_int(&p->ini, n, v, 20, 10000, &c->safety.watchdog_ms);
+        if (!strcmp(n, "exit_ramp_ms")) return ini_int(&p->ini, n, v, 0, 10000, &c->safety.exit_ramp_ms);
+        if (!strcmp(n, "ramp_speed")) return ini_num(&p->ini, n, v, 0.1, 10000, &c->safety.ramp_speed);
+        if (!strcmp(n, "hold_ramp_s")) return ini_num(&p->ini, n, v, 0, 3600, &c->safety.hold_ramp_s);
     } else if (!strcmp(s, "can")) {
-        if (!strcmp(n, "enabled")) return get_bool(p, n, v, &c->can.enabled);
-        if (!strcmp(n, "interface")) return get_str(p, n, v, c->can.iface, sizeof c->can.iface);
+        if (!strcmp(n, "enabled")) return ini_bool(&p->ini, n, v, &c->can.enabled);
+        if (!strcmp(n, "interface")) return ini_str(&p->ini, n, v, c->can.iface, sizeof c->can.iface);
         if (!strcmp(n, "base_id")) {
             int id;
-            if (!get_int(p, n, v, 0, 0x7ff - 8, &id))
+            if (!ini_int(&p->ini, n, v, 0, 0x7ff - 8, &id))
                 return 0;
             c->can.base_id = (uint32_t)id;
             return 1;
         }
     } else if (!strcmp(s, "maestro")) {
-        if (!strcmp(n, "enabled")) return get_bool(p, n, v, &c->maestro.enabled);
-        if (!strcmp(n, "serial_timeout_ms")) return get_int(p, n, v, 0, 655350, &c->maestro.serial_timeout_ms);
+        if (!strcmp(n, "enabled")) return ini_bool(&p->ini, n, v, &c->maestro.enabled);
+        if (!strcmp(n, "serial_timeout_ms")) return ini_int(&p->ini, n, v, 0, 655350, &c->maestro.serial_timeout_ms);
     } else if (!strcmp(s, "dynamixel")) {
         wr_dynamixel_cfg *d = &c->dynamixel;
-        if (!strcmp(n, "enabled")) return get_bool(p, n, v, &d->enabled);
-        if (!strcmp(n, "device")) return get_str(p, n, v, d->device, sizeof d->device);
+        if (!strcmp(n, "enabled")) return ini_bool(&p->ini, n, v, &d->enabled);
+        if (!strcmp(n, "device")) return ini_str(&p->ini, n, v, d->device, sizeof d->device);
         if (!strcmp(n, "baud")) {
             static const int ok[] = {57600, 115200, 1000000, 2000000, 3000000, 4000000};
             int b, k;
-            if (!get_int(p, n, v, 1, 4000000, &b))
+            if (!ini_int(&p->ini, n, v, 1, 4000000, &b))
                 return 0;
             for (k = 0; k < (int)(sizeof ok / sizeof ok[0]) && ok[k] != b; k++)
                 ;
             if (k == (int)(sizeof ok / sizeof ok[0]))
-                return bad(p, "baud wants 57600, 115200, 1000000, 2000000, 3000000 or 4000000, not '%s'%s", v, "");
+                return ini_bad(&p->ini, "baud wants 57600, 115200, 1000000, 2000000, 3000000 or 4000000, not '%s'", v);
             d->baud = b;
             return 1;
         }
-        if (!strcmp(n, "read_hz")) return get_num(p, n, v, 0, 100, &d->read_hz);
-        if (!strcmp(n, "timeout_ms")) return get_int(p, n, v, 1, 1000, &d->timeout_ms);
+        if (!strcmp(n, "read_hz")) return ini_num(&p->ini, n, v, 0, 100, &d->read_hz);
+        if (!strcmp(n, "timeout_ms")) return ini_int(&p->ini, n, v, 1, 1000, &d->timeout_ms);
         if (!strcmp(n, "release")) {
             if (strcmp(v, "off") && strcmp(v, "hold"))
-                return bad(p, "release wants off or hold, not '%s'%s", v, "");
+                return ini_bad(&p->ini, "release wants off or hold, not '%s'", v);
             d->hold = !strcmp(v, "hold");
             return 1;
         }
-        if (!strcmp(n, "units_per_turn")) return get_num(p, n, v, 16, 1 << 20, &d->units_per_turn);
-        if (!strcmp(n, "velocity_unit_rpm")) return get_num(p, n, v, 0.001, 100, &d->velocity_unit_rpm);
+        if (!strcmp(n, "units_per_turn")) return ini_num(&p->ini, n, v, 16, 1 << 20, &d->units_per_turn);
+        if (!strcmp(n, "velocity_unit_rpm")) return ini_num(&p->ini, n, v, 0.001, 100, &d->velocity_unit_rpm);
     } else if (!strcmp(s, "json")) {
-        if (!strcmp(n, "enabled")) return get_bool(p, n, v, &c->json.enabled);
-        if (!strcmp(n, "target")) return get_str(p, n, v, c->json.target, sizeof c->json.target);
-        if (!strcmp(n, "silhouette")) return get_bool(p, n, v, &c->json.silhouette);
+        if (!strcmp(n, "enabled")) return ini_bool(&p->ini, n, v, &c->json.enabled);
+        if (!strcmp(n, "target")) return ini_str(&p->ini, n, v, c->json.target, sizeof c->json.target);
+        if (!strcmp(n, "silhouette")) return ini_bool(&p->ini, n, v, &c->json.silhouette);
     } else if (!strcmp(s, "robot")) {
         if (!strcmp(n, "name")) {
             if (!*v)
-                return bad(p, "name wants a robot section's name%s%s", "", "");
-            return get_str(p, n, v, c->robot.name, sizeof c->robot.name);
+                return ini_bad(&p->ini, "name wants a robot section's name");
+            return ini_str(&p->ini, n, v, c->robot.name, sizeof c->robot.name);
         }
     } else if (!strcmp(s, "gpio")) {
-        if (!strcmp(n, "enabled")) return get_bool(p, n, v, &c->gpio.enabled);
-        if (!strcmp(n, "chip")) return get_str(p, n, v, c->gpio.chip, sizeof c->gpio.chip);
-        if (!strcmp(n, "deadman")) return get_str(p, n, v, c->gpio.deadman, sizeof c->gpio.deadman);
+        if (!strcmp(n, "enabled")) return ini_bool(&p->ini, n, v, &c->gpio.enabled);
+        if (!strcmp(n, "chip")) return ini_str(&p->ini, n, v, c->gpio.chip, sizeof c->gpio.chip);
+        if (!strcmp(n, "deadman")) return ini_str(&p->ini, n, v, c->gpio.deadman, sizeof c->gpio.deadman);
         if (!strcmp(n, "deadman_active")) return get_level(p, n, v, &c->gpio.deadman_active_low);
-        if (!strcmp(n, "debounce_ms")) return get_int(p, n, v, 0, 1000, &c->gpio.debounce_ms);
-        if (!strcmp(n, "led")) return get_str(p, n, v, c->gpio.led, sizeof c->gpio.led);
+        if (!strcmp(n, "debounce_ms")) return ini_int(&p->ini, n, v, 0, 1000, &c->gpio.debounce_ms);
+        if (!strcmp(n, "led")) return ini_str(&p->ini, n, v, c->gpio.led, sizeof c->gpio.led);
         if (!strcmp(n, "led_active")) return get_level(p, n, v, &c->gpio.led_active_low);
     } else if (!strncmp(s, "channel ", 8)) {
         if (c->nch == 0) /* cannot happen: channel_start took it, or the key was refused */
-            return bad(p, "a key outside any channel in [%s]%s", s, "");
+            return ini_bad(&p->ini, "a key outside any channel in [%s]", s);
         return channel_key(p, &c->ch[c->nch - 1], n, v);
     } else {
-        int r, key_line = p->line;
-        p->line = p->section_line;
-        r = bad(p, "unknown section [%s]%s", s, "");
-        p->line = key_line;
+        int r, key_line = p->ini.line;
+        p->ini.line = p->ini.section_line;
+        r = ini_bad(&p->ini, "unknown section [%s]", s);
+        p->ini.line = key_line;
         return r;
     }
-    return bad(p, "unknown key '%s' in [%s]", n, s);
-}
-
-/* fgets that counts lines, so the handler knows where it is */
-static char *reader(char *str, int num, void *stream)
-{
-    parse_t *p = (parse_t *)stream;
-    char *r = fgets(str, num, p->fp), *q = str;
-    if (r) {
-        p->line++;
-        while (isspace((unsigned char)*q))
-            q++;
-        if (*q == '[') {
-            p->section_line = p->line;
-            p->new_section = 1;
-        }
-    }
-    return r;
+    return ini_bad(&p->ini, "unknown key '%s' in [%s]", n, s);
 }
 
 /* Every channel's joints against names[0..n) (what): 0, or -1 reported at
@@ -470,7 +390,7 @@ static int check_channels(parse_t *p)
     for (k = 0; k < c->nch; k++) {
         const wr_channel_cfg *ch = &c->ch[k];
         const char *why = NULL;
-        p->line = p->ch_line[k];
+        p->ini.line = p->ch_line[k];
         if (!c->joints_text[k][0])
             why = "has no joints";
         else if (!(ch->min < ch->max))
@@ -490,7 +410,7 @@ static int check_channels(parse_t *p)
                 why = "uses a Dynamixel id another channel uses";
         }
         if (why) {
-            bad(p, "channel '%s' %s", ch->name, why);
+            ini_bad(&p->ini, "channel '%s' %s", ch->name, why);
             return -1;
         }
     }
@@ -500,23 +420,12 @@ static int check_channels(parse_t *p)
 int wr_config_load(wr_config *c, const char *path)
 {
     parse_t p;
-    int r;
     wr_config_default(c);
     memset(&p, 0, sizeof p);
     p.c = c;
-    p.path = path;
-    if (!(p.fp = fopen(path, "r"))) {
-        snprintf(c->err, sizeof c->err, "%s: %s", path, strerror(errno));
-        return -1;
-    }
     snprintf(c->path, sizeof c->path, "%s", path);
-    r = ini_parse_stream(reader, &p, handler, &p);
-    fclose(p.fp);
-    if (r != 0) {
-        if (!c->err[0]) /* inih's own complaint: a line that is not a key, value or section */
-            snprintf(c->err, sizeof c->err, "%s:%d: not a 'key = value' line or a [section]", path, r);
+    if (ini_file_read(&p.ini, path, c->err, sizeof c->err, handler, &p) < 0)
         return -1;
-    }
     if (check_channels(&p) < 0)
         return -1;
     /* the spec's joint names now; a robot's once its database is open */
