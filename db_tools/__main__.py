@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from . import paths, spec
+from .options import add_pose_options, pose_settings, suite_dir, suite_options
 
 
 def cmd_build(a):
@@ -179,23 +180,6 @@ def cmd_render(a):
     print(f"{out}: {a.frames} frames, truth.csv")
 
 
-def pose_settings(a):
-    """The pose dict (accuracy.sim_flags, libhandpose.pose_params) of the
-    answer options; {} is the product's."""
-    pose = {}
-    if a.paper:
-        pose["paper"] = True
-    if a.blend is not None:
-        pose["k"] = a.blend
-    if a.parts is not None:
-        pose["parts"] = a.parts
-    if a.parts_mix is not None:
-        pose["parts_mix"] = a.parts_mix
-    if a.blend_mean:
-        pose["mean"] = True
-    return pose
-
-
 def cmd_estimate(a):
     from . import evaluate
     from .inputs import frame_files
@@ -214,116 +198,10 @@ def cmd_eval(a):
         Path(a.json).write_text(json.dumps(r, indent=2))
 
 
-def suite_dir(a):
-    return a.suite or str(paths.build_dir() / ("accuracy-val" if a.validation else "accuracy"))
-
-
 def cmd_accuracy(a):
     from . import accuracy
-    print(accuracy.main_accuracy(a.db, suite_dir(a), a.hp_sim, pose_settings(a), a.json, a.validation, a.via))
-
-
-def cmd_confidence(a):
-    from . import accuracy
-    print(accuracy.confidence(a.db, suite_dir(a), a.hp_sim, pose_settings(a)))
-
-
-def cmd_pinned(a):
-    from . import accuracy
-    print(accuracy.pinned(a.db, suite_dir(a), a.hp_sim, pose_settings(a), jobs=a.jobs)[0])
-
-
-def cmd_headroom(a):
-    from . import accuracy
-    print(accuracy.headroom(a.db, suite_dir(a), tuple(int(v) for v in a.ks.split(",")))[0])
-
-
-def cmd_ambiguity(a):
-    from . import accuracy
-    d = suite_dir(a)
-    dirs = accuracy.validation_dirs(d) if a.validation else [accuracy.render_suite(d)]
-    print(accuracy.ambiguity(a.db, dirs)[0])
-
-
-def named(a, what, known):
-    """--names as a list (None without it), every one of known, else exit naming the unknown."""
-    names = a.names.split(",") if a.names else None
-    unknown = set(names or ()) - set(known)
-    if unknown:
-        sys.exit(f"db_tools accuracy {what}: unknown names {sorted(unknown)}; there are {list(known)}")
-    return names
-
-
-def cmd_offspec(a):
-    from . import accuracy
-    names = named(a, "offspec", accuracy.OFFSPEC)
-    out = a.suite or str(paths.build_dir() / "accuracy-offspec")
-    print(accuracy.offspec(a.db, out, names, a.hp_sim)[0])
-
-
-def cmd_families(a):
-    from . import accuracy
-    fams = named(a, "families", accuracy.FAMILIES) or list(accuracy.FAMILIES)
-    dbs = []
-    for item in (a.dbs.split(",") if a.dbs else [f"default={a.db}"]):
-        name, sep, path = item.partition("=")
-        if not sep or not name or not Path(path).is_file():
-            sys.exit(f"db_tools accuracy families: --dbs wants name=path,... of existing files, not {item!r}")
-        dbs.append((name, path))
-    out = a.suite or str(paths.build_dir() / ("accuracy-families-val" if a.validation else "accuracy-families"))
-    seeds = accuracy.VALIDATION[0] if a.validation else accuracy.REPORTED
-    text, figs = accuracy.families(dbs, out, fams, a.hp_sim, **seeds)
-    if a.json:
-        Path(a.json).write_text(json.dumps(figs, indent=2))
-    print(text)
-
-
-def cmd_personal(a):
-    from . import accuracy
-    names = named(a, "personal", accuracy.OFFSPEC)
-    out = a.suite or str(paths.build_dir() / "accuracy-offspec")
-    try:
-        print(accuracy.personal(a.db, out, names, a.hp_sim, a.entries)[0])
-    except FileNotFoundError as e:
-        sys.exit(f"db_tools accuracy personal: {e}")
-
-
-def cmd_personal_families(a):
-    from . import accuracy
-    fams = named(a, "personal-families", accuracy.FAMILIES) or list(accuracy.FAMILIES)
-    out = a.suite or str(paths.build_dir() / ("accuracy-families-val" if a.validation else "accuracy-families"))
-    try:
-        text, figs = accuracy.personal_families(a.db, out, fams, a.name, a.hp_sim, a.entries)
-    except (FileNotFoundError, ValueError) as e:
-        sys.exit(f"db_tools accuracy personal-families: {e}")
-    if a.json:
-        Path(a.json).write_text(json.dumps(figs, indent=2))
-    print(text)
-
-
-def cmd_shape_fit(a):
-    from . import accuracy
-    fams = named(a, "shape-fit", accuracy.FAMILIES) or list(accuracy.FAMILIES)
-    out = a.suite or str(paths.build_dir() / ("accuracy-families-val" if a.validation else "accuracy-families"))
-    seeds = accuracy.VALIDATION[0] if a.validation else accuracy.REPORTED
-    text, figs = accuracy.shape_fit(out, a.name, fams, **seeds)
-    if a.json:
-        Path(a.json).write_text(json.dumps(figs, indent=2))
-    print(text)
-
-
-def cmd_lighting(a):
-    from . import accuracy
-    names = named(a, "lighting", accuracy.LIGHTS)
-    out = a.suite or str(paths.build_dir() / "accuracy-light")
-    print(accuracy.lighting(a.db, out, names, a.hp_sim, majority=a.majority)[0])
-
-
-def cmd_bound(a):
-    from . import accuracy
-    suites = ([(v["seed"], v["shape_seed"]) for v in accuracy.VALIDATION] if a.validation
-              else [(accuracy.REPORTED["seed"], accuracy.REPORTED["shape_seed"])])
-    print(accuracy.bound_per_frame(suites, jobs=a.jobs, features_db=a.db if a.features else None)[0])
+    print(accuracy.main_accuracy(a.db, suite_dir(a), a.hp_sim, pose_settings(a), a.json, a.validation, a.via,
+                                 scheduler=a.scheduler))
 
 
 def cmd_picture(a):
@@ -353,7 +231,8 @@ def cmd_picture(a):
         k = motions.index(m)
         shape = accuracy.suite_sequence(k, frames=1)[0]  # the sequence's own held-out hand
         for f, mae, path in picture.sequence_pictures(suite / m, a.out, shape=shape, count=a.count):
-            print(f"{path}: {m} frame {f}, mean error {mae:.1f} deg (true hand left, estimate right; from the side and from above)")
+            print(f"{path}: {m} frame {f}, mean error {mae:.1f} deg (true hand left, estimate right; "
+                  "from the side and from above)")
 
 
 def cmd_demo(a):
@@ -410,31 +289,10 @@ def cmd_commands(a):
           f"moving {figs['cmd_moves']:.2f} x as much as the truth ({figs['pose_moves']:.2f})")
 
 
-def add_pose_options(p):
-    """The answer's settings, as hp_sim takes them; none given: the product's."""
-    g = p.add_argument_group("the answer (default: the product's, hp_pose_estimate's defaults)")
-    g.add_argument("--paper", action="store_true", help="the paper's rule: the best entry alone (hp_sim --paper)")
-    g.add_argument("--blend", type=int, help="the pose from the K best entries (hp_sim --blend K)")
-    g.add_argument("--blend-mean", action="store_true",
-                   help="their weighted mean, not the kernel-weighted median (hp_sim --blend-mean)")
-    g.add_argument("--parts", dest="parts", action="store_true", default=None,
-                   help="per-part answers, refused without a part table (the default when the database has one)")
-    g.add_argument("--no-parts", dest="parts", action="store_false", help="the whole hand's K best for every joint")
-    g.add_argument("--parts-mix", type=int, help="hp_sim --parts-mix W (0..256)")
-
-
 def add_accuracy(sub):
     """accuracy: the table by motion; its other measurements are subcommands
-    of it, each with the options it uses."""
-    def suite_options(p, answer=True):
-        p.add_argument("--db", default=str(paths.default_db()))
-        p.add_argument("--scheduler", help="render the sequences on a dask.distributed cluster (tcp://host:8786 or "
-                                           "local:N): the same frames; docs/scaling.md")
-        p.add_argument("--suite", help="where the held-out sequences are rendered (once; default BUILD/accuracy, "
-                                       "with --validation BUILD/accuracy-val)")
-        if answer:
-            p.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
-            add_pose_options(p)
+    of it, one module of db_tools.suites each, with the options it uses."""
+    from . import suites
     c = sub.add_parser("accuracy", help="the held-out accuracy suite, table by motion (and its other measurements)")
     suite_options(c)
     c.add_argument("--json")
@@ -444,86 +302,11 @@ def add_accuracy(sub):
                    help="the answer from hp_sim (the board's program, default) or from hp_pose_estimate through "
                         "ctypes (db_tools estimate): the same bytes")
     c.set_defaults(fn=cmd_accuracy, validation_ok=True)
-    what = c.add_subparsers(dest="what", metavar="MEASUREMENT")
-    s = what.add_parser("confidence", help="how well the per-joint spread predicts the error (reported suite)")
-    suite_options(s)
-    s.set_defaults(fn=cmd_confidence, validation=False)
-    s = what.add_parser("pinned", help="index PIP error on the frames whose view pins index PIP down, and on the "
-                                       "rest (renders; reported suite)")
-    suite_options(s)
-    s.add_argument("--jobs", type=int, default=2, help="worker processes")
-    s.set_defaults(fn=cmd_pinned, validation=False)
-    s = what.add_parser("headroom", help="the best a chooser among the K best entries could do (oracle), per K")
-    suite_options(s, answer=False)
-    s.add_argument("ks", metavar="K,K,...")
-    s.set_defaults(fn=cmd_headroom, validation=False)
-    s = what.add_parser("ambiguity", help="frames whose features are bit-identical to another frame's, and the "
-                                          "least error that forces on any frame-by-frame estimator")
-    suite_options(s, answer=False)
-    s.add_argument("--validation", action="store_true", help="the five validation suites, pooled")
-    s.set_defaults(fn=cmd_ambiguity)
-    s = what.add_parser("bound-per-frame", help="the least error the random motion's hidden joints force on any "
-                                                "estimator that answers each frame from that frame (renders)")
-    suite_options(s, answer=False)
-    s.add_argument("--validation", action="store_true", help="the five validation suites")
-    s.add_argument("--features", action="store_true",
-                   help="views told apart by the database's features, not the silhouette")
-    s.add_argument("--jobs", type=int, default=2, help="worker processes")
-    s.set_defaults(fn=cmd_bound)
-    s = what.add_parser("offspec", help="the suite through other cameras and turned mounts: as seen, and with "
-                                        "hp_sim --profile of the camera and rotation (renders)")
-    suite_options(s, answer=False)
-    s.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
-    s.add_argument("--names", help="comma-separated suites of accuracy.OFFSPEC (default: all)")
-    s.set_defaults(fn=cmd_offspec)
-    s = what.add_parser("families", help="databases x held-out hand families (capsule, mesh, ellipsoid), "
-                                          "uncalibrated and calibrated on each hand's own recording (renders)")
-    suite_options(s, answer=False)
-    s.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
-    s.add_argument("--dbs", help="name=path,... (default: default=--db)")
-    s.add_argument("--names", help="comma-separated families of accuracy.FAMILIES (default: all)")
-    s.add_argument("--validation", action="store_true", help="the first validation suite's seeds (where choices are "
-                                                             "made) instead of the reported suite's")
-    s.add_argument("--json")
-    s.set_defaults(fn=cmd_families)
-    s = what.add_parser("personal", help="off-spec suites already calibrated (offspec): each hand's personal "
-                                         "database against the default one with the same correction (builds)")
-    suite_options(s, answer=False)
-    s.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
-    s.add_argument("--names", required=True, help="comma-separated suites of accuracy.OFFSPEC")
-    s.add_argument("--entries", type=int, default=spec.DB_ENTRIES, help="entries of each personal database")
-    s.set_defaults(fn=cmd_personal)
-    s = what.add_parser("personal-families", help="family suites already calibrated (families): each hand's own "
-                                                  "database (the fitted hand) against the default one (builds)")
-    suite_options(s, answer=False)
-    s.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
-    s.add_argument("--name", default="default", help="the --dbs name families calibrated with (default: default)")
-    s.add_argument("--names", help="comma-separated families of accuracy.FAMILIES (default: all)")
-    s.add_argument("--validation", action="store_true", help="the first validation suite's seeds")
-    s.add_argument("--entries", type=int, default=spec.DB_ENTRIES, help="entries of each personal database")
-    s.add_argument("--json")
-    s.set_defaults(fn=cmd_personal_families)
-    s = what.add_parser("shape-fit", help="family suites already calibrated (families): the fitted hand's "
-                                          "segments (mm) and mount (deg) against the true ones")
-    suite_options(s, answer=False)
-    s.add_argument("--name", default="default", help="the --dbs name families calibrated with (default: default)")
-    s.add_argument("--names", help="comma-separated families of accuracy.FAMILIES (default: all)")
-    s.add_argument("--validation", action="store_true", help="the first validation suite's seeds")
-    s.add_argument("--json")
-    s.set_defaults(fn=cmd_shape_fit)
-    s = what.add_parser("lighting", help="the suite and its calibration recordings under other exposure, light "
-                                         "colour, contrast and noise: the skin box against the learned skin")
-    suite_options(s, answer=False)
-    s.add_argument("--hp-sim", default=str(paths.program("hp_sim")))
-    s.add_argument("--names", help="comma-separated lights of accuracy.LIGHTS (default: all)")
-    s.add_argument("--majority", action="store_true", help="the box with hp_sim --majority too")
-    s.set_defaults(fn=cmd_lighting)
+    suites.add_all(c.add_subparsers(dest="what", metavar="MEASUREMENT"))
 
 
-def main(argv=None):
-    prog = "db_tools" if Path(sys.argv[0]).name in ("db_tools", "hp-db-tools") else "python -m db_tools"
-    ap = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0].replace("\n", " "))
-    sub = ap.add_subparsers(dest="cmd", required=True)
+def add_build(sub):
+    """build: a database."""
     b = sub.add_parser("build", help="build a database")
     b.add_argument("--out", default=str(paths.default_db()))
     b.add_argument("--entries", type=int, default=spec.DB_ENTRIES)
@@ -543,16 +326,28 @@ def main(argv=None):
                                       "camera at its mount correction")
     b.add_argument("--quiet", action="store_true")
     b.set_defaults(fn=cmd_build)
+
+
+def add_info(sub):
+    """info: a database's header and statistics."""
     i = sub.add_parser("info", help="print a database's header and statistics")
     i.add_argument("db")
     i.add_argument("--no-verify", action="store_true", help="skip the checksum and derived-section checks")
     i.set_defaults(fn=cmd_info)
+
+
+def add_check(sub):
+    """check: a database in full, and its record."""
     k = sub.add_parser("check", help="check a database in full (checksums, every derived section) and, with "
                                      "--record, write the record that lets the programs skip the derived checks "
                                      "when it is on a read-only file system (an image's root)")
     k.add_argument("db")
     k.add_argument("--record", help="where the record goes (the programs look for DB.checked)")
     k.set_defaults(fn=cmd_check)
+
+
+def add_retarget(sub):
+    """retarget: robot sections."""
     rt = sub.add_parser("retarget", help="add robot sections: every entry's pose retargeted to a robot hand's "
                                          "joints (needs the retarget extra; docs/retargeting.md)")
     rt.add_argument("--robot", action="append", required=True, metavar="CONFIG.yml",
@@ -562,17 +357,29 @@ def main(argv=None):
     rt.add_argument("--out", help="write the result here instead")
     rt.add_argument("--jobs", type=int, help="processes (default: every core)")
     rt.set_defaults(fn=cmd_retarget)
+
+
+def add_report(sub):
+    """report: a session log's review page."""
     rp = sub.add_parser("report", help="a session's review: one HTML page of hp_wrist's session log (joints, "
                                        "confidence, latency, holds, camera gaps, events; docs/session-log.md)")
     rp.add_argument("log", help="hp_wrist --record's file")
     rp.add_argument("--out", help="the page's directory (default LOG.report/)")
     rp.set_defaults(fn=cmd_report)
+
+
+def add_pinch_figures(sub):
+    """pinch-figures: the retargeting's pinch term."""
     pf = sub.add_parser("pinch-figures", help="the retargeting's pinch term on pinch poses: robot tip distance and "
                                               "residuals with it off and on (needs the retarget extra)")
     pf.add_argument("--robot", action="append", required=True, metavar="CONFIG.yml")
     pf.add_argument("--poses", type=int, default=40)
     pf.add_argument("--seed", type=int, default=606, help="606 reports; 505 is the set the settings were chosen on")
     pf.set_defaults(fn=cmd_pinch_figures)
+
+
+def add_view(sub):
+    """view: the live 3D viewer."""
     vw = sub.add_parser("view", help="a live 3D view of the estimated hand, its confidence, the robot hand and "
                                      "the silhouette in Rerun (needs the viewer extra; docs/viewer.md)")
     src = vw.add_mutually_exclusive_group(required=True)
@@ -590,15 +397,21 @@ def main(argv=None):
     vw.add_argument("--usage-data", action="store_true",
                     help="let the Rerun viewer send its anonymous usage data (off by default)")
     vw.set_defaults(fn=cmd_view)
+
+
+def add_render(sub):
+    """render: a test sequence."""
+    from . import render
     r = sub.add_parser("render", help="render a test sequence: PPM frames and truth.csv")
     r.add_argument("--out", required=True)
     r.add_argument("--shape", default="heldout", help="'heldout' (not in the database) or an index of build shapes")
     r.add_argument("--shapes", type=int, default=3)
     r.add_argument("--scale", type=float, default=1.0, help="extra scale of the held-out hand")
     r.add_argument("--left", action="store_true")
-    r.add_argument("--motion", default="random", choices=["grasp", "spread", "single", "pinch", "thumb", "random", "calibration"])
+    r.add_argument("--motion", default="random",
+                   choices=["grasp", "spread", "single", "pinch", "thumb", "random", "calibration"])
     r.add_argument("--frames", type=int, default=90)
-    r.add_argument("--tone", default="medium", choices=sorted(__import__("db_tools.render").render.SKIN_TONES))
+    r.add_argument("--tone", default="medium", choices=sorted(render.SKIN_TONES))
     r.add_argument("--background", default="stripes", choices=["stripes", "checks", "noise", "lab"])
     r.add_argument("--noise", type=float, default=4.0)
     r.add_argument("--mount", type=int, default=-1, help="index of build mounts, -1 a random offset")
@@ -608,12 +421,20 @@ def main(argv=None):
                    help="PPM (RGB) or PGM (luma) per frame, or one Y4M 4:2:0 file")
     r.add_argument("--seed", type=int, default=5)
     r.set_defaults(fn=cmd_render)
+
+
+def add_estimate(sub):
+    """estimate: the library on rendered frames."""
     e = sub.add_parser("estimate", help="run the library on rendered frames, write the estimate CSV")
     e.add_argument("--db", required=True)
     e.add_argument("--frames", required=True, help="directory of PPM frames")
     e.add_argument("--out", required=True)
     add_pose_options(e)
     e.set_defaults(fn=cmd_estimate)
+
+
+def add_eval(sub):
+    """eval: an estimate scored."""
     v = sub.add_parser("eval", help="score an estimate CSV against a truth CSV")
     v.add_argument("--truth", required=True)
     v.add_argument("--estimate", required=True)
@@ -621,7 +442,10 @@ def main(argv=None):
     v.add_argument("--title", default="Accuracy")
     v.add_argument("--json")
     v.set_defaults(fn=cmd_eval)
-    add_accuracy(sub)
+
+
+def add_picture(sub):
+    """picture: estimated and true hands side by side."""
     g = sub.add_parser("picture", help="the estimated hand beside the true one, from the side and from above, "
                                        "for a few frames of an estimated suite motion (PNG)")
     g.add_argument("--suite", help="an estimated accuracy suite (default BUILD/accuracy)")
@@ -634,6 +458,10 @@ def main(argv=None):
     g.add_argument("--profile", help="with --calibration: the profile hp_calibrate fitted from it")
     g.add_argument("--db", default=str(paths.default_db()), help="with --calibration: the database fitted against")
     g.set_defaults(fn=cmd_picture)
+
+
+def add_demo(sub):
+    """demo: make demo's report."""
     dm = sub.add_parser("demo", help="make demo's report: the held-out suite in plain words, pictures of a good, a "
                                       "median and a hard frame, one motion's plots over time")
     dm.add_argument("--db", default=str(paths.default_db()))
@@ -642,11 +470,19 @@ def main(argv=None):
     dm.add_argument("--out", default=str(paths.build_dir() / "demo"))
     add_pose_options(dm)
     dm.set_defaults(fn=cmd_demo)
+
+
+def add_camera_profile(sub):
+    """camera-profile: a camera file as a profile."""
     cp = sub.add_parser("camera-profile", help="an OpenCV or ROS camera YAML file -> the INI profile the C "
                                               "programs read (docs/calibration.md)")
     cp.add_argument("camera", help="OpenCV FileStorage YAML (calibrateCamera's) or ROS camera_info YAML")
     cp.add_argument("--out", required=True, help="the profile to write")
     cp.set_defaults(fn=cmd_camera_profile)
+
+
+def add_camera_calibrate(sub):
+    """camera-calibrate: checkerboard photos to a camera."""
     cc = sub.add_parser("camera-calibrate", help="checkerboard photos -> the camera's OpenCV YAML (and profile), "
                                                 "by OpenCV's calibration")
     cc.add_argument("images", nargs="+", help="photos of the board, whole, sharp, at several angles")
@@ -656,18 +492,38 @@ def main(argv=None):
     cc.add_argument("--out", required=True, help="the OpenCV FileStorage YAML to write")
     cc.add_argument("--profile", help="also the operator profile of this camera")
     cc.set_defaults(fn=cmd_camera_calibrate)
+
+
+def add_commands(sub):
+    """commands: hp_wrist's channel commands scored."""
     m = sub.add_parser("commands", help="hp_wrist's channel commands on the held-out suite against the truth")
     m.add_argument("--config", default="board/joints-json.ini", help="an hp_wrist configuration ([channel] sections)")
     m.add_argument("--db", default=str(paths.default_db()))
     m.add_argument("--suite", help="as for accuracy (default BUILD/accuracy, with --validation BUILD/accuracy-val)")
     m.add_argument("--validation", action="store_true", help="the five validation suites, pooled")
     m.add_argument("--hp-wrist", default=str(paths.program("hp_wrist")))
-    m.add_argument("--skip", type=int, default=15, help="frames left out at the start of each sequence (the start ramp)")
+    m.add_argument("--skip", type=int, default=15,
+                   help="frames left out at the start of each sequence (the start ramp)")
     m.set_defaults(fn=cmd_commands)
-    a = ap.parse_args(argv)
-    if getattr(a, "scheduler", None) and a.cmd == "accuracy":
-        from . import accuracy
-        accuracy.SCHEDULER = a.scheduler  # where every suite of the command renders
+
+
+COMMANDS = (add_build, add_info, add_check, add_retarget, add_report, add_pinch_figures, add_view, add_render,
+            add_estimate, add_eval, add_accuracy, add_picture, add_demo, add_camera_profile, add_camera_calibrate,
+            add_commands)
+
+
+def parser():
+    """The command line: one subcommand per adder of COMMANDS."""
+    prog = "db_tools" if Path(sys.argv[0]).name in ("db_tools", "hp-db-tools") else "python -m db_tools"
+    ap = argparse.ArgumentParser(prog=prog, description=__doc__.split("\n\n")[0].replace("\n", " "))
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    for add in COMMANDS:
+        add(sub)
+    return ap
+
+
+def main(argv=None):
+    a = parser().parse_args(argv)
     try:
         a.fn(a)
     except Exception as e:  # what a user gave, said in one line; anything else is a bug and keeps its traceback
@@ -681,12 +537,12 @@ def main(argv=None):
 def user_error(e):
     """The one-line message for an error in what the user gave (a file, a
     folder, a database, a scheduler), or None for anything else."""
-    import configparser
-    from .inputs import InputError
-    from .hpdb import DatabaseError
     from .camera import CameraFileError
-    name = type(e).__name__
-    if isinstance(e, (InputError, DatabaseError, CameraFileError)) or name in ("ClusterError", "HandposeError"):
+    from .cluster import ClusterError
+    from .hpdb import DatabaseError
+    from .inputs import InputError
+    from .libhandpose import HandposeError
+    if isinstance(e, (InputError, DatabaseError, CameraFileError, ClusterError, HandposeError)):
         return str(e)
     if isinstance(e, configparser.Error):
         return f"not an INI file: {str(e).splitlines()[0]}"

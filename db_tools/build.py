@@ -131,7 +131,7 @@ def mounts(n, seed=12):
     return out
 
 
-_EXTRACTOR = {}
+_EXTRACTOR: dict = {}
 
 
 def features_of_silhouette_frame(sil, norm="fixed", rect=(0, 0, 0, 0)):

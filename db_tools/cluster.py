@@ -67,7 +67,7 @@ def dashboard(client):
         return "(no dashboard)"
 
 
-_MALLOC_TUNED = []
+_MALLOC_TUNED: list = []
 
 
 def _tune_malloc():

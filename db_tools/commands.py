@@ -99,7 +99,8 @@ def score(config, db, suite_dirs, hp_wrist=None, skip=15):
         lines.append(_row(motion, acc))
     lines.append(_row("**all**", total))
     figs = {"pose_mae": total["err_pose"] / total["n"], "cmd_mae": total["err_cmd"] / total["n"],
-            "pose_moves": total["move_pose"] / total["move_truth"], "cmd_moves": total["move_cmd"] / total["move_truth"],
+            "pose_moves": total["move_pose"] / total["move_truth"],
+            "cmd_moves": total["move_cmd"] / total["move_truth"],
             "pose_off": total["off_pose"] / total["steps"], "cmd_off": total["off_cmd"] / total["steps"]}
     return "\n".join(lines), figs
 

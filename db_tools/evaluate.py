@@ -10,7 +10,6 @@ from pathlib import Path
 import numpy as np
 
 from . import hand_model as hm
-from . import hpdb
 from . import libhandpose as hp
 from . import render as rd
 from .inputs import InputError, read_pose_csv

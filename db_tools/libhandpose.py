@@ -1,7 +1,8 @@
 """ctypes binding of libhandpose (build/libhandpose.so), numpy in and out.
 
-The library is found at $HP_LIB, else in the build directory
-(db_tools.paths: $HP_BUILD, or the source tree's build/). Images are numpy
+The library is found at $HP_LIB or $HP_LIBHANDPOSE, else in the build
+directory (db_tools.paths: $HP_BUILD, or the source tree's build/), else
+where make install put it (pkg-config's libdir). Images are numpy
 arrays: uint8 frames (H x W grey, H x W x 3 RGB, H x W x 2 YUYV bytes) and
 bool masks; 64x64 bitmaps are (64, 64) bool.
 Every call checks the status and raises HandposeError on a negative one.

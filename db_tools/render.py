@@ -139,7 +139,7 @@ def _model_rays(cam):
     return _RAYS[key]
 
 
-_RAYS = {}
+_RAYS: dict = {}
 
 
 MAX_OFF_AXIS_TAN = np.tan(np.radians(75))  # rays further off the axis render as background

@@ -29,6 +29,7 @@ import sys
 import time
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
+from typing import Optional
 from multiprocessing import Pool
 from pathlib import Path
 
@@ -69,7 +70,7 @@ class Config:
     human_origin: list
     human_task: list
     scaling: float
-    path: Path = None
+    path: Optional[Path] = None
     left: bool = False               # a left robot hand: the human keypoints are a left hand's (the mirror image)
     pinch_below_mm: float = 0.0      # pinch term (DexPilot's idea): thumb-finger pairs closer than this; 0 off
     pinch_weight: float = 0.0
@@ -272,7 +273,7 @@ class VectorRetargeting:
         return 1000 * np.linalg.norm(self.robot_vectors(q) - self.cfg.scaling * self.human_vectors(kp), axis=1)
 
 
-_WORKER = {}
+_WORKER: dict = {}
 
 
 def _init(cfg):

@@ -7,7 +7,7 @@ DB := build/hand.hpdb
 DB_SRC := $(addprefix db_tools/,hand_model.py mesh_hand.py meshes/makehuman-hand/hand.npz render.py poses.py build.py \
     hpdb.py libhandpose.py) \
   $(addprefix $(BUILD)/obj/lib/,frame.o binarize.o otsu.o mask.o label.o downscale.o contour.o hlac.o \
-    hilditch_table.o thin.o features.o)
+    hilditch_table.o thin.o params.o features.o)
 
 .PHONY: db db-robots demo bench
 

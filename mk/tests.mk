@@ -7,7 +7,7 @@ TEST_SRC := $(wildcard tests/test_*.c)
 TEST_BIN := $(patsubst tests/%.c,$(BUILD)/tests/%,$(TEST_SRC))
 DEPFILES += $(TEST_BIN:=.d)
 
-.PHONY: check check-c check-config check-symbols check-python check-cross check-extras
+.PHONY: check check-c check-config check-symbols check-python check-lint check-install check-cross check-extras
 
 # Test binaries link the static library plus the shared test helpers.
 # (Static pattern rules: GNU make 4.4 would otherwise take this rule for a
@@ -76,6 +76,8 @@ else
 	$(MAKE) --no-print-directory check-c SANITIZE=1
 	$(MAKE) --no-print-directory check-fuzz
 	$(MAKE) --no-print-directory check-python
+	$(MAKE) --no-print-directory check-lint
+	$(MAKE) --no-print-directory check-install
 	$(MAKE) --no-print-directory check-cross
 endif
 
@@ -93,6 +95,17 @@ check-config: $(BUILD)/libhandpose.a
 
 check-python: lib programs $(VENV)/.installed
 	HP_LIB=$(abspath $(BUILD))/libhandpose.so HP_BUILD=$(BUILD) $(PY) -m pytest -q tests/python tests/e2e
+
+# db_tools linted (ruff: pyflakes and pycodestyle) and type-checked (mypy),
+# as pyproject.toml configures them: clean.
+check-lint: $(VENV)/.installed
+	$(VENV)/bin/ruff check db_tools
+	$(VENV)/bin/mypy
+
+# make install DESTDIR=... and pip install . in a fresh venv: db_tools finds
+# the installed library through pkg-config and answers as the build does.
+check-install: lib programs $(VENV)/.installed build/hand.hpdb
+	@sh tests/check_install.sh $(BUILD) $(PY)
 
 # The optional extras' tests (retargeting, the viewer) in their own environment;
 # in make check's they skip, saying why.

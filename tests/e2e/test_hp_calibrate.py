@@ -124,8 +124,8 @@ def test_a_hand_unlike_the_database_is_fitted_not_refused(mix_db, tmp_path, fami
         # its segments near the hand's own: within 3 mm on average over the
         # 15, the middle finger within 9 mm (on the validation suite's mesh
         # hands: 1.7 mm and at most 8.9, docs/calibration.md)
-        from db_tools import accuracy
-        (sg, lg, _), (st, lt, _) = accuracy.hand_measures(matched), accuracy.hand_measures(shape)
+        from db_tools.suites import shape_fit
+        (sg, lg, _), (st, lt, _) = shape_fit.hand_measures(matched), shape_fit.hand_measures(shape)
         assert np.abs(sg - st).mean() <= 3.0 and abs(lg - lt) <= 9.0, (sg - st, lg - lt)
     if size > 1.1:
         assert "reaches out of the view" in r.stderr
@@ -196,16 +196,16 @@ def test_personal_database_of_the_fitted_hand(db, tmp_path):
 
 def relit_recording(out, motion_poses, light, background=None, seed=3):
     """A recording of the database's first hand at the nominal mount under
-    one of accuracy.LIGHTS; background: an RGB colour painted (with noise)
+    one of db_tools.suites.lighting.LIGHTS; background: an RGB colour painted (with noise)
     over everything that is not hand."""
-    from db_tools import accuracy
+    from db_tools.suites import lighting
     out.mkdir(parents=True, exist_ok=True)
     rng = np.random.default_rng(seed)
     for i, p in enumerate(motion_poses):
         rgb, sil = render.render_frame(p, build.shapes(2)[0], render.Camera(), "light", "stripes", 3.0, rng)
         if background is not None:
             rgb[~sil] = np.clip(np.array(background) + rng.normal(0, 6, ((~sil).sum(), 3)), 0, 255)
-        render.write_ppm(out / f"f{i:03d}.ppm", accuracy.relit(rgb, light, rng))
+        render.write_ppm(out / f"f{i:03d}.ppm", lighting.relit(rgb, light, rng))
     return out
 
 
@@ -258,13 +258,13 @@ def test_skin_learned_under_each_light(db, neutral_session, tmp_path, light):
     # each light of the lighting suites: the recording under it calibrates,
     # with a [skin], and the motion's frames under the same light all give
     # a hand through the profile
-    from db_tools import accuracy
+    from db_tools.suites import lighting
     rng = np.random.default_rng(10)
     rec, motion = tmp_path / "rec", tmp_path / "motion"
     rec.mkdir()
     motion.mkdir()
     for i, rgb in enumerate(neutral_session):
-        render.write_ppm((rec if i < 90 else motion) / f"f{i:03d}.ppm", accuracy.relit(rgb, light, rng))
+        render.write_ppm((rec if i < 90 else motion) / f"f{i:03d}.ppm", lighting.relit(rgb, light, rng))
     r = calibrate(db, rec, tmp_path / "me.ini")
     assert r.returncode == 0 and "skin learned" in r.stderr, r.stderr
     s = subprocess.run([str(BUILD / "hp_sim"), "--db", str(db), "--profile", str(tmp_path / "me.ini"), str(motion)],

@@ -333,7 +333,7 @@ def test_light_change_advises_calibrating_again(data, tmp_path):
     # within the advice's window the status says to calibrate again, never
     # before the change.
     import json
-    from db_tools import accuracy
+    from db_tools.suites import lighting
     d, db, _, _ = data
     shape = build.shapes(2)[0]
     rng = np.random.default_rng(31)
@@ -344,7 +344,7 @@ def test_light_change_advises_calibrating_again(data, tmp_path):
     seq += [(p, "warm light") for p in poses.motion("grasp", 90, rng)]
     for i, (p, light) in enumerate(seq):
         rgb, _ = render.render_frame(p, shape, render.Camera(), "light", "stripes", 3.0, rng)
-        render.write_ppm(frames / f"f{i:03d}.ppm", accuracy.relit(rgb, light, rng))
+        render.write_ppm(frames / f"f{i:03d}.ppm", lighting.relit(rgb, light, rng))
     cfg = tmp_path / "hand.ini"
     cfg.write_text((ROOT / "board" / "joints-json.ini").read_text().replace("[camera]", "[camera]\nprofile = me.ini", 1))
     r = run("--config", cfg, "--db", db, "--source", f"file:{frames}", "--no-gpio", "--json", "-", "--calibrate", 3)

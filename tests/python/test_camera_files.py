@@ -105,7 +105,8 @@ def test_profile_reads_back_in_c_as_the_same_doubles(tmp_path):
     exe = tmp_path / "reader"
     build = ROOT / "build"
     subprocess.run(["gcc", "-std=c99", "-I", str(ROOT / "lib"), "-I", str(ROOT / "app"), str(src),
-                    str(ROOT / "app" / "profile.c"), str(build / "libhandpose.a"), "-linih", "-lm", "-o", str(exe)],
+                    str(ROOT / "app" / "profile.c"), str(ROOT / "app" / "ini_file.c"), str(build / "libhandpose.a"),
+                    "-linih", "-lm", "-o", str(exe)],
                    check=True)
     for cam in (UVC, FISH):
         camera.write_opencv_yaml(tmp_path / "cam.yaml", cam)

@@ -88,11 +88,7 @@ def test_suites_score_the_same_on_a_cluster(local_build, tmp_path):
     suite = accuracy.render_suite(tmp_path / "suite", frames=3, seed=7, shape_seed=8)
     hp_sim = str(ROOT / os.environ.get("HP_BUILD", "build") / "hp_sim")
     here = accuracy.run(db, suite, hp_sim, tag="here")
-    accuracy.SCHEDULER = "local:2"
-    try:
-        there = accuracy.run(db, suite, hp_sim, tag="there")
-    finally:
-        accuracy.SCHEDULER = None
+    there = accuracy.run(db, suite, hp_sim, tag="there", scheduler="local:2")
     assert here.keys() == there.keys()
     for motion, *_ in accuracy.SUITE:
         assert (suite / motion / "here.csv").read_bytes() == (suite / motion / "there.csv").read_bytes()

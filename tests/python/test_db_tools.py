@@ -8,7 +8,7 @@ import subprocess
 import numpy as np
 import pytest
 
-from db_tools import accuracy, build, evaluate, hand_model as hm, hpdb, libhandpose as hp, poses, render
+from db_tools import accuracy, build, evaluate, hand_model as hm, hpdb, libhandpose as hp, poses, render, suites
 
 C5, S5 = np.cos(np.radians(5)), np.sin(np.radians(5))
 
@@ -225,7 +225,7 @@ def test_end_to_end_on_a_held_out_hand(small_db, tmp_path):
     # choosing among more candidates can only get closer to the truth
     (seq.parent / "suite").mkdir()
     (seq.parent / "suite" / "grasp").symlink_to(seq)
-    _, figs = accuracy.headroom(small_db, seq.parent / "suite", ks=(1, 4, 16), motions=["grasp"])
+    _, figs = suites.headroom.headroom(small_db, seq.parent / "suite", ks=(1, 4, 16), motions=["grasp"])
     assert abs(figs[1] - res["mae_all"]) < 0.01, (figs[1], res["mae_all"])
     assert figs[16] <= figs[4] <= figs[1]
     assert figs["nearest"] <= figs[16]
@@ -279,13 +279,13 @@ def test_feature_bounds_by_hand():
     ip = hm.JOINTS.index("index_pip_flex")
     t = np.zeros((3, 20))
     t[0, ip], t[1, ip], t[2, ip] = 10, 30, 70
-    mae, ip_sd, tc_sd = accuracy.feature_bounds(t, [[0, 1], [2]])
+    mae, ip_sd, tc_sd = suites.ambiguity.feature_bounds(t, [[0, 1], [2]])
     assert abs(mae - 20 / 60) < 1e-12
     assert abs(ip_sd - np.sqrt(200 / 3)) < 1e-12
     assert tc_sd == 0
     # no frame shares its features: no bound
-    assert accuracy.feature_bounds(t, [[0], [1], [2]]) == (0, 0, 0)
-    assert accuracy.feature_bounds(t, []) == (0, 0, 0)  # no frame with a hand
+    assert suites.ambiguity.feature_bounds(t, [[0], [1], [2]]) == (0, 0, 0)
+    assert suites.ambiguity.feature_bounds(t, []) == (0, 0, 0)  # no frame with a hand
 
 
 def test_ambiguity_groups_frames_of_identical_features(small_db, tmp_path):
@@ -309,7 +309,7 @@ def test_ambiguity_groups_frames_of_identical_features(small_db, tmp_path):
         rows[1][ip] = 40.0
         (d / "truth.csv").write_text("frame," + ",".join(hm.JOINTS) + "\n" + "".join(
             f"{i}," + ",".join(f"{v:.2f}" for v in r) + "\n" for i, r in enumerate(rows)))
-    text, (mae, ip_sd, tc_sd) = accuracy.ambiguity(small_db, [tmp_path / "suite"])
+    text, (mae, ip_sd, tc_sd) = suites.ambiguity.ambiguity(small_db, [tmp_path / "suite"])
     assert "| grasp | 3 | 2 | " in text
     assert abs(mae - 40 / 60) < 1e-9  # |0 - 20| + |40 - 20| over 3 frames x 20 joints
     assert abs(ip_sd - np.sqrt(800 / 3)) < 1e-9
@@ -341,16 +341,16 @@ def test_same_view_values_of_a_hidden_and_a_seen_finger():
     poses.finger(seen, "index", 0, 20)
     poses.finger(hidden, "index", 88, 60)
     # a straight finger in sight: its PIP changes the silhouette at once
-    v = accuracy.same_view_values(seen, "index_pip_flex", shape, cam)
+    v = suites.bound_per_frame.same_view_values(seen, "index_pip_flex", shape, cam)
     assert 20 in v and v.min() >= 15 and v.max() <= 25, v
     # curled behind the knuckles: the image holds nothing of its PIP
-    v = accuracy.same_view_values(hidden, "index_pip_flex", shape, cam)
+    v = suites.bound_per_frame.same_view_values(hidden, "index_pip_flex", shape, cam)
     assert 60 in v and v.min() <= 20 and v.max() >= 100, v
     # the pooled bound: the root of the frames' mean conditional variance
     # over six motions (the other five counted as known)
     seeds = (accuracy.REPORTED["seed"], accuracy.REPORTED["shape_seed"])
-    text, b = accuracy.bound_per_frame([seeds], frames=4, jobs=1)
-    per = [accuracy._bound_frame((*seeds, i, 4, None)) for i in range(4)]
+    text, b = suites.bound_per_frame.bound_per_frame([seeds], frames=4, jobs=1)
+    per = [suites.bound_per_frame._bound_frame((*seeds, i, 4, None)) for i in range(4)]
     for joint in ("index_pip_flex", "thumb_cmc_flex"):
         assert joint in text
         assert abs(b[joint] - np.sqrt(np.mean([r[joint][0] for r in per]) / 6)) < 1e-9
@@ -361,7 +361,7 @@ def test_pinned_splits_every_frame_by_its_view(small_db, tmp_path):
     # straight index shows its PIP at every frame, and the two sides'
     # errors are those of hp_sim's answer
     sim = os.path.join(os.environ.get("HP_BUILD", "build"), "hp_sim")
-    text, figs = accuracy.pinned(small_db, tmp_path / "suite", sim, {"k": 32}, jobs=2, frames=4)
+    text, figs = suites.pinned.pinned(small_db, tmp_path / "suite", sim, {"k": 32}, jobs=2, frames=4)
     assert figs["pinned"][0] + figs["rest"][0] == 24
     assert "| spread | 4 |" in text
     est = evaluate.score(tmp_path / "suite" / "spread" / "truth.csv", tmp_path / "suite" / "spread" / "est.csv")
@@ -375,9 +375,9 @@ def test_features_keep_no_more_than_the_silhouette(small_db):
     # finger's stays narrow: the 64 x 64 features still see it bend)
     shape = build.shapes(1, seed=77)[0]
     cam = render.Camera(render.Mount("nominal", 0, 0, 0, 0, 0, 0))
-    view = accuracy.features_view(small_db, shape, cam, "medium", "stripes")
+    view = suites.bound_per_frame.features_view(small_db, shape, cam, "medium", "stripes")
     seen = np.zeros(20)
     poses.finger(seen, "index", 0, 20)
-    sil = accuracy.same_view_values(seen, "index_pip_flex", shape, cam)
-    feat = accuracy.same_view_values(seen, "index_pip_flex", shape, cam, view=view)
+    sil = suites.bound_per_frame.same_view_values(seen, "index_pip_flex", shape, cam)
+    feat = suites.bound_per_frame.same_view_values(seen, "index_pip_flex", shape, cam, view=view)
     assert set(sil) <= set(feat) and 20 in feat and feat.max() - feat.min() <= 20, feat

@@ -360,3 +360,16 @@ def test_same_verdict_on_damaged_robot_sections(content):
                 b[20:24] = zlib.crc32(bytes(b[hpdb.HEADER_SIZE:])).to_bytes(4, "little")
                 b[16:20] = hpdb._header_crc(bytes(b[:hpdb.HEADER_SIZE])).to_bytes(4, "little")
         assert C_CODE[hp.db_open_status(bytes(b))] == python_verdict(bytes(b)), i
+
+
+def test_extractor_takes_the_databases_settings():
+    # hp_params_for_db through ctypes: the header's normalization, fixed
+    # rectangle and edge-region area, nothing copied by the caller; and
+    # hp_params_check_db's sentence for settings that contradict them
+    h = hpdb.Header(norm_mode=hpdb.NORM["square"], fixed_rect=(0, 0, 0, 0), edge_min_area=250)
+    ext = hp.Extractor.for_db(720, 480, h)
+    assert (ext.params.norm, ext.params.edge_min_area) == (hpdb.NORM["square"], 250)
+    c = hp.DbHeader()
+    c.norm_mode, c.edge_min_area = hpdb.NORM["fixed"], 1000
+    assert hp.Extractor.for_db(720, 480, c).check_db(c) is None
+    assert ext.check_db(c) == "edge_min_area: the settings' 250 pixels, the database's 1000"
