@@ -76,14 +76,6 @@ HP_INLINE void hp_probes_body(const uint64_t *sil_blocks, uint32_t count, uint64
         hp_probes_add(p, (uint32_t)hp_popcount64(sil_blocks[i] ^ qsil), i);
 }
 
-/* Byte j of the result: the popcount of byte j of x (SWAR). */
-HP_INLINE uint64_t hp_byte_counts64(uint64_t x)
-{
-    x -= (x >> 1) & 0x5555555555555555ull;
-    x = (x & 0x3333333333333333ull) + ((x >> 2) & 0x3333333333333333ull);
-    return (x + (x >> 4)) & 0x0f0f0f0f0f0f0f0full;
-}
-
 /* One candidate's P1 and P2 against the query per 8x8 block: byte bx of
  * c1[by] counts q_ridge & ~sil over block (bx, by) (rows 8 by .. 8 by + 7,
  * bits 8 bx .. 8 bx + 7), c2 the same of rid & ~q_sil; at most 64 each.
@@ -95,8 +87,8 @@ HP_INLINE void hp_block_counts_body(const uint64_t *q_ridge, const uint64_t *q_s
     for (by = 0; by < 8; by++) {
         uint64_t s1 = 0, s2 = 0;
         for (y = 8 * by; y < 8 * by + 8; y++) {
-            s1 += hp_byte_counts64(q_ridge[y] & ~sil[y]);
-            s2 += hp_byte_counts64(rid[y] & ~q_sil[y]);
+            s1 += hp_popcount_bytes(q_ridge[y] & ~sil[y]);
+            s2 += hp_popcount_bytes(rid[y] & ~q_sil[y]);
         }
         c1[by] = s1;
         c2[by] = s2;
