@@ -38,7 +38,7 @@ static int get_coeffs(parse_t *q, const char *v)
         if (end == s || errno || !isfinite(x))
             return ini_bad(&q->ini, "k wants numbers separated by commas");
         if (n == HP_CAMERA_COEFFS)
-            return ini_bad(&q->ini, "k has more than 5 coefficients");
+            return ini_bad(&q->ini, "k has more than %d coefficients", HP_CAMERA_COEFFS);
         c->k[n++] = x;
         while (*end == ' ' || *end == '\t')
             end++;

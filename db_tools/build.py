@@ -346,7 +346,9 @@ def _header(views, shp, mnt, model, corr, stamp, entries, n_shapes, n_mounts, se
             f"shapes: " + "; ".join(s.describe() for s in shp) + ". mounts: " +
             "; ".join(m.describe() for m in mnt))
     cam = None if model is None else (model.model, model.fx, model.fy, model.cx, model.cy, tuple(model.coeffs()))
-    return hpdb.Header(norm_mode=hpdb.NORM[norm], fixed_rect=tuple(rect), description=desc[:hpdb.TEXT_LEN - 1],
+    # the edge-region area the features are made with (the library's default, hp_params_default)
+    return hpdb.Header(norm_mode=hpdb.NORM[norm], fixed_rect=tuple(rect), edge_min_area=hp.params().edge_min_area,
+                       description=desc[:hpdb.TEXT_LEN - 1],
                        frame_width=width, frame_height=height, camera=cam, mount=tuple(float(v) for v in corr),
                        part_blocks=part_regions(poses, shp, mnt, norm, rect, model=model),
                        build_id=build_id(entries, n_shapes, n_mounts, seed, norm, rect, stamp))

@@ -174,7 +174,8 @@ def load(path):
                 raise CameraFileError(f"{path}: distortion_model {name!r} is neither plumb_bob nor equidistant")
             model = "fisheye" if name == "equidistant" else "pinhole"
         else:  # OpenCV: fisheye when it says so, or with exactly four coefficients
-            model = "fisheye" if (not fish_node.isNone() and int(fish_node.real()) == 1) or len(D) == 4 else "pinhole"
+            said = not fish_node.isNone() and int(fish_node.real()) == 1
+            model = "fisheye" if said or len(D) == spec.FISHEYE_COEFFS else "pinhole"
     finally:
         fs.release()
     if model == "fisheye" and len(D) != spec.FISHEYE_COEFFS:
