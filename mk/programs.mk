@@ -41,7 +41,7 @@ $(BUILD)/hp_wrist: $(BUILD)/obj/app/hp_wrist.o $(WRIST_OBJ) $(APP_OBJ) $(BUILD)/
 # Benchmark programs (bench/*.c), linked like the tests; hp_stages reads
 # frames and the database as hp_sim does.
 $(BUILD)/hp_stages: bench/hp_stages.c $(BUILD)/obj/app/frame_io.o $(BUILD)/obj/app/db_map.o \
-		$(BUILD)/obj/app/profile.o $(BUILD)/libhandpose.a
+		$(BUILD)/obj/app/profile.o $(BUILD)/obj/app/ini_file.o $(BUILD)/libhandpose.a
 	@mkdir -p $(@D)
 	$(call say,CC,$@)
 	$(Q)$(CC) $(ALL_CFLAGS) -Iapp -Ibench -Itests $(filter %.c %.o %.a,$^) -o $@ $(INIH_LIBS) $(LDLIBS_M)
