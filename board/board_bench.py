@@ -53,6 +53,8 @@ echo "BENCH calibrate $(grep ' s$' /tmp/cal.err | tail -n 1)"
 # time, hp_wrist on the full database; the driver counts the frames it
 # had to overwrite because hp_wrist had not taken the one before
 node() {{ for n in /sys/class/video4linux/*; do grep -q "$1" "$n/name" && echo "/dev/${{n##*/}}"; done | head -n 1; }}
+# until the feed has converted its frames and streams (at most 30 s)
+streaming() {{ i=0; while ! grep -q streaming "$1" && [ $i -lt 300 ]; do sleep 0.1; i=$((i + 1)); done; }}
 if modprobe vivid n_devs=1 node_types=0x101 num_inputs=1 input_types=0x2; then
     cap=$(node vid-cap)
     out=$(node vid-out)
@@ -61,7 +63,7 @@ if modprobe vivid n_devs=1 node_types=0x101 num_inputs=1 input_types=0x2; then
     for i in $(seq 1 40); do frames="$frames /test/frames/*.ppm"; done
     /test/v4l2_feed "$cap" "$out" 1 $frames 2> /tmp/feed.err &
     feed=$!
-    sleep 0.5
+    streaming /tmp/feed.err
     hp_wrist --config /tmp/keepup.ini --source "v4l2:$cap" --no-gpio --can-log /tmp/can2.log 2> /tmp/keepup.err &
     wrist=$!
     sleep {keepup}
@@ -73,7 +75,7 @@ if modprobe vivid n_devs=1 node_types=0x101 num_inputs=1 input_types=0x2; then
         # the same through the capsule hand's profile, driving a robot hand from the robots' database
         /test/v4l2_feed "$cap" "$out" 1 $frames 2> /tmp/feed2.err &
         feed=$!
-        sleep 0.5
+        streaming /tmp/feed2.err
         hp_wrist --config /test/robot-profile.ini --source "v4l2:$cap" --no-gpio --can-log /tmp/can3.log \
             2> /tmp/keepup2.err &
         wrist=$!

@@ -6,7 +6,13 @@
  *
  * Sets up the loop first: capture input 0 (vivid loaded with num_inputs=1
  * input_types=0x2: one S-Video input), NTSC on both sides, the
- * "Loop Video" control on (found by name: its id changes between kernels). */
+ * "Loop Video" control on (found by name: its id changes between kernels).
+ * Every distinct frame (up to FRAMES_KEPT) is read and converted to YUYV
+ * before streaming starts, so that streaming costs a copy a frame: on the
+ * one-core emulated board the feed's own work would otherwise fall inside
+ * hp_wrist's frames, at a phase that changes from run to run, and be
+ * counted as theirs (board-bench measured 6.99 and 9.34 million a frame
+ * for the same binary). */
 #define _DEFAULT_SOURCE
 #include <errno.h>
 #include <fcntl.h>
@@ -21,6 +27,7 @@
 
 #define W 720
 #define H 480
+#define FRAMES_KEPT 64 /* distinct frames converted once (about 0.7 MB each); more are converted as they go */
 
 static void die(const char *what)
 {
@@ -88,6 +95,41 @@ static void to_yuyv(const uint8_t *rgb, uint8_t *out, int stride)
         }
 }
 
+/* The distinct frames' YUYV rows (stride bytes), converted before streaming. */
+static struct {
+    const char *path;
+    uint8_t *yuyv;
+} kept[FRAMES_KEPT];
+static int nkept;
+
+static const uint8_t *kept_frame(const char *path)
+{
+    int i;
+    for (i = 0; i < nkept; i++)
+        if (!strcmp(kept[i].path, path))
+            return kept[i].yuyv;
+    return NULL;
+}
+
+/* 0, or -1 for a file that is no WxH PPM (named on stderr) */
+static int keep_frames(int argc, char **argv, uint8_t *rgb, int stride)
+{
+    int k;
+    for (k = 4; k < argc && nkept < FRAMES_KEPT; k++) {
+        if (kept_frame(argv[k]))
+            continue;
+        if (read_ppm(argv[k], rgb) < 0) {
+            fprintf(stderr, "v4l2_feed: %s: not a %dx%d PPM\n", argv[k], W, H);
+            return -1;
+        }
+        if (!(kept[nkept].yuyv = (uint8_t *)malloc((size_t)stride * H)))
+            break; /* the rest is converted as it goes */
+        to_yuyv(rgb, kept[nkept].yuyv, stride);
+        kept[nkept++].path = argv[k];
+    }
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
     int cap, out, k, n, input = 0, output = 0, repeat, nq;
@@ -152,6 +194,8 @@ int main(int argc, char **argv)
      * every one): the first n fill the queue, then one per buffer given back */
     if (argc < 5 || (repeat = atoi(argv[3])) < 1)
         return 2;
+    if (keep_frames(argc, argv, rgb, (int)fmt.fmt.pix.bytesperline) < 0)
+        return 1;
     for (nq = 0, k = 4; k < argc; nq++) {
         struct v4l2_buffer b;
         memset(&b, 0, sizeof b);
@@ -161,19 +205,28 @@ int main(int argc, char **argv)
             b.index = (uint32_t)nq;
         else if (ioctl(out, VIDIOC_DQBUF, &b) < 0)
             die("VIDIOC_DQBUF");
-        if (read_ppm(argv[k], rgb) < 0) {
-            fprintf(stderr, "v4l2_feed: %s: not a %dx%d PPM\n", argv[k], W, H);
-            return 1;
+        {
+            const uint8_t *y = kept_frame(argv[k]);
+            if (y) {
+                memcpy(mem[b.index], y, (size_t)fmt.fmt.pix.bytesperline * H);
+            } else if (read_ppm(argv[k], rgb) < 0) {
+                fprintf(stderr, "v4l2_feed: %s: not a %dx%d PPM\n", argv[k], W, H);
+                return 1;
+            } else {
+                to_yuyv(rgb, (uint8_t *)mem[b.index], (int)fmt.fmt.pix.bytesperline);
+            }
         }
         if ((nq + 1) % repeat == 0)
             k++;
-        to_yuyv(rgb, (uint8_t *)mem[b.index], (int)fmt.fmt.pix.bytesperline);
         b.bytesused = fmt.fmt.pix.sizeimage;
         b.field = V4L2_FIELD_INTERLACED;
         if (ioctl(out, VIDIOC_QBUF, &b) < 0)
             die("VIDIOC_QBUF");
-        if (nq == n - 1 && ioctl(out, VIDIOC_STREAMON, &type) < 0)
-            die("VIDIOC_STREAMON");
+        if (nq == n - 1) {
+            if (ioctl(out, VIDIOC_STREAMON, &type) < 0)
+                die("VIDIOC_STREAMON");
+            fprintf(stderr, "v4l2_feed: streaming\n"); /* the frames are converted: a capture may start */
+        }
     }
     fprintf(stderr, "v4l2_feed: %d frames queued, each %d times\n", argc - 4, repeat);
     pause(); /* keep streaming the last frame until killed */
