@@ -11,6 +11,7 @@ pkg-config's prefix, share/handpose/hand.hpdb. Every path can also be given
 on the command line; none depends on the working directory unless nothing
 else says."""
 import ctypes.util
+import functools
 import os
 import shutil
 import subprocess
@@ -28,9 +29,11 @@ def build_dir():
     return Path("build")
 
 
+@functools.lru_cache(maxsize=None)
 def pkg_config(variable: str) -> Optional[str]:
     """libhandpose.pc's variable (libdir, prefix), or None without
-    pkg-config or an installed libhandpose."""
+    pkg-config or an installed libhandpose; asked once a process (the
+    command line's defaults ask for each subcommand)."""
     exe = shutil.which("pkg-config") or shutil.which("pkgconf")
     if not exe:
         return None

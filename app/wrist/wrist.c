@@ -14,8 +14,6 @@
 #include <string.h>
 #include <time.h>
 
-
-
 int wr_app_init(wr_app *a, const wr_config *cfg, wr_source *src, int src_mono, const hp_db *db, void *ws,
                 size_t ws_size)
 {
@@ -406,7 +404,7 @@ static void watch_camera(wr_app *a, int r, double now)
 }
 
 /* This step's status flags (WR_FLAG_*, can_proto.h). */
-static uint8_t step_flags(wr_app *a, int have_frame, int valid, int enabled, double now)
+static uint8_t step_flags(const wr_app *a, int have_frame, int valid, int enabled, double now)
 {
     uint8_t fl = 0;
     if (enabled)
@@ -421,10 +419,8 @@ static uint8_t step_flags(wr_app *a, int have_frame, int valid, int enabled, dou
         fl |= WR_FLAG_BUDGET_CUT;
     if (a->camera_lost)
         fl |= WR_FLAG_CAMERA_LOST;
-    if (now - a->last_valid > a->cfg->safety.watchdog_ms / 1e3) {
+    if (now - a->last_valid > a->cfg->safety.watchdog_ms / 1e3)
         fl |= WR_FLAG_WATCHDOG;
-        a->watchdog_holds += have_frame && a->cal.state != WR_CAL_RUNNING; /* calibration holds by design */
-    }
     /* while calibrating the outputs go to the safe pose */
     if (a->cal.state == WR_CAL_RUNNING)
         fl = (uint8_t)((fl & ~(WR_FLAG_TRACKING | WR_FLAG_NO_HAND)) | WR_FLAG_SAFE);
@@ -462,6 +458,8 @@ int wr_app_step(wr_app *a)
 
     enabled = a->gpio ? wr_gpio_enabled(a->gpio, now) : 1;
     a->flags = step_flags(a, have_frame, valid, enabled, now);
+    if (a->flags & WR_FLAG_WATCHDOG)
+        a->watchdog_holds += have_frame && a->cal.state != WR_CAL_RUNNING; /* calibration holds by design */
     /* only a fresh valid pose moves the outputs; anything else holds;
      * while calibrating they go to the safe pose at their speed limit */
     if (a->cal.state == WR_CAL_RUNNING)
