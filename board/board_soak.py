@@ -12,8 +12,10 @@ samples hp_wrist's resident memory and open descriptors from /proc at the
 start of every cycle (all devices up).
 
 Checks (the host's, on the console):
-- memory and descriptors flat after warm-up: from the third cycle on, the
-  resident set grows by at most 256 KiB and the descriptor count not at all;
+- memory and descriptors flat after warm-up: over the second half of the
+  cycles (from the third at least), the anonymous memory (heap, stacks)
+  grows by at most 256 KiB and the descriptor count not at all; the
+  resident set, file-backed pages included, is reported beside it;
 - the status frames on vcan0 never stop for longer than the watchdog (200
   ms) plus a frame, except once per CAN-down fault, for at most its second;
 - no target moves faster than its channel's limit (max_speed, or the ramp
@@ -82,7 +84,8 @@ fault() { echo "SOAK-FAULT $(cut -d' ' -f1 /proc/uptime) $1"; }
 cycles=$(( {seconds} / {cycle} ))
 c=0
 while [ $c -lt $cycles ]; do
-    echo "SOAK-MEM $c $(grep VmRSS /proc/$wrist/status | tr -s ' ' | cut -d' ' -f2) $(ls /proc/$wrist/fd | wc -l)"
+    kib() { grep "^$1:" /proc/$wrist/status | tr -s ' ' | cut -d' ' -f2; }
+    echo "SOAK-MEM $c $(kib VmRSS) $(ls /proc/$wrist/fd | wc -l) $(kib RssAnon) $(kib RssFile)"
     sleep 2
     fault camera-unbound; kill $feeder; echo vivid.0 > /sys/bus/platform/drivers/vivid/unbind
     sleep 2
@@ -152,15 +155,23 @@ def check(console, ini, minutes):
     fails, out = [], {}
     if "SOAK-END" not in console:
         fails.append("the soak did not run to its end")
-    mem = [tuple(int(v) for v in m) for m in re.findall(r"^SOAK-MEM (\d+) (\d+) (\d+)\r?$", console, re.M)]
-    out["memory"] = [{"cycle": c, "rss_kib": r, "fds": f} for c, r, f in mem]
-    steady = [m for m in mem if m[0] >= 2]
-    if steady:
-        growth = max(m[1] for m in steady) - steady[0][1]
-        out["rss_growth_kib"] = growth
+    mem = [tuple(int(v) for v in m)
+           for m in re.findall(r"^SOAK-MEM (\d+) (\d+) (\d+) (\d+) (\d+)\r?$", console, re.M)]
+    out["memory"] = [{"cycle": c, "rss_kib": r, "fds": f, "anon_kib": a, "file_kib": fb} for c, r, f, a, fb in mem]
+    # warm-up is the first half of the run (at least two cycles): the first
+    # reconnects grow a thread's arena or stack once, and a file-backed page
+    # of the database or a library is mapped when first touched; a leak
+    # grows every cycle, so it shows in the second half as well
+    steady = mem[max(2, len(mem) // 2):]
+    if len(steady) < 2:
+        fails.append(f"{len(mem)} memory samples: too short a soak to judge growth (at least 4 cycles)")
+    else:
+        growth = max(m[3] for m in steady) - steady[0][3]
+        out["anon_growth_kib"] = growth
+        out["rss_growth_kib"] = max(m[1] for m in steady) - steady[0][1]
         out["fds"] = sorted({m[2] for m in steady})
         if growth > 256:
-            fails.append(f"resident memory grew {growth} KiB after warm-up")
+            fails.append(f"anonymous memory grew {growth} KiB after warm-up (cycles {steady[0][0]}-{steady[-1][0]})")
         if len(out["fds"]) > 1:
             fails.append(f"open descriptors changed after warm-up: {out['fds']}")
     dbc = cantools.database.load_file(str(ROOT / "docs" / "handpose.dbc"))
@@ -248,8 +259,8 @@ def main():
     (work / "result.json").write_text(json.dumps(out, indent=1) + "\n")
     print(f"board-soak: {out.get('frames')} frames in {seconds} s, {out.get('status_frames')} status frames, "
           f"largest gap {out.get('largest_gap_s')} s ({out.get('gaps_over_watchdog')} over the watchdog, "
-          f"{out.get('can_down_faults')} CAN-down faults); resident memory growth after warm-up "
-          f"{out.get('rss_growth_kib')} KiB, descriptors {out.get('fds')}; fastest target move "
+          f"{out.get('can_down_faults')} CAN-down faults); memory growth after warm-up "
+          f"{out.get('anon_growth_kib')} KiB anonymous, {out.get('rss_growth_kib')} KiB resident, descriptors {out.get('fds')}; fastest target move "
           f"{out.get('fastest_move_of_limit')} of its limit; log replays to {out.get('replayed')} records")
     for f in fails:
         print(f"board-soak: FAILED: {f}")

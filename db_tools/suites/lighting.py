@@ -8,9 +8,10 @@ from pathlib import Path
 import numpy as np
 
 from .. import camera, render
-from ..accuracy import SUITE, render_suite, run, pooled
+from ..accuracy import SUITE, FAMILIES, render_suite, run, pooled
 from ..accuracy import hp_sim_path
 from ..options import named, suite_dir, suite_options
+from .offspec import family_dir
 
 
 # Lighting suites: the reported suite's frames and calibration recordings
@@ -45,17 +46,18 @@ def _relight_dir(src, dst, light, seed):
         render.write_ppm(dst / f.name, relit(render.read_ppm(f), light, rng))
 
 
-def lighting(db, out_dir, names=None, hp_sim=None, source=None, majority=False, scheduler=None):
+def lighting(db, out_dir, names=None, hp_sim=None, source=None, majority=False, scheduler=None, family="capsule"):
     """Each light of LIGHTS over the reported suite and its calibration
     recordings: the product's answer with the fixed skin box (no profile),
     and with the profile hp_calibrate learns from the recording under the
     same light (its mount and skin). Frames with a hand and MAE, pooled and
     for the two lightest hands. majority: hp_sim --majority for the box too
-    (with a learned skin it is on anyway; files named so). Returns the markdown table and
-    {light: figures}."""
+    (with a learned skin it is on anyway; files named so). family: the
+    held-out hands' family (the source is that family's on-spec off-spec
+    suite). Returns the markdown table and {light: figures}."""
     sfx, extra = ("-majority", ["--majority"]) if majority else ("", [])
-    source = Path(source or Path(out_dir).parent / "accuracy-offspec" / "on-spec")
-    render_suite(source, offspec="on-spec", scheduler=scheduler)
+    source = Path(source or Path(out_dir).parent / family_dir("accuracy-offspec", family) / "on-spec")
+    render_suite(source, offspec="on-spec", scheduler=scheduler, family=family)
     hp_sim = hp_sim_path(hp_sim)
     names = names or list(LIGHTS)
     calibrate = str(Path(hp_sim).with_name("hp_calibrate"))
@@ -110,10 +112,12 @@ def add(what):
     suite_options(s, answer=False, hp_sim=True)
     s.add_argument("--names", help="comma-separated lights of LIGHTS (default: all)")
     s.add_argument("--majority", action="store_true", help="the box with hp_sim --majority too")
+    s.add_argument("--family", choices=FAMILIES, default="capsule",
+                   help="the held-out hands' family (default capsule; others under BUILD/accuracy-light-FAMILY)")
     s.set_defaults(fn=cmd)
 
 
 def cmd(a):
     names = named(a, "lighting", LIGHTS)
-    print(lighting(a.db, suite_dir(a, "accuracy-light"), names, a.hp_sim, majority=a.majority,
-                   scheduler=a.scheduler)[0])
+    print(lighting(a.db, suite_dir(a, family_dir("accuracy-light", a.family)), names, a.hp_sim,
+                   majority=a.majority, scheduler=a.scheduler, family=a.family)[0])

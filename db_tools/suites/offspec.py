@@ -6,12 +6,12 @@ from pathlib import Path
 import numpy as np
 
 from .. import camera
-from ..accuracy import REPORTED, OFFSPEC, render_suite, run, pooled, calibrate_sequences
+from ..accuracy import REPORTED, OFFSPEC, FAMILIES, render_suite, run, pooled, calibrate_sequences
 from ..options import named, suite_dir, suite_options
 
 
 def offspec(db, out_dir, names=None, hp_sim=None, frames=90, seed=REPORTED["seed"],
-            shape_seed=REPORTED["shape_seed"], scheduler=None):
+            shape_seed=REPORTED["shape_seed"], scheduler=None, family="capsule"):
     """The reported suite's hands and motions through each OFFSPEC camera
     or mount (rendered once under out_dir/<name>/), the product's answer
     three ways: as the frames are (hp_sim alone), with the profile of the
@@ -19,12 +19,13 @@ def offspec(db, out_dir, names=None, hp_sim=None, frames=90, seed=REPORTED["seed
     camera and strap can know), and with each sequence's true camera and
     whole rotation, the hand's own +-3 deg jitter too (the most a mount
     correction can do with this database). Returns the markdown table and
-    {name: {"seen": MAE, "nominal": MAE, "truth": MAE}}."""
+    {name: {"seen": MAE, "nominal": MAE, "truth": MAE}}. family: the
+    held-out hands' family (FAMILIES)."""
     names = names or list(OFFSPEC)
     rows, figs, notes = [], {}, []
     for name in names:
         d = Path(out_dir) / name
-        render_suite(d, frames, seed, shape_seed, offspec=name, scheduler=scheduler)
+        render_suite(d, frames, seed, shape_seed, offspec=name, scheduler=scheduler, family=family)
         model, (pitch, yaw, roll) = OFFSPEC[name]
         nominal = camera.write_profile(d / "nominal-profile.ini", model or camera.spec_camera(),
                                        {"mount": {"yaw": float(yaw), "pitch": float(pitch), "roll": float(roll)}})
@@ -63,9 +64,17 @@ def add(what):
                                         "hp_sim --profile of the camera and rotation (renders)")
     suite_options(s, answer=False, hp_sim=True)
     s.add_argument("--names", help="comma-separated suites of accuracy.OFFSPEC (default: all)")
+    s.add_argument("--family", choices=FAMILIES, default="capsule",
+                   help="the held-out hands' family (default capsule; others under BUILD/accuracy-offspec-FAMILY)")
     s.set_defaults(fn=cmd)
+
+
+def family_dir(name, family):
+    """The suite directory's name for a family: the capsule's keeps the plain name."""
+    return name if family == "capsule" else f"{name}-{family}"
 
 
 def cmd(a):
     names = named(a, "offspec", OFFSPEC)
-    print(offspec(a.db, suite_dir(a, "accuracy-offspec"), names, a.hp_sim, scheduler=a.scheduler)[0])
+    print(offspec(a.db, suite_dir(a, family_dir("accuracy-offspec", a.family)), names, a.hp_sim,
+                  scheduler=a.scheduler, family=a.family)[0])
