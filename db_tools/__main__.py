@@ -209,7 +209,15 @@ def cmd_picture(a):
     if a.calibration:
         if not a.profile:
             sys.exit("db_tools picture: --calibration wants --profile (the profile fitted from that recording)")
-        before, after = picture.calibration_picture(a.db, a.calibration, a.profile, a.out)
+        true = None
+        if a.held_out:
+            fam, _, motion = a.held_out.partition(":")
+            motions = [m for m, *_ in accuracy.SUITE]
+            if fam not in accuracy.FAMILIES or motion not in motions:
+                sys.exit(f"db_tools picture: --held-out {a.held_out}: FAMILY:MOTION, a family of "
+                         f"{', '.join(accuracy.FAMILIES)} and a motion of {', '.join(motions)}")
+            true = accuracy.held_out_hand(motions.index(motion), accuracy.REPORTED["shape_seed"], fam)
+        before, after = picture.calibration_picture(a.db, a.calibration, a.profile, a.out, true_shape=true)
         print(f"{a.out}: the still flat hand against the database's: {100 * before:.0f} % of the pixels differ "
               f"without a correction, {100 * after:.0f} % with the fitted one")
         return
@@ -457,6 +465,9 @@ def add_picture(sub):
                                          "the still flat hand over the database's before and after the fit")
     g.add_argument("--profile", help="with --calibration: the profile hp_calibrate fitted from it")
     g.add_argument("--db", default=str(paths.default_db()), help="with --calibration: the database fitted against")
+    g.add_argument("--held-out", metavar="FAMILY:MOTION",
+                   help="with --calibration of a reported suite's recording: draw that held-out hand's true shape "
+                        "beside the fitted one (e.g. mesh:grasp)")
     g.set_defaults(fn=cmd_picture)
 
 

@@ -136,24 +136,73 @@ def _overlay(ax, captured, reference, seen, title):
     ax.axis("off")
 
 
-def calibration_picture(db_path, recording, profile, path, frames=(0, 49, 75)):
+def _skeleton(ax, joints, colour, label):
+    """A flat hand's joints seen from the back of the hand (H's x up, +y to
+    the left, as the camera on the back sees a right hand), bones as lines."""
+    for chain in joints.values():
+        pts = np.array([(0.0, 0.0, 0.0)] + [tuple(p) for p in chain])
+        ax.plot(-pts[:, 1], pts[:, 0], "-o", color=colour, markersize=2, linewidth=1.2, label=label)
+        label = None
+
+
+def _shape_panel(ax, fitted, true):
+    """The fitted hand's flat skeleton (green) over the true one (orange),
+    with the middle finger's length and the knuckle breadth of each."""
+    from .suites.shape_fit import hand_measures, joints_at_rest
+    for shape, colour, who in ((true, (0.85, 0.40, 0.12), "true"), (fitted, (0.25, 0.56, 0.25), "fitted")):
+        if shape is not None:
+            _skeleton(ax, joints_at_rest(shape), colour, who)
+    lines = []
+    for shape, who in ((fitted, "fitted"), (true, "true")):
+        if shape is not None:
+            seg, length, breadth = hand_measures(shape)
+            lines.append(f"{who}: middle {length:.0f} mm, knuckles {breadth:.0f} mm")
+    ax.set_aspect("equal")
+    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title("the fitted shape, from the back of the hand:\n" + "\n".join(lines), fontsize=8)
+    ax.tick_params(labelsize=6)
+
+
+def _default_fitted_hand(header, fit):
+    """The hand a profile's fit matched, when the database is the default
+    build (its calibration hands are known from its arguments); else None."""
+    from . import build, spec
+    built = build.build_id(spec.DB_ENTRIES, 3, 3, 1, "fixed", (0, 0, 0, 0), " family mix")
+    if bytes(header.build_id) != built:
+        return None
+    return build.fitted_hand(fit, 3, "mix", built)
+
+
+def calibration_picture(db_path, recording, profile, path, frames=(0, 49, 75), true_shape=None):
     """One PNG for the calibration how-to: three frames of a calibration
     recording (the flat hand held, the fist, the spread), then the still
-    flat hand's 64x64 silhouette over the database's nearest flat hand,
-    read without a correction and through the profile's fitted one,
-    counted where the worn camera sees, as hp_calibrate counts them.
-    Returns (share of the reference's pixels differing before, after)."""
+    flat hand's 64x64 silhouette over the database's nearest flat hand
+    read without a correction, and over the fitted hand's (the profile's
+    [fit] hand_entry; else the nearest) through the profile's fitted
+    correction, counted where the worn camera sees, as hp_calibrate counts
+    them; with a fitted hand, a last panel draws its shape (and
+    true_shape's, a hand of any family, when known). Returns (share of the
+    reference's pixels differing before, after)."""
+    import configparser
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from . import camera, hpdb, libhandpose as hp, poses, render
     files = sorted(Path(recording).glob("*.ppm"))
-    _, sec = hpdb.read(db_path, verify=False)
+    header, sec = hpdb.read(db_path, verify=False)
+
+    def view(r):
+        return hp.unpack_mask(np.asarray(r, "<u8").reshape(64, 1), 64).astype(bool)
     flat = np.all(np.abs(sec["joints"] / 100.0 - poses.FLAT_HAND) <= 0.5, axis=1)
-    refs = [hp.unpack_mask(np.asarray(r, "<u8").reshape(64, 1), 64).astype(bool) for r in sec["silhouettes"][flat]]
+    refs = [view(r) for r in sec["silhouettes"][flat]]
+    cp = configparser.ConfigParser()
+    cp.read(profile)
+    entry = int(cp["fit"].get("hand_entry", -1)) if "fit" in cp else -1
+    fitted_shape = _default_fitted_hand(header, cp["fit"]) if entry >= 0 else None
     cam = camera.read_profile(profile).to_hp()
     still = render.read_ppm(files[frames[0]])
-    fig, axes = plt.subplots(1, 5, figsize=(14, 3.1))
+    panels = 6 if fitted_shape is not None else 5
+    fig, axes = plt.subplots(1, panels, figsize=(14 + 3 * (panels - 5), 3.1))
     for ax, k, what in zip(axes, frames, ("flat hand, held still", "fist", "spread")):
         ax.imshow(render.read_ppm(files[k]))
         ax.set_title(f"frame {k}: {what}", fontsize=8)
@@ -164,11 +213,16 @@ def calibration_picture(db_path, recording, profile, path, frames=(0, 49, 75)):
         smp = hp.sampler(cam, mount)
         seen = (np.array(list(smp.x)) >= 0).reshape(64, 64)
         sil = _silhouette(still, smp)
-        ref = min(refs, key=lambda r: np.count_nonzero((r ^ sil) & seen) / max(np.count_nonzero(r & seen), 1))
+        if when == "fitted correction" and entry >= 0:
+            ref = view(sec["silhouettes"][entry])
+        else:
+            ref = min(refs, key=lambda r: np.count_nonzero((r ^ sil) & seen) / max(np.count_nonzero(r & seen), 1))
         shares.append(np.count_nonzero((ref ^ sil) & seen) / max(np.count_nonzero(ref & seen), 1))
         yaw, pitch, roll = mount
         _overlay(ax, sil, ref, seen, f"{when}:\nyaw {yaw:+.1f}, pitch {pitch:+.1f}, roll {roll:+.1f} deg,\n"
                                      f"{100 * shares[-1]:.0f} % of the pixels differ")
+    if fitted_shape is not None:
+        _shape_panel(axes[5], fitted_shape, true_shape)
     fig.suptitle("a calibration recording; its still flat hand (orange) over the database's (green), "
                  "unseen part of the view dark", fontsize=9)
     fig.tight_layout(rect=(0, 0, 1, 0.93))

@@ -381,3 +381,23 @@ def test_features_keep_no_more_than_the_silhouette(small_db):
     sil = suites.bound_per_frame.same_view_values(seen, "index_pip_flex", shape, cam)
     feat = suites.bound_per_frame.same_view_values(seen, "index_pip_flex", shape, cam, view=view)
     assert set(sil) <= set(feat) and 20 in feat and feat.max() - feat.min() <= 20, feat
+
+
+def test_calibration_picture_names_the_fitted_hand_of_the_default_build_only(small_db):
+    from db_tools import picture, spec
+    header, _ = hpdb.read(small_db, verify=False)
+    assert picture._default_fitted_hand(header, {"hand_entry": "3"}) is None  # not the default build
+    default_id = build.build_id(spec.DB_ENTRIES, 3, 3, 1, "fixed", (0, 0, 0, 0), " family mix")
+    header.build_id = default_id
+    hands = [h for h, _ in build.calibration_views(build.shapes(3, family="mix") + build.atlas_shapes("mix"))]
+    got = picture._default_fitted_hand(header, {"hand_entry": "30", "database": default_id.hex()})
+    assert got.describe() == hands[30].describe()
+    assert got.describe() != hands[0].describe()
+
+
+def test_picture_refuses_an_unknown_held_out_hand(tmp_path, capsys):
+    from db_tools import __main__ as cli
+    with pytest.raises(SystemExit) as e:
+        cli.main(["picture", "--calibration", str(tmp_path), "--profile", str(tmp_path / "p.ini"),
+                  "--held-out", "wax:grasp", "--out", str(tmp_path / "x.png")])
+    assert "FAMILY:MOTION" in str(e.value) and "mesh" in str(e.value)
