@@ -86,7 +86,7 @@ def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["sha
     scheduler (None: this machine's cores; a dask.distributed address,
     "local:N" or "tcp://host:8786", or a Client; docs/scaling.md): render
     the sequences on that Dask cluster, one task each; the same files. family: the held-out hands' family
-    (FAMILIES: capsule, mesh or ellipsoid)."""
+    (FAMILIES: capsule, mesh, ellipsoid or webxr)."""
     out = Path(out)
     todo = []
     for k, (motion, tone, bg, scale) in enumerate(SUITE):
@@ -157,11 +157,13 @@ def held_out_hand(k, shape_seed, family="capsule"):
         return shape
     if family not in FAMILIES:
         raise ValueError(f"no hand family {family!r} (one of {', '.join(FAMILIES)})")
-    module = mesh_hand if family == "mesh" else ellipsoid_hand
-    return module.sample(np.random.default_rng(shape_seed + k), "heldout", size=scale)
+    if family == "ellipsoid":
+        return ellipsoid_hand.sample(np.random.default_rng(shape_seed + k), "heldout", size=scale)
+    return mesh_hand.sample(np.random.default_rng(shape_seed + k), "heldout", size=scale, family=family)
 
 
-FAMILIES = ("capsule", "mesh", "ellipsoid")  # the held-out hands' families; ellipsoid is never in a database
+# the held-out hands' families; ellipsoid and webxr are never in a database
+FAMILIES = ("capsule", "mesh", "ellipsoid", "webxr")
 
 
 def suite_sequence(k, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["shape_seed"], offspec=None,

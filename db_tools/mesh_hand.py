@@ -35,19 +35,24 @@ import numpy as np
 
 from . import hand_model as hm
 
-MESH = Path(__file__).resolve().parent / "meshes" / "makehuman-hand" / "hand.npz"
+MESHES = Path(__file__).resolve().parent / "meshes"
+MESH = MESHES / "makehuman-hand" / "hand.npz"
+# the meshes this module poses: a family's name -> its directory under
+# meshes/ (each a hand.npz of one layout: tools/extract_hand_mesh.py)
+MESH_DIRS = {"mesh": "makehuman-hand", "webxr": "webxr-hand"}
 CHAINS = ["thumb"] + hm.FINGERS  # the mesh's joint rows, in the file's order
 FANS = [hm.FINGER_TABLE[f][1] for f in hm.FINGERS]
 SUB = 4  # sub-pixel bits of the rasterizer
 LIGHT = np.array([0.3, 0.2, 1.0]) / np.linalg.norm([0.3, 0.2, 1.0])  # from above the back of the hand, in H
 
 
-@lru_cache(maxsize=1)
-def mesh():
-    """The vendored hand: vertices (V, 3) in H (mm), triangles (T, 3),
+@lru_cache(maxsize=4)
+def mesh(family="mesh"):
+    """A vendored hand (MESH_DIRS: the MakeHuman hand, or the WebXR generic
+    hand of family 'webxr'): vertices (V, 3) in H (mm), triangles (T, 3),
     weights (V, 16) over bones (palm, thumb1-3, index1-3, ... little1-3),
     joints (5, 4, 3): thumb CMC, MCP, IP, tip; each finger MCP, PIP, DIP, tip."""
-    d = np.load(MESH)
+    d = np.load(MESHES / MESH_DIRS[family] / "hand.npz")
     v, t, w, j = (d[k].astype(float) if k != "triangles" else d[k] for k in ("vertices", "triangles", "weights",
                                                                               "joints"))
     # which part each triangle belongs to: its corners' heaviest bone (0 palm)
@@ -89,18 +94,27 @@ class MeshShape:
                 f"{self.thumb_spread:+.1f}/{self.thumb_pronation:+.1f} deg{', left' if self.left else ''}")
 
 
+@dataclass
+class WebXRShape(MeshShape):
+    """The same shape space on the WebXR generic hand (MESH_DIRS['webxr']:
+    its own mesh, skeleton and weights, about 189 mm from the wrist to the
+    middle fingertip): a family of its own, for validation only."""
+    name: str = "webxr"
+    family = "webxr"
+
+
 def _palm_scale(shape):
     return np.array([shape.palm_length, shape.palm_breadth, shape.palm_thickness])
 
 
 @lru_cache(maxsize=64)
-def _rest(knuckle_back=0.0):
+def _rest(knuckle_back=0.0, family="mesh"):
     """Each moving bone's rest frame on the mesh's skeleton (the mesh's own
     coordinates), thumb then index..little, proximal first: (head, R0,
     length), R0's columns the bone's direction, its flexion axis and their
     cross product. knuckle_back: the fingers' MCP pivots that many mm
-    proximal of the mesh's."""
-    _, _, _, j, _ = mesh()
+    proximal of the mesh's; family: which mesh (MESH_DIRS)."""
+    _, _, _, j, _ = mesh(family)
     j = j.copy()
     j[1:, 0, 0] -= knuckle_back
     out = []
@@ -126,7 +140,7 @@ def skeleton(shape):
     """The shape's skeleton at rest, before the overall scale: finger MCPs
     (4, 3), bone lengths (5, 3) (fingers index..little, then the thumb),
     the thumb's CMC (3,)."""
-    rest = _rest(float(shape.knuckle_back))
+    rest = _rest(float(shape.knuckle_back), shape.family)
     ps = _palm_scale(shape)
     mcp = np.array([rest[3 * c][0] * ps for c in range(1, 5)])
     lengths = np.array([[rest[3 * c + i][2] for i in range(3)] for c in (1, 2, 3, 4, 0)]) * shape.length
@@ -201,7 +215,7 @@ def bone_transforms(pose, shape):
     A = np.zeros((16, 3, 3))
     t = np.zeros((16, 3))
     A[0] = s * np.diag(_palm_scale(shape))  # the palm is fixed in H
-    rest = _rest(float(shape.knuckle_back))
+    rest = _rest(float(shape.knuckle_back), shape.family)
     for c, part in enumerate(CHAINS):
         row = 4 if c == 0 else c - 1  # lengths and thickness: fingers first, then the thumb
         for i in range(3):
@@ -217,7 +231,7 @@ def posed_vertices(pose, shape=None):
     """The mesh's vertices (V, 3) in H (mm), posed and shaped by linear
     blend skinning (a left hand: the mirror image, y negated)."""
     shape = shape or MeshShape()
-    v, _, w, _, _ = mesh()
+    v, _, w, _, _ = mesh(shape.family)
     A, t = bone_transforms(pose, shape)
     out = ((w @ A.reshape(16, 9)).reshape(-1, 3, 3) @ v[:, :, None])[:, :, 0] + w @ t
     if shape.left:
@@ -276,18 +290,20 @@ def rasterize_shaded(verts, tris, cam, left=False):
 def surface(pose, shape):
     """(vertices, triangles, each triangle's part: -1 palm, else an index of
     render.PARTS) of this hand posed."""
-    _, tris, _, _, tri_part = mesh()
+    _, tris, _, _, tri_part = mesh(shape.family)
     return posed_vertices(pose, shape), tris, tri_part
 
 
 # The draws' spreads (docs/accuracy.md, "Hand families"): adult hand
 # breadth varies by about 6 % (SD 5 mm on 85), each bone a few per cent
 # about the hand's proportion, as the capsule hands' do.
-def sample(rng, name="mesh", size=None):
-    """A plausible adult hand of the mesh family: overall size (default
-    drawn: x0.88..1.12 of the mesh's own), then its own proportions."""
+def sample(rng, name="mesh", size=None, family="mesh"):
+    """A plausible adult hand of a mesh family ('mesh', 'webxr'): overall
+    size (default drawn: x0.88..1.12 of the mesh's own), then its own
+    proportions."""
     scale = float(size if size is not None else rng.uniform(0.88, 1.12))
-    return MeshShape(name, scale, 1 + rng.normal(0, 0.04, (5, 3)), 1 + rng.normal(0, 0.07, 5),
-                     1 + rng.normal(0, 0.03), 1 + rng.normal(0, 0.04), 1 + rng.normal(0, 0.08),
-                     float(rng.uniform(0, 8)), tuple(rng.normal(0, 4, 3)), float(rng.normal(0, 4)),
-                     float(rng.normal(0, 5)))
+    cls = WebXRShape if family == "webxr" else MeshShape
+    return cls(name, scale, 1 + rng.normal(0, 0.04, (5, 3)), 1 + rng.normal(0, 0.07, 5),
+               1 + rng.normal(0, 0.03), 1 + rng.normal(0, 0.04), 1 + rng.normal(0, 0.08),
+               float(rng.uniform(0, 8)), tuple(rng.normal(0, 4, 3)), float(rng.normal(0, 4)),
+               float(rng.normal(0, 5)))

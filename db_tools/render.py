@@ -85,14 +85,14 @@ PARTS = ["thumb"] + hm.FINGERS  # the library's parts, in its order (HP_PARTS)
 
 def family(shape):
     """A hand shape's family: 'capsule' (hand_model.HandShape, and None:
-    the default hand), 'mesh' (mesh_hand.MeshShape) or 'ellipsoid'
-    (ellipsoid_hand.EllipsoidShape)."""
+    the default hand), 'mesh' (mesh_hand.MeshShape), 'webxr'
+    (mesh_hand.WebXRShape) or 'ellipsoid' (ellipsoid_hand.EllipsoidShape)."""
     return getattr(shape, "family", "capsule")
 
 
 def surface(pose, shape):
     """A surface family's posed triangles: (vertices, triangles, part of each)."""
-    return (mesh_hand if family(shape) == "mesh" else ellipsoid_hand).surface(pose, shape)
+    return (ellipsoid_hand if family(shape) == "ellipsoid" else mesh_hand).surface(pose, shape)
 
 
 def hand_spheres(pose, shape=None, part=None, caps=None):

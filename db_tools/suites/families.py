@@ -46,7 +46,7 @@ def families(dbs, out_dir, suite_families=FAMILIES, hp_sim=None, frames=90, seed
 
 
 def add(what):
-    s = what.add_parser("families", help="databases x held-out hand families (capsule, mesh, ellipsoid), "
+    s = what.add_parser("families", help="databases x held-out hand families (capsule, mesh, ellipsoid, webxr), "
                                           "uncalibrated and calibrated on each hand's own recording (renders)")
     suite_options(s, answer=False, hp_sim=True)
     s.add_argument("--dbs", help="name=path,... (default: default=--db)")

@@ -20,7 +20,7 @@ def joints_at_rest(shape):
     fam = render.family(shape)
     if fam == "capsule":
         return hm.forward_kinematics(poses.FLAT_HAND, shape)
-    if fam == "mesh":
+    if fam in ("mesh", "webxr"):
         return mesh_hand.forward_kinematics(poses.FLAT_HAND, shape)
     mcp, lengths, cmc = ellipsoid_hand.skeleton(shape)
     return mesh_hand.chain_kinematics(poses.FLAT_HAND, mcp, lengths, cmc, shape.scale)[0]

@@ -1,7 +1,7 @@
-"""The hand families (docs/accuracy.md, "Hand families"): the skinned mesh
-hand follows the spec's kinematics on its own skeleton, its skin follows
-its bones, its licence travels with it, and every family renders every
-part."""
+"""The hand families (docs/accuracy.md, "Hand families"): each skinned mesh
+hand (MakeHuman's, WebXR's) follows the spec's kinematics on its own
+skeleton, its skin follows its bones, its licence travels with it, and
+every family renders every part."""
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +10,11 @@ import pytest
 from db_tools import build, ellipsoid_hand, hand_model as hm, mesh_hand, poses, render
 
 MESH_DIR = Path(mesh_hand.MESH).parent
+MESHES = ["mesh", "webxr"]
+
+
+def shape_of(family, **kw):
+    return (mesh_hand.WebXRShape if family == "webxr" else mesh_hand.MeshShape)(**kw)
 FIST = np.array([35, 15, 35, 40] + [80, 0, 95, 60] * 4, dtype=float)
 
 
@@ -55,6 +60,20 @@ def test_the_mesh_and_its_licence_are_vendored_together():
     assert j.shape == (5, 4, 3) and set(part) == {-1, 0, 1, 2, 3, 4}
 
 
+def test_the_webxr_hand_and_its_licence_are_vendored_together():
+    d = Path(mesh_hand.MESHES) / mesh_hand.MESH_DIRS["webxr"]
+    licence = (d / "LICENSE.md").read_text()
+    assert "MIT License" in licence and "Copyright (c) 2019 Amazon" in licence
+    readme = (d / "README.md").read_text()
+    assert "immersive-web/webxr-input-profiles" in readme and "64682b21" in readme
+    v, t, w, j, part = mesh_hand.mesh("webxr")
+    assert v.shape[1] == 3 and t.max() < len(v) and np.allclose(w.sum(axis=1), 1, atol=1e-5)
+    assert j.shape == (5, 4, 3) and set(part) == {-1, 0, 1, 2, 3, 4}
+    # in H: the middle knuckle at the origin, the fingers along +x, the index towards +y, the thumb palmar
+    assert np.allclose(j[2, 0], 0, atol=1e-4) and np.all(j[1:, 3, 0] > 40)
+    assert j[1, 0, 1] > 15 > -15 > j[4, 0, 1] and j[0, 3, 2] < -20
+
+
 def test_chain_kinematics_on_the_capsule_skeleton_is_hand_model_forward_kinematics():
     mcp = np.array([hm.FINGER_TABLE[f][0] for f in hm.FINGERS])
     lengths = np.array([hm.FINGER_TABLE[f][2] for f in hm.FINGERS] + [hm.THUMB_LENGTHS])
@@ -65,9 +84,11 @@ def test_chain_kinematics_on_the_capsule_skeleton_is_hand_model_forward_kinemati
             assert np.allclose(np.array(got[name]), np.array(want[name]), atol=1e-9), name
 
 
+@pytest.mark.parametrize("family", MESHES)
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_mesh_skeleton_follows_the_spec_kinematics_for_its_own_bones(seed):
-    shape = mesh_hand.sample(np.random.default_rng(seed))
+def test_mesh_skeleton_follows_the_spec_kinematics_for_its_own_bones(seed, family):
+    shape = mesh_hand.sample(np.random.default_rng(seed), family=family)
+    assert shape.family == family
     mcp, lengths, cmc = mesh_hand.skeleton(shape)
     for pose in random_poses(10, seed):
         got = mesh_hand.forward_kinematics(pose, shape)
@@ -80,8 +101,9 @@ def test_mesh_skeleton_follows_the_spec_kinematics_for_its_own_bones(seed):
             assert np.allclose(seg, shape.scale * lengths[f], atol=1e-9)
 
 
-def test_flexion_is_positive_towards_the_palm_and_abduction_towards_the_thumb():
-    shape = mesh_hand.MeshShape()
+@pytest.mark.parametrize("family", MESHES)
+def test_flexion_is_positive_towards_the_palm_and_abduction_towards_the_thumb(family):
+    shape = shape_of(family)
     zero = mesh_hand.forward_kinematics(np.zeros(20), shape)
     flexed = np.zeros(20)
     flexed[4] = 40  # index MCP flexion
@@ -92,12 +114,14 @@ def test_flexion_is_positive_towards_the_palm_and_abduction_towards_the_thumb():
     assert mesh_hand.forward_kinematics(spread, shape)["index"][3][1] > zero["index"][3][1] + 10
 
 
-def test_a_vertex_skinned_to_one_bone_moves_with_that_bone():
+@pytest.mark.parametrize("family", MESHES)
+def test_a_vertex_skinned_to_one_bone_moves_with_that_bone(family):
     """A vertex wholly weighted to a bone keeps its place in that bone's
     frame (head, direction, flexion axis), whatever the pose."""
-    shape = mesh_hand.MeshShape()
-    v, _, w, _, _ = mesh_hand.mesh()
-    rest_frames = mesh_hand._rest(0.0)
+    shape = shape_of(family)
+    v, _, w, _, _ = mesh_hand.mesh(family)
+    rest_frames = mesh_hand._rest(0.0, family)
+    moved = 0
     for pose in random_poses(5):
         posed = mesh_hand.posed_vertices(pose, shape)
         _, frames = mesh_hand.kinematics(pose, shape)
@@ -111,25 +135,30 @@ def test_a_vertex_skinned_to_one_bone_moves_with_that_bone():
                 local_rest = (v[only] - h0) @ R0
                 local_posed = (posed[only] - head) @ mesh_hand._frame(d, ax)
                 assert np.allclose(local_rest, local_posed, atol=1e-6), (part, i)
+                moved += len(only)
+    assert moved > 100  # the mesh has vertices wholly on its bones to check
 
 
-def test_the_palm_is_fixed_in_the_hand_frame():
-    shape = mesh_hand.MeshShape()
-    v, _, w, _, _ = mesh_hand.mesh()
+@pytest.mark.parametrize("family", MESHES)
+def test_the_palm_is_fixed_in_the_hand_frame(family):
+    shape = shape_of(family)
+    v, _, w, _, _ = mesh_hand.mesh(family)
     palm = w[:, 0] > 0.9999
+    assert palm.sum() > 50
     for pose in random_poses(3):
         assert np.allclose(mesh_hand.posed_vertices(pose, shape)[palm], v[palm], atol=1e-9)
 
 
-def test_a_larger_hand_is_larger_by_its_scale():
-    small, large = mesh_hand.MeshShape(scale=0.9), mesh_hand.MeshShape(scale=1.1)
+@pytest.mark.parametrize("family", MESHES)
+def test_a_larger_hand_is_larger_by_its_scale(family):
+    small, large = shape_of(family, scale=0.9), shape_of(family, scale=1.1)
     a = mesh_hand.posed_vertices(FIST, small)
     b = mesh_hand.posed_vertices(FIST, large)
     assert np.allclose(b / 1.1, a / 0.9, atol=1e-9)
 
 
-@pytest.mark.parametrize("shape", [hm.HandShape(), mesh_hand.MeshShape(), ellipsoid_hand.EllipsoidShape()],
-                         ids=["capsule", "mesh", "ellipsoid"])
+@pytest.mark.parametrize("shape", [hm.HandShape(), mesh_hand.MeshShape(), ellipsoid_hand.EllipsoidShape(),
+                                   mesh_hand.WebXRShape()], ids=["capsule", "mesh", "ellipsoid", "webxr"])
 def test_every_family_shows_every_part_of_the_flat_hand(shape):
     cam = render.Camera()
     whole = render.render_silhouette(poses.FLAT_HAND, shape, cam)
@@ -140,11 +169,12 @@ def test_every_family_shows_every_part_of_the_flat_hand(shape):
         assert (alone & ~whole).sum() == 0, part  # a part is inside the whole hand's silhouette
 
 
-@pytest.mark.parametrize("family", ["mesh", "ellipsoid"])
+@pytest.mark.parametrize("family", ["mesh", "ellipsoid", "webxr"])
 def test_a_left_hand_is_the_mirror_image(family):
-    module = mesh_hand if family == "mesh" else ellipsoid_hand
-    right = module.sample(np.random.default_rng(4))
-    left = module.sample(np.random.default_rng(4))
+    def draw():
+        rng = np.random.default_rng(4)
+        return ellipsoid_hand.sample(rng) if family == "ellipsoid" else mesh_hand.sample(rng, family=family)
+    right, left = draw(), draw()
     left.left = True
     cam = render.Camera()  # on the hand's mid-plane: a mirrored hand is the mirrored image
     for pose in (poses.FLAT_HAND, FIST):
