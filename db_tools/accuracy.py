@@ -110,11 +110,12 @@ def render_suite(out, frames=90, seed=REPORTED["seed"], shape_seed=REPORTED["sha
         for (k, d, stamp), (cal, frames_b, rows) in zip(todo, results):
             d.mkdir(parents=True, exist_ok=True)
             if offspec:
-                cam = suite_sequence(k, frames, seed, shape_seed, offspec, family)[1]
-                m = cam.mount
-                camera.write_profile(d / "truth-profile.ini", cam.model or camera.spec_camera(),
+                m = suite_sequence(k, frames, seed, shape_seed, offspec, family)[1].mount
+                # the suite's camera as OFFSPEC gives it (render.Camera drops a plain pinhole's model)
+                model = OFFSPEC[offspec][0] or camera.spec_camera()
+                camera.write_profile(d / "truth-profile.ini", model,
                                      {"mount": {"yaw": float(m.yaw), "pitch": float(m.pitch), "roll": float(m.roll)}})
-                camera.write_profile(d / "camera.ini", cam.model or camera.spec_camera())
+                camera.write_profile(d / "camera.ini", model)
                 (d / "calibration").mkdir(exist_ok=True)
                 for i, b in enumerate(cal):
                     (d / "calibration" / f"frame{i:05d}.ppm").write_bytes(b)
