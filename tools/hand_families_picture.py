@@ -1,6 +1,6 @@
-"""docs/pictures/hand-families.png: the three hand families (capsule and
+"""docs/pictures/hand-families.png: the four hand families (capsule and
 skinned mesh, which the default database holds, and the validation-only
-ellipsoid hand), each as the back-of-hand camera sees it - flat hand and
+ellipsoid and WebXR hands), each as the back-of-hand camera sees it - flat hand and
 half-closed hand - and from the thumb's side.
 
     python tools/hand_families_picture.py [OUT.png]
@@ -38,7 +38,8 @@ def main(out="docs/pictures/hand-families.png"):
     half = np.array([20, 25, 20, 20] + [45, 0, 50, 25] * 4, dtype=float)
     rows = []
     for name, shape in (("capsule", hm.HandShape()), ("skinned mesh (MakeHuman)", mesh_hand.MeshShape()),
-                        ("ellipsoid (validation only)", ellipsoid_hand.EllipsoidShape())):
+                        ("ellipsoid (validation only)", ellipsoid_hand.EllipsoidShape()),
+                        ("WebXR mesh (validation only)", mesh_hand.WebXRShape())):
         cells = []
         for pose, what in ((poses.FLAT_HAND, "flat"), (half, "half closed")):
             rgb, _ = render.render_frame(pose, shape, render.Camera(), "medium", "lab", 0.0)
