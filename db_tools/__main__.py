@@ -318,7 +318,8 @@ def add_build(sub):
     b = sub.add_parser("build", help="build a database")
     b.add_argument("--out", default=str(paths.default_db()))
     b.add_argument("--entries", type=int, default=spec.DB_ENTRIES)
-    b.add_argument("--shapes", type=int, default=3, help="hand shapes, small to large")
+    b.add_argument("--shapes", type=int, default=spec.DB_SHAPES,
+                   help=f"hand shapes of each family, small to large (default {spec.DB_SHAPES})")
     b.add_argument("--family", default="mix", choices=["capsule", "mesh", "mix"],
                    help="what the hands are built of: capsules, the skinned mesh hand, or both (--shapes of each; "
                         "the default, chosen by the family table of docs/accuracy.md, 'Hand families')")
@@ -413,7 +414,7 @@ def add_render(sub):
     r = sub.add_parser("render", help="render a test sequence: PPM frames and truth.csv")
     r.add_argument("--out", required=True)
     r.add_argument("--shape", default="heldout", help="'heldout' (not in the database) or an index of build shapes")
-    r.add_argument("--shapes", type=int, default=3)
+    r.add_argument("--shapes", type=int, default=spec.DB_SHAPES, help="the database's shapes --shape indexes")
     r.add_argument("--scale", type=float, default=1.0, help="extra scale of the held-out hand")
     r.add_argument("--left", action="store_true")
     r.add_argument("--motion", default="random",

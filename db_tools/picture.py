@@ -167,10 +167,10 @@ def _default_fitted_hand(header, fit):
     """The hand a profile's fit matched, when the database is the default
     build (its calibration hands are known from its arguments); else None."""
     from . import build, spec
-    built = build.build_id(spec.DB_ENTRIES, 3, 3, 1, "fixed", (0, 0, 0, 0), " family mix")
+    built = build.build_id(spec.DB_ENTRIES, spec.DB_SHAPES, 3, 1, "fixed", (0, 0, 0, 0), " family mix")
     if bytes(header.build_id) != built:
         return None
-    return build.fitted_hand(fit, 3, "mix", built)
+    return build.fitted_hand(fit, spec.DB_SHAPES, "mix", built)
 
 
 def calibration_picture(db_path, recording, profile, path, frames=(0, 49, 75), true_shape=None):

@@ -10,6 +10,9 @@ CX, CY = (WIDTH - 1) / 2, (HEIGHT - 1) / 2  # the image centre, pixel centres at
 PINHOLE_COEFFS = 5  # k1, k2, p1, p2, k3 (OpenCV's order)
 FISHEYE_COEFFS = 4  # k1, k2, k3, k4
 DB_ENTRIES = 20448  # the paper's database size, the default database's
+# the default database's hand shapes of each family (db_tools build
+# --shapes), chosen by the family table (docs/accuracy.md, "Hand families")
+DB_SHAPES = 12
 # the paper's search constants, fixed point as the database stores them
 C_Q16 = 16384  # C = 0.25
 C1_Q24 = 33554  # C1 = 0.002

@@ -25,7 +25,7 @@ $(PERSONAL_DB): $(PROFILE) $(DB_SRC) db_tools/camera.py | $(VENV)/.demo-installe
 endif
 
 $(DB): $(DB_SRC) | $(VENV)/.demo-installed $(BUILD)/libhandpose.so
-	@echo "db: building the default database ($@: 20,448 entries, 3 capsule and 3 skinned-mesh hands x 3 mounts;" \
+	@echo "db: building the default database ($@: 20,448 entries, 12 capsule and 12 skinned-mesh hands x 3 mounts;" \
 	  "about 2.5 minutes on 2 cores)"
 	HP_BUILD=$(BUILD) $(PY) -m db_tools build --out $@
 

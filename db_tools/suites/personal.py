@@ -85,7 +85,7 @@ def personal_families(db, out_dir, suite_families=FAMILIES, name="default", hp_s
                 raise FileNotFoundError(f"{seq}: not calibrated with {name}: run accuracy families first")
             pdb = seq / f"personal-{name}.hpdb"
             if not pdb.exists():
-                build.build(pdb, entries, jobs=jobs, quiet=True, profile=prof, family="mix")
+                build.build(pdb, entries, spec.DB_SHAPES, jobs=jobs, quiet=True, profile=prof, family="mix")
             est = seq / f"est-{name}-personal.csv"
             subprocess.run([hp_sim, "--db", str(pdb), "--profile", str(prof), "--csv", str(est), str(seq)],
                            check=True, capture_output=True)

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import numpy as np
 
-from .. import build, camera, ellipsoid_hand, mesh_hand, poses, render
+from .. import build, camera, ellipsoid_hand, mesh_hand, poses, render, spec
 from .. import hand_model as hm
 from ..accuracy import SUITE, REPORTED, FAMILIES, held_out_hand
 import json
@@ -46,7 +46,8 @@ def shape_fit(out_dir, name="default", suite_families=FAMILIES, seed=REPORTED["s
     length and the knuckle breadth (fitted - true, mm, mean and largest magnitude); the fitted
     mount's error per axis (deg, fitted - the sequence's true rotation).
     Returns the markdown table and {family: {...}}."""
-    hands = [h for h, _ in build.calibration_views(build.shapes(3, family="mix") + build.atlas_shapes("mix"))]
+    hands = [h for h, _ in build.calibration_views(build.shapes(spec.DB_SHAPES, family="mix") +
+                                                   build.atlas_shapes("mix"))]
     rows, figs = [], {}
     for fam in suite_families:
         seg, length, breadth, mount, fams = [], [], [], [], []
