@@ -399,7 +399,7 @@ def build(out, entries=spec.DB_ENTRIES, n_shapes=3, n_mounts=3, seed=1, jobs=Non
     # however many workers.
     # Shapes and mounts are taken in turn. The paper's grid (1,152 poses,
     # cycled) therefore meets the same combination on every cycle when
-    # len(combos) divides 1,152 (3 x 3 does): each grid pose is rendered
+    # len(combos) divides 1,152 (the default's 24 shapes x 3 mounts do): each grid pose is rendered
     # with one hand and one mount, and its repeats merge into one heavy
     # entry. Rendering the repeats on every combination instead was
     # measured worse (docs/accuracy.md), so the order stays.
