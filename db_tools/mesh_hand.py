@@ -1,6 +1,9 @@
 """A skinned human hand: the MakeHuman project's right hand (its base mesh,
 skeleton and skin weights, CC0; db_tools/meshes/makehuman-hand), posed by
-the 20 angles of docs/hand-model.md and shaped by a MeshShape.
+the 20 angles of docs/hand-model.md and shaped by a MeshShape; or, the
+same way, the WebXR Input Profiles' generic right hand (MIT;
+db_tools/meshes/webxr-hand) shaped by a WebXRShape, a family used only to
+validate.
 
 Kinematics: the spec's (hand_model.forward_kinematics), on the mesh's own
 skeleton: its knuckles, its bone lengths and its thumb's CMC joint, each
