@@ -377,6 +377,7 @@ def build(out, entries=spec.DB_ENTRIES, n_shapes=3, n_mounts=3, seed=1, jobs=Non
     rng = np.random.default_rng(seed)
     shp, mnt = shapes(n_shapes, family=family), mounts(n_mounts)
     model, corr, stamp = None, (0.0, 0.0, 0.0), f" family {family}"
+    hand = None
     if profile is not None:
         model, corr, fit = read_profile(profile)
         hand = fitted_hand(fit, n_shapes, family, build_id(entries, n_shapes, n_mounts, seed, norm, rect, stamp)) \
@@ -414,7 +415,10 @@ def build(out, entries=spec.DB_ENTRIES, n_shapes=3, n_mounts=3, seed=1, jobs=Non
         # atlas's, at the nominal mount and a few mm off it: the views
         # hp_calibrate fits a worn camera's mount correction against
         # (docs/calibration.md); then the poses.
-        for s, off in calibration_views(shp + atlas_shapes(family))[:max(entries, 0)]:
+        # a personal database's hand is among its shapes already: the atlas
+        # without it (else its two identical views would be refused below)
+        atlas = [a for a in atlas_shapes(family) if hand is None or a.name != hand.name]
+        for s, off in calibration_views(shp + atlas)[:max(entries, 0)]:
             m = dataclasses.replace(mnt[0], dx=mnt[0].dx + off.dx, dy=mnt[0].dy + off.dy, dz=mnt[0].dz + off.dz)
             r = _work((ps.FLAT_HAND, s, m, norm, rect, model))
             if r is not None and views.n < entries and not views.add(r[0], r[1], r[2], ps.FLAT_HAND):

@@ -402,3 +402,20 @@ def test_picture_refuses_an_unknown_held_out_hand(tmp_path, capsys):
         cli.main(["picture", "--calibration", str(tmp_path), "--profile", str(tmp_path / "p.ini"),
                   "--held-out", "wax:grasp", "--out", str(tmp_path / "x.png")])
     assert "FAMILY:MOTION" in str(e.value) and "mesh" in str(e.value)
+
+
+def test_personal_database_of_a_hand_the_atlas_holds(tmp_path):
+    # a profile whose fit matched one of the atlas's hands: its database
+    # renders that hand at PERSONAL_SIZES and keeps the rest of the atlas
+    # (the hand's own view is not rendered twice, which the build refuses)
+    from db_tools import camera
+    n_shapes, atlas = 2, build.atlas_shapes("capsule")
+    entry = 7 * n_shapes  # the first atlas hand's nominal view
+    built = build.build_id(300, n_shapes, 2, 4, "fixed", (0, 0, 0, 0), " family capsule")
+    prof = camera.write_profile(tmp_path / "me.ini", camera.spec_camera(),
+                                {"mount": {"yaw": 0.0, "pitch": 0.0, "roll": 0.0},
+                                 "fit": {"hand_entry": entry, "database": built.hex()}})
+    path = tmp_path / "me.hpdb"
+    build.build(path, entries=300, n_shapes=n_shapes, n_mounts=2, seed=4, jobs=2, quiet=True, profile=prof)
+    desc = hpdb.read(path)[0].description
+    assert all(f"{atlas[0].name}x{f:g}: " in desc for f in build.PERSONAL_SIZES), desc
