@@ -67,6 +67,13 @@ def calibration_views(hands):
     return [(s, rd.Mount(f"offset{k}", *o)) for s in hands for k, o in enumerate(ATLAS_OFFSETS_MM)]
 
 
+def calibration_hands(n_shapes, family):
+    """The hand of each calibration view of a database built with these
+    n_shapes and family, in entry order: a profile's [fit] hand_entry
+    indexes it."""
+    return [h for h, _ in calibration_views(shapes(n_shapes, family=family) + atlas_shapes(family))]
+
+
 def atlas_shapes(family, seed=13):
     """The atlas's hands for a database of this family: ATLAS_DRAWS
     proportion draws at each of ATLAS_SIZES, per family ('mix': both)."""
@@ -109,7 +116,7 @@ def fitted_hand(fit, n_shapes, family, database_id):
     fit matched none (hand_entry -1). The calibration views are the
     database's first entries (calibration_views; build() refuses to merge
     two of them)."""
-    hands = [h for h, _ in calibration_views(shapes(n_shapes, family=family) + atlas_shapes(family))]
+    hands = calibration_hands(n_shapes, family)
     entry = int(fit.get("hand_entry", -1))
     if entry == -1:
         return None

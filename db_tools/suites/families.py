@@ -13,13 +13,17 @@ from ..options import named, suite_dir, suite_options
 
 
 def families(dbs, out_dir, suite_families=FAMILIES, hp_sim=None, frames=90, seed=REPORTED["seed"],
-             shape_seed=REPORTED["shape_seed"], scheduler=None):
+             shape_seed=REPORTED["shape_seed"], scheduler=None, truth=False):
     """The family table: each database (dbs: [(name, path)]) on the
     held-out suite of each hand family (rendered once under
     out_dir/<family>/, the spec camera, each hand with its calibration
     recording), uncalibrated and calibrated (hp_calibrate on each hand's
-    own recording). Returns the markdown table and
-    {db: {family: {"mae", "by_motion", "calibrated", "calibrated_by_motion", "refused", "fit_error"}}}."""
+    own recording); with truth, also through each hand's true camera and
+    mount (its truth-profile.ini, the box's skin): what a perfect mount
+    correction would give, the fit's ceiling. Returns the markdown table
+    and {db: {family: {"mae", "by_motion", "calibrated",
+    "calibrated_by_motion", "refused", "fit_error"[, "true_mount",
+    "true_mount_by_motion"]}}}."""
     rows, figs = [], {}
     for fam in suite_families:
         d = Path(out_dir) / fam
@@ -34,14 +38,20 @@ def families(dbs, out_dir, suite_families=FAMILIES, hp_sim=None, frames=90, seed
             f = {"mae": pooled(res)["mae"], "by_motion": {m: r["mae_all"] for m, r in res.items()},
                  "calibrated": pooled(cal)["mae"], "calibrated_by_motion": {m: r["mae_all"] for m, r in cal.items()},
                  "refused": refused, "fit_error": {m: v.tolist() for m, v in fits.items()}}
+            if truth:
+                tr = run(db, d, hp_sim, tag=f"est-{name}-truth", profile="truth", scheduler=scheduler)
+                f["true_mount"] = pooled(tr)["mae"]
+                f["true_mount_by_motion"] = {m: r["mae_all"] for m, r in tr.items()}
             figs[name][fam] = f
             worse = sum(f["calibrated_by_motion"][m] > f["by_motion"][m] for m in f["by_motion"])
             rows.append(f"| {name} | {fam} | {f['mae']:.2f} | "
                         + " / ".join(f"{f['by_motion'][m]:.1f}" for m, *_ in SUITE)
-                        + f" | {f['calibrated']:.2f} | {len(refused)} of {len(SUITE)} | {worse} |")
+                        + f" | {f['calibrated']:.2f} | {len(refused)} of {len(SUITE)} | {worse} |"
+                        + (f" {f['true_mount']:.2f} |" if truth else ""))
     head = ["| database | held-out hands (6 x 90 frames) | MAE | by motion: " + " / ".join(m for m, *_ in SUITE) +
-            " | calibrated MAE | calibrations refused | hands worse calibrated |",
-            "|---|---|---:|---|---:|---:|---:|"]
+            " | calibrated MAE | calibrations refused | hands worse calibrated |"
+            + (" MAE, true mount |" if truth else ""),
+            "|---|---|---:|---|---:|---:|---:|" + ("---:|" if truth else "")]
     return "\n".join(head + rows), figs
 
 
@@ -53,6 +63,8 @@ def add(what):
     s.add_argument("--names", help="comma-separated families of accuracy.FAMILIES (default: all)")
     s.add_argument("--validation", action="store_true", help="the first validation suite's seeds (where choices are "
                                                              "made) instead of the reported suite's")
+    s.add_argument("--truth", action="store_true", help="also each hand through its true camera and mount (the "
+                                                         "ceiling of a perfect mount correction)")
     s.add_argument("--json")
     s.set_defaults(fn=cmd)
 
@@ -66,7 +78,8 @@ def cmd(a):
             sys.exit(f"db_tools accuracy families: --dbs wants name=path,... of existing files, not {item!r}")
         dbs.append((name, path))
     seeds = VALIDATION[0] if a.validation else REPORTED
-    text, figs = families(dbs, suite_dir(a, "accuracy-families"), fams, a.hp_sim, scheduler=a.scheduler, **seeds)
+    text, figs = families(dbs, suite_dir(a, "accuracy-families"), fams, a.hp_sim, scheduler=a.scheduler,
+                           truth=a.truth, **seeds)
     if a.json:
         Path(a.json).write_text(json.dumps(figs, indent=2))
     print(text)

@@ -10,6 +10,24 @@ from ..accuracy import REPORTED, OFFSPEC, FAMILIES, render_suite, run, pooled, c
 from ..options import named, suite_dir, suite_options
 
 
+def covered_points(cam, mount):
+    """Which of the database view's 4,096 points (row-major; the spec
+    camera's whole frame at the nominal mount) camera cam (a
+    camera.CameraModel) worn turned by mount (yaw, pitch, roll) sees
+    inside its frame: the others are read from its border's nearest pixel
+    (lib/sampler.c), a guess no correction makes good. The points' pixels
+    are the identity sampler's, their rays the spec camera's, turned as
+    hp_sampler_make turns them."""
+    from .. import libhandpose as hp
+    db = camera.spec_camera()
+    ident = hp.sampler(db.to_hp())
+    px = np.stack([np.array(list(ident.x), float), np.array(list(ident.y), float)], axis=1)
+    worn = db.unproject(px) @ hp.mount_rotation(*mount).T
+    uv = cam.project(worn)
+    return (worn[:, 2] > 0) & (uv[:, 0] >= -0.5) & (uv[:, 0] < cam.width - 0.5) & \
+        (uv[:, 1] >= -0.5) & (uv[:, 1] < cam.height - 0.5)
+
+
 def offspec(db, out_dir, names=None, hp_sim=None, frames=90, seed=REPORTED["seed"],
             shape_seed=REPORTED["shape_seed"], scheduler=None, family="capsule"):
     """The reported suite's hands and motions through each OFFSPEC camera
@@ -39,9 +57,8 @@ def offspec(db, out_dir, names=None, hp_sim=None, frames=90, seed=REPORTED["seed
             p = pooled(res)
             f[how] = p["mae"]
             f[how + "_index_pip"] = (p["index_pip_bias"], p["index_pip_sd"])
-        from .. import libhandpose as hp
-        smp = hp.sampler((model or camera.spec_camera()).to_hp(), (float(yaw), float(pitch), float(roll)))
-        f["covered"] = float(np.mean(np.array(list(smp.x)) >= 0))
+        seen = covered_points(model or camera.spec_camera(), (float(yaw), float(pitch), float(roll)))
+        f["covered"] = float(seen.mean())
         figs[name] = f
         e = f["fit_error"]
         rows.append(f"| {name} | {100 * f['covered']:.1f} % | {f['seen']:.2f} | {f['calibrated']:.2f}"

@@ -46,8 +46,7 @@ def shape_fit(out_dir, name="default", suite_families=FAMILIES, seed=REPORTED["s
     length and the knuckle breadth (fitted - true, mm, mean and largest magnitude); the fitted
     mount's error per axis (deg, fitted - the sequence's true rotation).
     Returns the markdown table and {family: {...}}."""
-    hands = [h for h, _ in build.calibration_views(build.shapes(spec.DB_SHAPES, family="mix") +
-                                                   build.atlas_shapes("mix"))]
+    hands = build.calibration_hands(spec.DB_SHAPES, "mix")
     rows, figs = [], {}
     for fam in suite_families:
         seg, length, breadth, mount, fams = [], [], [], [], []

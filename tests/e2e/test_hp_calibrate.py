@@ -118,8 +118,7 @@ def test_a_hand_unlike_the_database_is_fitted_not_refused(mix_db, tmp_path, fami
         import configparser
         prof = configparser.ConfigParser()
         prof.read(tmp_path / "me.ini")
-        flats = build.calibration_views(build.shapes(2, family="mix") + build.atlas_shapes("mix"))
-        matched = flats[int(prof["fit"]["hand_entry"])][0]
+        matched = build.calibration_hands(2, "mix")[int(prof["fit"]["hand_entry"])]
         assert matched.family == "mesh", prof["fit"]["hand_entry"]
         # its segments near the hand's own: within 3 mm on average over the
         # 15, the middle finger within 9 mm (on the validation suite's mesh
@@ -183,7 +182,7 @@ def test_personal_database_of_the_fitted_hand(db, tmp_path):
     prof = configparser.ConfigParser()
     prof.read(tmp_path / "me.ini")
     assert prof["fit"]["database"] == bytes(hpdb.read(db)[0].build_id).hex()
-    hand = build.calibration_views(build.shapes(2) + build.atlas_shapes("capsule"))[int(prof["fit"]["hand_entry"])][0]
+    hand = build.calibration_hands(2, "capsule")[int(prof["fit"]["hand_entry"])]
     path = tmp_path / "me.hpdb"
     build.build(path, entries=1500, n_shapes=2, n_mounts=2, seed=4, jobs=2, quiet=True, profile=tmp_path / "me.ini")
     desc = hpdb.read(path)[0].description

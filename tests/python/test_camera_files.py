@@ -163,11 +163,13 @@ def test_a_turned_or_other_camera_read_through_its_sampler_sees_the_databases_vi
     # (1) the spec camera pitched 6 deg further down and yawed 4, (2) a
     # 640x480 100-deg pinhole, (3) a 110-deg fisheye: through the sampler of
     # the true camera and correction, the 64x64 silhouette is the nominal
-    # one within a few pixels' rounding; uncorrected it is far from it. A
-    # 90-deg fisheye of 720x480 does not see the bottom of the database's
-    # view (30 deg below the axis against 33.7): those points read
-    # background, the rest is the nominal view
+    # one within a few pixels' rounding where the worn camera sees it;
+    # uncorrected it is far from it. Where the worn camera does not see the
+    # database's view (a turned camera loses an edge, a 90-deg fisheye of
+    # 720x480 the bottom: 30 deg below the axis against 33.7), the sampler
+    # reads the border's nearest pixel
     from db_tools import accuracy, poses, render
+    from db_tools.suites.offspec import covered_points
     rng = np.random.default_rng(8)
     seq = poses.motion("grasp", 8, rng)
     nominal = hp.Extractor(720, 480, norm="fixed")
@@ -179,17 +181,21 @@ def test_a_turned_or_other_camera_read_through_its_sampler_sees_the_databases_vi
              ("fisheye90", render.Camera(model=fish90), fish90, (0.0, 0.0, 0.0))]
     for name, cam, model, mount in cases:
         smp = hp.sampler(model.to_hp(), mount)
-        covered = (np.array(list(smp.x)) >= 0).reshape(64, 64)
+        covered = covered_points(model, mount)
+        x, y = np.array(list(smp.x)), np.array(list(smp.y))
         # a turned camera loses an edge of the view, the 90-deg fisheye the bottom; the others see all of it
-        assert covered.mean() > {"turned": 0.8, "fisheye90": 0.9}.get(name, 0.999), (name, covered.mean())
+        assert {"turned": 0.8 < covered.mean() < 0.95, "fisheye90": 0.9 < covered.mean() < 0.97}.get(
+            name, covered.mean() == 1.0), (name, covered.mean())
+        border = (x == 0) | (x == model.width - 1) | (y == 0) | (y == model.height - 1)
+        assert border[~covered].all() and (x >= 0).all() and (y >= 0).all(), name
+        covered = covered.reshape(64, 64)
         corrected = hp.Extractor(model.width, model.height, sampler=smp)
         plain = hp.Extractor(model.width, model.height, norm="fixed")
         for p in seq:
             want = _silhouette(nominal, render.render_silhouette(p)) & covered
             frame = render.render_silhouette(p, camera=cam)
             got, raw = _silhouette(corrected, frame), _silhouette(plain, frame)
-            assert not (got & ~covered).any()  # what the camera does not see is background
-            diff, raw_diff = (got != want).sum(), (raw != want).sum()
+            diff, raw_diff = ((got != want) & covered).sum(), (raw != want).sum()
             assert diff <= 0.03 * want.sum() + 20, (name, diff, want.sum())
             assert raw_diff > 2 * diff + 20, (name, raw_diff, diff)
 

@@ -389,8 +389,7 @@ def test_calibration_picture_names_the_fitted_hand_of_the_default_build_only(sma
     assert picture._default_fitted_hand(header, {"hand_entry": "3"}) is None  # not the default build
     default_id = build.build_id(spec.DB_ENTRIES, spec.DB_SHAPES, 3, 1, "fixed", (0, 0, 0, 0), " family mix")
     header.build_id = default_id
-    hands = [h for h, _ in build.calibration_views(build.shapes(spec.DB_SHAPES, family="mix") +
-                                                   build.atlas_shapes("mix"))]
+    hands = build.calibration_hands(spec.DB_SHAPES, "mix")
     got = picture._default_fitted_hand(header, {"hand_entry": "30", "database": default_id.hex()})
     assert got.describe() == hands[30].describe()
     assert got.describe() != hands[0].describe()
