@@ -58,6 +58,10 @@ ATLAS_DRAWS = 2
 # (mm): the fit fits a rotation, and a camera off by a few mm would
 # otherwise be read as turned (docs/calibration.md, "Offsets").
 ATLAS_OFFSETS_MM = ((0, 0, 0), (3, 0, 0), (-3, 0, 0), (0, 3, 0), (0, -3, 0), (0, 0, 3), (0, 0, -3))
+# The flat-hand views hp_calibrate_fit reads at most (lib/handpose.h,
+# HP_CALIBRATE_MAX_VIEWS): a build with more refuses, since the fit would
+# never see the last ones.
+MAX_CALIBRATION_VIEWS = 512
 
 
 def calibration_views(hands):
@@ -425,7 +429,12 @@ def build(out, entries=spec.DB_ENTRIES, n_shapes=3, n_mounts=3, seed=1, jobs=Non
         # a personal database's hand is among its shapes already: the atlas
         # without it (else its two identical views would be refused below)
         atlas = [a for a in atlas_shapes(family) if hand is None or a.name != hand.name]
-        for s, off in calibration_views(shp + atlas)[:max(entries, 0)]:
+        cal_views = calibration_views(shp + atlas)
+        if len(cal_views) > MAX_CALIBRATION_VIEWS:
+            raise ValueError(f"{len(cal_views)} calibration views ({len(shp)} shapes and {len(atlas)} atlas hands, "
+                             f"{len(ATLAS_OFFSETS_MM)} views each): hp_calibrate reads at most "
+                             f"{MAX_CALIBRATION_VIEWS}; build with fewer --shapes")
+        for s, off in cal_views[:max(entries, 0)]:
             m = dataclasses.replace(mnt[0], dx=mnt[0].dx + off.dx, dy=mnt[0].dy + off.dy, dz=mnt[0].dz + off.dz)
             r = _work((ps.FLAT_HAND, s, m, norm, rect, model))
             if r is not None and views.n < entries and not views.add(r[0], r[1], r[2], ps.FLAT_HAND):

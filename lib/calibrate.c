@@ -6,8 +6,9 @@
  *
  * 1. Every frame's hand read through the camera's sampler without a
  *    correction; the longest stretch of frames that barely change (each
- *    within 2 % of its hand's pixels of the stretch's first) is the flat
- *    hand held still, the only pose the recording holds.
+ *    within 1 % of its hand's pixels of the stretch's first, pixels
+ *    within one of the other's outline not counted: sensor noise) is the
+ *    flat hand held still, the only pose the recording holds.
  * 2. The database's flat hand: its entries within 10 deg of the spec's
  *    flat pose on every joint (the exact ones when it has them: db_tools
  *    renders the flat hand of every hand shape and of an atlas of more),
@@ -36,12 +37,16 @@
 #include "hp_internal.h"
 
 #define CAL_MIN_STILL 20             /* frames of a still flat hand needed (2/3 s at 30 fps) */
+#define CAL_STILL_PERMILLE 10        /* a still frame differs from the stretch's first by at most this share of
+                                        its hand's pixels, those within a pixel of the other's outline not
+                                        counted (sensor noise of sigma 20 flips 4-5 % of them frame to frame,
+                                        at most 0.3 % beyond a pixel; the fist's second frame, MCP 4 deg, more
+                                        than 1 %) */
 #define CAL_MAX_RESIDUAL 0.28        /* still frames that differ by more from every flat hand, at the best
                                         correction, are not a flat hand in view (a camera turned on its strap) */
 #define CAL_BENT_DEG 10.0            /* a still hand nearest an entry bent more than this, on average ... */
 #define CAL_BENT_RATIO 2.2           /* ... and this much nearer than any flat hand, is not the flat hand */
-#define CAL_MAX_REFERENCES 256       /* database entries of the flat hand compared with (the default database's
-                                        atlas: 26 hands, 7 views each) */
+#define CAL_MAX_REFERENCES HP_CALIBRATE_MAX_VIEWS /* database entries of the flat hand compared with */
 #define CAL_MAX_TURN_DEG 20.0        /* the largest correction fitted on any axis */
 #define CAL_STARTS 3                 /* the coarse grid's best corrections each refined: the atlas's views a few mm
                                         off can hold a descent from one start away from the true turn */
@@ -121,6 +126,34 @@ static void covered_distance(const hp_bitmap64 *a, const uint64_t *b, const hp_b
         *d += hp_popcount64((a->row[y] ^ b[y]) & cov->row[y]);
         *ref += hp_popcount64(b[y] & cov->row[y]);
     }
+}
+
+/* a dilated by one pixel in each of the 8 directions */
+static void dilate(const hp_bitmap64 *a, hp_bitmap64 *out)
+{
+    int y;
+    for (y = 0; y < HP_SIL_SIZE; y++) {
+        uint64_t r = a->row[y];
+        if (y > 0)
+            r |= a->row[y - 1];
+        if (y + 1 < HP_SIL_SIZE)
+            r |= a->row[y + 1];
+        out->row[y] = r | r << 1 | r >> 1;
+    }
+}
+
+/* Pixels of a or b that the other has not within one pixel (of b, its
+ * dilation db): a hole or a step of the outline that sensor noise flips
+ * frame to frame costs nothing, a hand moved by more than a pixel costs
+ * its outline. */
+static int tolerant_distance(const hp_bitmap64 *a, const hp_bitmap64 *b, const hp_bitmap64 *db)
+{
+    hp_bitmap64 da;
+    int y, d = 0;
+    dilate(a, &da);
+    for (y = 0; y < HP_SIL_SIZE; y++)
+        d += hp_popcount64(a->row[y] & ~db->row[y]) + hp_popcount64(b->row[y] & ~da.row[y]);
+    return d;
 }
 
 static int area(const hp_bitmap64 *a)
@@ -230,12 +263,13 @@ static int32_t nearest_hand(const fit_t *f, const hp_mount_correction *c)
     return best < 0 ? -1 : f->ref[best];
 }
 
-/* The longest stretch of still frames - each within 2 % of its hand's
- * pixels of the stretch's first, so that a slow motion is not still -
- * *first and its length. */
+/* The longest stretch of still frames - each within CAL_STILL_PERMILLE
+ * of its hand's pixels of the stretch's first, a pixel's flicker
+ * forgiven, so that a slow motion is not still - *first and its
+ * length. */
 static int still_stretch(const hp_mask *masks, int n, const hp_sampler *s, int *first)
 {
-    hp_bitmap64 head, cur;
+    hp_bitmap64 head, grown, cur;
     int i, run = 0, best = 0, start = 0;
     *first = 0;
     for (i = 0; i < n; i++) {
@@ -245,12 +279,13 @@ static int still_stretch(const hp_mask *masks, int n, const hp_sampler *s, int *
             continue;
         }
         a = area(&cur);
-        if (run > 0 && a >= 100 && distance(&cur, head.row) * 50 <= a) {
+        if (run > 0 && a >= 100 && tolerant_distance(&cur, &head, &grown) * 1000 <= CAL_STILL_PERMILLE * a) {
             run++;
         } else {
             run = a >= 100 ? 1 : 0;
             start = i;
             head = cur;
+            dilate(&head, &grown);
         }
         if (run > best) {
             best = run;
@@ -433,7 +468,7 @@ static int nearest_references(const hp_db *db, const hp_bitmap64 *sil, int32_t *
         return n;
     for (i = 0; i < n; i++)
         d[i] = distance(sil, db->silhouettes + (size_t)ref[i] * HP_SIL_SIZE);
-    for (i = 0; i < CAL_ATLAS_NEAREST; i++) /* selection: n is at most 64 */
+    for (i = 0; i < CAL_ATLAS_NEAREST; i++) /* selection: 16 passes over at most CAL_MAX_REFERENCES */
         for (j = i + 1; j < n; j++)
             if (d[j] < d[i]) {
                 int td = d[i];

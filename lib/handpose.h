@@ -696,6 +696,8 @@ HP_API int hp_pose_estimate(const hp_db *db, const hp_pose_params *p, const hp_f
 #define HP_CALIBRATE_MAX_FRAMES 1800 /* a minute at 30 fps: a calibration recording takes a few seconds */
 #define HP_CALIBRATE_KEEP_FRAMES 48  /* the first frames' pixels are kept: the still flat hand's, for the skin */
 #define HP_CALIBRATE_NO_SKIN 1u      /* hp_calibrate_fit: the mount correction alone */
+#define HP_CALIBRATE_MAX_VIEWS 512   /* the database's flat-hand views a fit reads at most (db_tools build refuses an
+                                        atlas of more; its default holds 308): the first in entry order */
 
 typedef struct hp_calibration {
     hp_mount_correction mount;       /* the fitted correction (hp_sampler_for_db takes it) */

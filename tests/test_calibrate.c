@@ -1,7 +1,9 @@
 /* test_calibrate.c - the operator's calibration (hp_calibrate_*): every
  * argument checked; a recording of the database's own flat-hand view,
  * which must give no correction at all, its entry and a zero residual;
- * the refusal of a recording with no still hand; a workspace moved
+ * the refusal of a recording with no still hand or a slowly drifting
+ * one, a still hand under sensor noise accepted; an atlas of 308 flat
+ * views read whole; a workspace moved
  * between calls. The fit on rendered hands of every family, worn turned,
  * is tests/e2e/test_hp_calibrate.py's. */
 #include "db_util.h"
@@ -26,17 +28,19 @@ static void frame_make(frame_t *fr, int shift)
     assert_int_equal(hp_frame_init(&fr->f, HP_FORMAT_GREY, fr->pix, (size_t)W * H, W, H, W), HP_OK);
 }
 
-/* A database whose entry 0 is the frame's own view through the spec
- * camera as the calibration reads it (the flat hand's joints), then
- * OTHERS hand-like silhouettes of bent hands. */
-static tdb flat_db(const hp_frame *f)
+/* A database of OTHERS + 1 + others entries: entry own is the frame's
+ * own view through the spec camera as the calibration reads it, the first
+ * flats entries have the flat hand's joints (the rest's hand-like
+ * silhouettes: an atlas of other hands' flat views), the others are bent
+ * 50 deg everywhere. */
+static tdb flat_db_of(const hp_frame *f, int others, int flats, int own)
 {
     static hp_sampler plain;
     hp_db_header h;
     hp_db_source src;
     hp_params p;
     hp_features ft;
-    tdb t = tdb_make_parts(OTHERS + 1, 5, 0, NULL);
+    tdb t = tdb_make_parts((uint32_t)(OTHERS + 1 + others), 5, 0, NULL);
     size_t n = hp_features_workspace_size(W, H);
     void *ws = tu_alloc(n);
     int j;
@@ -45,18 +49,24 @@ static tdb flat_db(const hp_frame *f)
     hp_params_default(&p);
     p.sampler = &plain;
     assert_int_equal(hp_features_extract(f, &p, ws, n, &ft), HP_OK);
-    t.sil[0] = ft.silhouette;
-    t.ridge[0] = ft.ridge;
-    memcpy(t.hlac, ft.hlac, HP_HLAC_SIZE);
+    t.sil[own] = ft.silhouette;
+    t.ridge[own] = ft.ridge;
+    memcpy(t.hlac + (size_t)own * HP_HLAC_SIZE, ft.hlac, HP_HLAC_SIZE);
     for (j = 0; j < HP_JOINTS * (int)t.n; j++)
         t.joints[j] = 5000; /* the others bent 50 deg everywhere */
-    for (j = 0; j < HP_JOINTS; j++)
-        t.joints[j] = (int16_t)(j == 1 ? 1500 : 0); /* the spec's flat hand */
+    for (j = 0; j < HP_JOINTS * flats; j++)
+        t.joints[j] = (int16_t)(j % HP_JOINTS == 1 ? 1500 : 0); /* the spec's flat hand */
     src = tdb_source(&t);
     assert_int_equal(hp_db_write(t.buf, t.size, &h, &src), HP_OK);
     assert_int_equal(hp_db_open(&t.db, t.buf, t.size, 0), HP_OK);
     free(ws);
     return t;
+}
+
+/* Entry 0 the frame's own view, the only flat hand; OTHERS bent hands. */
+static tdb flat_db(const hp_frame *f)
+{
+    return flat_db_of(f, 0, 1, 0);
 }
 
 static void *workspace(size_t *size, int frames)
@@ -207,6 +217,108 @@ static void test_no_still_hand_is_refused(void **state)
     tdb_free(&t);
 }
 
+/* An atlas of 308 flat views (the default database's) is read whole:
+ * the operator's own view as its last is matched. */
+static void test_every_flat_view_is_read(void **state)
+{
+    enum { FLATS = 308 };
+    hp_camera cam;
+    hp_calibration out;
+    frame_t fr;
+    tdb t;
+    char why[600];
+    size_t size;
+    void *ws = workspace(&size, 40);
+    int i;
+    (void)state;
+    assert_true(FLATS <= HP_CALIBRATE_MAX_VIEWS);
+    hp_camera_default(&cam);
+    frame_make(&fr, 0);
+    t = flat_db_of(&fr.f, FLATS, FLATS, FLATS - 1);
+    assert_int_equal(hp_calibrate_begin(ws, size, &cam, HP_FORMAT_GREY, 40), HP_OK);
+    for (i = 0; i < 30; i++)
+        assert_int_equal(hp_calibrate_add(ws, size, NULL, &fr.f), HP_OK);
+    assert_int_equal(hp_calibrate_fit(ws, size, &t.db, HP_CALIBRATE_NO_SKIN, &out, why, sizeof why), HP_OK);
+    assert_int_equal(out.hand_entry, FLATS - 1);
+    assert_true(out.residual == 0);
+    assert_true(out.mount.yaw == 0 && out.mount.pitch == 0 && out.mount.roll == 0);
+    free(ws);
+    free(fr.pix);
+    tdb_free(&t);
+}
+
+/* A still hand whose pixels sensor noise breaks differently in every
+ * frame (holes at 3 % of the hand's pixels, no majority filter to mend
+ * them) is still: the holes differ frame to frame by more than the 1 % a
+ * still frame may, but each is within a pixel of the other frame's hand. */
+static void test_a_still_hand_under_noise_is_still(void **state)
+{
+    hp_camera cam;
+    hp_calibration out;
+    hp_params p;
+    frame_t fr;
+    tdb t;
+    char why[600];
+    size_t size, k;
+    void *ws = workspace(&size, 40);
+    uint32_t seed = 12345u;
+    int i;
+    (void)state;
+    hp_camera_default(&cam);
+    hp_params_default(&p);
+    p.majority = 0;
+    frame_make(&fr, 0);
+    t = flat_db(&fr.f);
+    free(fr.pix);
+    assert_int_equal(hp_calibrate_begin(ws, size, &cam, HP_FORMAT_GREY, 40), HP_OK);
+    for (i = 0; i < 30; i++) {
+        frame_make(&fr, 0);
+        for (k = 0; k < (size_t)W * H; k++) {
+            seed = seed * 1664525u + 1013904223u;
+            if (fr.pix[k] == 200 && (seed >> 8) % 100 < 3)
+                fr.pix[k] = 30;
+        }
+        assert_int_equal(hp_calibrate_add(ws, size, &p, &fr.f), HP_OK);
+        free(fr.pix);
+    }
+    assert_int_equal(hp_calibrate_fit(ws, size, &t.db, 0, &out, why, sizeof why), HP_OK);
+    assert_int_equal(out.first_frame, 0);
+    assert_int_equal(out.frames, 30);
+    assert_true(fabs(out.mount.yaw) <= 1 && fabs(out.mount.pitch) <= 1 && fabs(out.mount.roll) <= 1);
+    free(ws);
+    tdb_free(&t);
+}
+
+/* A hand drifting a quarter of a silhouette pixel a frame (3 px of the
+ * frame) is not still: by the fifth frame it is more than a pixel away
+ * from the stretch's first. */
+static void test_a_slow_drift_is_not_still(void **state)
+{
+    hp_camera cam;
+    hp_calibration out;
+    frame_t still, fr;
+    tdb t;
+    char why[600];
+    size_t size;
+    void *ws = workspace(&size, 40);
+    int i;
+    (void)state;
+    hp_camera_default(&cam);
+    frame_make(&still, 0);
+    t = flat_db(&still.f);
+    assert_int_equal(hp_calibrate_begin(ws, size, &cam, HP_FORMAT_GREY, 40), HP_OK);
+    for (i = 0; i < 30; i++) {
+        frame_make(&fr, 3 * i - 45);
+        assert_int_equal(hp_calibrate_add(ws, size, NULL, &fr.f), HP_OK);
+        free(fr.pix);
+    }
+    assert_int_equal(hp_calibrate_fit(ws, size, &t.db, 0, &out, why, sizeof why), HP_ERR_RECORDING);
+    assert_non_null(strstr(why, "no still flat hand"));
+    free(ws);
+    free(still.pix);
+    tdb_free(&t);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -215,6 +327,9 @@ int main(void)
         cmocka_unit_test(test_add_checks),
         cmocka_unit_test(test_own_view_needs_no_correction),
         cmocka_unit_test(test_no_still_hand_is_refused),
+        cmocka_unit_test(test_a_still_hand_under_noise_is_still),
+        cmocka_unit_test(test_every_flat_view_is_read),
+        cmocka_unit_test(test_a_slow_drift_is_not_still),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

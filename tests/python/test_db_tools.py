@@ -403,6 +403,23 @@ def test_picture_refuses_an_unknown_held_out_hand(tmp_path, capsys):
     assert "FAMILY:MOTION" in str(e.value) and "mesh" in str(e.value)
 
 
+def test_every_calibration_view_of_the_default_database_is_read_by_the_fit(tmp_path):
+    # hp_calibrate_fit reads at most HP_CALIBRATE_MAX_VIEWS flat-hand views;
+    # the builder's limit is the library's, the default atlas within it,
+    # and a build of more views is refused before anything is written
+    import re
+    from pathlib import Path
+    from db_tools import spec
+    header = (Path(__file__).resolve().parents[2] / "lib" / "handpose.h").read_text()
+    assert int(re.search(r"#define HP_CALIBRATE_MAX_VIEWS (\d+)", header).group(1)) == build.MAX_CALIBRATION_VIEWS
+    n = len(build.calibration_hands(spec.DB_SHAPES, "mix"))
+    assert 256 < n <= build.MAX_CALIBRATION_VIEWS  # 308: more than the fit read before the limit was raised
+    out = tmp_path / "big.hpdb"
+    with pytest.raises(ValueError, match="hp_calibrate reads at most 512"):
+        build.build(out, 1000, 60, 1, quiet=True, family="mix")
+    assert not out.exists() and not out.with_name("big.hpdb.tmp").exists()
+
+
 def test_personal_database_of_a_hand_the_atlas_holds(tmp_path):
     # a profile whose fit matched one of the atlas's hands: its database
     # renders that hand at PERSONAL_SIZES and keeps the rest of the atlas
