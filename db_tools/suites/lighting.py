@@ -63,12 +63,13 @@ def lighting(db, out_dir, names=None, hp_sim=None, source=None, majority=False, 
     calibrate = str(Path(hp_sim).with_name("hp_calibrate"))
     lightest = [m for m, tone, *_ in SUITE if tone in ("light", "fair")]
     rows, figs, notes = [], {}, []
-    for k, light in enumerate(names):
+    for light in names:
         d = Path(out_dir) / light.replace(" ", "-")
         f = {}
+        k = list(LIGHTS).index(light)  # the light's own noise seed, whichever lights are run
         for motion, *_ in SUITE:
             seq, src = d / motion, source / motion
-            stamp = f"{light} {LIGHTS[light]} from {(src / 'rendered').read_text()}"
+            stamp = f"{light} {LIGHTS[light]} seed {500 + 10 * k} from {(src / 'rendered').read_text()}"
             if not ((seq / "relit").exists() and (seq / "relit").read_text() == stamp):
                 _relight_dir(src, seq, light, 500 + 10 * k)
                 _relight_dir(src / "calibration", seq / "calibration", light, 501 + 10 * k)
