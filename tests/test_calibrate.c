@@ -187,7 +187,10 @@ static void test_own_view_needs_no_correction(void **state)
     tdb_free(&t);
 }
 
-static void test_no_still_hand_is_refused(void **state)
+/* A recording of 30 frames of the hand moved step px a frame (from
+ * -15 steps) is refused as having no still flat hand; the refusal fits
+ * in a short buffer, cut and terminated. */
+static void refused_moving(int step)
 {
     hp_camera cam;
     hp_calibration out;
@@ -197,24 +200,38 @@ static void test_no_still_hand_is_refused(void **state)
     size_t size;
     void *ws = workspace(&size, 40);
     int i;
-    (void)state;
     hp_camera_default(&cam);
     frame_make(&still, 0);
     t = flat_db(&still.f);
     assert_int_equal(hp_calibrate_begin(ws, size, &cam, HP_FORMAT_GREY, 40), HP_OK);
-    for (i = 0; i < 30; i++) { /* the hand moves 12 px a frame: never still */
-        frame_make(&fr, 12 * i - 180);
+    for (i = 0; i < 30; i++) {
+        frame_make(&fr, step * (i - 15));
         assert_int_equal(hp_calibrate_add(ws, size, NULL, &fr.f), HP_OK);
         free(fr.pix);
     }
     assert_int_equal(hp_calibrate_fit(ws, size, &t.db, 0, &out, why, sizeof why), HP_ERR_RECORDING);
     assert_non_null(strstr(why, "no still flat hand"));
-    /* and the refusal fits in a short buffer, cut and terminated */
     assert_int_equal(hp_calibrate_fit(ws, size, &t.db, 0, &out, why, 8), HP_ERR_RECORDING);
     assert_int_equal(strlen(why), 7);
     free(ws);
     free(still.pix);
     tdb_free(&t);
+}
+
+/* the hand moves 12 px a frame: never still */
+static void test_no_still_hand_is_refused(void **state)
+{
+    (void)state;
+    refused_moving(12);
+}
+
+/* A hand drifting a quarter of a silhouette pixel a frame (3 px of the
+ * frame) is not still: by the fifth frame it is more than a pixel away
+ * from the stretch's first. */
+static void test_a_slow_drift_is_not_still(void **state)
+{
+    (void)state;
+    refused_moving(3);
 }
 
 /* An atlas of 308 flat views (the default database's) is read whole:
@@ -286,36 +303,6 @@ static void test_a_still_hand_under_noise_is_still(void **state)
     assert_int_equal(out.frames, 30);
     assert_true(fabs(out.mount.yaw) <= 1 && fabs(out.mount.pitch) <= 1 && fabs(out.mount.roll) <= 1);
     free(ws);
-    tdb_free(&t);
-}
-
-/* A hand drifting a quarter of a silhouette pixel a frame (3 px of the
- * frame) is not still: by the fifth frame it is more than a pixel away
- * from the stretch's first. */
-static void test_a_slow_drift_is_not_still(void **state)
-{
-    hp_camera cam;
-    hp_calibration out;
-    frame_t still, fr;
-    tdb t;
-    char why[600];
-    size_t size;
-    void *ws = workspace(&size, 40);
-    int i;
-    (void)state;
-    hp_camera_default(&cam);
-    frame_make(&still, 0);
-    t = flat_db(&still.f);
-    assert_int_equal(hp_calibrate_begin(ws, size, &cam, HP_FORMAT_GREY, 40), HP_OK);
-    for (i = 0; i < 30; i++) {
-        frame_make(&fr, 3 * i - 45);
-        assert_int_equal(hp_calibrate_add(ws, size, NULL, &fr.f), HP_OK);
-        free(fr.pix);
-    }
-    assert_int_equal(hp_calibrate_fit(ws, size, &t.db, 0, &out, why, sizeof why), HP_ERR_RECORDING);
-    assert_non_null(strstr(why, "no still flat hand"));
-    free(ws);
-    free(still.pix);
     tdb_free(&t);
 }
 
