@@ -66,13 +66,13 @@ def lighting(db, out_dir, names=None, hp_sim=None, source=None, majority=False, 
     for light in names:
         d = Path(out_dir) / light.replace(" ", "-")
         f = {}
-        k = list(LIGHTS).index(light)  # the light's own noise seed, whichever lights are run
+        seed = 500 + 10 * list(LIGHTS).index(light)  # the light's own noise, whichever lights are run
         for motion, *_ in SUITE:
             seq, src = d / motion, source / motion
-            stamp = f"{light} {LIGHTS[light]} seed {500 + 10 * k} from {(src / 'rendered').read_text()}"
+            stamp = f"{light} {LIGHTS[light]} seed {seed} from {(src / 'rendered').read_text()}"
             if not ((seq / "relit").exists() and (seq / "relit").read_text() == stamp):
-                _relight_dir(src, seq, light, 500 + 10 * k)
-                _relight_dir(src / "calibration", seq / "calibration", light, 501 + 10 * k)
+                _relight_dir(src, seq, light, seed)
+                _relight_dir(src / "calibration", seq / "calibration", light, seed + 1)
                 (seq / "truth.csv").write_text((src / "truth.csv").read_text())
                 (seq / "camera.ini").write_text((src / "camera.ini").read_text())
                 (seq / "relit").write_text(stamp)
